@@ -1,0 +1,45 @@
+//! softgpu: a software GPU. The OpenGL 2.1 pipeline (fixed-function and programmable) on the CPU,
+//! exact against GL's rules and parallel across cores.
+//!
+//! The data flow is: [`Command`]s of a frame → vertex stage ([`FixedFunction`] or a
+//! [`VertexProgram`]) → primitive assembly and culling → homogeneous clipping ([`clip`]) → setup
+//! in 8-bit subpixel fixed point ([`setup`]) → binning into 64×64 tiles → per tile, per 4×4 stamp:
+//! coverage ([`raster`]), early or late depth/stencil, the fragment stage, alpha test, stencil
+//! ([`stencil`]), depth ([`depth`]), blending ([`blend`]) and masks → render targets ([`target`]).
+//! The front end runs in batches and the back end one tile at a time, both on a pool of as many
+//! workers as cores; every tile replays the commands in API order, so the pixels are the same for
+//! any thread count.
+#![warn(missing_docs, missing_debug_implementations)]
+
+pub mod blend;
+pub mod clip;
+pub mod color;
+pub mod command;
+pub mod depth;
+pub mod error;
+pub mod fragment;
+pub mod lighting;
+pub mod raster;
+mod renderer;
+pub mod setup;
+pub mod state;
+pub mod stats;
+pub mod stencil;
+pub mod target;
+pub mod vertex;
+
+pub use command::{ClearCommand, Command, Draw, FragmentStage, Topology};
+pub use error::{RenderError, TargetError};
+pub use fragment::{FragmentOutput, FragmentProgram, FragmentStamp, Lanes, STAMP_LANES};
+pub use lighting::{ColorMaterial, ColorMaterialMode, Face, Light, LightingState, Material};
+pub use renderer::Renderer;
+pub use state::*;
+pub use stats::{FrameStats, PassStats};
+pub use target::{
+    ColorBuffer, ColorFormat, DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor,
+    Surface, MAX_STENCIL_BITS, MAX_TARGET_SIZE, TILE_SIZE,
+};
+pub use vertex::{
+    Attribute, FixedFunction, ShadedVertex, VaryingLayout, VertexAttributes, VertexProgram,
+    MAX_CLIP_PLANES, MAX_VARYINGS,
+};

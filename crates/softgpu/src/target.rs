@@ -1,0 +1,371 @@
+//! Render targets: colour, depth and stencil surfaces stored in 64×64 tiles of 4×4 stamps.
+//!
+//! Layout: a surface is a sequence of tiles (row-major over the image, GL orientation: tile row 0
+//! holds pixel rows 0..64, the bottom of the picture). A tile is 256 blocks of 4×4 pixels, row-major
+//! inside the tile; a block stores its 16 pixels in *stamp lane order* (four 2×2 quads, see
+//! [`lane_offset`]). A rasterizer stamp therefore reads and writes 16 consecutive elements, a tile
+//! is one contiguous slice that one worker owns, and a later pass can sample any surface in place.
+
+use crate::error::TargetError;
+
+/// Width and height of a tile in pixels.
+pub const TILE_SIZE: u32 = 64;
+/// Pixels in one tile.
+pub const TILE_PIXELS: usize = (TILE_SIZE * TILE_SIZE) as usize;
+/// The largest width or height of a render target, in pixels.
+pub const MAX_TARGET_SIZE: u32 = 16384;
+/// The most stencil bitplanes a target may have.
+pub const MAX_STENCIL_BITS: u32 = 32;
+
+/// The lane (0..16) of pixel (x & 3, y & 3) in a 4×4 stamp: four 2×2 quads in the order
+/// (0,0) (2,0) (0,2) (2,2), each quad in the order (0,0) (1,0) (0,1) (1,1).
+#[inline(always)]
+pub const fn lane_offset(x_in_stamp: u32, y_in_stamp: u32) -> usize {
+    let quad = ((y_in_stamp >> 1) << 1) | (x_in_stamp >> 1);
+    let within = ((y_in_stamp & 1) << 1) | (x_in_stamp & 1);
+    (quad * 4 + within) as usize
+}
+
+/// The (x, y) offset inside its stamp of each lane; the inverse of [`lane_offset`].
+pub const LANE_XY: [(u32, u32); 16] = {
+    let mut table = [(0u32, 0u32); 16];
+    let mut y = 0;
+    while y < 4 {
+        let mut x = 0;
+        while x < 4 {
+            table[lane_offset(x, y)] = (x, y);
+            x += 1;
+        }
+        y += 1;
+    }
+    table
+};
+
+/// Index of pixel (x, y) inside its tile's slice.
+#[inline(always)]
+pub const fn index_in_tile(x: u32, y: u32) -> usize {
+    let (tx, ty) = (x % TILE_SIZE, y % TILE_SIZE);
+    let block = (ty / 4) * (TILE_SIZE / 4) + tx / 4;
+    block as usize * 16 + lane_offset(tx & 3, ty & 3)
+}
+
+/// A 2D array of `T` in the tiled layout described in the module documentation.
+#[derive(Clone, Debug)]
+pub struct Surface<T> {
+    width: u32,
+    height: u32,
+    tiles_x: u32,
+    tiles_y: u32,
+    data: Vec<T>,
+}
+
+impl<T: Copy> Surface<T> {
+    /// A surface of `width × height` filled with `value`. Sizes are checked by the caller.
+    fn new(width: u32, height: u32, value: T) -> Self {
+        let tiles_x = width.div_ceil(TILE_SIZE);
+        let tiles_y = height.div_ceil(TILE_SIZE);
+        let len = tiles_x as usize * tiles_y as usize * TILE_PIXELS;
+        Surface { width, height, tiles_x, tiles_y, data: vec![value; len] }
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Index of pixel (x, y) (GL orientation: y = 0 is the bottom row) in the storage.
+    #[inline(always)]
+    pub fn index(&self, x: u32, y: u32) -> usize {
+        let tile = (y / TILE_SIZE) * self.tiles_x + x / TILE_SIZE;
+        tile as usize * TILE_PIXELS + index_in_tile(x, y)
+    }
+
+    /// The value at (x, y). Panics when out of bounds; callers address inside the surface.
+    #[inline(always)]
+    pub fn get(&self, x: u32, y: u32) -> T {
+        debug_assert!(x < self.width && y < self.height);
+        self.data[self.index(x, y)]
+    }
+
+    /// Sets the value at (x, y).
+    #[inline(always)]
+    pub fn set(&mut self, x: u32, y: u32, value: T) {
+        let index = self.index(x, y);
+        self.data[index] = value;
+    }
+
+    /// The tiles as mutable slices of [`TILE_PIXELS`] elements, in tile order.
+    pub fn tiles_mut(&mut self) -> std::slice::ChunksExactMut<'_, T> {
+        self.data.chunks_exact_mut(TILE_PIXELS)
+    }
+
+    /// The tile slice of tile index `tile`.
+    pub fn tile(&self, tile: usize) -> &[T] {
+        &self.data[tile * TILE_PIXELS..(tile + 1) * TILE_PIXELS]
+    }
+
+    /// All values in GL row order: row 0 is the bottom of the image.
+    pub fn rows_bottom_up(&self) -> Vec<T> {
+        let mut out = Vec::with_capacity(self.width as usize * self.height as usize);
+        for y in 0..self.height {
+            for x in 0..self.width {
+                out.push(self.get(x, y));
+            }
+        }
+        out
+    }
+}
+
+/// The storage format of a colour buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ColorFormat {
+    /// 8-bit unsigned normalized RGBA; arithmetic is exact unorm8.
+    Rgba8,
+    /// 32-bit float RGBA; colours are not clamped.
+    Rgba32F,
+}
+
+/// The storage format of a depth buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum DepthFormat {
+    /// 24-bit unsigned normalized depth: k stands for k / (2^24 − 1).
+    D24,
+    /// 32-bit float depth in [0, 1].
+    D32F,
+}
+
+/// A colour buffer.
+#[derive(Clone, Debug)]
+pub enum ColorBuffer {
+    /// RGBA8 texels, one `[r, g, b, a]` per pixel.
+    Rgba8(Surface<[u8; 4]>),
+    /// RGBA32F texels.
+    Rgba32F(Surface<[f32; 4]>),
+}
+
+/// A depth buffer.
+#[derive(Clone, Debug)]
+pub enum DepthBuffer {
+    /// 24-bit values in the low bits of a `u32`.
+    D24(Surface<u32>),
+    /// Float values.
+    D32F(Surface<f32>),
+}
+
+/// What to create: size and the formats of each buffer (`None` or 0 bits: no such buffer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FramebufferDescriptor {
+    /// Width in pixels, 1..=[`MAX_TARGET_SIZE`].
+    pub width: u32,
+    /// Height in pixels, 1..=[`MAX_TARGET_SIZE`].
+    pub height: u32,
+    /// The colour buffer's format.
+    pub color: Option<ColorFormat>,
+    /// The depth buffer's format.
+    pub depth: Option<DepthFormat>,
+    /// Stencil bitplanes, 0..=32.
+    pub stencil_bits: u32,
+}
+
+impl FramebufferDescriptor {
+    /// RGBA8 colour, 24-bit depth and 8-bit stencil: the usual GL window.
+    pub fn rgba8_d24_s8(width: u32, height: u32) -> Self {
+        FramebufferDescriptor {
+            width,
+            height,
+            color: Some(ColorFormat::Rgba8),
+            depth: Some(DepthFormat::D24),
+            stencil_bits: 8,
+        }
+    }
+}
+
+/// A set of render targets drawn together: colour, depth and stencil of one size.
+#[derive(Clone, Debug)]
+pub struct Framebuffer {
+    width: u32,
+    height: u32,
+    /// The colour buffer, if any.
+    pub color: Option<ColorBuffer>,
+    /// The depth buffer, if any.
+    pub depth: Option<DepthBuffer>,
+    /// The stencil buffer (values below 2^stencil_bits), if stencil_bits > 0.
+    pub stencil: Option<Surface<u32>>,
+    stencil_bits: u32,
+}
+
+impl Framebuffer {
+    /// Creates the buffers, cleared to colour 0, depth 1 and stencil 0.
+    pub fn new(descriptor: FramebufferDescriptor) -> Result<Self, TargetError> {
+        let FramebufferDescriptor { width, height, color, depth, stencil_bits } = descriptor;
+        if width == 0 || height == 0 || width > MAX_TARGET_SIZE || height > MAX_TARGET_SIZE {
+            return Err(TargetError::InvalidSize { width, height, max: MAX_TARGET_SIZE });
+        }
+        if stencil_bits > MAX_STENCIL_BITS {
+            return Err(TargetError::InvalidStencilBits { bits: stencil_bits });
+        }
+        Ok(Framebuffer {
+            width,
+            height,
+            color: color.map(|format| match format {
+                ColorFormat::Rgba8 => ColorBuffer::Rgba8(Surface::new(width, height, [0; 4])),
+                ColorFormat::Rgba32F => ColorBuffer::Rgba32F(Surface::new(width, height, [0.0; 4])),
+            }),
+            depth: depth.map(|format| match format {
+                DepthFormat::D24 => DepthBuffer::D24(Surface::new(width, height, 0x00ff_ffff)),
+                DepthFormat::D32F => DepthBuffer::D32F(Surface::new(width, height, 1.0)),
+            }),
+            stencil: (stencil_bits > 0).then(|| Surface::new(width, height, 0)),
+            stencil_bits,
+        })
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Number of stencil bitplanes.
+    pub fn stencil_bits(&self) -> u32 {
+        self.stencil_bits
+    }
+
+    /// Tiles across.
+    pub fn tiles_x(&self) -> u32 {
+        self.width.div_ceil(TILE_SIZE)
+    }
+
+    /// Tiles down.
+    pub fn tiles_y(&self) -> u32 {
+        self.height.div_ceil(TILE_SIZE)
+    }
+
+    /// The colour format, if there is a colour buffer.
+    pub fn color_format(&self) -> Option<ColorFormat> {
+        self.color.as_ref().map(|c| match c {
+            ColorBuffer::Rgba8(_) => ColorFormat::Rgba8,
+            ColorBuffer::Rgba32F(_) => ColorFormat::Rgba32F,
+        })
+    }
+
+    /// The depth format, if there is a depth buffer.
+    pub fn depth_format(&self) -> Option<DepthFormat> {
+        self.depth.as_ref().map(|d| match d {
+            DepthBuffer::D24(_) => DepthFormat::D24,
+            DepthBuffer::D32F(_) => DepthFormat::D32F,
+        })
+    }
+
+    /// The colour buffer as RGBA8 bytes, rows top-down (image order, GL's last row first).
+    /// Float buffers are clamped and rounded. `None` without a colour buffer.
+    pub fn read_rgba8_top_down(&self) -> Option<Vec<u8>> {
+        let color = self.color.as_ref()?;
+        let (w, h) = (self.width, self.height);
+        let mut out = Vec::with_capacity(w as usize * h as usize * 4);
+        for y in (0..h).rev() {
+            for x in 0..w {
+                let px = match color {
+                    ColorBuffer::Rgba8(s) => s.get(x, y),
+                    ColorBuffer::Rgba32F(s) => s.get(x, y).map(crate::color::unorm8_from_f32),
+                };
+                out.extend_from_slice(&px);
+            }
+        }
+        Some(out)
+    }
+
+    /// The colour buffer as float RGBA, rows bottom-up (GL order). RGBA8 becomes k / 255.
+    pub fn read_rgba_f32_bottom_up(&self) -> Option<Vec<[f32; 4]>> {
+        Some(match self.color.as_ref()? {
+            ColorBuffer::Rgba8(s) => s
+                .rows_bottom_up()
+                .into_iter()
+                .map(|p| p.map(|c| c as f32 / 255.0))
+                .collect(),
+            ColorBuffer::Rgba32F(s) => s.rows_bottom_up(),
+        })
+    }
+
+    /// The depth buffer as values in [0, 1], rows bottom-up. D24 becomes k / (2^24 − 1) in f64.
+    pub fn read_depth_bottom_up(&self) -> Option<Vec<f64>> {
+        Some(match self.depth.as_ref()? {
+            DepthBuffer::D24(s) => s
+                .rows_bottom_up()
+                .into_iter()
+                .map(|k| k as f64 / 16_777_215.0)
+                .collect(),
+            DepthBuffer::D32F(s) => s.rows_bottom_up().into_iter().map(f64::from).collect(),
+        })
+    }
+
+    /// The depth buffer as raw values (D24 integers, or D32F bit patterns), rows bottom-up.
+    pub fn read_depth_raw_bottom_up(&self) -> Option<Vec<u32>> {
+        Some(match self.depth.as_ref()? {
+            DepthBuffer::D24(s) => s.rows_bottom_up(),
+            DepthBuffer::D32F(s) => s.rows_bottom_up().into_iter().map(f32::to_bits).collect(),
+        })
+    }
+
+    /// The stencil buffer, rows bottom-up.
+    pub fn read_stencil_bottom_up(&self) -> Option<Vec<u32>> {
+        self.stencil.as_ref().map(Surface::rows_bottom_up)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_form_quads_and_cover_the_stamp_once() {
+        let mut seen = [false; 16];
+        for (lane, &(x, y)) in LANE_XY.iter().enumerate() {
+            assert_eq!(lane_offset(x, y), lane);
+            assert!(!seen[lane]);
+            seen[lane] = true;
+        }
+        // Lanes 0..4 are the bottom-left 2×2 quad.
+        assert_eq!(&LANE_XY[0..4], &[(0, 0), (1, 0), (0, 1), (1, 1)]);
+        assert_eq!(LANE_XY[4], (2, 0));
+        assert_eq!(LANE_XY[8], (0, 2));
+    }
+
+    #[test]
+    fn every_pixel_has_its_own_storage() {
+        let s = Surface::new(130, 70, 0u8);
+        let mut used = vec![false; s.data.len()];
+        for y in 0..70 {
+            for x in 0..130 {
+                let i = s.index(x, y);
+                assert!(!used[i], "pixel ({x},{y}) aliases");
+                used[i] = true;
+            }
+        }
+    }
+
+    #[test]
+    fn sizes_are_validated() {
+        let bad = FramebufferDescriptor::rgba8_d24_s8(0, 10);
+        assert!(matches!(Framebuffer::new(bad), Err(TargetError::InvalidSize { .. })));
+        let huge = FramebufferDescriptor::rgba8_d24_s8(MAX_TARGET_SIZE + 1, 10);
+        assert!(Framebuffer::new(huge).is_err());
+        let mut s33 = FramebufferDescriptor::rgba8_d24_s8(4, 4);
+        s33.stencil_bits = 33;
+        assert!(matches!(Framebuffer::new(s33), Err(TargetError::InvalidStencilBits { bits: 33 })));
+    }
+}

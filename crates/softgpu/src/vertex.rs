@@ -1,0 +1,209 @@
+//! The vertex stage: vertex attributes in, clip-space position and varyings out, either through a
+//! Rust vertex program or GL's fixed-function transform and lighting (2.11, 2.14).
+
+use glam::{Mat4, Vec3, Vec4};
+
+use crate::lighting::{light_vertex, LightingState};
+
+/// Most varying floats a vertex may carry to the rasterizer.
+pub const MAX_VARYINGS: usize = 48;
+/// Most user clip planes / clip distances (GL_MAX_CLIP_PLANES is at least 6).
+pub const MAX_CLIP_PLANES: usize = 8;
+
+/// One vertex attribute: an array with one value per vertex, or GL's "current" value for all.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Attribute<T> {
+    /// One value per vertex.
+    PerVertex(Vec<T>),
+    /// The same value for every vertex (glColor, glNormal outside glBegin/glEnd).
+    Constant(T),
+}
+
+impl<T: Copy> Attribute<T> {
+    /// The value for vertex `index`. Indices are validated against [`VertexAttributes::len`].
+    #[inline(always)]
+    pub fn get(&self, index: usize) -> T {
+        match self {
+            Attribute::PerVertex(values) => values[index],
+            Attribute::Constant(value) => *value,
+        }
+    }
+
+    /// Number of per-vertex values, or `None` for a constant.
+    pub fn len(&self) -> Option<usize> {
+        match self {
+            Attribute::PerVertex(values) => Some(values.len()),
+            Attribute::Constant(_) => None,
+        }
+    }
+}
+
+/// The vertex arrays of a draw (glVertexPointer, glColorPointer, glNormalPointer, ...).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct VertexAttributes {
+    /// Object-space positions (x, y, z, w).
+    pub positions: Vec<[f32; 4]>,
+    /// Primary colours; GL's current colour defaults to (1, 1, 1, 1).
+    pub colors: Attribute<[f32; 4]>,
+    /// Normals; GL's current normal defaults to (0, 0, 1).
+    pub normals: Attribute<[f32; 3]>,
+    /// Texture coordinate sets (s, t, r, q), one per texture unit; used by vertex programs and,
+    /// from step 2 on, by the fixed-function texture stage.
+    pub texcoords: Vec<Attribute<[f32; 4]>>,
+}
+
+impl VertexAttributes {
+    /// Positions with GL's current colour and normal.
+    pub fn from_positions(positions: Vec<[f32; 4]>) -> Self {
+        VertexAttributes {
+            positions,
+            colors: Attribute::Constant([1.0; 4]),
+            normals: Attribute::Constant([0.0, 0.0, 1.0]),
+            texcoords: Vec::new(),
+        }
+    }
+
+    /// Number of vertices: the shortest per-vertex array.
+    pub fn len(&self) -> usize {
+        let mut n = self.positions.len();
+        for len in [self.colors.len(), self.normals.len()].into_iter().flatten() {
+            n = n.min(len);
+        }
+        for t in &self.texcoords {
+            if let Some(len) = t.len() {
+                n = n.min(len);
+            }
+        }
+        n
+    }
+
+    /// True when there are no vertices.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// How the varyings of a vertex program are laid out, for the stages that treat colours specially.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VaryingLayout {
+    /// Number of varying floats used (at most [`MAX_VARYINGS`]).
+    pub count: usize,
+    /// The first `color_components` varyings are colours: flat shading takes them from the
+    /// provoking vertex, and the fixed fragment stage reads RGBA from varyings 0..4.
+    pub color_components: usize,
+    /// Where the back-face colours start, for two-sided lighting: back-facing polygons use
+    /// varyings `back..back + color_components` as their colours.
+    pub back_colors: Option<usize>,
+    /// Number of user clip distances written (at most [`MAX_CLIP_PLANES`]); a point is kept where
+    /// the distance is ≥ 0.
+    pub clip_distances: usize,
+}
+
+/// A vertex after the vertex stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadedVertex {
+    /// Clip-space position (x, y, z, w).
+    pub clip: [f32; 4],
+    /// Varyings; the first [`VaryingLayout::count`] are meaningful.
+    pub varyings: [f32; MAX_VARYINGS],
+    /// User clip distances.
+    pub clip_distances: [f32; MAX_CLIP_PLANES],
+}
+
+impl Default for ShadedVertex {
+    fn default() -> Self {
+        ShadedVertex {
+            clip: [0.0; 4],
+            varyings: [0.0; MAX_VARYINGS],
+            clip_distances: [0.0; MAX_CLIP_PLANES],
+        }
+    }
+}
+
+/// A programmable vertex stage written in Rust. It must be pure: the pipeline may call it more
+/// than once per vertex, from any worker thread.
+pub trait VertexProgram: Sync {
+    /// The varyings this program writes.
+    fn layout(&self) -> VaryingLayout;
+    /// Shades vertex `index` of `attributes` into `out` (which starts zeroed).
+    fn shade(&self, attributes: &VertexAttributes, index: usize, out: &mut ShadedVertex);
+}
+
+/// GL's fixed-function vertex stage: modelview, projection, lighting and user clip planes.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct FixedFunction {
+    /// Eye from object (GL_MODELVIEW).
+    pub eye_from_object: Mat4,
+    /// Clip from eye (GL_PROJECTION).
+    pub clip_from_eye: Mat4,
+    /// Lighting; when disabled the vertex colour passes through.
+    pub lighting: LightingState,
+    /// Enabled user clip planes in eye coordinates (glClipPlane, already transformed by the
+    /// inverse modelview in force when they were specified): keep where `plane · eye ≥ 0`.
+    pub clip_planes: Vec<[f32; 4]>,
+}
+
+impl Default for FixedFunction {
+    fn default() -> Self {
+        FixedFunction {
+            eye_from_object: Mat4::IDENTITY,
+            clip_from_eye: Mat4::IDENTITY,
+            lighting: LightingState::default(),
+            clip_planes: Vec::new(),
+        }
+    }
+}
+
+impl FixedFunction {
+    /// A transform-only stage.
+    pub fn new(eye_from_object: Mat4, clip_from_eye: Mat4) -> Self {
+        FixedFunction { eye_from_object, clip_from_eye, ..Default::default() }
+    }
+}
+
+impl VertexProgram for FixedFunction {
+    fn layout(&self) -> VaryingLayout {
+        let two_sided = self.lighting.enabled && self.lighting.two_sided;
+        VaryingLayout {
+            count: if two_sided { 8 } else { 4 },
+            color_components: 4,
+            back_colors: two_sided.then_some(4),
+            clip_distances: self.clip_planes.len().min(MAX_CLIP_PLANES),
+        }
+    }
+
+    fn shade(&self, attributes: &VertexAttributes, index: usize, out: &mut ShadedVertex) {
+        let object = Vec4::from_array(attributes.positions[index]);
+        let eye = self.eye_from_object * object;
+        out.clip = (self.clip_from_eye * eye).to_array();
+        let color = attributes.colors.get(index);
+        if self.lighting.enabled {
+            let normal = Vec3::from_array(attributes.normals.get(index));
+            let eye_normal = normal_matrix(self.eye_from_object) * normal;
+            let lit = light_vertex(&self.lighting, eye, eye_normal, color);
+            out.varyings[0..4].copy_from_slice(&lit.front);
+            if self.lighting.two_sided {
+                out.varyings[4..8].copy_from_slice(&lit.back);
+            }
+        } else {
+            // GL clamps the current colour to [0, 1] (2.14.6 with lighting off).
+            for (o, c) in out.varyings[0..4].iter_mut().zip(color) {
+                *o = c.clamp(0.0, 1.0);
+            }
+        }
+        for (distance, plane) in out.clip_distances.iter_mut().zip(&self.clip_planes) {
+            *distance = Vec4::from_array(*plane).dot(eye);
+        }
+    }
+}
+
+/// The matrix that takes object normals to eye normals: the inverse transpose of the upper 3×3
+/// of the modelview (2.11.3).
+pub fn normal_matrix(eye_from_object: Mat4) -> glam::Mat3 {
+    glam::Mat3::from_mat4(eye_from_object).inverse().transpose()
+}
