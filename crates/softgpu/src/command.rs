@@ -106,6 +106,7 @@ impl std::fmt::Debug for FragmentStage<'_> {
 
 /// One draw: state, programs, vertices and how they form triangles.
 #[derive(Clone, Copy)]
+#[allow(missing_debug_implementations)]
 pub struct Draw<'a> {
     /// Plain-data raster and fragment state.
     pub state: RenderState,
@@ -123,6 +124,7 @@ pub struct Draw<'a> {
 
 /// A command of a frame.
 #[derive(Clone, Copy)]
+#[allow(missing_debug_implementations)]
 pub enum Command<'a> {
     /// Starts a named pass: statistics and the occlusion count are kept per pass.
     Pass(&'a str),

@@ -1,1 +1,32 @@
-//! TODO
+//! The depth test (4.1.6) and the conversion of window z to the depth buffer's fixed point.
+
+/// The largest 24-bit depth value, standing for 1.0.
+pub const D24_MAX: u32 = 0x00ff_ffff;
+
+/// Window z in [0, 1] to a 24-bit depth value: round to nearest of z · (2^24 − 1) in f32, as Mesa
+/// converts it (the product is rounded to f32 first, then to the nearest integer, ties to even).
+#[inline(always)]
+pub fn d24_from_depth(z: f32) -> u32 {
+    let z = z.max(0.0).min(1.0);
+    (z * D24_MAX as f32).round_ties_even() as u32
+}
+
+/// A clear value to 24 bits: round to nearest in double precision (Mesa's util_pack_z).
+pub fn d24_from_clear(z: f32) -> u32 {
+    let z = (z as f64).clamp(0.0, 1.0);
+    (z * D24_MAX as f64).round_ties_even() as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ends_and_middle_convert_exactly() {
+        assert_eq!(d24_from_depth(0.0), 0);
+        assert_eq!(d24_from_depth(1.0), D24_MAX);
+        assert_eq!(d24_from_depth(0.5), 0x80_0000);
+        assert_eq!(d24_from_clear(0.5), 0x80_0000);
+        assert_eq!(d24_from_depth(f32::NAN), 0);
+    }
+}

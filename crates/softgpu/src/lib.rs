@@ -11,6 +11,7 @@
 //! any thread count.
 #![warn(missing_docs, missing_debug_implementations)]
 
+mod backend;
 pub mod blend;
 pub mod clip;
 pub mod color;

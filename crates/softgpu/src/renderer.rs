@@ -1,4 +1,632 @@
-//! The renderer: runs frames of commands on a pool of workers.
-/// Placeholder while the pipeline is written.
+//! The renderer: runs a frame of commands sort-middle. The front end (vertex stage, assembly,
+//! culling, clipping, setup, binning) runs in batches of triangles, the back end one 64×64 tile at
+//! a time replaying every command in API order; both on one pool of worker threads.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::backend::{clear_tile, shade_stamp, ColorTile, DepthTile, DrawContext, TileTargets};
+use crate::clip::{all_finite, ClipVolume, MAX_CLIPPED_VERTICES};
+use crate::command::{Command, Draw, FragmentStage};
+use crate::error::RenderError;
+use crate::raster::rasterize;
+use crate::setup::{
+    doubled_area, is_culled, is_front_facing, project, setup_triangle, DepthResolution,
+    PixelBounds, Plane, SetupParams, SetupTriangle, WindowTransform, WindowVertex, SUBPIXEL_ONE,
+};
+use crate::state::{ShadeModel, Viewport};
+use crate::stats::{FrameStats, PassStats};
+use crate::target::{ColorBuffer, DepthBuffer, DepthFormat, Framebuffer, TILE_SIZE};
+use crate::vertex::{ShadedVertex, VaryingLayout, MAX_CLIP_PLANES, MAX_VARYINGS};
+
+/// Triangles per front-end batch.
+const BATCH_TRIANGLES: usize = 512;
+
+/// Runs frames on a pool of worker threads.
 #[derive(Debug)]
-pub struct Renderer;
+pub struct Renderer {
+    pool: rayon::ThreadPool,
+    threads: usize,
+}
+
+impl Renderer {
+    /// A renderer with `threads` workers; 0 means one per available core.
+    pub fn new(threads: usize) -> Result<Self, RenderError> {
+        let threads = if threads == 0 {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        } else {
+            threads
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("softgpu-worker-{i}"))
+            .build()
+            .map_err(|e| RenderError::Threads {
+                threads,
+                reason: e.to_string(),
+            })?;
+        Ok(Renderer { pool, threads })
+    }
+
+    /// Number of worker threads.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Executes `commands` in order on `target` and returns the frame's statistics.
+    pub fn render(
+        &self,
+        target: &mut Framebuffer,
+        commands: &[Command<'_>],
+    ) -> Result<FrameStats, RenderError> {
+        let start = Instant::now();
+        let plan = FramePlan::new(target, commands)?;
+        let tiles_x = target.tiles_x();
+        let tiles_y = target.tiles_y();
+        let tile_count = (tiles_x * tiles_y) as usize;
+
+        let batch_outputs: Vec<BatchOutput> = self.pool.install(|| {
+            plan.batches
+                .par_iter()
+                .map(|b| run_front_end(&plan, b, tiles_x, tiles_y))
+                .collect()
+        });
+
+        let width = target.width();
+        let height = target.height();
+        let stencil_bits = target.stencil_bits();
+        let tiles = split_tiles(target, tiles_x, tile_count, width, height, stencil_bits);
+        let pass_count = plan.pass_names.len();
+        let tile_results: Vec<TileResult> = self.pool.install(|| {
+            tiles
+                .into_par_iter()
+                .enumerate()
+                .map(|(index, mut tile)| {
+                    run_back_end(&plan, &batch_outputs, index, &mut tile, pass_count)
+                })
+                .collect()
+        });
+
+        let mut passes: Vec<PassStats> = plan
+            .pass_names
+            .iter()
+            .map(|n| PassStats::named(n))
+            .collect();
+        for out in &batch_outputs {
+            passes[plan.draws[out.draw].pass].accumulate(&out.stats);
+        }
+        let mut tiles_per_worker = vec![0u64; self.threads];
+        for r in &tile_results {
+            for (p, s) in passes.iter_mut().zip(&r.passes) {
+                p.accumulate(s);
+            }
+            if let Some(w) = tiles_per_worker.get_mut(r.worker) {
+                *w += 1;
+            }
+        }
+        Ok(FrameStats {
+            threads: self.threads,
+            tiles_per_worker,
+            passes,
+            wall_ms: start.elapsed().as_secs_f64() * 1000.0,
+        })
+    }
+}
+
+/// A draw resolved against the target.
+struct DrawPlan<'a> {
+    draw: Draw<'a>,
+    pass: usize,
+    layout: VaryingLayout,
+    context: DrawContext<'a>,
+    transform: WindowTransform,
+    clip: ClipVolume,
+    raster_bounds: Option<PixelBounds>,
+    depth_resolution: DepthResolution,
+    vertex_count: usize,
+}
+
+enum PlannedCommand {
+    Pass(usize),
+    Clear(crate::command::ClearCommand, usize),
+    Draw {
+        draw: usize,
+        batches: std::ops::Range<usize>,
+    },
+}
+
+struct Batch {
+    draw: usize,
+    first: usize,
+    count: usize,
+}
+
+struct FramePlan<'a> {
+    pass_names: Vec<String>,
+    commands: Vec<PlannedCommand>,
+    draws: Vec<DrawPlan<'a>>,
+    batches: Vec<Batch>,
+}
+
+impl<'a> FramePlan<'a> {
+    fn new(target: &Framebuffer, commands: &[Command<'a>]) -> Result<Self, RenderError> {
+        let mut plan = FramePlan {
+            pass_names: Vec::new(),
+            commands: Vec::new(),
+            draws: Vec::new(),
+            batches: Vec::new(),
+        };
+        let mut pass = None;
+        let current_pass = |plan: &mut FramePlan<'a>, pass: &mut Option<usize>| -> usize {
+            *pass.get_or_insert_with(|| {
+                plan.pass_names.push("default".to_string());
+                plan.pass_names.len() - 1
+            })
+        };
+        for (index, command) in commands.iter().enumerate() {
+            match command {
+                Command::Pass(name) => {
+                    plan.pass_names.push(name.to_string());
+                    pass = Some(plan.pass_names.len() - 1);
+                    plan.commands
+                        .push(PlannedCommand::Pass(plan.pass_names.len() - 1));
+                }
+                Command::Clear(clear) => {
+                    let p = current_pass(&mut plan, &mut pass);
+                    plan.commands.push(PlannedCommand::Clear(*clear, p));
+                }
+                Command::Draw(draw) => {
+                    let p = current_pass(&mut plan, &mut pass);
+                    let draw_plan = DrawPlan::new(target, draw, p, index)?;
+                    let triangles = draw.topology.triangle_count(match draw.indices {
+                        Some(indices) => indices.len(),
+                        None => draw_plan.vertex_count,
+                    });
+                    let d = plan.draws.len();
+                    plan.draws.push(draw_plan);
+                    let first_batch = plan.batches.len();
+                    let mut first = 0;
+                    while first < triangles {
+                        let count = BATCH_TRIANGLES.min(triangles - first);
+                        plan.batches.push(Batch {
+                            draw: d,
+                            first,
+                            count,
+                        });
+                        first += count;
+                    }
+                    plan.commands.push(PlannedCommand::Draw {
+                        draw: d,
+                        batches: first_batch..plan.batches.len(),
+                    });
+                }
+            }
+        }
+        Ok(plan)
+    }
+}
+
+impl<'a> DrawPlan<'a> {
+    fn new(
+        target: &Framebuffer,
+        draw: &Draw<'a>,
+        pass: usize,
+        index: usize,
+    ) -> Result<Self, RenderError> {
+        let invalid = |reason: String| RenderError::InvalidDraw {
+            draw: index,
+            reason,
+        };
+        let layout = draw.vertex_program.layout();
+        if layout.count > MAX_VARYINGS {
+            return Err(invalid(format!(
+                "vertex program writes {} varyings, at most {MAX_VARYINGS}",
+                layout.count
+            )));
+        }
+        if layout.color_components > layout.count {
+            return Err(invalid(format!(
+                "vertex program declares {} colour components but only {} varyings",
+                layout.color_components, layout.count
+            )));
+        }
+        if let Some(back) = layout.back_colors {
+            if back + layout.color_components > layout.count {
+                return Err(invalid(format!(
+                    "back colours at {back} exceed the {} varyings",
+                    layout.count
+                )));
+            }
+        }
+        if layout.clip_distances > MAX_CLIP_PLANES {
+            return Err(invalid(format!(
+                "{} clip distances requested, at most {MAX_CLIP_PLANES}",
+                layout.clip_distances
+            )));
+        }
+        let fragment_varyings = match draw.fragment {
+            FragmentStage::Color => 4,
+            FragmentStage::Program(p) => p.varyings_read(),
+        };
+        if fragment_varyings > layout.count {
+            return Err(invalid(format!(
+                "fragment stage reads {fragment_varyings} varyings but the vertex stage writes {}",
+                layout.count
+            )));
+        }
+        let state = draw.state;
+        let viewport = state
+            .viewport
+            .unwrap_or_else(|| Viewport::full(target.width(), target.height()));
+        let vp_values = [
+            viewport.x,
+            viewport.y,
+            viewport.width,
+            viewport.height,
+            viewport.depth_near,
+            viewport.depth_far,
+        ];
+        if vp_values.iter().any(|v| !v.is_finite()) || viewport.width < 0.0 || viewport.height < 0.0
+        {
+            return Err(invalid(format!("invalid viewport {viewport:?}")));
+        }
+        let transform = WindowTransform::new(&viewport, state.depth_clamp);
+        let (fw, fh) = (target.width() as i32, target.height() as i32);
+        let mut raster_bounds = Some(PixelBounds {
+            min_x: 0,
+            min_y: 0,
+            max_x: fw - 1,
+            max_y: fh - 1,
+        });
+        if let Some(s) = state.scissor {
+            let scissor = PixelBounds {
+                min_x: s.x,
+                min_y: s.y,
+                max_x: s.x.saturating_add(s.width.min(i32::MAX as u32) as i32) - 1,
+                max_y: s.y.saturating_add(s.height.min(i32::MAX as u32) as i32) - 1,
+            };
+            raster_bounds = raster_bounds.and_then(|b| b.intersect(&scissor));
+        }
+        let flat = if state.shade_model == ShadeModel::Flat {
+            layout.color_components.min(fragment_varyings)
+        } else {
+            0
+        };
+        let context = DrawContext::new(
+            state,
+            draw.fragment,
+            fragment_varyings,
+            flat,
+            (transform.z_min, transform.z_max),
+            (target.depth.is_some(), target.stencil.is_some()),
+        );
+        let depth_resolution = match target.depth_format() {
+            Some(DepthFormat::D32F) => DepthResolution::Float,
+            _ => DepthResolution::Fixed(24),
+        };
+        Ok(DrawPlan {
+            draw: *draw,
+            pass,
+            layout,
+            context,
+            transform,
+            clip: ClipVolume::new(
+                (transform.cx, transform.cy),
+                (transform.hw, transform.hh),
+                state.depth_clamp,
+                layout.clip_distances,
+                layout.count,
+            ),
+            raster_bounds,
+            depth_resolution,
+            vertex_count: draw.attributes.len(),
+        })
+    }
+}
+
+/// What one front-end batch produced.
+struct BatchOutput {
+    draw: usize,
+    triangles: Vec<SetupTriangle>,
+    planes: Vec<Plane>,
+    /// Per tile, the indices of `triangles` that touch it, in submission order.
+    bins: Vec<Vec<u32>>,
+    stats: PassStats,
+}
+
+/// A small direct-mapped cache of shaded vertices.
+struct VertexCache {
+    keys: [u32; 32],
+    values: Box<[ShadedVertex; 32]>,
+}
+
+impl VertexCache {
+    fn new() -> Self {
+        VertexCache {
+            keys: [u32::MAX; 32],
+            values: Box::new([ShadedVertex::default(); 32]),
+        }
+    }
+
+    #[inline]
+    fn get(&mut self, plan: &DrawPlan<'_>, index: u32) -> ShadedVertex {
+        let slot = (index % 32) as usize;
+        if self.keys[slot] != index {
+            let mut v = ShadedVertex::default();
+            plan.draw
+                .vertex_program
+                .shade(plan.draw.attributes, index as usize, &mut v);
+            self.values[slot] = v;
+            self.keys[slot] = index;
+        }
+        self.values[slot]
+    }
+}
+
+fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32) -> BatchOutput {
+    let start = Instant::now();
+    let d = &plan.draws[batch.draw];
+    let mut out = BatchOutput {
+        draw: batch.draw,
+        triangles: Vec::new(),
+        planes: Vec::new(),
+        bins: (0..tiles_x * tiles_y).map(|_| Vec::new()).collect(),
+        stats: PassStats::default(),
+    };
+    out.stats.primitives_submitted = batch.count as u64;
+    let Some(raster_bounds) = d.raster_bounds else {
+        return out;
+    };
+    let layout = d.layout;
+    let params = SetupParams {
+        raster_bounds,
+        polygon_offset: &d.draw.state.polygon_offset,
+        depth_resolution: d.depth_resolution,
+        varyings: d.context.varyings,
+        flat: d.context.flat,
+    };
+    let flat_shading = d.draw.state.shade_model == ShadeModel::Flat;
+    let mut cache = VertexCache::new();
+    let mut polygon = [ShadedVertex::default(); MAX_CLIPPED_VERTICES];
+    let mut window = [WindowVertex::default(); MAX_CLIPPED_VERTICES];
+
+    for t in batch.first..batch.first + batch.count {
+        let positions = d.draw.topology.triangle(t);
+        let mut ids = [0u32; 3];
+        let mut valid = true;
+        for (k, &p) in positions.iter().enumerate() {
+            let id = match d.draw.indices {
+                Some(indices) => indices[p],
+                None => p as u32,
+            };
+            valid &= (id as usize) < d.vertex_count;
+            ids[k] = id;
+        }
+        if !valid {
+            out.stats.primitives_dropped += 1;
+            continue;
+        }
+        let mut tri = [
+            cache.get(d, ids[0]),
+            cache.get(d, ids[1]),
+            cache.get(d, ids[2]),
+        ];
+        if !all_finite(&tri) {
+            out.stats.primitives_dropped += 1;
+            continue;
+        }
+        if flat_shading {
+            // The provoking vertex (the last) gives every colour of the triangle (2.14.7).
+            let provoking = tri[2];
+            for v in &mut tri[..2] {
+                let cc = layout.color_components;
+                v.varyings[..cc].copy_from_slice(&provoking.varyings[..cc]);
+                if let Some(b) = layout.back_colors {
+                    v.varyings[b..b + cc].copy_from_slice(&provoking.varyings[b..b + cc]);
+                }
+            }
+        }
+        let Some(crossing) = d.clip.classify(&tri) else {
+            out.stats.primitives_culled += 1;
+            continue;
+        };
+        let n = if crossing == 0 {
+            polygon[..3].copy_from_slice(&tri);
+            3
+        } else {
+            out.stats.primitives_clipped += 1;
+            d.clip.clip(&tri, crossing, &mut polygon)
+        };
+        if n < 3 {
+            out.stats.primitives_culled += 1;
+            continue;
+        }
+        let mut projected = true;
+        for k in 0..n {
+            match project(&polygon[k], &d.transform) {
+                Some(w) => window[k] = w,
+                None => projected = false,
+            }
+        }
+        if !projected {
+            out.stats.primitives_dropped += 1;
+            continue;
+        }
+        let mut area = 0i64;
+        for k in 1..n - 1 {
+            area += doubled_area(&window[0], &window[k], &window[k + 1]);
+        }
+        if area == 0 {
+            out.stats.primitives_culled += 1;
+            continue;
+        }
+        let front_facing = is_front_facing(area, d.draw.state.front_face);
+        if is_culled(d.draw.state.cull, front_facing) {
+            out.stats.primitives_culled += 1;
+            continue;
+        }
+        if !front_facing {
+            if let Some(b) = layout.back_colors {
+                let cc = layout.color_components;
+                for v in &mut polygon[..n] {
+                    let back: [f32; MAX_VARYINGS] = v.varyings;
+                    v.varyings[..cc].copy_from_slice(&back[b..b + cc]);
+                }
+            }
+        }
+        for k in 1..n - 1 {
+            let Some(setup) = setup_triangle(
+                [&window[0], &window[k], &window[k + 1]],
+                [&polygon[0], &polygon[k], &polygon[k + 1]],
+                area,
+                front_facing,
+                &params,
+                &mut out.planes,
+            ) else {
+                continue;
+            };
+            let index = out.triangles.len() as u32;
+            bin_triangle(&setup, index, tiles_x, &mut out.bins);
+            out.triangles.push(setup);
+        }
+    }
+    out.stats.ms = start.elapsed().as_secs_f64() * 1000.0;
+    out
+}
+
+/// Adds a triangle to the bins of the tiles it may cover: tiles inside its bounds that are not
+/// wholly outside one of its edges.
+fn bin_triangle(tri: &SetupTriangle, index: u32, tiles_x: u32, bins: &mut [Vec<u32>]) {
+    let b = tri.bounds;
+    let t = TILE_SIZE as i32;
+    for ty in b.min_y / t..=b.max_y / t {
+        for tx in b.min_x / t..=b.max_x / t {
+            // The tile's pixel centres span [x0, x0 + 63] × [y0, y0 + 63].
+            let (x0, y0) = (tx * t, ty * t);
+            let outside = tri.edges.iter().any(|e| {
+                let c = e.at_pixel_center(x0, y0);
+                let span = (t as i64 - 1) * SUBPIXEL_ONE;
+                c + (e.a * span).max(0) + (e.b * span).max(0) < 0
+            });
+            if !outside {
+                bins[(ty as u32 * tiles_x + tx as u32) as usize].push(index);
+            }
+        }
+    }
+}
+
+struct TileResult {
+    worker: usize,
+    passes: Vec<PassStats>,
+}
+
+fn split_tiles(
+    target: &mut Framebuffer,
+    tiles_x: u32,
+    tile_count: usize,
+    width: u32,
+    height: u32,
+    stencil_bits: u32,
+) -> Vec<TileTargets<'_>> {
+    let mut colors: Vec<Option<ColorTile<'_>>> = match target.color.as_mut() {
+        Some(ColorBuffer::Rgba8(s)) => s.tiles_mut().map(|t| Some(ColorTile::Rgba8(t))).collect(),
+        Some(ColorBuffer::Rgba32F(s)) => {
+            s.tiles_mut().map(|t| Some(ColorTile::Rgba32F(t))).collect()
+        }
+        None => (0..tile_count).map(|_| None).collect(),
+    };
+    let mut depths: Vec<Option<DepthTile<'_>>> = match target.depth.as_mut() {
+        Some(DepthBuffer::D24(s)) => s.tiles_mut().map(|t| Some(DepthTile::D24(t))).collect(),
+        Some(DepthBuffer::D32F(s)) => s.tiles_mut().map(|t| Some(DepthTile::D32F(t))).collect(),
+        None => (0..tile_count).map(|_| None).collect(),
+    };
+    let mut stencils: Vec<Option<&mut [u32]>> = match target.stencil.as_mut() {
+        Some(s) => s.tiles_mut().map(Some).collect(),
+        None => (0..tile_count).map(|_| None).collect(),
+    };
+    let mut tiles = Vec::with_capacity(tile_count);
+    for index in 0..tile_count {
+        let tx = index as u32 % tiles_x;
+        let ty = index as u32 / tiles_x;
+        let x = (tx * TILE_SIZE) as i32;
+        let y = (ty * TILE_SIZE) as i32;
+        tiles.push(TileTargets {
+            x,
+            y,
+            bounds: PixelBounds {
+                min_x: x,
+                min_y: y,
+                max_x: (x + TILE_SIZE as i32).min(width as i32) - 1,
+                max_y: (y + TILE_SIZE as i32).min(height as i32) - 1,
+            },
+            color: colors[index].take(),
+            depth: depths[index].take(),
+            stencil: stencils[index].take(),
+            stencil_bits,
+        });
+    }
+    tiles
+}
+
+fn run_back_end(
+    plan: &FramePlan<'_>,
+    batches: &[BatchOutput],
+    tile: usize,
+    targets: &mut TileTargets<'_>,
+    pass_count: usize,
+) -> TileResult {
+    let mut passes = vec![PassStats::default(); pass_count];
+    let mut current = 0usize;
+    let mut started = Instant::now();
+    let region = targets.bounds;
+    for command in &plan.commands {
+        match command {
+            PlannedCommand::Pass(p) => {
+                if pass_count > 0 {
+                    passes[current].ms += started.elapsed().as_secs_f64() * 1000.0;
+                }
+                started = Instant::now();
+                current = *p;
+            }
+            PlannedCommand::Clear(clear, p) => {
+                current = *p;
+                clear_tile(clear, targets, &mut passes[current]);
+            }
+            PlannedCommand::Draw {
+                draw,
+                batches: range,
+            } => {
+                let d = &plan.draws[*draw];
+                current = d.pass;
+                let stats = &mut passes[current];
+                for out in &batches[range.clone()] {
+                    for &ti in &out.bins[tile] {
+                        let tri = &out.triangles[ti as usize];
+                        rasterize(tri, &region, |sx, sy, coverage| {
+                            shade_stamp(
+                                &d.context,
+                                tri,
+                                &out.planes,
+                                targets,
+                                sx,
+                                sy,
+                                coverage,
+                                stats,
+                            );
+                        });
+                    }
+                }
+            }
+        }
+    }
+    if pass_count > 0 {
+        passes[current].ms += started.elapsed().as_secs_f64() * 1000.0;
+    }
+    TileResult {
+        worker: rayon::current_thread_index().unwrap_or(0),
+        passes,
+    }
+}

@@ -169,7 +169,11 @@ plain_data! {
 impl StencilState {
     /// Both faces share one state, as with plain `glStencilFunc`/`glStencilOp`.
     pub fn both(face: StencilFaceState) -> Self {
-        StencilState { enabled: true, front: face, back: face }
+        StencilState {
+            enabled: true,
+            front: face,
+            back: face,
+        }
     }
 }
 
@@ -187,7 +191,11 @@ plain_data! {
 
 impl Default for DepthState {
     fn default() -> Self {
-        DepthState { test_enabled: false, compare: CompareFunction::Less, write_enabled: true }
+        DepthState {
+            test_enabled: false,
+            compare: CompareFunction::Less,
+            write_enabled: true,
+        }
     }
 }
 
@@ -347,7 +355,12 @@ plain_data! {
 impl BlendState {
     /// Enabled blending with one component for both RGB and alpha.
     pub fn uniform(component: BlendComponent) -> Self {
-        BlendState { enabled: true, color: component, alpha: component, constant: [0.0; 4] }
+        BlendState {
+            enabled: true,
+            color: component,
+            alpha: component,
+            constant: [0.0; 4],
+        }
     }
 }
 
@@ -367,9 +380,19 @@ plain_data! {
 
 impl ColorMask {
     /// Every channel written.
-    pub const ALL: ColorMask = ColorMask { r: true, g: true, b: true, a: true };
+    pub const ALL: ColorMask = ColorMask {
+        r: true,
+        g: true,
+        b: true,
+        a: true,
+    };
     /// No channel written (depth/stencil-only passes).
-    pub const NONE: ColorMask = ColorMask { r: false, g: false, b: false, a: false };
+    pub const NONE: ColorMask = ColorMask {
+        r: false,
+        g: false,
+        b: false,
+        a: false,
+    };
 
     /// The mask as four booleans in RGBA order.
     #[must_use]
@@ -404,7 +427,11 @@ plain_data! {
 
 impl Default for AlphaTestState {
     fn default() -> Self {
-        AlphaTestState { enabled: false, compare: CompareFunction::Always, reference: 0.0 }
+        AlphaTestState {
+            enabled: false,
+            compare: CompareFunction::Always,
+            reference: 0.0,
+        }
     }
 }
 
@@ -482,7 +509,12 @@ plain_data! {
 impl Rect {
     /// A rectangle from its lower-left corner and size.
     pub const fn new(x: i32, y: i32, width: u32, height: u32) -> Self {
-        Rect { x, y, width, height }
+        Rect {
+            x,
+            y,
+            width,
+            height,
+        }
     }
 }
 

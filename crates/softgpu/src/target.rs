@@ -65,7 +65,13 @@ impl<T: Copy> Surface<T> {
         let tiles_x = width.div_ceil(TILE_SIZE);
         let tiles_y = height.div_ceil(TILE_SIZE);
         let len = tiles_x as usize * tiles_y as usize * TILE_PIXELS;
-        Surface { width, height, tiles_x, tiles_y, data: vec![value; len] }
+        Surface {
+            width,
+            height,
+            tiles_x,
+            tiles_y,
+            data: vec![value; len],
+        }
     }
 
     /// Width in pixels.
@@ -76,6 +82,11 @@ impl<T: Copy> Surface<T> {
     /// Height in pixels.
     pub fn height(&self) -> u32 {
         self.height
+    }
+
+    /// Tiles across and down.
+    pub fn tiles(&self) -> (u32, u32) {
+        (self.tiles_x, self.tiles_y)
     }
 
     /// Index of pixel (x, y) (GL orientation: y = 0 is the bottom row) in the storage.
@@ -207,9 +218,19 @@ pub struct Framebuffer {
 impl Framebuffer {
     /// Creates the buffers, cleared to colour 0, depth 1 and stencil 0.
     pub fn new(descriptor: FramebufferDescriptor) -> Result<Self, TargetError> {
-        let FramebufferDescriptor { width, height, color, depth, stencil_bits } = descriptor;
+        let FramebufferDescriptor {
+            width,
+            height,
+            color,
+            depth,
+            stencil_bits,
+        } = descriptor;
         if width == 0 || height == 0 || width > MAX_TARGET_SIZE || height > MAX_TARGET_SIZE {
-            return Err(TargetError::InvalidSize { width, height, max: MAX_TARGET_SIZE });
+            return Err(TargetError::InvalidSize {
+                width,
+                height,
+                max: MAX_TARGET_SIZE,
+            });
         }
         if stencil_bits > MAX_STENCIL_BITS {
             return Err(TargetError::InvalidStencilBits { bits: stencil_bits });
@@ -361,11 +382,17 @@ mod tests {
     #[test]
     fn sizes_are_validated() {
         let bad = FramebufferDescriptor::rgba8_d24_s8(0, 10);
-        assert!(matches!(Framebuffer::new(bad), Err(TargetError::InvalidSize { .. })));
+        assert!(matches!(
+            Framebuffer::new(bad),
+            Err(TargetError::InvalidSize { .. })
+        ));
         let huge = FramebufferDescriptor::rgba8_d24_s8(MAX_TARGET_SIZE + 1, 10);
         assert!(Framebuffer::new(huge).is_err());
         let mut s33 = FramebufferDescriptor::rgba8_d24_s8(4, 4);
         s33.stencil_bits = 33;
-        assert!(matches!(Framebuffer::new(s33), Err(TargetError::InvalidStencilBits { bits: 33 })));
+        assert!(matches!(
+            Framebuffer::new(s33),
+            Err(TargetError::InvalidStencilBits { bits: 33 })
+        ));
     }
 }
