@@ -399,8 +399,8 @@ fn rgb(c: [f32; 4]) -> Vec3 {
 
 /// Clamps each component to [0, 1] (2.14.6); NaN becomes 0.
 fn clamp_color(c: [f32; 4]) -> [f32; 4] {
-    // `max` returns the non-NaN operand, so NaN maps to 0.
-    c.map(|x| x.max(0.0).min(1.0))
+    // Written out rather than `clamp`, which keeps NaN (and -0.0).
+    c.map(|x| if x > 0.0 { x.min(1.0) } else { 0.0 })
 }
 
 #[cfg(test)]

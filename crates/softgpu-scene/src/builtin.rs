@@ -1,0 +1,274 @@
+//! Built-in scenes, by the names of the `softgpu` command's contract (CLI.md).
+
+use glam::{Mat4, Vec3};
+use softgpu::{
+    BlendComponent, BlendState, ClearCommand, ColorMask, CompareFunction, CullMode, FixedFunction,
+    FramebufferDescriptor, Light, LightingState, Material, RenderState, ShadeModel,
+    StencilFaceState, StencilOperation, StencilState,
+};
+
+use crate::mesh::{disc, ground_grid, quad, uv_sphere};
+use crate::{Scene, Step};
+
+/// A built-in scene's name and description.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BuiltinInfo {
+    /// The name after `builtin:`.
+    pub name: &'static str,
+    /// What it shows and what to look for.
+    pub description: &'static str,
+    /// Default size.
+    pub size: (u32, u32),
+}
+
+/// Every built-in scene.
+pub const BUILTINS: &[BuiltinInfo] = &[BuiltinInfo {
+    name: "raster-smoke",
+    description: "Clipping, depth, stencil and blending on simple geometry: a flat-shaded checker \
+        ground clipped by the near plane, two quads interpenetrating along a straight depth-tested \
+        seam, a lit sphere cut open by a user clip plane (two-sided lighting shows its orange inside), \
+        a star-shaped stencil window tinting what is behind it, and three additive discs mixing to white.",
+    size: (320, 180),
+}];
+
+/// Builds the built-in scene `name` at `size` (its default size when `None`).
+pub fn builtin(name: &str, size: Option<(u32, u32)>) -> Option<Scene> {
+    let info = BUILTINS.iter().find(|b| b.name == name)?;
+    let (w, h) = size.unwrap_or(info.size);
+    match info.name {
+        "raster-smoke" => Some(raster_smoke(info, w, h)),
+        _ => None,
+    }
+}
+
+fn raster_smoke(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
+    let aspect = width as f32 / height as f32;
+    let projection = Mat4::perspective_rh_gl(45f32.to_radians(), aspect, 0.5, 50.0);
+    let view = Mat4::look_at_rh(Vec3::new(0.0, 1.6, 4.2), Vec3::new(0.0, 0.4, 0.0), Vec3::Y);
+    let screen = Mat4::orthographic_rh_gl(-aspect, aspect, -1.0, 1.0, -1.0, 1.0);
+
+    let lighting = LightingState {
+        enabled: true,
+        lights: vec![
+            Light {
+                enabled: true,
+                diffuse: [0.9, 0.9, 0.85, 1.0],
+                specular: [1.0, 1.0, 1.0, 1.0],
+                position: [0.4, 0.8, 0.6, 0.0],
+                ..Default::default()
+            },
+            Light {
+                enabled: true,
+                diffuse: [0.3, 0.4, 0.9, 1.0],
+                position: [-2.0, 0.5, 1.0, 1.0],
+                linear_attenuation: 0.3,
+                ..Default::default()
+            },
+        ],
+        two_sided: true,
+        front: Material {
+            diffuse: [0.3, 0.75, 0.4, 1.0],
+            specular: [0.6, 0.6, 0.6, 1.0],
+            shininess: 32.0,
+            ..Default::default()
+        },
+        back: Material {
+            ambient: [0.6, 0.3, 0.1, 1.0],
+            diffuse: [1.0, 0.5, 0.1, 1.0],
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let sphere_model = Mat4::from_translation(Vec3::new(-0.9, 0.6, 0.3));
+    // Keep the part of the sphere below a tilted plane through its centre (eye coordinates).
+    let plane_world = glam::Vec4::new(0.3, -1.0, -0.6, 0.0);
+    let eye_from_world = view;
+    let plane_object = plane_world; // through the sphere's centre in its own frame
+    let eye_from_object = eye_from_world * sphere_model;
+    let plane_eye = eye_from_object.inverse().transpose() * plane_object;
+
+    let programs = vec![
+        FixedFunction::new(view, projection),
+        FixedFunction {
+            eye_from_object,
+            clip_from_eye: projection,
+            lighting,
+            clip_planes: vec![plane_eye.to_array()],
+        },
+        FixedFunction::new(Mat4::IDENTITY, screen),
+    ];
+    let meshes = vec![
+        ground_grid(12.0, 24, |i, j| {
+            if (i + j) % 2 == 0 {
+                [0.75, 0.72, 0.65, 1.0]
+            } else {
+                [0.25, 0.28, 0.33, 1.0]
+            }
+        }),
+        quad(
+            [
+                [0.2, 0.0, -0.6],
+                [1.6, 0.0, 0.4],
+                [1.6, 1.3, 0.4],
+                [0.2, 1.3, -0.6],
+            ],
+            [
+                [0.9, 0.2, 0.2, 1.0],
+                [0.9, 0.2, 0.2, 1.0],
+                [1.0, 0.6, 0.5, 1.0],
+                [1.0, 0.6, 0.5, 1.0],
+            ],
+        ),
+        quad(
+            [
+                [0.2, 0.0, 0.4],
+                [1.6, 0.0, -0.6],
+                [1.6, 1.3, -0.6],
+                [0.2, 1.3, 0.4],
+            ],
+            [
+                [0.2, 0.3, 0.9, 1.0],
+                [0.2, 0.3, 0.9, 1.0],
+                [0.5, 0.7, 1.0, 1.0],
+                [0.5, 0.7, 1.0, 1.0],
+            ],
+        ),
+        uv_sphere(0.6, 32, 16, [1.0; 4]),
+        disc([-aspect + 0.45, 0.5], 0.38, 0.16, 5, 0.0, [1.0; 4]),
+        quad(
+            [
+                [-aspect, -1.0, 0.0],
+                [aspect, -1.0, 0.0],
+                [aspect, 1.0, 0.0],
+                [-aspect, 1.0, 0.0],
+            ],
+            [[1.0, 0.85, 0.1, 0.55]; 4],
+        ),
+        disc(
+            [aspect - 0.55, 0.62],
+            0.22,
+            0.0,
+            48,
+            0.0,
+            [0.8, 0.1, 0.1, 1.0],
+        ),
+        disc(
+            [aspect - 0.43, 0.42],
+            0.22,
+            0.0,
+            48,
+            0.0,
+            [0.1, 0.8, 0.1, 1.0],
+        ),
+        disc(
+            [aspect - 0.67, 0.42],
+            0.22,
+            0.0,
+            48,
+            0.0,
+            [0.1, 0.1, 0.8, 1.0],
+        ),
+    ];
+
+    let depth_tested = {
+        let mut s = RenderState::default();
+        s.depth.test_enabled = true;
+        s
+    };
+    let ground = RenderState {
+        shade_model: ShadeModel::Flat,
+        cull: CullMode::Back,
+        ..depth_tested
+    };
+    let sphere = RenderState {
+        cull: CullMode::None,
+        ..depth_tested
+    };
+    let stencil_mark = RenderState {
+        color_mask: ColorMask::NONE,
+        stencil: StencilState::both(StencilFaceState {
+            compare: CompareFunction::Always,
+            reference: 1,
+            pass_op: StencilOperation::Replace,
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    let stencil_window = RenderState {
+        stencil: StencilState::both(StencilFaceState {
+            compare: CompareFunction::Equal,
+            reference: 1,
+            ..Default::default()
+        }),
+        blend: BlendState::uniform(BlendComponent::OVER),
+        ..Default::default()
+    };
+    let additive = RenderState {
+        blend: BlendState::uniform(BlendComponent::ADDITIVE),
+        ..Default::default()
+    };
+
+    let steps = vec![
+        Step::Pass("clear".into()),
+        Step::Clear(ClearCommand::all([0.05, 0.05, 0.08, 1.0], 1.0, 0)),
+        Step::Pass("ground".into()),
+        Step::Draw {
+            mesh: 0,
+            program: 0,
+            state: ground,
+        },
+        Step::Pass("depth".into()),
+        Step::Draw {
+            mesh: 1,
+            program: 0,
+            state: depth_tested,
+        },
+        Step::Draw {
+            mesh: 2,
+            program: 0,
+            state: depth_tested,
+        },
+        Step::Pass("lit-sphere".into()),
+        Step::Draw {
+            mesh: 3,
+            program: 1,
+            state: sphere,
+        },
+        Step::Pass("stencil-mask".into()),
+        Step::Draw {
+            mesh: 4,
+            program: 2,
+            state: stencil_mark,
+        },
+        Step::Pass("stencil-window".into()),
+        Step::Draw {
+            mesh: 5,
+            program: 2,
+            state: stencil_window,
+        },
+        Step::Pass("blend".into()),
+        Step::Draw {
+            mesh: 6,
+            program: 2,
+            state: additive,
+        },
+        Step::Draw {
+            mesh: 7,
+            program: 2,
+            state: additive,
+        },
+        Step::Draw {
+            mesh: 8,
+            program: 2,
+            state: additive,
+        },
+    ];
+    Scene {
+        name: info.name.to_string(),
+        description: info.description.to_string(),
+        framebuffer: FramebufferDescriptor::rgba8_d24_s8(width, height),
+        meshes,
+        programs,
+        steps,
+    }
+}

@@ -1,0 +1,119 @@
+//! A scene: meshes, vertex programs and an ordered list of passes, clears and draws.
+
+use softgpu::{
+    ClearCommand, Command, Draw, FixedFunction, FragmentStage, FrameStats, Framebuffer,
+    FramebufferDescriptor, RenderError, RenderState, Renderer, TargetError, Topology,
+    VertexAttributes,
+};
+use thiserror::Error;
+
+/// Errors rendering a scene.
+#[derive(Debug, Error)]
+pub enum SceneError {
+    /// The render target could not be made.
+    #[error("scene '{scene}': {source}")]
+    Target {
+        /// The scene.
+        scene: String,
+        /// Why.
+        source: TargetError,
+    },
+    /// The renderer rejected the work.
+    #[error("scene '{scene}': {source}")]
+    Render {
+        /// The scene.
+        scene: String,
+        /// Why.
+        source: RenderError,
+    },
+}
+
+/// Vertex arrays with optional indices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mesh {
+    /// The vertices.
+    pub attributes: VertexAttributes,
+    /// Indices, or `None` to draw the vertices in order.
+    pub indices: Option<Vec<u32>>,
+    /// How the vertices form triangles.
+    pub topology: Topology,
+}
+
+/// One step of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Step {
+    /// A named pass.
+    Pass(String),
+    /// A clear.
+    Clear(ClearCommand),
+    /// Draws mesh `mesh` with fixed-function program `program` and `state`.
+    Draw {
+        /// Index into [`Scene::meshes`].
+        mesh: usize,
+        /// Index into [`Scene::programs`].
+        program: usize,
+        /// Raster and fragment state.
+        state: RenderState,
+    },
+}
+
+/// A renderable scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// Name (the built-in name for built-ins).
+    pub name: String,
+    /// What it shows and what to look for.
+    pub description: String,
+    /// Render target formats and size.
+    pub framebuffer: FramebufferDescriptor,
+    /// The meshes.
+    pub meshes: Vec<Mesh>,
+    /// The fixed-function vertex stages.
+    pub programs: Vec<FixedFunction>,
+    /// What to do, in order.
+    pub steps: Vec<Step>,
+}
+
+impl Scene {
+    /// The pipeline commands of the scene, borrowing its data.
+    pub fn commands(&self) -> Vec<Command<'_>> {
+        self.steps
+            .iter()
+            .map(|step| match step {
+                Step::Pass(name) => Command::Pass(name),
+                Step::Clear(clear) => Command::Clear(*clear),
+                Step::Draw {
+                    mesh,
+                    program,
+                    state,
+                } => {
+                    let mesh = &self.meshes[*mesh];
+                    Command::Draw(Draw {
+                        state: *state,
+                        vertex_program: &self.programs[*program],
+                        fragment: FragmentStage::Color,
+                        attributes: &mesh.attributes,
+                        topology: mesh.topology,
+                        indices: mesh.indices.as_deref(),
+                    })
+                }
+            })
+            .collect()
+    }
+
+    /// Renders the scene once into a new framebuffer.
+    pub fn render(&self, renderer: &Renderer) -> Result<(Framebuffer, FrameStats), SceneError> {
+        let mut target =
+            Framebuffer::new(self.framebuffer).map_err(|source| SceneError::Target {
+                scene: self.name.clone(),
+                source,
+            })?;
+        let stats = renderer
+            .render(&mut target, &self.commands())
+            .map_err(|source| SceneError::Render {
+                scene: self.name.clone(),
+                source,
+            })?;
+        Ok((target, stats))
+    }
+}
