@@ -34,6 +34,8 @@ pub enum Tolerance {
         max_fraction: f64,
         /// Largest per-channel difference in pixels that count as equal.
         max_channel_diff: u8,
+        /// Largest depth difference that counts as equal, in D24 steps or f32 ULPs.
+        max_depth_diff: u32,
     },
 }
 

@@ -2,3 +2,6 @@
 //! real OpenGL (tools/ref-gl), and compared.
 pub mod case;
 pub use case::*;
+pub mod generate;
+pub mod run;
+pub use run::{compare, run_softgpu, Comparison};

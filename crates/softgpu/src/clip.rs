@@ -72,24 +72,9 @@ impl ClipVolume {
         let (hw, hh) = half_size;
         let l = GUARD_BAND_PIXELS;
         // Window x = cx + hw·x/w must lie in [−L, L]: (L − cx)·w − hw·x ≥ 0 and (L + cx)·w + hw·x ≥ 0.
-        let mut planes = vec![
-            ClipPlane::Clip {
-                coefficients: [-hw, 0.0, 0.0, l - cx],
-                constant: 0.0,
-            },
-            ClipPlane::Clip {
-                coefficients: [hw, 0.0, 0.0, l + cx],
-                constant: 0.0,
-            },
-            ClipPlane::Clip {
-                coefficients: [0.0, -hh, 0.0, l - cy],
-                constant: 0.0,
-            },
-            ClipPlane::Clip {
-                coefficients: [0.0, hh, 0.0, l + cy],
-                constant: 0.0,
-            },
-        ];
+        // Depth planes first: the guard band then cuts the far-flung vertices they create, which
+        // keeps window coordinates, and the planes set up from them, precise.
+        let mut planes = Vec::with_capacity(6 + MAX_CLIP_PLANES);
         if depth_clamp {
             planes.push(ClipPlane::Clip {
                 coefficients: [0.0, 0.0, 0.0, 1.0],
@@ -106,6 +91,24 @@ impl ClipVolume {
                 constant: 0.0,
             });
         }
+        planes.extend([
+            ClipPlane::Clip {
+                coefficients: [-hw, 0.0, 0.0, l - cx],
+                constant: 0.0,
+            },
+            ClipPlane::Clip {
+                coefficients: [hw, 0.0, 0.0, l + cx],
+                constant: 0.0,
+            },
+            ClipPlane::Clip {
+                coefficients: [0.0, -hh, 0.0, l - cy],
+                constant: 0.0,
+            },
+            ClipPlane::Clip {
+                coefficients: [0.0, hh, 0.0, l + cy],
+                constant: 0.0,
+            },
+        ]);
         let distances = user_planes.min(MAX_CLIP_PLANES);
         planes.extend((0..distances).map(ClipPlane::User));
         ClipVolume {

@@ -12,8 +12,9 @@ use crate::command::{Command, Draw, FragmentStage};
 use crate::error::RenderError;
 use crate::raster::rasterize;
 use crate::setup::{
-    doubled_area, is_culled, is_front_facing, project, setup_triangle, DepthResolution,
-    PixelBounds, Plane, SetupParams, SetupTriangle, WindowTransform, WindowVertex, SUBPIXEL_ONE,
+    doubled_area, is_culled, is_front_facing, primitive_planes, project, setup_triangle,
+    DepthResolution, PixelBounds, Plane, SetupParams, SetupTriangle, WindowTransform, WindowVertex,
+    SUBPIXEL_ONE,
 };
 use crate::state::{ShadeModel, Viewport};
 use crate::stats::{FrameStats, PassStats};
@@ -471,20 +472,49 @@ fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32
         if !front_facing {
             if let Some(b) = layout.back_colors {
                 let cc = layout.color_components;
-                for v in &mut polygon[..n] {
+                for v in &mut tri {
                     let back: [f32; MAX_VARYINGS] = v.varyings;
                     v.varyings[..cc].copy_from_slice(&back[b..b + cc]);
                 }
             }
         }
+        let window_z: [f32; MAX_CLIPPED_VERTICES] =
+            std::array::from_fn(|k| if k < n { window[k].z } else { 0.0 });
+        // Planes are referenced to the middle of the visible part of the polygon's bounds, so
+        // that f32 evaluation stays precise even for polygons reaching into the guard band.
+        let (mut lo_x, mut lo_y, mut hi_x, mut hi_y) = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
+        for w in &window[..n] {
+            lo_x = lo_x.min(w.xf);
+            lo_y = lo_y.min(w.yf);
+            hi_x = hi_x.max(w.xf);
+            hi_y = hi_y.max(w.yf);
+        }
+        let clamp_x =
+            |x: f32| x.clamp(raster_bounds.min_x as f32, raster_bounds.max_x as f32 + 1.0);
+        let clamp_y =
+            |y: f32| y.clamp(raster_bounds.min_y as f32, raster_bounds.max_y as f32 + 1.0);
+        let reference = (
+            (clamp_x(lo_x) + clamp_x(hi_x)) * 0.5,
+            (clamp_y(lo_y) + clamp_y(hi_y)) * 0.5,
+        );
+        let Some(planes) = primitive_planes(
+            &tri,
+            &d.transform,
+            reference,
+            &window_z[..n],
+            &params,
+            &mut out.planes,
+        ) else {
+            out.stats.primitives_culled += 1;
+            continue;
+        };
         for k in 1..n - 1 {
             let Some(setup) = setup_triangle(
                 [&window[0], &window[k], &window[k + 1]],
-                [&polygon[0], &polygon[k], &polygon[k + 1]],
                 area,
                 front_facing,
-                &params,
-                &mut out.planes,
+                &raster_bounds,
+                &planes,
             ) else {
                 continue;
             };

@@ -34,11 +34,12 @@ impl Edge {
 }
 
 /// Whether samples exactly on a directed edge of a counter-clockwise triangle (y up) belong to the
-/// triangle: left edges (going down) and top edges (horizontal, going left), the top-left rule in
-/// GL's window coordinates. The rule matches Mesa llvmpipe, measured by `tools/ref-gl`'s tests.
+/// triangle: left edges (going down) and bottom edges (horizontal, going right). This is the
+/// bottom-left rule in GL's window coordinates (Direct3D's top-left rule seen with y flipped), the
+/// rule Mesa llvmpipe applies; `tools/ref-gl`'s tests measure it on edges through pixel centres.
 #[inline(always)]
 pub fn edge_owns_boundary(dx: i64, dy: i64) -> bool {
-    dy < 0 || (dy == 0 && dx < 0)
+    dy < 0 || (dy == 0 && dx > 0)
 }
 
 /// A value linear in window space: at the centre of pixel (X, Y) it is
@@ -112,6 +113,10 @@ pub struct WindowVertex {
     pub x: i64,
     /// y in subpixel units.
     pub y: i64,
+    /// x in pixels before snapping (attribute planes use the unsnapped position, as Mesa does).
+    pub xf: f32,
+    /// y in pixels before snapping.
+    pub yf: f32,
     /// Window z.
     pub z: f32,
     /// 1 / clip w.
@@ -135,6 +140,8 @@ pub fn project(v: &ShadedVertex, t: &WindowTransform) -> Option<WindowVertex> {
     Some(WindowVertex {
         x: (xw * SUBPIXEL_ONE as f32).round_ties_even() as i64,
         y: (yw * SUBPIXEL_ONE as f32).round_ties_even() as i64,
+        xf: xw,
+        yf: yw,
         z: zw,
         inv_w,
     })
@@ -212,18 +219,6 @@ pub struct SetupTriangle {
     pub varying_planes: u32,
 }
 
-/// The slopes of a value given at three window positions (pixels): (∂/∂x, ∂/∂y).
-#[inline(always)]
-fn gradient(p: &[(f64, f64); 3], v: [f64; 3], inv_det: f64) -> (f64, f64) {
-    let (x0, y0) = p[0];
-    let (x1, y1) = p[1];
-    let (x2, y2) = p[2];
-    let (d1, d2) = (v[1] - v[0], v[2] - v[0]);
-    let dx = (d1 * (y2 - y0) - d2 * (y1 - y0)) * inv_det;
-    let dy = (d2 * (x1 - x0) - d1 * (x2 - x0)) * inv_det;
-    (dx, dy)
-}
-
 /// The polygon offset of a triangle with depth slopes (dzdx, dzdy) (eq. 3.9–3.11, with the
 /// max-slope approximation of m). `r` is the minimum resolvable depth difference of the buffer.
 #[inline]
@@ -245,7 +240,9 @@ pub fn polygon_offset(state: &PolygonOffsetState, dzdx: f32, dzdy: f32, r: f32) 
 /// How the minimum resolvable depth difference r is found (3.5.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DepthResolution {
-    /// Fixed point with this many bits: r = 1 / (2^bits − 1).
+    /// Fixed point with this many bits: r = 2 / (2^bits − 1), two steps of the buffer. GL leaves
+    /// r to the implementation (3.5.5: the smallest offset *guaranteed* to be resolvable); with
+    /// window z in f32 one step can be lost to rounding near 1.0, so softgpu takes two, as Mesa does.
     Fixed(u32),
     /// Float depth: r = 2^(e − 23) for the largest exponent e of the triangle's z.
     Float,
@@ -254,7 +251,7 @@ pub enum DepthResolution {
 impl DepthResolution {
     fn r(self, z: [f32; 3]) -> f32 {
         match self {
-            DepthResolution::Fixed(bits) => 1.0 / ((1u64 << bits) - 1) as f32,
+            DepthResolution::Fixed(bits) => 2.0 / ((1u64 << bits) - 1) as f32,
             DepthResolution::Float => {
                 let zmax = z.iter().fold(0.0f32, |m, z| m.max(z.abs()));
                 if zmax == 0.0 {
@@ -283,29 +280,124 @@ pub struct SetupParams<'a> {
     pub flat: usize,
 }
 
-/// Sets up one counter-clockwise-or-clockwise triangle of window vertices (with the clipped
-/// vertices carrying their varyings). `polygon_sign` is the sign of the area of the polygon the
-/// triangle came from: a sub-triangle whose snapped area disagrees (a sliver flipped by snapping)
-/// or is zero is dropped. Planes are appended to `planes`.
-#[allow(clippy::too_many_arguments)]
-pub fn setup_triangle(
-    w: [&WindowVertex; 3],
-    v: [&ShadedVertex; 3],
-    polygon_sign: i64,
-    front_facing: bool,
+/// The interpolation planes of one primitive, shared by every triangle clipping makes of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrimitivePlanes {
+    /// Reference point of the planes, in pixels.
+    pub ref_x: f32,
+    /// Reference point of the planes, in pixels.
+    pub ref_y: f32,
+    /// Window z with polygon offset.
+    pub z: Plane,
+    /// 1 / w.
+    pub inv_w: Plane,
+    /// Index of the first varying plane (a/w, or a for flat varyings) in the plane arena.
+    pub varying_planes: u32,
+}
+
+/// Builds the planes of a primitive from its three clip-space vertices, before clipping
+/// (homogeneous rasterization, Olano and Greer 1997). With M the 3×3 matrix of rows (x, y, w)
+/// and b = (X, Y, 1)·M⁻¹ at NDC position (X, Y): 1/w = Σ bᵢ, a/w = Σ bᵢ·aᵢ and z/w = Σ bᵢ·zᵢ.
+/// This is exact for vertices behind the eye or at infinity (w ≤ 0), where projected vertices
+/// would be meaningless, and needs no clipped vertex. `window_z` are the window depths of the
+/// clipped polygon (for the float-depth offset unit); (ref_x, ref_y) is a window position near
+/// the primitive. Returns `None` when the primitive is seen edge-on.
+pub fn primitive_planes(
+    tri: &[ShadedVertex; 3],
+    t: &WindowTransform,
+    reference: (f32, f32),
+    window_z: &[f32],
     params: &SetupParams<'_>,
     planes: &mut Vec<Plane>,
+) -> Option<PrimitivePlanes> {
+    let m = tri.map(|v| [v.clip[0] as f64, v.clip[1] as f64, v.clip[3] as f64]);
+    let cof =
+        |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+    // Adjugate of M (inverse times determinant): inv[i][j] = cofactor(j, i).
+    let adj = [
+        [cof(1, 2, 1, 2), -cof(0, 2, 1, 2), cof(0, 1, 1, 2)],
+        [-cof(1, 2, 0, 2), cof(0, 2, 0, 2), -cof(0, 1, 0, 2)],
+        [cof(1, 2, 0, 1), -cof(0, 2, 0, 1), cof(0, 1, 0, 1)],
+    ];
+    let det = m[0][0] * adj[0][0] + m[0][1] * adj[1][0] + m[0][2] * adj[2][0];
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let (rx, ry) = (reference.0 as f64, reference.1 as f64);
+    let (cx, cy, hw, hh) = (t.cx as f64, t.cy as f64, t.hw as f64, t.hh as f64);
+    if hw == 0.0 || hh == 0.0 {
+        return None;
+    }
+    // The plane of Σ bᵢ·uᵢ, in window pixels around the reference point.
+    let plane = |u: [f64; 3], scale: f64, bias: f64| {
+        let mut g = [0.0f64; 3];
+        for (row, gr) in g.iter_mut().enumerate() {
+            *gr = (adj[row][0] * u[0] + adj[row][1] * u[1] + adj[row][2] * u[2]) * inv_det;
+        }
+        let (fx, fy, f0) = (g[0] / hw, g[1] / hh, g[2]);
+        let at_ref = f0 + g[0] * (rx - cx) / hw + g[1] * (ry - cy) / hh;
+        Plane {
+            c0: (at_ref * scale + bias) as f32,
+            dx: (fx * scale) as f32,
+            dy: (fy * scale) as f32,
+        }
+    };
+    let mut z = plane(
+        tri.map(|v| v.clip[2] as f64),
+        t.z_scale as f64,
+        t.z_bias as f64,
+    );
+    let zs = [
+        window_z.iter().copied().fold(0.0f32, |a, z| a.max(z.abs())),
+        0.0,
+        0.0,
+    ];
+    z.c0 += polygon_offset(
+        params.polygon_offset,
+        z.dx,
+        z.dy,
+        params.depth_resolution.r(zs),
+    );
+    let inv_w = plane([1.0; 3], 1.0, 0.0);
+    let varying_planes = planes.len() as u32;
+    for k in 0..params.varyings {
+        if k < params.flat {
+            planes.push(Plane {
+                c0: tri[2].varyings[k],
+                dx: 0.0,
+                dy: 0.0,
+            });
+        } else {
+            planes.push(plane(tri.map(|v| v.varyings[k] as f64), 1.0, 0.0));
+        }
+    }
+    Some(PrimitivePlanes {
+        ref_x: reference.0,
+        ref_y: reference.1,
+        z,
+        inv_w,
+        varying_planes,
+    })
+}
+
+/// Sets up one triangle of window vertices: edges with the fill rule and bounds; the planes come
+/// from its primitive. `polygon_sign` is the sign of the area of the polygon the triangle came
+/// from: a sub-triangle whose snapped area disagrees (a sliver flipped by snapping) or is zero is
+/// dropped.
+pub fn setup_triangle(
+    w: [&WindowVertex; 3],
+    polygon_sign: i64,
+    front_facing: bool,
+    raster_bounds: &PixelBounds,
+    planes: &PrimitivePlanes,
 ) -> Option<SetupTriangle> {
     let area = doubled_area(w[0], w[1], w[2]);
     if area == 0 || (area > 0) != (polygon_sign > 0) {
         return None;
     }
     // Orient counter-clockwise for the edge functions.
-    let (w, v) = if area > 0 {
-        (w, v)
-    } else {
-        ([w[0], w[2], w[1]], [v[0], v[2], v[1]])
-    };
+    let w = if area > 0 { w } else { [w[0], w[2], w[1]] };
 
     let mut edges = [Edge { a: 0, b: 0, c: 0 }; 3];
     for k in 0..3 {
@@ -326,66 +418,24 @@ pub fn setup_triangle(
     let max_y = w.iter().map(|p| p.y).max().unwrap_or(0);
     let ceil_div = |a: i64| -((-(a - SUBPIXEL_HALF)).div_euclid(SUBPIXEL_ONE));
     let floor_div = |a: i64| (a - SUBPIXEL_HALF).div_euclid(SUBPIXEL_ONE);
+    let to_i32 = |a: i64| a.clamp(i32::MIN as i64, i32::MAX as i64) as i32;
     let bounds = PixelBounds {
-        min_x: ceil_div(min_x).clamp(i32::MIN as i64, i32::MAX as i64) as i32,
-        min_y: ceil_div(min_y).clamp(i32::MIN as i64, i32::MAX as i64) as i32,
-        max_x: floor_div(max_x).clamp(i32::MIN as i64, i32::MAX as i64) as i32,
-        max_y: floor_div(max_y).clamp(i32::MIN as i64, i32::MAX as i64) as i32,
+        min_x: to_i32(ceil_div(min_x)),
+        min_y: to_i32(ceil_div(min_y)),
+        max_x: to_i32(floor_div(max_x)),
+        max_y: to_i32(floor_div(max_y)),
     }
-    .intersect(&params.raster_bounds)?;
-
-    let one = SUBPIXEL_ONE as f64;
-    let pos = [
-        (w[0].x as f64 / one, w[0].y as f64 / one),
-        (w[1].x as f64 / one, w[1].y as f64 / one),
-        (w[2].x as f64 / one, w[2].y as f64 / one),
-    ];
-    let inv_det = one * one / area as f64;
-    let plane_of = |values: [f64; 3]| {
-        let (dx, dy) = gradient(&pos, values, inv_det);
-        Plane {
-            c0: values[0] as f32,
-            dx: dx as f32,
-            dy: dy as f32,
-        }
-    };
-
-    let zs = [w[0].z, w[1].z, w[2].z];
-    let mut z = plane_of(zs.map(f64::from));
-    z.c0 += polygon_offset(
-        params.polygon_offset,
-        z.dx,
-        z.dy,
-        params.depth_resolution.r(zs),
-    );
-    let inv_w = plane_of([w[0].inv_w as f64, w[1].inv_w as f64, w[2].inv_w as f64]);
-
-    let varying_planes = planes.len() as u32;
-    for k in 0..params.varyings {
-        if k < params.flat {
-            planes.push(Plane {
-                c0: v[0].varyings[k],
-                dx: 0.0,
-                dy: 0.0,
-            });
-        } else {
-            planes.push(plane_of([
-                v[0].varyings[k] as f64 * w[0].inv_w as f64,
-                v[1].varyings[k] as f64 * w[1].inv_w as f64,
-                v[2].varyings[k] as f64 * w[2].inv_w as f64,
-            ]));
-        }
-    }
+    .intersect(raster_bounds)?;
 
     Some(SetupTriangle {
         edges,
         bounds,
-        ref_x: pos[0].0 as f32,
-        ref_y: pos[0].1 as f32,
-        z,
-        inv_w,
+        ref_x: planes.ref_x,
+        ref_y: planes.ref_y,
+        z: planes.z,
+        inv_w: planes.inv_w,
         front_facing,
-        varying_planes,
+        varying_planes: planes.varying_planes,
     })
 }
 
@@ -416,13 +466,16 @@ mod tests {
     #[test]
     fn float_depth_resolution_tracks_the_exponent() {
         assert_eq!(DepthResolution::Float.r([0.5, 0.25, 0.75]), 2f32.powi(-24));
-        assert_eq!(DepthResolution::Fixed(24).r([0.0; 3]), 1.0 / 16_777_215.0);
+        assert_eq!(DepthResolution::Fixed(24).r([0.0; 3]), 2.0 / 16_777_215.0);
     }
 
     #[test]
-    fn pixel_centre_on_a_left_edge_belongs_to_the_triangle() {
-        // Vertical edge at x = 2.5 going down (a left edge of a CCW triangle).
+    fn left_and_bottom_edges_own_their_pixel_centres() {
+        // In a CCW triangle with y up: left edges go down, right edges go up, bottom edges go
+        // right and top edges go left.
         assert!(edge_owns_boundary(0, -256));
         assert!(!edge_owns_boundary(0, 256));
+        assert!(edge_owns_boundary(256, 0));
+        assert!(!edge_owns_boundary(-256, 0));
     }
 }

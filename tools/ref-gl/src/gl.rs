@@ -1,0 +1,424 @@
+//! The GL entry points ref-gl calls, loaded through `OSMesaGetProcAddress`, and GL enum values.
+//!
+//! Every method is an `unsafe` call into GL: the context that owns the table must be current on
+//! the calling thread, and pointer arguments must be valid for what GL reads or writes.
+
+#![allow(clippy::too_many_arguments)]
+
+use std::ffi::{c_void, CStr};
+
+use crate::RefGlError;
+
+pub type GLenum = u32;
+pub type GLbitfield = u32;
+pub type GLboolean = u8;
+pub type GLint = i32;
+pub type GLuint = u32;
+pub type GLsizei = i32;
+pub type GLsizeiptr = isize;
+pub type GLfloat = f32;
+pub type GLdouble = f64;
+
+/// `glPolygonOffsetClampEXT`, which may be missing.
+type PolygonOffsetClamp = unsafe extern "system" fn(GLfloat, GLfloat, GLfloat);
+/// `glGetQueryObjectui64v`, which may be missing.
+type GetQueryObjectUi64v = unsafe extern "system" fn(GLuint, GLenum, *mut u64);
+
+/// Declares the function table: `"glName" fn method(args) -> ret;` becomes a private field holding
+/// the pointer and a public `unsafe fn method` that calls it.
+macro_rules! gl_api {
+    ($( $gl_name:literal fn $method:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?; )*) => {
+        /// The loaded GL functions.
+        pub struct Gl {
+            $( $method: unsafe extern "system" fn($($ty),*) $(-> $ret)?, )*
+            polygon_offset_clamp: Option<PolygonOffsetClamp>,
+            get_query_object_ui64v: Option<GetQueryObjectUi64v>,
+        }
+
+        impl Gl {
+            /// Loads every function with `get`, which maps a NUL-terminated name to its address
+            /// (null when unknown). Fails naming the first function that is missing.
+            ///
+            /// # Safety
+            /// `get` must return addresses of functions with GL's signatures.
+            pub unsafe fn load(get: impl Fn(&CStr) -> *const c_void) -> Result<Gl, RefGlError> {
+                let required = |name: &'static str| {
+                    let c_name = CStr::from_bytes_with_nul(name.as_bytes());
+                    let pointer = get(c_name.expect("NUL-terminated"));
+                    if pointer.is_null() {
+                        Err(RefGlError::MissingFunction(name.trim_end_matches('\0')))
+                    } else {
+                        Ok(pointer)
+                    }
+                };
+                let optional = |name: &CStr| {
+                    let pointer = get(name);
+                    (!pointer.is_null()).then_some(pointer)
+                };
+                Ok(Gl {
+                    $( $method: std::mem::transmute::<
+                        *const c_void,
+                        unsafe extern "system" fn($($ty),*) $(-> $ret)?,
+                    >(required(concat!($gl_name, "\0"))?), )*
+                    polygon_offset_clamp: optional(c"glPolygonOffsetClampEXT")
+                        .or_else(|| optional(c"glPolygonOffsetClamp"))
+                        .map(|p| std::mem::transmute::<*const c_void, PolygonOffsetClamp>(p)),
+                    get_query_object_ui64v: optional(c"glGetQueryObjectui64v")
+                        .map(|p| std::mem::transmute::<*const c_void, GetQueryObjectUi64v>(p)),
+                })
+            }
+
+            $(
+                #[doc = concat!("`", $gl_name, "`.")]
+                #[inline]
+                pub unsafe fn $method(&self, $($arg: $ty),*) $(-> $ret)? {
+                    (self.$method)($($arg),*)
+                }
+            )*
+        }
+    };
+}
+
+gl_api! {
+    "glGetString" fn get_string(name: GLenum) -> *const u8;
+    "glGetError" fn get_error() -> GLenum;
+    "glFinish" fn finish();
+    "glEnable" fn enable(cap: GLenum);
+    "glDisable" fn disable(cap: GLenum);
+
+    "glClearColor" fn clear_color(r: GLfloat, g: GLfloat, b: GLfloat, a: GLfloat);
+    "glClearDepth" fn clear_depth(depth: GLdouble);
+    "glClearStencil" fn clear_stencil(s: GLint);
+    "glClear" fn clear(mask: GLbitfield);
+    "glColorMask" fn color_mask(r: GLboolean, g: GLboolean, b: GLboolean, a: GLboolean);
+    "glStencilMask" fn stencil_mask(mask: GLuint);
+    "glDepthMask" fn depth_mask(flag: GLboolean);
+    "glScissor" fn scissor(x: GLint, y: GLint, width: GLsizei, height: GLsizei);
+
+    "glViewport" fn viewport(x: GLint, y: GLint, width: GLsizei, height: GLsizei);
+    "glDepthRange" fn depth_range(near: GLdouble, far: GLdouble);
+    "glFrontFace" fn front_face(mode: GLenum);
+    "glCullFace" fn cull_face(mode: GLenum);
+    "glShadeModel" fn shade_model(mode: GLenum);
+    "glPolygonOffset" fn polygon_offset(factor: GLfloat, units: GLfloat);
+    "glAlphaFunc" fn alpha_func(func: GLenum, reference: GLfloat);
+    "glStencilFuncSeparate" fn stencil_func_separate(
+        face: GLenum,
+        func: GLenum,
+        reference: GLint,
+        mask: GLuint,
+    );
+    "glStencilOpSeparate" fn stencil_op_separate(
+        face: GLenum,
+        fail: GLenum,
+        zfail: GLenum,
+        zpass: GLenum,
+    );
+    "glStencilMaskSeparate" fn stencil_mask_separate(face: GLenum, mask: GLuint);
+    "glDepthFunc" fn depth_func(func: GLenum);
+    "glBlendFuncSeparate" fn blend_func_separate(
+        src_rgb: GLenum,
+        dst_rgb: GLenum,
+        src_alpha: GLenum,
+        dst_alpha: GLenum,
+    );
+    "glBlendEquationSeparate" fn blend_equation_separate(rgb: GLenum, alpha: GLenum);
+    "glBlendColor" fn blend_color(r: GLfloat, g: GLfloat, b: GLfloat, a: GLfloat);
+
+    "glMatrixMode" fn matrix_mode(mode: GLenum);
+    "glLoadMatrixf" fn load_matrixf(m: *const GLfloat);
+    "glLoadIdentity" fn load_identity();
+    "glLightfv" fn lightfv(light: GLenum, name: GLenum, params: *const GLfloat);
+    "glLightf" fn lightf(light: GLenum, name: GLenum, param: GLfloat);
+    "glLightModelfv" fn light_modelfv(name: GLenum, params: *const GLfloat);
+    "glLightModeli" fn light_modeli(name: GLenum, param: GLint);
+    "glMaterialfv" fn materialfv(face: GLenum, name: GLenum, params: *const GLfloat);
+    "glMaterialf" fn materialf(face: GLenum, name: GLenum, param: GLfloat);
+    "glColorMaterial" fn color_material(face: GLenum, mode: GLenum);
+    "glClipPlane" fn clip_plane(plane: GLenum, equation: *const GLdouble);
+
+    "glEnableClientState" fn enable_client_state(array: GLenum);
+    "glVertexPointer" fn vertex_pointer(
+        size: GLint,
+        ty: GLenum,
+        stride: GLsizei,
+        pointer: *const c_void,
+    );
+    "glColorPointer" fn color_pointer(
+        size: GLint,
+        ty: GLenum,
+        stride: GLsizei,
+        pointer: *const c_void,
+    );
+    "glNormalPointer" fn normal_pointer(ty: GLenum, stride: GLsizei, pointer: *const c_void);
+    "glDrawArrays" fn draw_arrays(mode: GLenum, first: GLint, count: GLsizei);
+    "glDrawElements" fn draw_elements(
+        mode: GLenum,
+        count: GLsizei,
+        ty: GLenum,
+        indices: *const c_void,
+    );
+
+    "glGenBuffers" fn gen_buffers(n: GLsizei, buffers: *mut GLuint);
+    "glDeleteBuffers" fn delete_buffers(n: GLsizei, buffers: *const GLuint);
+    "glBindBuffer" fn bind_buffer(target: GLenum, buffer: GLuint);
+    "glBufferData" fn buffer_data(
+        target: GLenum,
+        size: GLsizeiptr,
+        data: *const c_void,
+        usage: GLenum,
+    );
+
+    "glGenFramebuffers" fn gen_framebuffers(n: GLsizei, framebuffers: *mut GLuint);
+    "glDeleteFramebuffers" fn delete_framebuffers(n: GLsizei, framebuffers: *const GLuint);
+    "glBindFramebuffer" fn bind_framebuffer(target: GLenum, framebuffer: GLuint);
+    "glCheckFramebufferStatus" fn check_framebuffer_status(target: GLenum) -> GLenum;
+    "glFramebufferRenderbuffer" fn framebuffer_renderbuffer(
+        target: GLenum,
+        attachment: GLenum,
+        rb_target: GLenum,
+        renderbuffer: GLuint,
+    );
+    "glGenRenderbuffers" fn gen_renderbuffers(n: GLsizei, renderbuffers: *mut GLuint);
+    "glDeleteRenderbuffers" fn delete_renderbuffers(n: GLsizei, renderbuffers: *const GLuint);
+    "glBindRenderbuffer" fn bind_renderbuffer(target: GLenum, renderbuffer: GLuint);
+    "glRenderbufferStorage" fn renderbuffer_storage(
+        target: GLenum,
+        format: GLenum,
+        width: GLsizei,
+        height: GLsizei,
+    );
+    "glFramebufferParameteri" fn framebuffer_parameteri(target: GLenum, name: GLenum, param: GLint);
+    "glDrawBuffer" fn draw_buffer(buffer: GLenum);
+    "glReadBuffer" fn read_buffer(buffer: GLenum);
+
+    "glGenQueries" fn gen_queries(n: GLsizei, ids: *mut GLuint);
+    "glDeleteQueries" fn delete_queries(n: GLsizei, ids: *const GLuint);
+    "glBeginQuery" fn begin_query(target: GLenum, id: GLuint);
+    "glEndQuery" fn end_query(target: GLenum);
+    "glGetQueryObjectuiv" fn get_query_objectuiv(id: GLuint, name: GLenum, params: *mut GLuint);
+
+    "glPixelStorei" fn pixel_storei(name: GLenum, param: GLint);
+    "glReadPixels" fn read_pixels(
+        x: GLint,
+        y: GLint,
+        width: GLsizei,
+        height: GLsizei,
+        format: GLenum,
+        ty: GLenum,
+        pixels: *mut c_void,
+    );
+}
+
+impl Gl {
+    /// True when `glPolygonOffsetClampEXT` (or the core `glPolygonOffsetClamp`) exists.
+    pub fn has_polygon_offset_clamp(&self) -> bool {
+        self.polygon_offset_clamp.is_some()
+    }
+
+    /// `glPolygonOffsetClampEXT`; returns false (and does nothing) where it does not exist.
+    pub unsafe fn polygon_offset_clamp(
+        &self,
+        factor: GLfloat,
+        units: GLfloat,
+        clamp: GLfloat,
+    ) -> bool {
+        match self.polygon_offset_clamp {
+            Some(f) => {
+                f(factor, units, clamp);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The result of a query object: `glGetQueryObjectui64v` where present, else the 32-bit call.
+    pub unsafe fn query_result(&self, id: GLuint) -> u64 {
+        match self.get_query_object_ui64v {
+            Some(f) => {
+                let mut value = 0u64;
+                f(id, QUERY_RESULT, &mut value);
+                value
+            }
+            None => {
+                let mut value = 0u32;
+                self.get_query_objectuiv(id, QUERY_RESULT, &mut value);
+                u64::from(value)
+            }
+        }
+    }
+
+    /// A string from `glGetString`, empty when GL returns null.
+    pub unsafe fn string(&self, name: GLenum) -> String {
+        let pointer = self.get_string(name);
+        if pointer.is_null() {
+            String::new()
+        } else {
+            CStr::from_ptr(pointer.cast())
+                .to_string_lossy()
+                .into_owned()
+        }
+    }
+}
+
+/// GL_TRUE or GL_FALSE.
+pub fn boolean(value: bool) -> GLboolean {
+    GLboolean::from(value)
+}
+
+/// The symbolic name of a `glGetError` code.
+pub fn error_name(code: GLenum) -> &'static str {
+    match code {
+        NO_ERROR => "GL_NO_ERROR",
+        INVALID_ENUM => "GL_INVALID_ENUM",
+        INVALID_VALUE => "GL_INVALID_VALUE",
+        INVALID_OPERATION => "GL_INVALID_OPERATION",
+        STACK_OVERFLOW => "GL_STACK_OVERFLOW",
+        STACK_UNDERFLOW => "GL_STACK_UNDERFLOW",
+        OUT_OF_MEMORY => "GL_OUT_OF_MEMORY",
+        INVALID_FRAMEBUFFER_OPERATION => "GL_INVALID_FRAMEBUFFER_OPERATION",
+        _ => "unknown GL error",
+    }
+}
+
+// Errors.
+pub const NO_ERROR: GLenum = 0;
+pub const INVALID_ENUM: GLenum = 0x0500;
+pub const INVALID_VALUE: GLenum = 0x0501;
+pub const INVALID_OPERATION: GLenum = 0x0502;
+pub const STACK_OVERFLOW: GLenum = 0x0503;
+pub const STACK_UNDERFLOW: GLenum = 0x0504;
+pub const OUT_OF_MEMORY: GLenum = 0x0505;
+pub const INVALID_FRAMEBUFFER_OPERATION: GLenum = 0x0506;
+
+// Strings.
+pub const RENDERER: GLenum = 0x1F01;
+pub const VERSION: GLenum = 0x1F02;
+
+// Capabilities.
+pub const CULL_FACE: GLenum = 0x0B44;
+pub const LIGHTING: GLenum = 0x0B50;
+pub const COLOR_MATERIAL: GLenum = 0x0B57;
+pub const NORMALIZE: GLenum = 0x0BA1;
+pub const DEPTH_TEST: GLenum = 0x0B71;
+pub const STENCIL_TEST: GLenum = 0x0B90;
+pub const ALPHA_TEST: GLenum = 0x0BC0;
+pub const DITHER: GLenum = 0x0BD0;
+pub const BLEND: GLenum = 0x0BE2;
+pub const SCISSOR_TEST: GLenum = 0x0C11;
+pub const POLYGON_OFFSET_FILL: GLenum = 0x8037;
+pub const DEPTH_CLAMP: GLenum = 0x864F;
+pub const LIGHT0: GLenum = 0x4000;
+pub const CLIP_PLANE0: GLenum = 0x3000;
+
+// Faces, winding, shading.
+pub const FRONT: GLenum = 0x0404;
+pub const BACK: GLenum = 0x0405;
+pub const FRONT_AND_BACK: GLenum = 0x0408;
+pub const CW: GLenum = 0x0900;
+pub const CCW: GLenum = 0x0901;
+pub const FLAT: GLenum = 0x1D00;
+pub const SMOOTH: GLenum = 0x1D01;
+
+// Comparison functions, GL_NEVER + i.
+pub const NEVER: GLenum = 0x0200;
+
+// Stencil operations.
+pub const ZERO: GLenum = 0;
+pub const KEEP: GLenum = 0x1E00;
+pub const REPLACE: GLenum = 0x1E01;
+pub const INCR: GLenum = 0x1E02;
+pub const DECR: GLenum = 0x1E03;
+pub const INVERT: GLenum = 0x150A;
+pub const INCR_WRAP: GLenum = 0x8507;
+pub const DECR_WRAP: GLenum = 0x8508;
+
+// Blend factors and equations.
+pub const ONE: GLenum = 1;
+pub const SRC_COLOR: GLenum = 0x0300;
+pub const ONE_MINUS_SRC_COLOR: GLenum = 0x0301;
+pub const SRC_ALPHA: GLenum = 0x0302;
+pub const ONE_MINUS_SRC_ALPHA: GLenum = 0x0303;
+pub const DST_ALPHA: GLenum = 0x0304;
+pub const ONE_MINUS_DST_ALPHA: GLenum = 0x0305;
+pub const DST_COLOR: GLenum = 0x0306;
+pub const ONE_MINUS_DST_COLOR: GLenum = 0x0307;
+pub const SRC_ALPHA_SATURATE: GLenum = 0x0308;
+pub const CONSTANT_COLOR: GLenum = 0x8001;
+pub const ONE_MINUS_CONSTANT_COLOR: GLenum = 0x8002;
+pub const CONSTANT_ALPHA: GLenum = 0x8003;
+pub const ONE_MINUS_CONSTANT_ALPHA: GLenum = 0x8004;
+pub const FUNC_ADD: GLenum = 0x8006;
+pub const MIN: GLenum = 0x8007;
+pub const MAX: GLenum = 0x8008;
+pub const FUNC_SUBTRACT: GLenum = 0x800A;
+pub const FUNC_REVERSE_SUBTRACT: GLenum = 0x800B;
+
+// Lighting.
+pub const AMBIENT: GLenum = 0x1200;
+pub const DIFFUSE: GLenum = 0x1201;
+pub const SPECULAR: GLenum = 0x1202;
+pub const POSITION: GLenum = 0x1203;
+pub const SPOT_DIRECTION: GLenum = 0x1204;
+pub const SPOT_EXPONENT: GLenum = 0x1205;
+pub const SPOT_CUTOFF: GLenum = 0x1206;
+pub const CONSTANT_ATTENUATION: GLenum = 0x1207;
+pub const LINEAR_ATTENUATION: GLenum = 0x1208;
+pub const QUADRATIC_ATTENUATION: GLenum = 0x1209;
+pub const EMISSION: GLenum = 0x1600;
+pub const SHININESS: GLenum = 0x1601;
+pub const AMBIENT_AND_DIFFUSE: GLenum = 0x1602;
+pub const LIGHT_MODEL_LOCAL_VIEWER: GLenum = 0x0B51;
+pub const LIGHT_MODEL_TWO_SIDE: GLenum = 0x0B52;
+pub const LIGHT_MODEL_AMBIENT: GLenum = 0x0B53;
+
+// Matrices.
+pub const MODELVIEW: GLenum = 0x1700;
+pub const PROJECTION: GLenum = 0x1701;
+
+// Vertex arrays and buffers.
+pub const VERTEX_ARRAY: GLenum = 0x8074;
+pub const NORMAL_ARRAY: GLenum = 0x8075;
+pub const COLOR_ARRAY: GLenum = 0x8076;
+pub const UNSIGNED_BYTE: GLenum = 0x1401;
+pub const UNSIGNED_INT: GLenum = 0x1405;
+pub const FLOAT: GLenum = 0x1406;
+pub const TRIANGLES: GLenum = 0x0004;
+pub const TRIANGLE_STRIP: GLenum = 0x0005;
+pub const TRIANGLE_FAN: GLenum = 0x0006;
+pub const ARRAY_BUFFER: GLenum = 0x8892;
+pub const ELEMENT_ARRAY_BUFFER: GLenum = 0x8893;
+pub const STATIC_DRAW: GLenum = 0x88E4;
+
+// Clearing.
+pub const DEPTH_BUFFER_BIT: GLbitfield = 0x0000_0100;
+pub const STENCIL_BUFFER_BIT: GLbitfield = 0x0000_0400;
+pub const COLOR_BUFFER_BIT: GLbitfield = 0x0000_4000;
+
+// Framebuffer objects.
+pub const FRAMEBUFFER: GLenum = 0x8D40;
+pub const RENDERBUFFER: GLenum = 0x8D41;
+pub const FRAMEBUFFER_COMPLETE: GLenum = 0x8CD5;
+pub const COLOR_ATTACHMENT0: GLenum = 0x8CE0;
+pub const DEPTH_ATTACHMENT: GLenum = 0x8D00;
+pub const STENCIL_ATTACHMENT: GLenum = 0x8D20;
+pub const NONE: GLenum = 0;
+pub const RGBA8: GLenum = 0x8058;
+pub const RGBA32F: GLenum = 0x8814;
+pub const DEPTH_COMPONENT24: GLenum = 0x81A6;
+pub const DEPTH_COMPONENT32F: GLenum = 0x8CAC;
+pub const DEPTH24_STENCIL8: GLenum = 0x88F0;
+pub const DEPTH32F_STENCIL8: GLenum = 0x8CAD;
+pub const STENCIL_INDEX8: GLenum = 0x8D48;
+pub const FRAMEBUFFER_DEFAULT_WIDTH: GLenum = 0x9310;
+pub const FRAMEBUFFER_DEFAULT_HEIGHT: GLenum = 0x9311;
+
+// Queries.
+pub const SAMPLES_PASSED: GLenum = 0x8914;
+pub const QUERY_RESULT: GLenum = 0x8866;
+
+// Pixel transfer.
+pub const PACK_ALIGNMENT: GLenum = 0x0D05;
+pub const STENCIL_INDEX: GLenum = 0x1901;
+pub const DEPTH_COMPONENT: GLenum = 0x1902;
+pub const RGBA: GLenum = 0x1908;
