@@ -40,6 +40,7 @@ pub enum Tolerance {
 }
 
 /// One command of a case.
+#[allow(clippy::large_enum_variant)] // cases are data read once; boxing would only add noise
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseCommand {

@@ -131,7 +131,7 @@ pub fn compare(case: &Case, a: &CaseOutput, b: &CaseOutput) -> Comparison {
                     .map(|(x, y)| ((x - y).abs() * 255.0) as f64)
                     .fold(0.0, f64::max);
                 max_channel_diff = max_channel_diff.max(d);
-                differs[i] |= !(d <= channel_tol.max(1e-3));
+                differs[i] |= d.is_nan() || d > channel_tol.max(1e-3);
             }
         }
         if let (Some(da), Some(db)) = (&a.depth, &b.depth) {

@@ -237,9 +237,7 @@ pub(crate) fn shade_stamp(
     let mut output = FragmentOutput::default();
     match ctx.fragment {
         FragmentStage::Color => {
-            for ch in 0..4 {
-                output.color[ch] = varyings[ch];
-            }
+            output.color.copy_from_slice(&varyings[..4]);
         }
         FragmentStage::Program(program) => {
             let stamp = FragmentStamp {
@@ -264,7 +262,7 @@ pub(crate) fn shade_stamp(
                 if live & (1 << lane) != 0 {
                     let mut a = output.color[3][lane];
                     if clamp_alpha {
-                        a = a.max(0.0).min(1.0);
+                        a = a.clamp(0.0, 1.0);
                     }
                     if !ctx.state.alpha_test.compare.test(a, reference) {
                         live &= !(1 << lane);

@@ -129,8 +129,8 @@ impl ClipVolume {
                 plane.distance(&tri[1]),
                 plane.distance(&tri[2]),
             ];
-            // `!(d >= 0)` also treats NaN as outside.
-            let outside = d.map(|d| !(d >= 0.0));
+            // NaN counts as outside.
+            let outside = d.map(|d| d.is_nan() || d < 0.0);
             if outside[0] && outside[1] && outside[2] {
                 return None;
             }

@@ -4,6 +4,7 @@
 /// round(c · 255). NaN becomes 0. The arithmetic is the one Mesa uses (a multiply by 255/256 and an
 /// add of 2^15 whose low mantissa bits hold the rounded result), so ties round identically.
 #[inline(always)]
+#[allow(clippy::manual_clamp)] // max/min, unlike clamp, turn NaN into 0
 pub fn unorm8_from_f32(c: f32) -> u8 {
     let clamped = c.max(0.0).min(1.0);
     let biased = clamped * (255.0 / 256.0) + 32768.0;

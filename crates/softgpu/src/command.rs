@@ -33,7 +33,7 @@ impl Topology {
     pub fn triangle(self, i: usize) -> [usize; 3] {
         match self {
             Topology::TriangleList => [3 * i, 3 * i + 1, 3 * i + 2],
-            Topology::TriangleStrip if i % 2 == 0 => [i, i + 1, i + 2],
+            Topology::TriangleStrip if i.is_multiple_of(2) => [i, i + 1, i + 2],
             Topology::TriangleStrip => [i + 1, i, i + 2],
             Topology::TriangleFan => [0, i + 1, i + 2],
         }

@@ -6,6 +6,7 @@ pub const D24_MAX: u32 = 0x00ff_ffff;
 /// Window z in [0, 1] to a 24-bit depth value: round to nearest of z · (2^24 − 1) in f32, as Mesa
 /// converts it (the product is rounded to f32 first, then to the nearest integer, ties to even).
 #[inline(always)]
+#[allow(clippy::manual_clamp)] // max/min, unlike clamp, turn NaN into 0
 pub fn d24_from_depth(z: f32) -> u32 {
     let z = z.max(0.0).min(1.0);
     (z * D24_MAX as f32).round_ties_even() as u32

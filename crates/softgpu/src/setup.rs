@@ -127,7 +127,7 @@ pub struct WindowVertex {
 #[inline]
 pub fn project(v: &ShadedVertex, t: &WindowTransform) -> Option<WindowVertex> {
     let [x, y, z, w] = v.clip;
-    if !(w > 0.0) {
+    if w.is_nan() || w <= 0.0 {
         return None;
     }
     let inv_w = 1.0 / w;

@@ -32,6 +32,7 @@ impl<T: Copy> Attribute<T> {
     }
 
     /// Number of per-vertex values, or `None` for a constant.
+    #[allow(clippy::len_without_is_empty)]
     pub fn len(&self) -> Option<usize> {
         match self {
             Attribute::PerVertex(values) => Some(values.len()),

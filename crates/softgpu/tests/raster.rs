@@ -101,11 +101,13 @@ fn shared_edges_are_watertight() {
         }
     }
     let attributes = VertexAttributes::from_positions(positions);
-    let mut state = RenderState::default();
-    state.stencil = StencilState::both(StencilFaceState {
-        pass_op: StencilOperation::IncrementClamp,
+    let state = RenderState {
+        stencil: StencilState::both(StencilFaceState {
+            pass_op: StencilOperation::IncrementClamp,
+            ..Default::default()
+        }),
         ..Default::default()
-    });
+    };
     let renderer = Renderer::new(2).unwrap();
     renderer
         .render(

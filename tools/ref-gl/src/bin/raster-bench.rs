@@ -1,0 +1,596 @@
+//! raster-bench: times softgpu and Mesa llvmpipe (OSMesa) side by side on the same fill-rate and
+//! small-triangle workloads, checks that their images match, and prints a table (and JSON).
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use ref_gl::GlReference;
+use softgpu::{
+    Attribute, BlendComponent, BlendState, ClearCommand, ColorBuffer, ColorMask, Command,
+    CompareFunction, DepthState, Draw, FixedFunction, FragmentStage, Framebuffer,
+    FramebufferDescriptor, LightingState, RenderState, Renderer, StencilFaceState,
+    StencilOperation, StencilState, Topology, VertexAttributes, MAX_TARGET_SIZE,
+};
+use softgpu_cases::{compare, Case, CaseCommand, CaseDraw, CaseOutput, CaseVertex, Tolerance};
+
+const WARMUP: usize = 3;
+/// Full-screen layers of the fill-rate workloads.
+const LAYERS: usize = 8;
+/// Cell of the small-triangle grid: two triangles of 10 px² each.
+const CELL_W: u32 = 4;
+const CELL_H: u32 = 5;
+
+const USAGE: &str = "usage: raster-bench [--size WxH] [--frames N] [--threads N] [--json FILE]
+  --size WxH     target size (default 1280x720)
+  --frames N     timed frames per workload and side, after 3 warm-up frames (default 20)
+  --threads N    softgpu worker threads (default: available cores); llvmpipe uses its own
+                 default, or LP_NUM_THREADS when set
+  --json FILE    also write the results as a JSON array";
+
+struct Options {
+    width: u32,
+    height: u32,
+    frames: usize,
+    threads: usize,
+    json: Option<String>,
+}
+
+fn parse_args(args: &[String]) -> Result<Options, String> {
+    let mut options = Options {
+        width: 1280,
+        height: 720,
+        frames: 20,
+        threads: 0,
+        json: None,
+    };
+    let mut args = args.iter();
+    while let Some(flag) = args.next() {
+        let mut value = || {
+            args.next()
+                .ok_or_else(|| format!("{flag} needs a value\n{USAGE}"))
+        };
+        match flag.as_str() {
+            "--size" => {
+                let v = value()?;
+                let parsed = v
+                    .split_once(['x', 'X'])
+                    .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)));
+                match parsed {
+                    Some((w, h))
+                        if (1..=MAX_TARGET_SIZE).contains(&w)
+                            && (1..=MAX_TARGET_SIZE).contains(&h) =>
+                    {
+                        options.width = w;
+                        options.height = h;
+                    }
+                    _ => {
+                        return Err(format!(
+                            "--size {v}: expected WxH with sides in 1..={MAX_TARGET_SIZE}"
+                        ))
+                    }
+                }
+            }
+            "--frames" => {
+                let v = value()?;
+                options.frames = match v.parse::<usize>() {
+                    Ok(n) if n > 0 => n,
+                    _ => return Err(format!("--frames {v}: expected a positive integer")),
+                };
+            }
+            "--threads" => {
+                let v = value()?;
+                options.threads = match v.parse::<usize>() {
+                    Ok(n) if n > 0 => n,
+                    _ => return Err(format!("--threads {v}: expected a positive integer")),
+                };
+            }
+            "--json" => options.json = Some(value()?.clone()),
+            other => return Err(format!("unrecognized argument {other:?}\n{USAGE}")),
+        }
+    }
+    Ok(options)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Workloads.
+
+/// One workload: a case plus the work it represents, counted from its geometry.
+struct Workload {
+    case: Case,
+    triangles: u64,
+    fragments: u64,
+}
+
+const IDENTITY: [f32; 16] = [
+    1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+];
+
+/// Orthographic projection with object units = window pixels and window z = 0.5 − 0.5·z
+/// (glOrtho(0, w, 0, h, -1, 1), column-major).
+fn pixels(width: u32, height: u32) -> [f32; 16] {
+    let (w, h) = (width as f32, height as f32);
+    [
+        2.0 / w,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        2.0 / h,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -1.0,
+        0.0,
+        -1.0,
+        -1.0,
+        0.0,
+        1.0,
+    ]
+}
+
+fn vertex(x: f32, y: f32, z: f32, color: [f32; 4]) -> CaseVertex {
+    CaseVertex {
+        position: [x, y, z, 1.0],
+        color,
+        normal: [0.0, 0.0, 1.0],
+    }
+}
+
+/// An axis-aligned rectangle as two CCW triangles.
+fn rect(x1: f32, y1: f32, z: f32, color: [f32; 4]) -> Vec<CaseVertex> {
+    let v = |x, y| vertex(x, y, z, color);
+    vec![
+        v(0.0, 0.0),
+        v(x1, 0.0),
+        v(x1, y1),
+        v(0.0, 0.0),
+        v(x1, y1),
+        v(0.0, y1),
+    ]
+}
+
+fn draw(
+    state: RenderState,
+    projection: [f32; 16],
+    vertices: Vec<CaseVertex>,
+    indices: Option<Vec<u32>>,
+) -> CaseCommand {
+    CaseCommand::Draw(CaseDraw {
+        state,
+        modelview: IDENTITY,
+        projection,
+        lighting: LightingState::default(),
+        clip_planes: Vec::new(),
+        topology: Topology::TriangleList,
+        vertices,
+        indices,
+    })
+}
+
+fn layer_color(k: usize, alpha: f32) -> [f32; 4] {
+    let c = |n: usize| ((n * 37 + 23) % 256) as f32 / 255.0;
+    [c(k), c(k + 3), c(k * 5 + 1), alpha]
+}
+
+fn clear() -> CaseCommand {
+    CaseCommand::Clear(ClearCommand::all([0.1, 0.2, 0.3, 1.0], 1.0, 0))
+}
+
+fn incr_wrap_stencil() -> StencilState {
+    StencilState::both(StencilFaceState {
+        pass_op: StencilOperation::IncrementWrap,
+        ..Default::default()
+    })
+}
+
+fn case(name: &str, width: u32, height: u32, commands: Vec<CaseCommand>) -> Case {
+    Case {
+        name: format!("bench/{name}"),
+        mechanism: "bench".into(),
+        framebuffer: FramebufferDescriptor::rgba8_d24_s8(width, height),
+        // Colour and stencil are compared exactly (depth is left out of the comparison).
+        tolerance: Tolerance::Exact,
+        commands,
+    }
+}
+
+/// `LAYERS` full-screen quads with `state`; layer `k` (in draw order) at object z `z(k)`.
+fn layers(
+    name: &str,
+    width: u32,
+    height: u32,
+    state: RenderState,
+    alpha: f32,
+    z: impl Fn(usize) -> f32,
+) -> Workload {
+    let p = pixels(width, height);
+    let mut commands = vec![clear()];
+    for k in 0..LAYERS {
+        commands.push(draw(
+            state,
+            p,
+            rect(width as f32, height as f32, z(k), layer_color(k, alpha)),
+            None,
+        ));
+    }
+    Workload {
+        case: case(name, width, height, commands),
+        triangles: 2 * LAYERS as u64,
+        fragments: LAYERS as u64 * width as u64 * height as u64,
+    }
+}
+
+/// A grid of `CELL_W`×`CELL_H` cells covering the target, two triangles a cell, indexed with
+/// shared vertices; depth varies across the screen.
+fn grid(name: &str, width: u32, height: u32, state: RenderState) -> Workload {
+    let nx = width.div_ceil(CELL_W);
+    let ny = height.div_ceil(CELL_H);
+    let color = [0.25, 0.5, 0.75, 1.0];
+    let mut vertices = Vec::with_capacity(((nx + 1) * (ny + 1)) as usize);
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let (x, y) = ((i * CELL_W) as f32, (j * CELL_H) as f32);
+            let z = 0.5 * x / width as f32 - 0.25 * y / height as f32;
+            vertices.push(vertex(x, y, z, color));
+        }
+    }
+    let mut indices = Vec::with_capacity((nx * ny * 6) as usize);
+    let at = |i: u32, j: u32| j * (nx + 1) + i;
+    for j in 0..ny {
+        for i in 0..nx {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            indices.extend_from_slice(&[a, b, c, a, c, d]);
+        }
+    }
+    let commands = vec![
+        clear(),
+        draw(state, pixels(width, height), vertices, Some(indices)),
+    ];
+    Workload {
+        case: case(name, width, height, commands),
+        triangles: 2 * nx as u64 * ny as u64,
+        fragments: width as u64 * height as u64,
+    }
+}
+
+fn workloads(width: u32, height: u32) -> Vec<Workload> {
+    let depth_less = RenderState {
+        depth: DepthState {
+            test_enabled: true,
+            compare: CompareFunction::Less,
+            write_enabled: true,
+        },
+        ..Default::default()
+    };
+    // Object z from −0.875 (window 0.9375) to 0.875 (window 0.0625): nearer with k.
+    let near = |k: usize| -0.875 + 0.25 * k as f32;
+    let stencil_only = RenderState {
+        depth: DepthState {
+            write_enabled: false,
+            ..depth_less.depth
+        },
+        stencil: incr_wrap_stencil(),
+        color_mask: ColorMask::NONE,
+        ..Default::default()
+    };
+    let blend = RenderState {
+        blend: BlendState::uniform(BlendComponent::OVER),
+        ..Default::default()
+    };
+    let grid_stencil = RenderState {
+        stencil: incr_wrap_stencil(),
+        color_mask: ColorMask::NONE,
+        ..depth_less
+    };
+    vec![
+        layers("flat-fill", width, height, depth_less, 1.0, near),
+        layers("early-z-reject", width, height, depth_less, 1.0, |k| {
+            near(LAYERS - 1 - k)
+        }),
+        layers("stencil-only", width, height, stencil_only, 1.0, near),
+        layers("blend-over", width, height, blend, 0.5, near),
+        grid("small-triangles", width, height, depth_less),
+        grid("small-triangles-stencil", width, height, grid_stencil),
+    ]
+}
+
+// ---------------------------------------------------------------------------------------------
+// softgpu side: programs, vertex arrays and commands built once, only `Renderer::render` timed.
+
+fn softgpu_inputs(case: &Case) -> (Vec<FixedFunction>, Vec<VertexAttributes>) {
+    let mut programs = Vec::new();
+    let mut arrays = Vec::new();
+    for command in &case.commands {
+        if let CaseCommand::Draw(d) = command {
+            let mut program = FixedFunction {
+                lighting: d.lighting.clone(),
+                clip_planes: d.clip_planes.clone(),
+                ..FixedFunction::default()
+            };
+            let eye_from_object: &mut [f32; 16] = program.eye_from_object.as_mut();
+            *eye_from_object = d.modelview;
+            let clip_from_eye: &mut [f32; 16] = program.clip_from_eye.as_mut();
+            *clip_from_eye = d.projection;
+            programs.push(program);
+            let mut a =
+                VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
+            a.colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.color).collect());
+            a.normals = Attribute::PerVertex(d.vertices.iter().map(|v| v.normal).collect());
+            arrays.push(a);
+        }
+    }
+    (programs, arrays)
+}
+
+fn softgpu_commands<'a>(
+    case: &'a Case,
+    programs: &'a [FixedFunction],
+    arrays: &'a [VertexAttributes],
+) -> Vec<Command<'a>> {
+    let mut draw_index = 0;
+    case.commands
+        .iter()
+        .map(|command| match command {
+            CaseCommand::Pass { name } => Command::Pass(name),
+            CaseCommand::Clear(c) => Command::Clear(*c),
+            CaseCommand::Draw(d) => {
+                let i = draw_index;
+                draw_index += 1;
+                Command::Draw(Draw {
+                    state: d.state,
+                    vertex_program: &programs[i],
+                    fragment: FragmentStage::Color,
+                    attributes: &arrays[i],
+                    topology: d.topology,
+                    indices: d.indices.as_deref(),
+                })
+            }
+        })
+        .collect()
+}
+
+/// Times `frames` frames of `case` after `WARMUP`; returns ms per frame and the last frame's
+/// output.
+fn time_softgpu(
+    case: &Case,
+    renderer: &Renderer,
+    frames: usize,
+) -> Result<(Vec<f64>, CaseOutput), String> {
+    let (programs, arrays) = softgpu_inputs(case);
+    let commands = softgpu_commands(case, &programs, &arrays);
+    let mut target =
+        Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
+    let render = |target: &mut Framebuffer| {
+        renderer
+            .render(target, &commands)
+            .map_err(|e| format!("{}: softgpu: {e}", case.name))
+    };
+    for _ in 0..WARMUP {
+        render(&mut target)?;
+    }
+    let mut times = Vec::with_capacity(frames);
+    let mut samples_passed = Vec::new();
+    for _ in 0..frames {
+        let start = Instant::now();
+        let stats = render(&mut target)?;
+        times.push(start.elapsed().as_secs_f64() * 1000.0);
+        samples_passed = stats.passes.iter().map(|p| p.fragments_passed).collect();
+    }
+    let output = CaseOutput {
+        width: target.width(),
+        height: target.height(),
+        color_rgba8: match &target.color {
+            Some(ColorBuffer::Rgba8(s)) => Some(s.rows_bottom_up().into_iter().flatten().collect()),
+            _ => None,
+        },
+        color_f32: match &target.color {
+            Some(ColorBuffer::Rgba32F(s)) => Some(s.rows_bottom_up()),
+            _ => None,
+        },
+        depth: target.read_depth_raw_bottom_up(),
+        stencil: target.read_stencil_bottom_up(),
+        samples_passed,
+    };
+    Ok((times, output))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reporting.
+
+struct Row {
+    workload: String,
+    triangles: u64,
+    fragments: u64,
+    softgpu_median: f64,
+    softgpu_min: f64,
+    llvmpipe_median: f64,
+    llvmpipe_min: f64,
+    images_match: bool,
+    differing_pixels: usize,
+    samples_match: bool,
+}
+
+impl Row {
+    fn ratio(&self) -> f64 {
+        self.softgpu_median / self.llvmpipe_median
+    }
+}
+
+fn median(times: &[f64]) -> f64 {
+    let mut sorted = times.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    if n % 2 == 1 {
+        sorted[n / 2]
+    } else {
+        0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+    }
+}
+
+fn min(times: &[f64]) -> f64 {
+    times.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// Millions per second of `count` items in `ms` milliseconds.
+fn rate(count: u64, ms: f64) -> f64 {
+    count as f64 / (ms * 1e3)
+}
+
+fn print_table(rows: &[Row]) {
+    println!(
+        "{:<24} {:>7} {:>6} | {:>9} {:>9} {:>8} {:>8} | {:>9} {:>9} {:>8} {:>8} | {:>6} | images",
+        "workload",
+        "tris",
+        "Mfrag",
+        "sg med ms",
+        "sg min ms",
+        "Mtri/s",
+        "Mpix/s",
+        "lp med ms",
+        "lp min ms",
+        "Mtri/s",
+        "Mpix/s",
+        "sg/lp",
+    );
+    println!("{}", "-".repeat(136));
+    for r in rows {
+        let images = if r.images_match {
+            "match: yes".to_string()
+        } else {
+            format!("match: no ({} pixels differ)", r.differing_pixels)
+        };
+        let samples = if r.samples_match {
+            ""
+        } else {
+            ", samples passed differ"
+        };
+        println!(
+            "{:<24} {:>7} {:>6.2} | {:>9.3} {:>9.3} {:>8.2} {:>8.0} | {:>9.3} {:>9.3} {:>8.2} {:>8.0} | {:>6.2} | {images}{samples}",
+            r.workload,
+            r.triangles,
+            r.fragments as f64 / 1e6,
+            r.softgpu_median,
+            r.softgpu_min,
+            rate(r.triangles, r.softgpu_median),
+            rate(r.fragments, r.softgpu_median),
+            r.llvmpipe_median,
+            r.llvmpipe_min,
+            rate(r.triangles, r.llvmpipe_median),
+            rate(r.fragments, r.llvmpipe_median),
+            r.ratio(),
+        );
+    }
+}
+
+fn json(rows: &[Row], options: &Options, threads: usize) -> serde_json::Value {
+    serde_json::Value::Array(
+        rows.iter()
+            .map(|r| {
+                serde_json::json!({
+                    "workload": r.workload,
+                    "width": options.width,
+                    "height": options.height,
+                    "threads": threads,
+                    "frames": options.frames,
+                    "softgpu_ms_median": r.softgpu_median,
+                    "softgpu_ms_min": r.softgpu_min,
+                    "llvmpipe_ms_median": r.llvmpipe_median,
+                    "llvmpipe_ms_min": r.llvmpipe_min,
+                    "ratio": r.ratio(),
+                    "triangles": r.triangles,
+                    "fragments": r.fragments,
+                    "images_match": r.images_match,
+                })
+            })
+            .collect(),
+    )
+}
+
+fn run(options: &Options) -> Result<(), String> {
+    let mut gl = GlReference::open().map_err(|e| format!("cannot open OSMesa: {e}"))?;
+    let renderer = Renderer::new(options.threads).map_err(|e| e.to_string())?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let lp_threads = match std::env::var("LP_NUM_THREADS") {
+        Ok(v) => format!("LP_NUM_THREADS={v}"),
+        Err(_) => "llvmpipe default (LP_NUM_THREADS unset)".to_string(),
+    };
+    println!("llvmpipe: {}", gl.renderer_string());
+    println!("machine: {cores} cores");
+    println!(
+        "softgpu threads: {}; llvmpipe threads: {lp_threads}",
+        renderer.threads()
+    );
+    println!(
+        "target {}x{} RGBA8 + D24S8; {WARMUP} warm-up frames, {} timed frames per side",
+        options.width, options.height, options.frames
+    );
+    println!(
+        "sg = softgpu, lp = llvmpipe; rates from the median; sg/lp < 1: softgpu faster; \
+         images: colour and stencil compared exactly"
+    );
+    println!();
+
+    let mut rows = Vec::new();
+    for workload in workloads(options.width, options.height) {
+        let case = &workload.case;
+        let (sg_times, mut sg_output) = time_softgpu(case, &renderer, options.frames)?;
+        let lp_times = gl
+            .time_case(case, WARMUP, options.frames)
+            .map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
+        let mut lp_output = gl
+            .run(case)
+            .map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
+        // Colour and stencil only: depth interpolation may round differently.
+        sg_output.depth = None;
+        lp_output.depth = None;
+        let comparison = compare(case, &sg_output, &lp_output);
+        rows.push(Row {
+            workload: case.name.trim_start_matches("bench/").to_string(),
+            triangles: workload.triangles,
+            fragments: workload.fragments,
+            softgpu_median: median(&sg_times),
+            softgpu_min: min(&sg_times),
+            llvmpipe_median: median(&lp_times),
+            llvmpipe_min: min(&lp_times),
+            images_match: comparison.differing_pixels == 0,
+            differing_pixels: comparison.differing_pixels,
+            samples_match: comparison.samples_passed.0 == comparison.samples_passed.1,
+        });
+    }
+    print_table(&rows);
+    for r in &rows {
+        println!(
+            "{}: images match: {} ({} pixels differ)",
+            r.workload,
+            if r.images_match { "yes" } else { "no" },
+            r.differing_pixels
+        );
+    }
+
+    if let Some(path) = &options.json {
+        let text = serde_json::to_string_pretty(&json(&rows, options, renderer.threads()))
+            .map_err(|e| e.to_string())?;
+        std::fs::write(path, text + "\n").map_err(|e| format!("cannot write {path}: {e}"))?;
+        println!("wrote {path}");
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if matches!(
+        args.first().map(String::as_str),
+        Some("-h" | "--help" | "help")
+    ) {
+        println!("{USAGE}");
+        return ExitCode::SUCCESS;
+    }
+    match parse_args(&args).and_then(|options| run(&options)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
