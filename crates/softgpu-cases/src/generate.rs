@@ -6,10 +6,10 @@ use glam::{Mat4, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use softgpu::{
-    BlendComponent, BlendEquation, BlendFactor, BlendState, ClearCommand, ColorFormat, ColorMask,
-    ColorMaterial, ColorMaterialMode, CompareFunction, CullMode, DepthFormat, Face,
-    FramebufferDescriptor, FrontFace, Light, LightingState, Material, PolygonOffsetState, Rect,
-    RenderState, ShadeModel, StencilFaceState, StencilOperation, StencilState, Topology, Viewport,
+    BlendComponent, BlendEquation, BlendFactor, BlendState, ClearCommand, ColorFormat, ColorMask, ColorMaterial,
+    ColorMaterialMode, CompareFunction, CullMode, DepthFormat, Face, FramebufferDescriptor, FrontFace, Light,
+    LightingState, Material, PolygonOffsetState, Rect, RenderState, ShadeModel, StencilFaceState, StencilOperation,
+    StencilState, Topology, Viewport,
 };
 
 use crate::case::{Case, CaseCommand, CaseDraw, CaseVertex, Tolerance};
@@ -29,14 +29,8 @@ pub fn all_cases() -> Vec<Case> {
     cases
 }
 
-const EDGE_TOLERANCE: Tolerance = Tolerance::EdgePixels {
-    max_fraction: 0.001,
-    max_channel_diff: 2,
-    max_depth_diff: 8,
-};
-const IDENTITY: [f32; 16] = [
-    1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
-];
+const EDGE_TOLERANCE: Tolerance = Tolerance::EdgePixels { max_fraction: 0.001, max_channel_diff: 2, max_depth_diff: 8 };
+const IDENTITY: [f32; 16] = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
 
 /// Orthographic projection with object units = window pixels (exact for power-of-two sizes):
 /// window z = 0.5 − 0.5·z.
@@ -45,11 +39,7 @@ fn pixels(width: u32, height: u32) -> [f32; 16] {
 }
 
 fn v(x: f32, y: f32, z: f32, color: [f32; 4]) -> CaseVertex {
-    CaseVertex {
-        position: [x, y, z, 1.0],
-        color,
-        normal: [0.0, 0.0, 1.0],
-    }
+    CaseVertex { position: [x, y, z, 1.0], color, normal: [0.0, 0.0, 1.0] }
 }
 
 /// An axis-aligned rectangle as two CCW triangles.
@@ -96,13 +86,7 @@ fn case(
     tolerance: Tolerance,
     commands: Vec<CaseCommand>,
 ) -> Case {
-    Case {
-        name: format!("{mechanism}/{name}"),
-        mechanism: mechanism.to_string(),
-        framebuffer: fb,
-        tolerance,
-        commands,
-    }
+    Case { name: format!("{mechanism}/{name}"), mechanism: mechanism.to_string(), framebuffer: fb, tolerance, commands }
 }
 
 fn depth_tested() -> RenderState {
@@ -128,55 +112,35 @@ fn coverage_cases() -> Vec<Case> {
     let p = pixels(64, 64);
     let c = rgba(64, 32, 16, 255);
     let mut cases = Vec::new();
-    let mut add = |name: &str,
-                   state: RenderState,
-                   verts: Vec<CaseVertex>,
-                   topology: Topology,
-                   indices: Option<Vec<u32>>| {
-        let mut commands = vec![clear_all([0.0; 4], 1.0, 0)];
-        commands.push(CaseCommand::Draw(CaseDraw {
-            state,
-            modelview: IDENTITY,
-            projection: p,
-            lighting: LightingState::default(),
-            clip_planes: Vec::new(),
-            topology,
-            vertices: verts,
-            indices,
-        }));
-        cases.push(case(name, "coverage", fb, Tolerance::Exact, commands));
-    };
+    let mut add =
+        |name: &str, state: RenderState, verts: Vec<CaseVertex>, topology: Topology, indices: Option<Vec<u32>>| {
+            let mut commands = vec![clear_all([0.0; 4], 1.0, 0)];
+            commands.push(CaseCommand::Draw(CaseDraw {
+                state,
+                modelview: IDENTITY,
+                projection: p,
+                lighting: LightingState::default(),
+                clip_planes: Vec::new(),
+                topology,
+                vertices: verts,
+                indices,
+            }));
+            cases.push(case(name, "coverage", fb, Tolerance::Exact, commands));
+        };
     // Edges exactly through pixel centres, axis-aligned.
     let mut verts = rect(2.5, 1.5, 20.5, 9.5, 0.0, c);
     verts.extend(rect(20.5, 1.5, 40.5, 9.5, 0.0, c));
     verts.extend(rect(2.5, 9.5, 40.5, 30.5, 0.0, c));
-    add(
-        "axis-edges-through-centres",
-        counting(),
-        verts,
-        Topology::TriangleList,
-        None,
-    );
+    add("axis-edges-through-centres", counting(), verts, Topology::TriangleList, None);
     // Diagonal shared edges through centres: a fan of 16 wedges around a pixel centre.
     let mut fan = vec![v(32.5, 32.5, 0.0, c)];
     for k in 0..=16 {
         let a = k as f32 * std::f32::consts::TAU / 16.0;
         // Rim points snapped to the 1/256 grid.
         let snap = |x: f32| (x * 256.0).round() / 256.0;
-        fan.push(v(
-            snap(32.5 + 28.0 * a.cos()),
-            snap(32.5 + 28.0 * a.sin()),
-            0.0,
-            c,
-        ));
+        fan.push(v(snap(32.5 + 28.0 * a.cos()), snap(32.5 + 28.0 * a.sin()), 0.0, c));
     }
-    add(
-        "fan-shared-centre",
-        counting(),
-        fan,
-        Topology::TriangleFan,
-        None,
-    );
+    add("fan-shared-centre", counting(), fan, Topology::TriangleFan, None);
     // Diagonals exactly through centres (slope 1 and −1).
     let verts = vec![
         v(4.5, 4.5, 0.0, c),
@@ -192,13 +156,7 @@ fn coverage_cases() -> Vec<Case> {
         v(44.5, 44.5, 0.0, c),
         v(60.5, 44.5, 0.0, c),
     ];
-    add(
-        "diagonal-edges-through-centres",
-        counting(),
-        verts,
-        Topology::TriangleList,
-        None,
-    );
+    add("diagonal-edges-through-centres", counting(), verts, Topology::TriangleList, None);
     // Slivers with subpixel offsets.
     let mut verts = Vec::new();
     for i in 0..12 {
@@ -209,33 +167,17 @@ fn coverage_cases() -> Vec<Case> {
             v(x + 0.1, 61.0, 0.0, c),
         ]);
     }
-    add(
-        "subpixel-slivers",
-        counting(),
-        verts,
-        Topology::TriangleList,
-        None,
-    );
+    add("subpixel-slivers", counting(), verts, Topology::TriangleList, None);
     // Many tiny triangles, some smaller than a pixel.
     let mut verts = Vec::new();
     for j in 0..16 {
         for i in 0..16 {
             let (x, y) = (2.0 + i as f32 * 3.75, 2.0 + j as f32 * 3.75);
             let s = 0.25 + ((i * 7 + j * 3) % 11) as f32 * 0.25;
-            verts.extend([
-                v(x, y, 0.0, c),
-                v(x + s, y + 0.125, 0.0, c),
-                v(x + 0.5, y + s, 0.0, c),
-            ]);
+            verts.extend([v(x, y, 0.0, c), v(x + s, y + 0.125, 0.0, c), v(x + 0.5, y + s, 0.0, c)]);
         }
     }
-    add(
-        "tiny-triangles",
-        counting(),
-        verts,
-        Topology::TriangleList,
-        None,
-    );
+    add("tiny-triangles", counting(), verts, Topology::TriangleList, None);
     // A strip of quads with shared edges on 1/8 pixel positions.
     let mut strip = Vec::new();
     for i in 0..=20 {
@@ -244,13 +186,7 @@ fn coverage_cases() -> Vec<Case> {
         strip.push(v(x, 10.0 + wobble, 0.0, c));
         strip.push(v(x + 0.5, 50.0 - wobble, 0.0, c));
     }
-    add(
-        "strip-shared-edges",
-        counting(),
-        strip,
-        Topology::TriangleStrip,
-        None,
-    );
+    add("strip-shared-edges", counting(), strip, Topology::TriangleStrip, None);
     // An indexed grid with jittered interior vertices on the 1/256 grid.
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let n = 8u32;
@@ -258,22 +194,9 @@ fn coverage_cases() -> Vec<Case> {
     for j in 0..=n {
         for i in 0..=n {
             let border = i == 0 || j == 0 || i == n || j == n;
-            let jx = if border {
-                0.0
-            } else {
-                rng.gen_range(-640..640) as f32 / 256.0
-            };
-            let jy = if border {
-                0.0
-            } else {
-                rng.gen_range(-640..640) as f32 / 256.0
-            };
-            grid.push(v(
-                4.0 + i as f32 * 7.0 + jx,
-                4.0 + j as f32 * 7.0 + jy,
-                0.0,
-                c,
-            ));
+            let jx = if border { 0.0 } else { rng.gen_range(-640..640) as f32 / 256.0 };
+            let jy = if border { 0.0 } else { rng.gen_range(-640..640) as f32 / 256.0 };
+            grid.push(v(4.0 + i as f32 * 7.0 + jx, 4.0 + j as f32 * 7.0 + jy, 0.0, c));
         }
     }
     let mut indices = Vec::new();
@@ -283,56 +206,24 @@ fn coverage_cases() -> Vec<Case> {
             indices.extend_from_slice(&[a, a + 1, a + n + 2, a, a + n + 2, a + n + 1]);
         }
     }
-    add(
-        "indexed-jittered-grid",
-        counting(),
-        grid.clone(),
-        Topology::TriangleList,
-        Some(indices.clone()),
-    );
+    add("indexed-jittered-grid", counting(), grid.clone(), Topology::TriangleList, Some(indices.clone()));
     // Culling with both windings, both front-face conventions.
     let mut mixed = Vec::new();
     for i in 0..6 {
         let x = 2.0 + i as f32 * 10.0;
         if i % 2 == 0 {
-            mixed.extend([
-                v(x, 5.0, 0.0, c),
-                v(x + 8.0, 5.0, 0.0, c),
-                v(x + 4.0, 60.0, 0.0, c),
-            ]);
+            mixed.extend([v(x, 5.0, 0.0, c), v(x + 8.0, 5.0, 0.0, c), v(x + 4.0, 60.0, 0.0, c)]);
         } else {
-            mixed.extend([
-                v(x, 5.0, 0.0, c),
-                v(x + 4.0, 60.0, 0.0, c),
-                v(x + 8.0, 5.0, 0.0, c),
-            ]);
+            mixed.extend([v(x, 5.0, 0.0, c), v(x + 4.0, 60.0, 0.0, c), v(x + 8.0, 5.0, 0.0, c)]);
         }
     }
     for (name, cull, front_face) in [
         ("cull-back-ccw", CullMode::Back, FrontFace::CounterClockwise),
-        (
-            "cull-front-ccw",
-            CullMode::Front,
-            FrontFace::CounterClockwise,
-        ),
+        ("cull-front-ccw", CullMode::Front, FrontFace::CounterClockwise),
         ("cull-back-cw", CullMode::Back, FrontFace::Clockwise),
-        (
-            "cull-both",
-            CullMode::FrontAndBack,
-            FrontFace::CounterClockwise,
-        ),
+        ("cull-both", CullMode::FrontAndBack, FrontFace::CounterClockwise),
     ] {
-        add(
-            name,
-            RenderState {
-                cull,
-                front_face,
-                ..counting()
-            },
-            mixed.clone(),
-            Topology::TriangleList,
-            None,
-        );
+        add(name, RenderState { cull, front_face, ..counting() }, mixed.clone(), Topology::TriangleList, None);
     }
     // A triangle larger than a tile in a non-square target of several tiles.
     let big_fb = FramebufferDescriptor::rgba8_d24_s8(256, 128);
@@ -365,14 +256,7 @@ fn coverage_cases() -> Vec<Case> {
         Tolerance::Exact,
         vec![
             clear_all([0.0; 4], 1.0, 0),
-            draw(
-                RenderState {
-                    shade_model: ShadeModel::Flat,
-                    ..Default::default()
-                },
-                p,
-                verts.clone(),
-            ),
+            draw(RenderState { shade_model: ShadeModel::Flat, ..Default::default() }, p, verts.clone()),
         ],
     ));
     let mut strip_fan = vec![];
@@ -386,12 +270,7 @@ fn coverage_cases() -> Vec<Case> {
     .iter()
     .enumerate()
     {
-        strip_fan.push(v(
-            4.0 + k as f32 * 13.0,
-            if k % 2 == 0 { 4.0 } else { 60.0 },
-            0.0,
-            *color,
-        ));
+        strip_fan.push(v(4.0 + k as f32 * 13.0, if k % 2 == 0 { 4.0 } else { 60.0 }, 0.0, *color));
     }
     cases.push(case(
         "flat-strip",
@@ -401,10 +280,7 @@ fn coverage_cases() -> Vec<Case> {
         vec![
             clear_all([0.0; 4], 1.0, 0),
             CaseCommand::Draw(CaseDraw {
-                state: RenderState {
-                    shade_model: ShadeModel::Flat,
-                    ..Default::default()
-                },
+                state: RenderState { shade_model: ShadeModel::Flat, ..Default::default() },
                 modelview: IDENTITY,
                 projection: p,
                 lighting: LightingState::default(),
@@ -425,24 +301,7 @@ fn perspective(aspect: f32) -> [f32; 16] {
 /// The Everitt–Kilgard projection with the far plane at infinity.
 fn infinite_perspective(fovy: f32, aspect: f32, near: f32) -> [f32; 16] {
     let f = 1.0 / (fovy / 2.0).tan();
-    [
-        f / aspect,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        f,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        -1.0,
-        -1.0,
-        0.0,
-        0.0,
-        -2.0 * near,
-        0.0,
-    ]
+    [f / aspect, 0.0, 0.0, 0.0, 0.0, f, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0, 0.0, 0.0, -2.0 * near, 0.0]
 }
 
 fn pdraw(
@@ -485,10 +344,7 @@ fn clipping_cases() -> Vec<Case> {
         v(3.0, -1.0, -8.0, blue),
         v(-3.0, -1.0, -8.0, green),
     ];
-    add(
-        "near-plane",
-        vec![pdraw(depth_tested(), persp, floor.clone(), vec![])],
-    );
+    add("near-plane", vec![pdraw(depth_tested(), persp, floor.clone(), vec![])]);
     let deep = vec![
         v(-3.0, -1.0, -2.0, red),
         v(3.0, -1.0, -2.0, green),
@@ -497,26 +353,13 @@ fn clipping_cases() -> Vec<Case> {
         v(3.0, 2.0, -30.0, blue),
         v(-3.0, 2.0, -30.0, green),
     ];
-    add(
-        "far-plane",
-        vec![pdraw(depth_tested(), persp, deep.clone(), vec![])],
-    );
-    let clamp = RenderState {
-        depth_clamp: true,
-        ..depth_tested()
-    };
-    add(
-        "depth-clamp-near",
-        vec![pdraw(clamp, persp, floor.clone(), vec![])],
-    );
+    add("far-plane", vec![pdraw(depth_tested(), persp, deep.clone(), vec![])]);
+    let clamp = RenderState { depth_clamp: true, ..depth_tested() };
+    add("depth-clamp-near", vec![pdraw(clamp, persp, floor.clone(), vec![])]);
     add("depth-clamp-far", vec![pdraw(clamp, persp, deep, vec![])]);
     // Points at infinity under P∞: a quad extruded from z = −3 to infinity.
     let inf = infinite_perspective(60f32.to_radians(), 1.0, 1.0);
-    let w0 = |x: f32, y: f32, z: f32, c| CaseVertex {
-        position: [x, y, z, 0.0],
-        color: c,
-        normal: [0.0, 0.0, 1.0],
-    };
+    let w0 = |x: f32, y: f32, z: f32, c| CaseVertex { position: [x, y, z, 0.0], color: c, normal: [0.0, 0.0, 1.0] };
     let extruded = vec![
         v(-1.0, -1.0, -3.0, red),
         v(1.0, -1.0, -3.0, green),
@@ -525,62 +368,29 @@ fn clipping_cases() -> Vec<Case> {
         w0(0.3, 0.2, -1.0, blue),
         w0(-0.3, 0.2, -1.0, green),
     ];
-    add(
-        "points-at-infinity",
-        vec![pdraw(depth_tested(), inf, extruded.clone(), vec![])],
-    );
+    add("points-at-infinity", vec![pdraw(depth_tested(), inf, extruded.clone(), vec![])]);
     let mut volume = counting();
-    volume.depth = softgpu::DepthState {
-        test_enabled: true,
-        compare: CompareFunction::Less,
-        write_enabled: false,
-    };
+    volume.depth = softgpu::DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: false };
     add(
         "points-at-infinity-stencil",
         vec![
-            pdraw(
-                depth_tested(),
-                inf,
-                rect(-2.0, -2.0, 2.0, 2.0, -5.0, rgba(90, 90, 90, 255)),
-                vec![],
-            ),
+            pdraw(depth_tested(), inf, rect(-2.0, -2.0, 2.0, 2.0, -5.0, rgba(90, 90, 90, 255)), vec![]),
             pdraw(volume, inf, extruded, vec![]),
         ],
     );
     // A vertex behind the eye (w < 0) with two in front.
-    let behind = vec![
-        v(-1.0, -0.5, -2.0, red),
-        v(1.0, -0.5, -2.0, green),
-        v(0.0, 0.5, 3.0, blue),
-    ];
-    add(
-        "vertex-behind-eye",
-        vec![pdraw(depth_tested(), persp, behind, vec![])],
-    );
+    let behind = vec![v(-1.0, -0.5, -2.0, red), v(1.0, -0.5, -2.0, green), v(0.0, 0.5, 3.0, blue)];
+    add("vertex-behind-eye", vec![pdraw(depth_tested(), persp, behind, vec![])]);
     // Vertices with tiny positive w, directly in clip space.
     let tiny_w = vec![
-        CaseVertex {
-            position: [0.0, 0.0, 0.0, 1e-4],
-            color: red,
-            normal: [0.0, 0.0, 1.0],
-        },
+        CaseVertex { position: [0.0, 0.0, 0.0, 1e-4], color: red, normal: [0.0, 0.0, 1.0] },
         v(-0.8, -0.8, 0.0, green),
         v(0.8, -0.6, 0.0, blue),
     ];
-    add(
-        "tiny-w",
-        vec![pdraw(RenderState::default(), IDENTITY, tiny_w, vec![])],
-    );
+    add("tiny-w", vec![pdraw(RenderState::default(), IDENTITY, tiny_w, vec![])]);
     // Guard band: vertices far outside the viewport.
-    let huge = vec![
-        v(-5000.0, -3000.0, 0.0, red),
-        v(4000.0, -0.5, 0.0, green),
-        v(0.2, 9000.0, 0.0, blue),
-    ];
-    add(
-        "guard-band",
-        vec![pdraw(RenderState::default(), IDENTITY, huge, vec![])],
-    );
+    let huge = vec![v(-5000.0, -3000.0, 0.0, red), v(4000.0, -0.5, 0.0, green), v(0.2, 9000.0, 0.0, blue)];
+    add("guard-band", vec![pdraw(RenderState::default(), IDENTITY, huge, vec![])]);
     // User clip planes, 1, 3 and 6 of them (eye space).
     let quad = rect(-3.0, -3.0, 3.0, 3.0, -4.0, green);
     let planes = [
@@ -591,33 +401,11 @@ fn clipping_cases() -> Vec<Case> {
         [0.7, 0.7, 0.0, 1.3],
         [-0.6, 0.8, 0.05, 1.4],
     ];
-    add(
-        "user-plane-1",
-        vec![pdraw(
-            depth_tested(),
-            persp,
-            quad.clone(),
-            planes[..1].to_vec(),
-        )],
-    );
-    add(
-        "user-planes-3",
-        vec![pdraw(
-            depth_tested(),
-            persp,
-            quad.clone(),
-            planes[..3].to_vec(),
-        )],
-    );
-    add(
-        "user-planes-6",
-        vec![pdraw(depth_tested(), persp, quad, planes.to_vec())],
-    );
+    add("user-plane-1", vec![pdraw(depth_tested(), persp, quad.clone(), planes[..1].to_vec())]);
+    add("user-planes-3", vec![pdraw(depth_tested(), persp, quad.clone(), planes[..3].to_vec())]);
+    add("user-planes-6", vec![pdraw(depth_tested(), persp, quad, planes.to_vec())]);
     // Smooth colours across a near-clipped strip of triangles.
-    add(
-        "near-plane-colours",
-        vec![pdraw(RenderState::default(), persp, floor, vec![])],
-    );
+    add("near-plane-colours", vec![pdraw(RenderState::default(), persp, floor, vec![])]);
     cases
 }
 
@@ -636,11 +424,7 @@ fn depth_cases() -> Vec<Case> {
         for compare in CompareFunction::ALL {
             let mut commands = vec![clear_all([0.0; 4], 1.0, 0)];
             // Background at window z 0.5 over the middle band.
-            commands.push(draw(
-                depth_tested(),
-                p,
-                rect(0.0, 16.0, 64.0, 48.0, 0.0, rgba(60, 60, 60, 255)),
-            ));
+            commands.push(draw(depth_tested(), p, rect(0.0, 16.0, 64.0, 48.0, 0.0, rgba(60, 60, 60, 255))));
             // Test quads nearer (0.25), equal (0.5) and farther (0.75), plus one over the cleared 1.0.
             let mut s = depth_tested();
             s.depth.compare = compare;
@@ -649,27 +433,13 @@ fn depth_cases() -> Vec<Case> {
             verts.extend(rect(32.0, 0.0, 48.0, 64.0, -0.5, rgba(40, 40, 200, 255)));
             verts.extend(rect(48.0, 0.0, 64.0, 64.0, -1.0, rgba(200, 200, 40, 255)));
             commands.push(draw(s, p, verts));
-            let f = if format == DepthFormat::D24 {
-                "d24"
-            } else {
-                "d32f"
-            };
-            cases.push(case(
-                &format!("{f}-{compare:?}").to_lowercase(),
-                "depth",
-                fb,
-                Tolerance::Exact,
-                commands,
-            ));
+            let f = if format == DepthFormat::D24 { "d24" } else { "d32f" };
+            cases.push(case(&format!("{f}-{compare:?}").to_lowercase(), "depth", fb, Tolerance::Exact, commands));
         }
     }
     let fb = FramebufferDescriptor::rgba8_d24_s8(64, 64);
     let no_write = RenderState {
-        depth: softgpu::DepthState {
-            test_enabled: true,
-            compare: CompareFunction::Less,
-            write_enabled: false,
-        },
+        depth: softgpu::DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: false },
         ..Default::default()
     };
     cases.push(case(
@@ -679,16 +449,8 @@ fn depth_cases() -> Vec<Case> {
         Tolerance::Exact,
         vec![
             clear_all([0.0; 4], 1.0, 0),
-            draw(
-                no_write,
-                p,
-                rect(4.0, 4.0, 40.0, 40.0, 0.5, rgba(200, 0, 0, 255)),
-            ),
-            draw(
-                depth_tested(),
-                p,
-                rect(20.0, 20.0, 60.0, 60.0, 0.8, rgba(0, 200, 0, 255)),
-            ),
+            draw(no_write, p, rect(4.0, 4.0, 40.0, 40.0, 0.5, rgba(200, 0, 0, 255))),
+            draw(depth_tested(), p, rect(20.0, 20.0, 60.0, 60.0, 0.8, rgba(0, 200, 0, 255))),
         ],
     ));
     let no_test = RenderState::default();
@@ -699,27 +461,12 @@ fn depth_cases() -> Vec<Case> {
         Tolerance::Exact,
         vec![
             clear_all([0.0; 4], 1.0, 0),
-            draw(
-                no_test,
-                p,
-                rect(4.0, 4.0, 40.0, 40.0, 0.5, rgba(200, 0, 0, 255)),
-            ),
-            draw(
-                depth_tested(),
-                p,
-                rect(20.0, 20.0, 60.0, 60.0, -0.5, rgba(0, 200, 0, 255)),
-            ),
+            draw(no_test, p, rect(4.0, 4.0, 40.0, 40.0, 0.5, rgba(200, 0, 0, 255))),
+            draw(depth_tested(), p, rect(20.0, 20.0, 60.0, 60.0, -0.5, rgba(0, 200, 0, 255))),
         ],
     ));
     let ranged = RenderState {
-        viewport: Some(Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: 64.0,
-            height: 64.0,
-            depth_near: 0.25,
-            depth_far: 0.75,
-        }),
+        viewport: Some(Viewport { x: 0.0, y: 0.0, width: 64.0, height: 64.0, depth_near: 0.25, depth_far: 0.75 }),
         ..depth_tested()
     };
     cases.push(case(
@@ -729,16 +476,8 @@ fn depth_cases() -> Vec<Case> {
         Tolerance::Exact,
         vec![
             clear_all([0.0; 4], 1.0, 0),
-            draw(
-                ranged,
-                p,
-                rect(4.0, 4.0, 40.0, 40.0, 0.5, rgba(200, 0, 0, 255)),
-            ),
-            draw(
-                ranged,
-                p,
-                rect(20.0, 20.0, 60.0, 60.0, -1.0, rgba(0, 200, 0, 255)),
-            ),
+            draw(ranged, p, rect(4.0, 4.0, 40.0, 40.0, 0.5, rgba(200, 0, 0, 255))),
+            draw(ranged, p, rect(20.0, 20.0, 60.0, 60.0, -1.0, rgba(0, 200, 0, 255))),
         ],
     ));
     cases
@@ -778,39 +517,21 @@ fn stencil_cases() -> Vec<Case> {
             commands.push(draw(
                 replace(*value),
                 p,
-                rect(
-                    k as f32 * 8.0,
-                    0.0,
-                    k as f32 * 8.0 + 8.0,
-                    64.0,
-                    0.0,
-                    [0.0; 4],
-                ),
+                rect(k as f32 * 8.0, 0.0, k as f32 * 8.0 + 8.0, 64.0, 0.0, [0.0; 4]),
             ));
         }
         // Depth: the bottom half holds a nearer surface, so the test quad fails depth there.
         commands.push(draw(
-            RenderState {
-                color_mask: ColorMask::NONE,
-                ..depth_tested()
-            },
+            RenderState { color_mask: ColorMask::NONE, ..depth_tested() },
             p,
             rect(0.0, 0.0, 64.0, 32.0, 0.5, [0.0; 4]),
         ));
         let state = RenderState {
             stencil: StencilState::both(face),
-            depth: softgpu::DepthState {
-                test_enabled: true,
-                compare: CompareFunction::Less,
-                write_enabled: true,
-            },
+            depth: softgpu::DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
             ..Default::default()
         };
-        commands.push(draw(
-            state,
-            p,
-            rect(0.0, 0.0, 64.0, 64.0, 0.0, rgba(255, 128, 0, 255)),
-        ));
+        commands.push(draw(state, p, rect(0.0, 0.0, 64.0, 64.0, 0.0, rgba(255, 128, 0, 255))));
         let name = format!(
             "{:?}-ref{}-read{:x}-write{:x}-{:?}-{:?}-{:?}",
             face.compare,
@@ -830,52 +551,21 @@ fn stencil_cases() -> Vec<Case> {
     for k in 0..6 {
         let x = 4.0 + k as f32 * 6.0;
         if k % 2 == 0 {
-            tris.extend([
-                v(x, 4.0, 0.0, c),
-                v(x + 30.0, 8.0, 0.0, c),
-                v(x + 10.0, 60.0, 0.0, c),
-            ]);
+            tris.extend([v(x, 4.0, 0.0, c), v(x + 30.0, 8.0, 0.0, c), v(x + 10.0, 60.0, 0.0, c)]);
         } else {
-            tris.extend([
-                v(x, 4.0, 0.0, c),
-                v(x + 10.0, 60.0, 0.0, c),
-                v(x + 30.0, 8.0, 0.0, c),
-            ]);
+            tris.extend([v(x, 4.0, 0.0, c), v(x + 10.0, 60.0, 0.0, c), v(x + 30.0, 8.0, 0.0, c)]);
         }
     }
     for (name, front_op, back_op, start) in [
-        (
-            "two-sided-wrap",
-            StencilOperation::IncrementWrap,
-            StencilOperation::DecrementWrap,
-            0u32,
-        ),
-        (
-            "two-sided-clamp",
-            StencilOperation::IncrementClamp,
-            StencilOperation::DecrementClamp,
-            2,
-        ),
-        (
-            "two-sided-invert-replace",
-            StencilOperation::Invert,
-            StencilOperation::Replace,
-            3,
-        ),
+        ("two-sided-wrap", StencilOperation::IncrementWrap, StencilOperation::DecrementWrap, 0u32),
+        ("two-sided-clamp", StencilOperation::IncrementClamp, StencilOperation::DecrementClamp, 2),
+        ("two-sided-invert-replace", StencilOperation::Invert, StencilOperation::Replace, 3),
     ] {
         let state = RenderState {
             stencil: StencilState {
                 enabled: true,
-                front: StencilFaceState {
-                    pass_op: front_op,
-                    reference: 9,
-                    ..Default::default()
-                },
-                back: StencilFaceState {
-                    pass_op: back_op,
-                    reference: 77,
-                    ..Default::default()
-                },
+                front: StencilFaceState { pass_op: front_op, reference: 9, ..Default::default() },
+                back: StencilFaceState { pass_op: back_op, reference: 77, ..Default::default() },
             },
             color_mask: ColorMask::NONE,
             ..Default::default()
@@ -885,10 +575,7 @@ fn stencil_cases() -> Vec<Case> {
             "stencil",
             fb,
             Tolerance::Exact,
-            vec![
-                clear_all([0.0; 4], 1.0, start),
-                draw(state, p, tris.clone()),
-            ],
+            vec![clear_all([0.0; 4], 1.0, start), draw(state, p, tris.clone())],
         ));
     }
     // Two-sided with different functions per face.
@@ -960,24 +647,11 @@ fn polygon_offset_cases() -> Vec<Case> {
             d.color = rgba(250, 200, 30, 255);
         }
         let state = RenderState {
-            polygon_offset: PolygonOffsetState {
-                enabled: true,
-                factor,
-                units,
-                clamp: 0.0,
-            },
-            depth: softgpu::DepthState {
-                test_enabled: true,
-                compare,
-                write_enabled: true,
-            },
+            polygon_offset: PolygonOffsetState { enabled: true, factor, units, clamp: 0.0 },
+            depth: softgpu::DepthState { test_enabled: true, compare, write_enabled: true },
             ..Default::default()
         };
-        let f = if format == DepthFormat::D24 {
-            "d24"
-        } else {
-            "d32f"
-        };
+        let f = if format == DepthFormat::D24 { "d24" } else { "d32f" };
         cases.push(case(
             &format!("{f}-factor{factor}-units{units}-{compare:?}").to_lowercase(),
             "polygon_offset",
@@ -996,93 +670,43 @@ fn polygon_offset_cases() -> Vec<Case> {
 /// Blending: every equation × source factor, with every destination factor in its own column,
 /// over four destination colours and four source colours per column.
 fn blend_cases() -> Vec<Case> {
-    let fb = FramebufferDescriptor {
-        width: 64,
-        height: 64,
-        color: Some(ColorFormat::Rgba8),
-        depth: None,
-        stencil_bits: 0,
-    };
+    let fb =
+        FramebufferDescriptor { width: 64, height: 64, color: Some(ColorFormat::Rgba8), depth: None, stencil_bits: 0 };
     let p = pixels(64, 64);
-    let destinations = [
-        rgba(51, 102, 153, 0),
-        rgba(255, 128, 0, 128),
-        rgba(77, 77, 77, 255),
-        rgba(204, 26, 230, 64),
-    ];
-    let sources = [
-        rgba(255, 255, 255, 255),
-        rgba(128, 64, 32, 200),
-        rgba(10, 200, 90, 30),
-        rgba(0, 0, 0, 0),
-    ];
-    let dst_factors: Vec<BlendFactor> = BlendFactor::ALL
-        .into_iter()
-        .filter(|f| *f != BlendFactor::SrcAlphaSaturate)
-        .collect();
+    let destinations = [rgba(51, 102, 153, 0), rgba(255, 128, 0, 128), rgba(77, 77, 77, 255), rgba(204, 26, 230, 64)];
+    let sources = [rgba(255, 255, 255, 255), rgba(128, 64, 32, 200), rgba(10, 200, 90, 30), rgba(0, 0, 0, 0)];
+    let dst_factors: Vec<BlendFactor> =
+        BlendFactor::ALL.into_iter().filter(|f| *f != BlendFactor::SrcAlphaSaturate).collect();
     let constant = rgba(51, 153, 255, 102);
     let build = |color: BlendComponent, alpha: Option<BlendComponent>| {
-        let mut commands = vec![CaseCommand::Clear(ClearCommand {
-            color: Some([0.0; 4]),
-            ..Default::default()
-        })];
+        let mut commands = vec![CaseCommand::Clear(ClearCommand { color: Some([0.0; 4]), ..Default::default() })];
         for (row, d) in destinations.iter().enumerate() {
             commands.push(draw(
                 RenderState::default(),
                 p,
-                rect(
-                    0.0,
-                    row as f32 * 16.0,
-                    64.0,
-                    row as f32 * 16.0 + 16.0,
-                    0.0,
-                    *d,
-                ),
+                rect(0.0, row as f32 * 16.0, 64.0, row as f32 * 16.0 + 16.0, 0.0, *d),
             ));
         }
         for (col, dst_factor) in dst_factors.iter().enumerate() {
-            let c = BlendComponent {
-                dst_factor: *dst_factor,
-                ..color
-            };
+            let c = BlendComponent { dst_factor: *dst_factor, ..color };
             let state = RenderState {
-                blend: BlendState {
-                    enabled: true,
-                    color: c,
-                    alpha: alpha.unwrap_or(c),
-                    constant,
-                },
+                blend: BlendState { enabled: true, color: c, alpha: alpha.unwrap_or(c), constant },
                 ..Default::default()
             };
             let mut verts = Vec::new();
             for cell in 0..16 {
                 let s = sources[cell % 4];
                 let y = cell as f32 * 4.0;
-                verts.extend(rect(
-                    col as f32 * 4.0,
-                    y,
-                    col as f32 * 4.0 + 4.0,
-                    y + 4.0,
-                    0.0,
-                    s,
-                ));
+                verts.extend(rect(col as f32 * 4.0, y, col as f32 * 4.0 + 4.0, y + 4.0, 0.0, s));
             }
             commands.push(draw(state, p, verts));
         }
         commands
     };
     let mut cases = Vec::new();
-    for equation in [
-        BlendEquation::Add,
-        BlendEquation::Subtract,
-        BlendEquation::ReverseSubtract,
-    ] {
+    for equation in [BlendEquation::Add, BlendEquation::Subtract, BlendEquation::ReverseSubtract] {
         for src_factor in BlendFactor::ALL {
-            let color = BlendComponent {
-                src_factor,
-                dst_factor: BlendFactor::Zero,
-                equation,
-            };
+            let color = BlendComponent { src_factor, dst_factor: BlendFactor::Zero, equation };
             cases.push(case(
                 &format!("{equation:?}-{src_factor:?}").to_lowercase(),
                 "blend",
@@ -1093,26 +717,12 @@ fn blend_cases() -> Vec<Case> {
         }
     }
     for equation in [BlendEquation::Min, BlendEquation::Max] {
-        let color = BlendComponent {
-            src_factor: BlendFactor::One,
-            dst_factor: BlendFactor::One,
-            equation,
-        };
-        cases.push(case(
-            &format!("{equation:?}").to_lowercase(),
-            "blend",
-            fb,
-            Tolerance::Exact,
-            build(color, None),
-        ));
+        let color = BlendComponent { src_factor: BlendFactor::One, dst_factor: BlendFactor::One, equation };
+        cases.push(case(&format!("{equation:?}").to_lowercase(), "blend", fb, Tolerance::Exact, build(color, None)));
     }
     // Separate alpha equations and factors.
     for (name, color, alpha) in [
-        (
-            "separate-over-additive-alpha",
-            BlendComponent::OVER,
-            BlendComponent::ADDITIVE,
-        ),
+        ("separate-over-additive-alpha", BlendComponent::OVER, BlendComponent::ADDITIVE),
         (
             "separate-add-revsub-alpha",
             BlendComponent {
@@ -1133,21 +743,11 @@ fn blend_cases() -> Vec<Case> {
                 dst_factor: BlendFactor::One,
                 equation: BlendEquation::Subtract,
             },
-            BlendComponent {
-                src_factor: BlendFactor::One,
-                dst_factor: BlendFactor::One,
-                equation: BlendEquation::Max,
-            },
+            BlendComponent { src_factor: BlendFactor::One, dst_factor: BlendFactor::One, equation: BlendEquation::Max },
         ),
     ] {
         // The alpha component keeps its own destination factor in every column.
-        cases.push(case(
-            name,
-            "blend",
-            fb,
-            Tolerance::Exact,
-            build(color, Some(alpha)),
-        ));
+        cases.push(case(name, "blend", fb, Tolerance::Exact, build(color, Some(alpha))));
     }
     cases
 }
@@ -1160,25 +760,14 @@ fn alpha_test_cases() -> Vec<Case> {
     for (k, compare) in CompareFunction::ALL.iter().enumerate() {
         let reference = [unorm(136), unorm(0), unorm(255), unorm(85)][k % 4];
         let state = RenderState {
-            alpha_test: softgpu::AlphaTestState {
-                enabled: true,
-                compare: *compare,
-                reference,
-            },
+            alpha_test: softgpu::AlphaTestState { enabled: true, compare: *compare, reference },
             ..depth_tested()
         };
         let mut verts = Vec::new();
         for cell in 0..16u32 {
             let a = (cell * 17) as u8;
             let (x, y) = ((cell % 4) as f32 * 16.0, (cell / 4) as f32 * 16.0);
-            verts.extend(rect(
-                x,
-                y,
-                x + 16.0,
-                y + 16.0,
-                0.0,
-                rgba(255, a, 255 - a, a),
-            ));
+            verts.extend(rect(x, y, x + 16.0, y + 16.0, 0.0, rgba(255, a, 255 - a, a)));
         }
         cases.push(case(
             &format!("{compare:?}-ref{:.3}", reference).to_lowercase(),
@@ -1204,14 +793,7 @@ fn scissor_and_mask_cases() -> Vec<Case> {
             Tolerance::Exact,
             vec![
                 clear_all([0.0; 4], 1.0, 0),
-                draw(
-                    RenderState {
-                        scissor: Some(Rect::new(5, 9, 30, 17)),
-                        ..Default::default()
-                    },
-                    p,
-                    full.clone(),
-                ),
+                draw(RenderState { scissor: Some(Rect::new(5, 9, 30, 17)), ..Default::default() }, p, full.clone()),
             ],
         ),
         case(
@@ -1234,19 +816,9 @@ fn scissor_and_mask_cases() -> Vec<Case> {
             Tolerance::Exact,
             vec![
                 clear_all([0.0; 4], 1.0, 0),
+                draw(RenderState { scissor: Some(Rect::new(50, 50, 100, 100)), ..Default::default() }, p, full.clone()),
                 draw(
-                    RenderState {
-                        scissor: Some(Rect::new(50, 50, 100, 100)),
-                        ..Default::default()
-                    },
-                    p,
-                    full.clone(),
-                ),
-                draw(
-                    RenderState {
-                        scissor: Some(Rect::new(-10, -10, 15, 20)),
-                        ..Default::default()
-                    },
+                    RenderState { scissor: Some(Rect::new(-10, -10, 15, 20)), ..Default::default() },
                     p,
                     rect(0.0, 0.0, 64.0, 64.0, 0.0, rgba(0, 255, 0, 255)),
                 ),
@@ -1254,24 +826,8 @@ fn scissor_and_mask_cases() -> Vec<Case> {
         ),
     ];
     for (name, mask) in [
-        (
-            "color-red-only",
-            ColorMask {
-                r: true,
-                g: false,
-                b: false,
-                a: false,
-            },
-        ),
-        (
-            "color-green-alpha",
-            ColorMask {
-                r: false,
-                g: true,
-                b: false,
-                a: true,
-            },
-        ),
+        ("color-red-only", ColorMask { r: true, g: false, b: false, a: false }),
+        ("color-green-alpha", ColorMask { r: false, g: true, b: false, a: true }),
         ("color-none", ColorMask::NONE),
     ] {
         cases.push(case(
@@ -1281,14 +837,7 @@ fn scissor_and_mask_cases() -> Vec<Case> {
             Tolerance::Exact,
             vec![
                 clear_all(rgba(20, 40, 60, 80), 1.0, 0),
-                draw(
-                    RenderState {
-                        color_mask: mask,
-                        ..depth_tested()
-                    },
-                    p,
-                    full.clone(),
-                ),
+                draw(RenderState { color_mask: mask, ..depth_tested() }, p, full.clone()),
             ],
         ));
     }
@@ -1302,12 +851,7 @@ fn scissor_and_mask_cases() -> Vec<Case> {
             CaseCommand::Clear(ClearCommand {
                 color: Some(rgba(255, 255, 255, 255)),
                 stencil: Some(0x0f),
-                color_mask: ColorMask {
-                    r: false,
-                    g: true,
-                    b: true,
-                    a: false,
-                },
+                color_mask: ColorMask { r: false, g: true, b: true, a: false },
                 stencil_write_mask: 0x3c,
                 ..Default::default()
             }),
@@ -1333,11 +877,7 @@ fn lighting_cases() -> Vec<Case> {
             for s in 0..=slices {
                 let (n, p) = point(k, s);
                 let c = rgba(200, (100 + 10 * k) as u8, (50 + 5 * s) as u8, 255);
-                verts.push(CaseVertex {
-                    position: [p.x, p.y, p.z, 1.0],
-                    color: c,
-                    normal: n.to_array(),
-                });
+                verts.push(CaseVertex { position: [p.x, p.y, p.z, 1.0], color: c, normal: n.to_array() });
             }
         }
         let row = slices + 1;
@@ -1351,9 +891,7 @@ fn lighting_cases() -> Vec<Case> {
         (verts, indices)
     };
     let (verts, indices) = sphere(24, 12);
-    let modelview = (Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0))
-        * Mat4::from_rotation_x(0.4))
-    .to_cols_array();
+    let modelview = (Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0)) * Mat4::from_rotation_x(0.4)).to_cols_array();
     let white = Light {
         enabled: true,
         diffuse: [1.0; 4],
@@ -1367,32 +905,11 @@ fn lighting_cases() -> Vec<Case> {
         shininess: 24.0,
         ..Default::default()
     };
-    let base = LightingState {
-        enabled: true,
-        lights: vec![white],
-        front: shiny,
-        ..Default::default()
-    };
+    let base = LightingState { enabled: true, lights: vec![white], front: shiny, ..Default::default() };
     let variants: Vec<(&str, LightingState, Vec<[f32; 4]>, CullMode)> = vec![
-        (
-            "directional-diffuse",
-            LightingState {
-                front: Material::default(),
-                ..base.clone()
-            },
-            vec![],
-            CullMode::Back,
-        ),
+        ("directional-diffuse", LightingState { front: Material::default(), ..base.clone() }, vec![], CullMode::Back),
         ("directional-specular", base.clone(), vec![], CullMode::Back),
-        (
-            "local-viewer",
-            LightingState {
-                local_viewer: true,
-                ..base.clone()
-            },
-            vec![],
-            CullMode::Back,
-        ),
+        ("local-viewer", LightingState { local_viewer: true, ..base.clone() }, vec![], CullMode::Back),
         (
             "point-attenuated",
             LightingState {
@@ -1438,10 +955,7 @@ fn lighting_cases() -> Vec<Case> {
         (
             "color-material-emission",
             LightingState {
-                color_material: Some(ColorMaterial {
-                    face: Face::Front,
-                    mode: ColorMaterialMode::Emission,
-                }),
+                color_material: Some(ColorMaterial { face: Face::Front, mode: ColorMaterialMode::Emission }),
                 ..base.clone()
             },
             vec![],
@@ -1451,11 +965,7 @@ fn lighting_cases() -> Vec<Case> {
             "two-sided",
             LightingState {
                 two_sided: true,
-                back: Material {
-                    diffuse: [1.0, 0.5, 0.1, 1.0],
-                    ambient: [0.5, 0.2, 0.0, 1.0],
-                    ..Default::default()
-                },
+                back: Material { diffuse: [1.0, 0.5, 0.1, 1.0], ambient: [0.5, 0.2, 0.0, 1.0], ..Default::default() },
                 ..base.clone()
             },
             vec![[0.0, -1.0, 0.3, -5.0 * 0.3]],
@@ -1465,11 +975,7 @@ fn lighting_cases() -> Vec<Case> {
             "emission-and-scene-ambient",
             LightingState {
                 model_ambient: [0.1, 0.3, 0.2, 1.0],
-                front: Material {
-                    emission: [0.2, 0.0, 0.1, 1.0],
-                    ambient: [0.5, 0.5, 0.5, 1.0],
-                    ..shiny
-                },
+                front: Material { emission: [0.2, 0.0, 0.1, 1.0], ambient: [0.5, 0.5, 0.5, 1.0], ..shiny },
                 ..base.clone()
             },
             vec![],
@@ -1480,11 +986,7 @@ fn lighting_cases() -> Vec<Case> {
             LightingState {
                 lights: vec![
                     white,
-                    Light {
-                        diffuse: [0.8, 0.2, 0.2, 1.0],
-                        position: [-2.0, 0.0, -3.0, 1.0],
-                        ..white
-                    },
+                    Light { diffuse: [0.8, 0.2, 0.2, 1.0], position: [-2.0, 0.0, -3.0, 1.0], ..white },
                     Light {
                         diffuse: [0.1, 0.6, 0.2, 1.0],
                         specular: [0.0; 4],
@@ -1507,10 +1009,7 @@ fn lighting_cases() -> Vec<Case> {
     ];
     let mut cases = Vec::new();
     for (name, lighting, clip_planes, cull) in variants {
-        let state = RenderState {
-            cull,
-            ..depth_tested()
-        };
+        let state = RenderState { cull, ..depth_tested() };
         cases.push(case(
             name,
             "lighting",
@@ -1532,9 +1031,8 @@ fn lighting_cases() -> Vec<Case> {
         ));
     }
     // GL_NORMALIZE under a scaling modelview.
-    let scaled = (Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0))
-        * Mat4::from_scale(Vec3::new(1.3, 0.7, 1.0)))
-    .to_cols_array();
+    let scaled = (Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0)) * Mat4::from_scale(Vec3::new(1.3, 0.7, 1.0)))
+        .to_cols_array();
     cases.push(case(
         "normalize-scaled",
         "lighting",
@@ -1543,16 +1041,10 @@ fn lighting_cases() -> Vec<Case> {
         vec![
             clear_all(rgba(10, 10, 20, 255), 1.0, 0),
             CaseCommand::Draw(CaseDraw {
-                state: RenderState {
-                    cull: CullMode::Back,
-                    ..depth_tested()
-                },
+                state: RenderState { cull: CullMode::Back, ..depth_tested() },
                 modelview: scaled,
                 projection,
-                lighting: LightingState {
-                    normalize: true,
-                    ..base
-                },
+                lighting: LightingState { normalize: true, ..base },
                 clip_planes: vec![],
                 topology: Topology::TriangleList,
                 vertices: verts,
@@ -1568,11 +1060,7 @@ pub fn random_case(seed: u64) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let fb = FramebufferDescriptor::rgba8_d24_s8(64, 64);
     let p = pixels(64, 64);
-    let mut commands = vec![clear_all(
-        rgba(rng.gen(), rng.gen(), rng.gen(), rng.gen()),
-        1.0,
-        rng.gen_range(0..4),
-    )];
+    let mut commands = vec![clear_all(rgba(rng.gen(), rng.gen(), rng.gen(), rng.gen()), 1.0, rng.gen_range(0..4))];
     let pick = |rng: &mut ChaCha8Rng| {
         let mut s = RenderState::default();
         s.depth.test_enabled = rng.gen_bool(0.7);
@@ -1588,11 +1076,7 @@ pub fn random_case(seed: u64) -> Case {
                 depth_fail_op: StencilOperation::ALL[rng.gen_range(0..8)],
                 pass_op: StencilOperation::ALL[rng.gen_range(0..8)],
             };
-            s.stencil = StencilState {
-                enabled: true,
-                front: face(rng),
-                back: face(rng),
-            };
+            s.stencil = StencilState { enabled: true, front: face(rng), back: face(rng) };
         }
         if rng.gen_bool(0.5) {
             let comp = |rng: &mut ChaCha8Rng| BlendComponent {
@@ -1608,18 +1092,10 @@ pub fn random_case(seed: u64) -> Case {
             };
         }
         s.cull = [CullMode::None, CullMode::Back, CullMode::Front][rng.gen_range(0..3)];
-        s.shade_model = if rng.gen_bool(0.5) {
-            ShadeModel::Flat
-        } else {
-            ShadeModel::Smooth
-        };
+        s.shade_model = if rng.gen_bool(0.5) { ShadeModel::Flat } else { ShadeModel::Smooth };
         if rng.gen_bool(0.2) {
-            s.scissor = Some(Rect::new(
-                rng.gen_range(0..40),
-                rng.gen_range(0..40),
-                rng.gen_range(1..40),
-                rng.gen_range(1..40),
-            ));
+            s.scissor =
+                Some(Rect::new(rng.gen_range(0..40), rng.gen_range(0..40), rng.gen_range(1..40), rng.gen_range(1..40)));
         }
         s
     };
@@ -1640,11 +1116,5 @@ pub fn random_case(seed: u64) -> Case {
         }
         commands.push(draw(state, p, verts));
     }
-    case(
-        &format!("seed-{seed}"),
-        "random",
-        fb,
-        Tolerance::Exact,
-        commands,
-    )
+    case(&format!("seed-{seed}"), "random", fb, Tolerance::Exact, commands)
 }

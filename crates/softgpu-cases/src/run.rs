@@ -2,16 +2,14 @@
 
 use glam::Mat4;
 use softgpu::{
-    Attribute, ColorBuffer, Command, Draw, FixedFunction, FragmentStage, Framebuffer, Renderer,
-    VertexAttributes,
+    Attribute, ColorBuffer, Command, Draw, FixedFunction, FragmentStage, Framebuffer, Renderer, VertexAttributes,
 };
 
 use crate::case::{Case, CaseCommand, CaseOutput, Tolerance};
 
 /// Runs `case` through softgpu with `renderer`.
 pub fn run_softgpu(case: &Case, renderer: &Renderer) -> Result<CaseOutput, String> {
-    let mut target =
-        Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
+    let mut target = Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
     let mut programs = Vec::new();
     let mut arrays = Vec::new();
     for command in &case.commands {
@@ -22,8 +20,7 @@ pub fn run_softgpu(case: &Case, renderer: &Renderer) -> Result<CaseOutput, Strin
                 lighting: d.lighting.clone(),
                 clip_planes: d.clip_planes.clone(),
             });
-            let mut a =
-                VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
+            let mut a = VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
             a.colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.color).collect());
             a.normals = Attribute::PerVertex(d.vertices.iter().map(|v| v.normal).collect());
             arrays.push(a);
@@ -49,9 +46,7 @@ pub fn run_softgpu(case: &Case, renderer: &Renderer) -> Result<CaseOutput, Strin
             }
         });
     }
-    let stats = renderer
-        .render(&mut target, &commands)
-        .map_err(|e| format!("{}: {e}", case.name))?;
+    let stats = renderer.render(&mut target, &commands).map_err(|e| format!("{}: {e}", case.name))?;
     Ok(CaseOutput {
         width: target.width(),
         height: target.height(),
@@ -100,11 +95,9 @@ pub fn compare(case: &Case, a: &CaseOutput, b: &CaseOutput) -> Comparison {
     let pixels = (a.width * a.height) as usize;
     let (channel_tol, depth_tol, max_fraction) = match case.tolerance {
         Tolerance::Exact => (0.0, 0, 0.0),
-        Tolerance::EdgePixels {
-            max_fraction,
-            max_channel_diff,
-            max_depth_diff,
-        } => (max_channel_diff as f64, max_depth_diff as u64, max_fraction),
+        Tolerance::EdgePixels { max_fraction, max_channel_diff, max_depth_diff } => {
+            (max_channel_diff as f64, max_depth_diff as u64, max_fraction)
+        }
     };
     let mut differs = vec![false; pixels];
     let mut max_channel_diff = 0.0f64;
@@ -114,22 +107,14 @@ pub fn compare(case: &Case, a: &CaseOutput, b: &CaseOutput) -> Comparison {
     if sizes_match {
         if let (Some(ca), Some(cb)) = (&a.color_rgba8, &b.color_rgba8) {
             for (i, (pa, pb)) in ca.chunks(4).zip(cb.chunks(4)).enumerate() {
-                let d = pa
-                    .iter()
-                    .zip(pb)
-                    .map(|(x, y)| x.abs_diff(*y) as f64)
-                    .fold(0.0, f64::max);
+                let d = pa.iter().zip(pb).map(|(x, y)| x.abs_diff(*y) as f64).fold(0.0, f64::max);
                 max_channel_diff = max_channel_diff.max(d);
                 differs[i] |= d > channel_tol;
             }
         }
         if let (Some(ca), Some(cb)) = (&a.color_f32, &b.color_f32) {
             for (i, (pa, pb)) in ca.iter().zip(cb).enumerate() {
-                let d = pa
-                    .iter()
-                    .zip(pb)
-                    .map(|(x, y)| ((x - y).abs() * 255.0) as f64)
-                    .fold(0.0, f64::max);
+                let d = pa.iter().zip(pb).map(|(x, y)| ((x - y).abs() * 255.0) as f64).fold(0.0, f64::max);
                 max_channel_diff = max_channel_diff.max(d);
                 differs[i] |= d.is_nan() || d > channel_tol.max(1e-3);
             }
@@ -155,20 +140,14 @@ pub fn compare(case: &Case, a: &CaseOutput, b: &CaseOutput) -> Comparison {
         && a.color_f32.is_some() == b.color_f32.is_some()
         && a.depth.is_some() == b.depth.is_some()
         && a.stencil.is_some() == b.stencil.is_some();
-    let differing_pixels = if sizes_match {
-        differs.iter().filter(|&&d| d).count()
-    } else {
-        pixels
-    };
+    let differing_pixels = if sizes_match { differs.iter().filter(|&&d| d).count() } else { pixels };
     let samples_ok = a.samples_passed.len() == b.samples_passed.len()
         && a.samples_passed
             .iter()
             .zip(&b.samples_passed)
             .all(|(x, y)| x.abs_diff(*y) as f64 <= max_fraction * pixels as f64);
-    let within_tolerance = sizes_match
-        && buffers_match
-        && samples_ok
-        && differing_pixels as f64 <= max_fraction * pixels as f64;
+    let within_tolerance =
+        sizes_match && buffers_match && samples_ok && differing_pixels as f64 <= max_fraction * pixels as f64;
     Comparison {
         differing_pixels,
         pixels,

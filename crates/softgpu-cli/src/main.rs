@@ -10,11 +10,7 @@ use softgpu_scene::image::write_png_rgba8;
 use softgpu_scene::Scene;
 
 #[derive(Parser)]
-#[command(
-    name = "softgpu",
-    version,
-    about = "A software GPU: the lecture's real-time shading techniques on the CPU"
-)]
+#[command(name = "softgpu", version, about = "A software GPU: the lecture's real-time shading techniques on the CPU")]
 struct Cli {
     #[command(subcommand)]
     command: Commands,
@@ -93,12 +89,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), UserError> {
     match cli.command {
-        Commands::Render {
-            scene,
-            output,
-            size,
-            threads,
-        } => {
+        Commands::Render { scene, output, size, threads } => {
             let scene = load_scene(&scene, parse_size(size.as_deref())?)?;
             let renderer = renderer(threads)?;
             render_to_png(&scene, &renderer, &output)?;
@@ -110,16 +101,11 @@ fn run(cli: Cli) -> Result<(), UserError> {
             }
             Ok(())
         }
-        Commands::Gallery { out, size, threads } => {
-            gallery(&out, parse_size(size.as_deref())?, threads)
-        }
+        Commands::Gallery { out, size, threads } => gallery(&out, parse_size(size.as_deref())?, threads),
         Commands::Info { scene } => {
             let scene = load_scene(&scene, None)?;
             println!("name: {}", scene.name);
-            println!(
-                "size: {}x{}",
-                scene.framebuffer.width, scene.framebuffer.height
-            );
+            println!("size: {}x{}", scene.framebuffer.width, scene.framebuffer.height);
             println!("description: {}", scene.description);
             let passes: Vec<&str> = scene
                 .steps
@@ -132,12 +118,7 @@ fn run(cli: Cli) -> Result<(), UserError> {
             println!("passes: {}", passes.join(", "));
             Ok(())
         }
-        Commands::Stats {
-            scene,
-            json,
-            size,
-            threads,
-        } => {
+        Commands::Stats { scene, json, size, threads } => {
             let scene = load_scene(&scene, parse_size(size.as_deref())?)?;
             let renderer = renderer(threads)?;
             let (_, stats) = scene.render(&renderer)?;
@@ -162,12 +143,8 @@ fn parse_size(size: Option<&str>) -> Result<Option<(u32, u32)>, UserError> {
     let Some(text) = size else {
         return Ok(None);
     };
-    let bad = || {
-        UserError(format!(
-            "invalid --size '{text}': expected WxH with each side 1..={}",
-            softgpu::MAX_TARGET_SIZE
-        ))
-    };
+    let bad =
+        || UserError(format!("invalid --size '{text}': expected WxH with each side 1..={}", softgpu::MAX_TARGET_SIZE));
     let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
     let w: u32 = w.trim().parse().map_err(|_| bad())?;
     let h: u32 = h.trim().parse().map_err(|_| bad())?;
@@ -181,10 +158,7 @@ fn load_scene(name: &str, size: Option<(u32, u32)>) -> Result<Scene, UserError> 
     if let Some(builtin_name) = name.strip_prefix("builtin:") {
         return builtin(builtin_name, size).ok_or_else(|| {
             let names: Vec<&str> = BUILTINS.iter().map(|b| b.name).collect();
-            UserError(format!(
-                "unknown built-in scene '{builtin_name}'; known: {}",
-                names.join(", ")
-            ))
+            UserError(format!("unknown built-in scene '{builtin_name}'; known: {}", names.join(", ")))
         });
     }
     let path = Path::new(name);
@@ -196,35 +170,22 @@ fn load_scene(name: &str, size: Option<(u32, u32)>) -> Result<Scene, UserError> 
     )))
 }
 
-fn render_to_png(
-    scene: &Scene,
-    renderer: &Renderer,
-    output: &Path,
-) -> Result<FrameStats, UserError> {
+fn render_to_png(scene: &Scene, renderer: &Renderer, output: &Path) -> Result<FrameStats, UserError> {
     match output.extension().and_then(|e| e.to_str()) {
         Some(ext) if ext.eq_ignore_ascii_case("png") => {}
-        _ => {
-            return Err(UserError(format!(
-                "{}: output must be a .png file",
-                output.display()
-            )))
-        }
+        _ => return Err(UserError(format!("{}: output must be a .png file", output.display()))),
     }
     let (target, stats) = scene.render(renderer)?;
-    let pixels = target.read_rgba8_top_down().ok_or_else(|| {
-        UserError(format!(
-            "scene '{}' has no colour buffer to write",
-            scene.name
-        ))
-    })?;
+    let pixels = target
+        .read_rgba8_top_down()
+        .ok_or_else(|| UserError(format!("scene '{}' has no colour buffer to write", scene.name)))?;
     write_png_rgba8(output, target.width(), target.height(), &pixels)
         .map_err(|e| UserError(format!("{}: cannot write: {e}", output.display())))?;
     Ok(stats)
 }
 
 fn gallery(out: &Path, size: Option<(u32, u32)>, threads: Option<usize>) -> Result<(), UserError> {
-    std::fs::create_dir_all(out)
-        .map_err(|e| UserError(format!("{}: cannot create: {e}", out.display())))?;
+    std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: cannot create: {e}", out.display())))?;
     let renderer = renderer(threads)?;
     let mut rows = String::new();
     for b in BUILTINS {
@@ -255,9 +216,7 @@ fn gallery(out: &Path, size: Option<(u32, u32)>, threads: Option<usize>) -> Resu
 }
 
 fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 fn format_ms(ms: f64) -> String {

@@ -3,10 +3,7 @@
 use std::process::Command;
 
 fn softgpu(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_softgpu"))
-        .args(args)
-        .output()
-        .unwrap()
+    Command::new(env!("CARGO_BIN_EXE_softgpu")).args(args).output().unwrap()
 }
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
@@ -21,80 +18,31 @@ fn render_writes_a_png_of_the_requested_size_deterministically() {
     let dir = temp_dir("render");
     let a = dir.join("a.png");
     let b = dir.join("b.png");
-    let out = softgpu(&[
-        "render",
-        "builtin:raster-smoke",
-        "-o",
-        a.to_str().unwrap(),
-        "--size",
-        "96x54",
-        "--threads",
-        "1",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let out = softgpu(&[
-        "render",
-        "builtin:raster-smoke",
-        "-o",
-        b.to_str().unwrap(),
-        "--size",
-        "96x54",
-        "--threads",
-        "2",
-    ]);
+    let out =
+        softgpu(&["render", "builtin:raster-smoke", "-o", a.to_str().unwrap(), "--size", "96x54", "--threads", "1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out =
+        softgpu(&["render", "builtin:raster-smoke", "-o", b.to_str().unwrap(), "--size", "96x54", "--threads", "2"]);
     assert!(out.status.success());
     let bytes = std::fs::read(&a).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
     // IHDR width and height.
     assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), 96);
     assert_eq!(u32::from_be_bytes(bytes[20..24].try_into().unwrap()), 54);
-    assert_eq!(
-        bytes,
-        std::fs::read(&b).unwrap(),
-        "same pixels, same file, for any thread count"
-    );
+    assert_eq!(bytes, std::fs::read(&b).unwrap(), "same pixels, same file, for any thread count");
 }
 
 #[test]
 fn stats_json_has_the_contract_fields_and_exact_counts() {
-    let out = softgpu(&[
-        "stats",
-        "builtin:raster-smoke",
-        "--json",
-        "--size",
-        "128x64",
-        "--threads",
-        "2",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = softgpu(&["stats", "builtin:raster-smoke", "--json", "--size", "128x64", "--threads", "2"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in [
-        "scene",
-        "width",
-        "height",
-        "threads",
-        "tiles_per_worker",
-        "passes",
-        "frame",
-    ] {
+    for key in ["scene", "width", "height", "threads", "tiles_per_worker", "passes", "frame"] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["width"], 128);
     assert_eq!(v["threads"], 2);
-    let tiles: u64 = v["tiles_per_worker"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|t| t.as_u64().unwrap())
-        .sum();
+    let tiles: u64 = v["tiles_per_worker"].as_array().unwrap().iter().map(|t| t.as_u64().unwrap()).sum();
     assert_eq!(tiles, 2, "a 128x64 target is two 64x64 tiles");
     let pass = &v["passes"][0];
     for key in [
@@ -118,20 +66,10 @@ fn stats_json_has_the_contract_fields_and_exact_counts() {
         assert!(pass.get(key).is_some(), "pass lacks {key}");
     }
     // The stencil-window pass draws one full-screen quad: exactly width × height fragments.
-    let window = v["passes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|p| p["name"] == "stencil-window")
-        .unwrap();
+    let window = v["passes"].as_array().unwrap().iter().find(|p| p["name"] == "stencil-window").unwrap();
     assert_eq!(window["fragments_rasterized"], 128 * 64);
     // Its stencil test passes exactly where the stencil-mask pass wrote.
-    let mask = v["passes"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|p| p["name"] == "stencil-mask")
-        .unwrap();
+    let mask = v["passes"].as_array().unwrap().iter().find(|p| p["name"] == "stencil-mask").unwrap();
     assert_eq!(window["fragments_passed"], mask["stencil_writes"]);
 }
 
@@ -148,11 +86,7 @@ fn list_prints_name_tab_description() {
 fn gallery_writes_every_scene_and_an_index() {
     let dir = temp_dir("gallery");
     let out = softgpu(&["gallery", "--out", dir.to_str().unwrap(), "--size", "64x36"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(dir.join("raster-smoke.png").exists());
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
     assert!(html.contains("raster-smoke.png"));
@@ -164,82 +98,21 @@ fn user_errors_exit_1_with_a_message_naming_the_value() {
     let png = dir.join("x.png");
     let jpg = dir.join("x.jpg");
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (
-            vec!["render", "builtin:nope", "-o", png.to_str().unwrap()],
-            "nope",
-        ),
-        (
-            vec![
-                "render",
-                "builtin:raster-smoke",
-                "-o",
-                png.to_str().unwrap(),
-                "--size",
-                "0x10",
-            ],
-            "0x10",
-        ),
-        (
-            vec![
-                "render",
-                "builtin:raster-smoke",
-                "-o",
-                png.to_str().unwrap(),
-                "--size",
-                "99999x10",
-            ],
-            "99999x10",
-        ),
-        (
-            vec![
-                "render",
-                "builtin:raster-smoke",
-                "-o",
-                png.to_str().unwrap(),
-                "--size",
-                "axb",
-            ],
-            "axb",
-        ),
-        (
-            vec!["render", "/no/such/scene.toml", "-o", png.to_str().unwrap()],
-            "/no/such/scene.toml",
-        ),
-        (
-            vec![
-                "render",
-                "builtin:raster-smoke",
-                "-o",
-                "/no/such/dir/out.png",
-            ],
-            "/no/such/dir/out.png",
-        ),
-        (
-            vec![
-                "render",
-                "builtin:raster-smoke",
-                "-o",
-                jpg.to_str().unwrap(),
-            ],
-            "x.jpg",
-        ),
-        (
-            vec!["stats", "builtin:raster-smoke", "--threads", "0"],
-            "--threads",
-        ),
+        (vec!["render", "builtin:nope", "-o", png.to_str().unwrap()], "nope"),
+        (vec!["render", "builtin:raster-smoke", "-o", png.to_str().unwrap(), "--size", "0x10"], "0x10"),
+        (vec!["render", "builtin:raster-smoke", "-o", png.to_str().unwrap(), "--size", "99999x10"], "99999x10"),
+        (vec!["render", "builtin:raster-smoke", "-o", png.to_str().unwrap(), "--size", "axb"], "axb"),
+        (vec!["render", "/no/such/scene.toml", "-o", png.to_str().unwrap()], "/no/such/scene.toml"),
+        (vec!["render", "builtin:raster-smoke", "-o", "/no/such/dir/out.png"], "/no/such/dir/out.png"),
+        (vec!["render", "builtin:raster-smoke", "-o", jpg.to_str().unwrap()], "x.jpg"),
+        (vec!["stats", "builtin:raster-smoke", "--threads", "0"], "--threads"),
     ];
     for (args, needle) in cases {
         let out = softgpu(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
-        assert!(
-            stderr.starts_with("error: ") && stderr.contains(needle),
-            "{args:?}: {stderr}"
-        );
+        assert!(stderr.starts_with("error: ") && stderr.contains(needle), "{args:?}: {stderr}");
     }
     assert!(!png.exists(), "no output file after an error");
-    assert!(
-        std::fs::read_dir(&dir).unwrap().next().is_none(),
-        "no partial files left behind"
-    );
+    assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "no partial files left behind");
 }

@@ -3,8 +3,8 @@
 use glam::{Mat4, Vec3};
 use softgpu::{
     BlendComponent, BlendState, ClearCommand, ColorMask, CompareFunction, CullMode, FixedFunction,
-    FramebufferDescriptor, Light, LightingState, Material, RenderState, ShadeModel,
-    StencilFaceState, StencilOperation, StencilState,
+    FramebufferDescriptor, Light, LightingState, Material, RenderState, ShadeModel, StencilFaceState, StencilOperation,
+    StencilState,
 };
 
 use crate::mesh::{disc, ground_grid, quad, uv_sphere};
@@ -72,11 +72,7 @@ fn raster_smoke(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
             shininess: 32.0,
             ..Default::default()
         },
-        back: Material {
-            ambient: [0.6, 0.3, 0.1, 1.0],
-            diffuse: [1.0, 0.5, 0.1, 1.0],
-            ..Default::default()
-        },
+        back: Material { ambient: [0.6, 0.3, 0.1, 1.0], diffuse: [1.0, 0.5, 0.1, 1.0], ..Default::default() },
         ..Default::default()
     };
     let sphere_model = Mat4::from_translation(Vec3::new(-0.9, 0.6, 0.3));
@@ -89,85 +85,28 @@ fn raster_smoke(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
 
     let programs = vec![
         FixedFunction::new(view, projection),
-        FixedFunction {
-            eye_from_object,
-            clip_from_eye: projection,
-            lighting,
-            clip_planes: vec![plane_eye.to_array()],
-        },
+        FixedFunction { eye_from_object, clip_from_eye: projection, lighting, clip_planes: vec![plane_eye.to_array()] },
         FixedFunction::new(Mat4::IDENTITY, screen),
     ];
     let meshes = vec![
-        ground_grid(12.0, 24, |i, j| {
-            if (i + j) % 2 == 0 {
-                [0.75, 0.72, 0.65, 1.0]
-            } else {
-                [0.25, 0.28, 0.33, 1.0]
-            }
-        }),
+        ground_grid(12.0, 24, |i, j| if (i + j) % 2 == 0 { [0.75, 0.72, 0.65, 1.0] } else { [0.25, 0.28, 0.33, 1.0] }),
         quad(
-            [
-                [0.2, 0.0, -0.6],
-                [1.6, 0.0, 0.4],
-                [1.6, 1.3, 0.4],
-                [0.2, 1.3, -0.6],
-            ],
-            [
-                [0.9, 0.2, 0.2, 1.0],
-                [0.9, 0.2, 0.2, 1.0],
-                [1.0, 0.6, 0.5, 1.0],
-                [1.0, 0.6, 0.5, 1.0],
-            ],
+            [[0.2, 0.0, -0.6], [1.6, 0.0, 0.4], [1.6, 1.3, 0.4], [0.2, 1.3, -0.6]],
+            [[0.9, 0.2, 0.2, 1.0], [0.9, 0.2, 0.2, 1.0], [1.0, 0.6, 0.5, 1.0], [1.0, 0.6, 0.5, 1.0]],
         ),
         quad(
-            [
-                [0.2, 0.0, 0.4],
-                [1.6, 0.0, -0.6],
-                [1.6, 1.3, -0.6],
-                [0.2, 1.3, 0.4],
-            ],
-            [
-                [0.2, 0.3, 0.9, 1.0],
-                [0.2, 0.3, 0.9, 1.0],
-                [0.5, 0.7, 1.0, 1.0],
-                [0.5, 0.7, 1.0, 1.0],
-            ],
+            [[0.2, 0.0, 0.4], [1.6, 0.0, -0.6], [1.6, 1.3, -0.6], [0.2, 1.3, 0.4]],
+            [[0.2, 0.3, 0.9, 1.0], [0.2, 0.3, 0.9, 1.0], [0.5, 0.7, 1.0, 1.0], [0.5, 0.7, 1.0, 1.0]],
         ),
         uv_sphere(0.6, 32, 16, [1.0; 4]),
         disc([-aspect + 0.45, 0.5], 0.38, 0.16, 5, 0.0, [1.0; 4]),
         quad(
-            [
-                [-aspect, -1.0, 0.0],
-                [aspect, -1.0, 0.0],
-                [aspect, 1.0, 0.0],
-                [-aspect, 1.0, 0.0],
-            ],
+            [[-aspect, -1.0, 0.0], [aspect, -1.0, 0.0], [aspect, 1.0, 0.0], [-aspect, 1.0, 0.0]],
             [[1.0, 0.85, 0.1, 0.55]; 4],
         ),
-        disc(
-            [aspect - 0.55, 0.62],
-            0.22,
-            0.0,
-            48,
-            0.0,
-            [0.8, 0.1, 0.1, 1.0],
-        ),
-        disc(
-            [aspect - 0.43, 0.42],
-            0.22,
-            0.0,
-            48,
-            0.0,
-            [0.1, 0.8, 0.1, 1.0],
-        ),
-        disc(
-            [aspect - 0.67, 0.42],
-            0.22,
-            0.0,
-            48,
-            0.0,
-            [0.1, 0.1, 0.8, 1.0],
-        ),
+        disc([aspect - 0.55, 0.62], 0.22, 0.0, 48, 0.0, [0.8, 0.1, 0.1, 1.0]),
+        disc([aspect - 0.43, 0.42], 0.22, 0.0, 48, 0.0, [0.1, 0.8, 0.1, 1.0]),
+        disc([aspect - 0.67, 0.42], 0.22, 0.0, 48, 0.0, [0.1, 0.1, 0.8, 1.0]),
     ];
 
     let depth_tested = {
@@ -175,15 +114,8 @@ fn raster_smoke(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
         s.depth.test_enabled = true;
         s
     };
-    let ground = RenderState {
-        shade_model: ShadeModel::Flat,
-        cull: CullMode::Back,
-        ..depth_tested
-    };
-    let sphere = RenderState {
-        cull: CullMode::None,
-        ..depth_tested
-    };
+    let ground = RenderState { shade_model: ShadeModel::Flat, cull: CullMode::Back, ..depth_tested };
+    let sphere = RenderState { cull: CullMode::None, ..depth_tested };
     let stencil_mark = RenderState {
         color_mask: ColorMask::NONE,
         stencil: StencilState::both(StencilFaceState {
@@ -203,65 +135,26 @@ fn raster_smoke(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
         blend: BlendState::uniform(BlendComponent::OVER),
         ..Default::default()
     };
-    let additive = RenderState {
-        blend: BlendState::uniform(BlendComponent::ADDITIVE),
-        ..Default::default()
-    };
+    let additive = RenderState { blend: BlendState::uniform(BlendComponent::ADDITIVE), ..Default::default() };
 
     let steps = vec![
         Step::Pass("clear".into()),
         Step::Clear(ClearCommand::all([0.05, 0.05, 0.08, 1.0], 1.0, 0)),
         Step::Pass("ground".into()),
-        Step::Draw {
-            mesh: 0,
-            program: 0,
-            state: ground,
-        },
+        Step::Draw { mesh: 0, program: 0, state: ground },
         Step::Pass("depth".into()),
-        Step::Draw {
-            mesh: 1,
-            program: 0,
-            state: depth_tested,
-        },
-        Step::Draw {
-            mesh: 2,
-            program: 0,
-            state: depth_tested,
-        },
+        Step::Draw { mesh: 1, program: 0, state: depth_tested },
+        Step::Draw { mesh: 2, program: 0, state: depth_tested },
         Step::Pass("lit-sphere".into()),
-        Step::Draw {
-            mesh: 3,
-            program: 1,
-            state: sphere,
-        },
+        Step::Draw { mesh: 3, program: 1, state: sphere },
         Step::Pass("stencil-mask".into()),
-        Step::Draw {
-            mesh: 4,
-            program: 2,
-            state: stencil_mark,
-        },
+        Step::Draw { mesh: 4, program: 2, state: stencil_mark },
         Step::Pass("stencil-window".into()),
-        Step::Draw {
-            mesh: 5,
-            program: 2,
-            state: stencil_window,
-        },
+        Step::Draw { mesh: 5, program: 2, state: stencil_window },
         Step::Pass("blend".into()),
-        Step::Draw {
-            mesh: 6,
-            program: 2,
-            state: additive,
-        },
-        Step::Draw {
-            mesh: 7,
-            program: 2,
-            state: additive,
-        },
-        Step::Draw {
-            mesh: 8,
-            program: 2,
-            state: additive,
-        },
+        Step::Draw { mesh: 6, program: 2, state: additive },
+        Step::Draw { mesh: 7, program: 2, state: additive },
+        Step::Draw { mesh: 8, program: 2, state: additive },
     ];
     Scene {
         name: info.name.to_string(),

@@ -13,14 +13,9 @@ pub fn write_png_rgba8(path: &Path, width: u32, height: u32, rgba: &[u8]) -> std
         encoder.set_color(png::ColorType::Rgba);
         encoder.set_depth(png::BitDepth::Eight);
         let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
-        writer
-            .write_image_data(rgba)
-            .map_err(std::io::Error::other)?;
+        writer.write_image_data(rgba).map_err(std::io::Error::other)?;
     }
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = path.with_file_name(format!(".{file_name}.partial"));
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
@@ -43,16 +38,8 @@ pub fn read_png_rgba8(path: &Path) -> std::io::Result<(u32, u32, Vec<u8>)> {
     buf.truncate(info.buffer_size());
     let rgba = match (info.color_type, info.bit_depth) {
         (png::ColorType::Rgba, png::BitDepth::Eight) => buf,
-        (png::ColorType::Rgb, png::BitDepth::Eight) => buf
-            .chunks(3)
-            .flat_map(|p| [p[0], p[1], p[2], 255])
-            .collect(),
-        other => {
-            return Err(std::io::Error::other(format!(
-                "{}: unsupported PNG layout {other:?}",
-                path.display()
-            )))
-        }
+        (png::ColorType::Rgb, png::BitDepth::Eight) => buf.chunks(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect(),
+        other => return Err(std::io::Error::other(format!("{}: unsupported PNG layout {other:?}", path.display()))),
     };
     Ok((info.width, info.height, rgba))
 }

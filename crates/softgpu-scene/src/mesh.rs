@@ -38,11 +38,7 @@ pub fn uv_sphere(radius: f32, slices: u32, stacks: u32, color: [f32; 4]) -> Mesh
     let mut attributes = VertexAttributes::from_positions(positions);
     attributes.normals = Attribute::PerVertex(normals);
     attributes.colors = Attribute::Constant(color);
-    Mesh {
-        attributes,
-        indices: Some(indices),
-        topology: Topology::TriangleList,
-    }
+    Mesh { attributes, indices: Some(indices), topology: Topology::TriangleList }
 }
 
 /// A grid of `n × n` quads on the plane y = 0 spanning [−half, half]² in x and z, normals +y, CCW
@@ -68,11 +64,7 @@ pub fn ground_grid(half: f32, n: u32, color: impl Fn(u32, u32) -> [f32; 4]) -> M
     let mut attributes = VertexAttributes::from_positions(positions);
     attributes.colors = Attribute::PerVertex(colors);
     attributes.normals = Attribute::Constant([0.0, 1.0, 0.0]);
-    Mesh {
-        attributes,
-        indices: None,
-        topology: Topology::TriangleList,
-    }
+    Mesh { attributes, indices: None, topology: Topology::TriangleList }
 }
 
 /// A quad as a triangle fan from four corners (CCW as given) with one colour each.
@@ -80,45 +72,22 @@ pub fn quad(corners: [[f32; 3]; 4], colors: [[f32; 4]; 4]) -> Mesh {
     let positions = corners.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect();
     let mut attributes = VertexAttributes::from_positions(positions);
     attributes.colors = Attribute::PerVertex(colors.to_vec());
-    Mesh {
-        attributes,
-        indices: None,
-        topology: Topology::TriangleFan,
-    }
+    Mesh { attributes, indices: None, topology: Topology::TriangleFan }
 }
 
 /// A regular polygon (a disc) in the z = `z` plane as a fan around its centre; with
 /// `inner_radius` > 0 every other rim vertex is pulled in, making a star.
-pub fn disc(
-    center: [f32; 2],
-    radius: f32,
-    inner_radius: f32,
-    points: u32,
-    z: f32,
-    color: [f32; 4],
-) -> Mesh {
+pub fn disc(center: [f32; 2], radius: f32, inner_radius: f32, points: u32, z: f32, color: [f32; 4]) -> Mesh {
     let mut positions = vec![[center[0], center[1], z, 1.0]];
-    let rim = if inner_radius > 0.0 {
-        points * 2
-    } else {
-        points
-    };
+    let rim = if inner_radius > 0.0 { points * 2 } else { points };
     for k in 0..=rim {
         let a = 2.0 * PI * k as f32 / rim as f32 + PI / 2.0;
-        let r = if inner_radius > 0.0 && k % 2 == 1 {
-            inner_radius
-        } else {
-            radius
-        };
+        let r = if inner_radius > 0.0 && k % 2 == 1 { inner_radius } else { radius };
         positions.push([center[0] + r * a.cos(), center[1] + r * a.sin(), z, 1.0]);
     }
     let mut attributes = VertexAttributes::from_positions(positions);
     attributes.colors = Attribute::Constant(color);
-    Mesh {
-        attributes,
-        indices: None,
-        topology: Topology::TriangleFan,
-    }
+    Mesh { attributes, indices: None, topology: Topology::TriangleFan }
 }
 
 #[cfg(test)]
@@ -130,8 +99,8 @@ mod tests {
         let mesh = uv_sphere(1.0, 16, 8, [1.0; 4]);
         let p = &mesh.attributes.positions;
         for t in mesh.indices.as_ref().unwrap().chunks(3) {
-            let [a, b, c] = [p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]]
-                .map(|v| glam::Vec3::new(v[0], v[1], v[2]));
+            let [a, b, c] =
+                [p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]].map(|v| glam::Vec3::new(v[0], v[1], v[2]));
             let n = (b - a).cross(c - a);
             assert!(n.dot(a + b + c) > 0.0, "triangle {t:?} faces inward");
         }

@@ -1,9 +1,8 @@
 //! A scene: meshes, vertex programs and an ordered list of passes, clears and draws.
 
 use softgpu::{
-    ClearCommand, Command, Draw, FixedFunction, FragmentStage, FrameStats, Framebuffer,
-    FramebufferDescriptor, RenderError, RenderState, Renderer, TargetError, Topology,
-    VertexAttributes,
+    ClearCommand, Command, Draw, FixedFunction, FragmentStage, FrameStats, Framebuffer, FramebufferDescriptor,
+    RenderError, RenderState, Renderer, TargetError, Topology, VertexAttributes,
 };
 use thiserror::Error;
 
@@ -82,11 +81,7 @@ impl Scene {
             .map(|step| match step {
                 Step::Pass(name) => Command::Pass(name),
                 Step::Clear(clear) => Command::Clear(*clear),
-                Step::Draw {
-                    mesh,
-                    program,
-                    state,
-                } => {
+                Step::Draw { mesh, program, state } => {
                     let mesh = &self.meshes[*mesh];
                     Command::Draw(Draw {
                         state: *state,
@@ -103,17 +98,11 @@ impl Scene {
 
     /// Renders the scene once into a new framebuffer.
     pub fn render(&self, renderer: &Renderer) -> Result<(Framebuffer, FrameStats), SceneError> {
-        let mut target =
-            Framebuffer::new(self.framebuffer).map_err(|source| SceneError::Target {
-                scene: self.name.clone(),
-                source,
-            })?;
+        let mut target = Framebuffer::new(self.framebuffer)
+            .map_err(|source| SceneError::Target { scene: self.name.clone(), source })?;
         let stats = renderer
             .render(&mut target, &self.commands())
-            .map_err(|source| SceneError::Render {
-                scene: self.name.clone(),
-                source,
-            })?;
+            .map_err(|source| SceneError::Render { scene: self.name.clone(), source })?;
         Ok((target, stats))
     }
 }

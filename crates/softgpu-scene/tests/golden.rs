@@ -27,42 +27,17 @@ fn builtin_scenes_match_their_golden_images() {
         let (w, h, expected) = read_png_rgba8(&golden)
             .unwrap_or_else(|e| panic!("{}: {e} (bless with SOFTGPU_BLESS=1)", golden.display()));
         assert_eq!((w, h), (320, 180));
-        let differing = actual
-            .chunks(4)
-            .zip(expected.chunks(4))
-            .filter(|(a, b)| a != b)
-            .count();
+        let differing = actual.chunks(4).zip(expected.chunks(4)).filter(|(a, b)| a != b).count();
         if differing > 0 {
             let diff: Vec<u8> = actual
                 .chunks(4)
                 .zip(expected.chunks(4))
-                .flat_map(|(a, b)| {
-                    if a == b {
-                        [a[0] / 4, a[1] / 4, a[2] / 4, 255]
-                    } else {
-                        [255, 0, 255, 255]
-                    }
-                })
+                .flat_map(|(a, b)| if a == b { [a[0] / 4, a[1] / 4, a[2] / 4, 255] } else { [255, 0, 255, 255] })
                 .collect();
-            write_png_rgba8(
-                &out_dir.join(format!("{}.actual.png", info.name)),
-                320,
-                180,
-                &actual,
-            )
-            .unwrap();
-            write_png_rgba8(
-                &out_dir.join(format!("{}.diff.png", info.name)),
-                320,
-                180,
-                &diff,
-            )
-            .unwrap();
+            write_png_rgba8(&out_dir.join(format!("{}.actual.png", info.name)), 320, 180, &actual).unwrap();
+            write_png_rgba8(&out_dir.join(format!("{}.diff.png", info.name)), 320, 180, &diff).unwrap();
             failures.push(format!("{}: {differing} pixels differ", info.name));
         }
     }
-    assert!(
-        failures.is_empty(),
-        "golden mismatches (see target/golden): {failures:?}"
-    );
+    assert!(failures.is_empty(), "golden mismatches (see target/golden): {failures:?}");
 }

@@ -16,6 +16,38 @@ use crate::stencil;
 use crate::target::{LANE_XY, TILE_SIZE};
 use crate::vertex::MAX_VARYINGS;
 
+/// Lane x offsets within a stamp, as floats.
+const LANE_X: [f32; STAMP_LANES] = {
+    let mut t = [0.0; STAMP_LANES];
+    let mut i = 0;
+    while i < STAMP_LANES {
+        t[i] = LANE_XY[i].0 as f32;
+        i += 1;
+    }
+    t
+};
+/// Lane y offsets within a stamp, as floats.
+const LANE_Y: [f32; STAMP_LANES] = {
+    let mut t = [0.0; STAMP_LANES];
+    let mut i = 0;
+    while i < STAMP_LANES {
+        t[i] = LANE_XY[i].1 as f32;
+        i += 1;
+    }
+    t
+};
+
+/// Per-worker scratch space reused across stamps, so no stamp clears kilobytes of varyings.
+pub(crate) struct Scratch {
+    varyings: Box<[Lanes; MAX_VARYINGS]>,
+}
+
+impl Scratch {
+    pub fn new() -> Self {
+        Scratch { varyings: Box::new([[0.0; STAMP_LANES]; MAX_VARYINGS]) }
+    }
+}
+
 /// The colour buffer's part of one tile.
 pub(crate) enum ColorTile<'a> {
     Rgba8(&'a mut [[u8; 4]]),
@@ -105,13 +137,46 @@ pub(crate) fn clear_tile(clear: &ClearCommand, t: &mut TileTargets<'_>, stats: &
     let mask = clear.color_mask.channels();
     let pixels = ((region.max_x - region.min_x + 1) * (region.max_y - region.min_y + 1)) as u64;
     let (tx, ty) = (t.x, t.y);
+    // A clear of the whole tile storage (the padding outside the target included) is a fill.
+    let whole_tile = region.min_x == tx
+        && region.min_y == ty
+        && region.max_x - tx + 1 >= TILE_SIZE as i32
+        && region.max_y - ty + 1 >= TILE_SIZE as i32;
+    if whole_tile {
+        // Fast fills for the unmasked parts of the clear; the rest goes the general way.
+        let mut rest = *clear;
+        if let (Some(ColorTile::Rgba8(px)), Some(c)) = (t.color.as_mut(), clear.color) {
+            if mask == [true; 4] {
+                px.fill(c.map(unorm8_from_f32));
+                stats.bytes_written += pixels * 4;
+                rest.color = None;
+            }
+        }
+        if let (Some(DepthTile::D24(d)), Some(z)) = (t.depth.as_mut(), clear.depth) {
+            d.fill(d24_from_clear(z));
+            stats.bytes_written += pixels * 4;
+            rest.depth = None;
+        }
+        if let (Some(s), Some(value)) = (t.stencil.as_mut(), clear.stencil) {
+            let max = stencil::max_value(t.stencil_bits);
+            if clear.stencil_write_mask & max == max {
+                s.fill(value & max);
+                stats.bytes_written += pixels * stencil_bytes(t.stencil_bits);
+                rest.stencil = None;
+            }
+        }
+        if rest == *clear {
+            // Nothing was filled: fall through to the general path below.
+        } else if rest.color.is_none() && rest.depth.is_none() && rest.stencil.is_none() {
+            return;
+        } else {
+            return clear_tile(&rest, t, stats);
+        }
+    }
     let for_each = |f: &mut dyn FnMut(usize)| {
         for y in region.min_y..=region.max_y {
             for x in region.min_x..=region.max_x {
-                f(crate::target::index_in_tile(
-                    (x - tx) as u32,
-                    (y - ty) as u32,
-                ));
+                f(crate::target::index_in_tile((x - tx) as u32, (y - ty) as u32));
             }
         }
     };
@@ -183,6 +248,7 @@ pub(crate) fn shade_stamp(
     sx: i32,
     sy: i32,
     coverage: u16,
+    scratch: &mut Scratch,
     stats: &mut PassStats,
 ) {
     stats.fragments_rasterized += coverage.count_ones() as u64;
@@ -193,20 +259,16 @@ pub(crate) fn shade_stamp(
     let mut ry = [0.0f32; STAMP_LANES];
     let ox = sx as f32 + 0.5 - tri.ref_x;
     let oy = sy as f32 + 0.5 - tri.ref_y;
-    for (lane, &(lx, ly)) in LANE_XY.iter().enumerate() {
-        rx[lane] = ox + lx as f32;
-        ry[lane] = oy + ly as f32;
+    for lane in 0..STAMP_LANES {
+        rx[lane] = ox + LANE_X[lane];
+        ry[lane] = oy + LANE_Y[lane];
     }
     let mut z = [0.0f32; STAMP_LANES];
     for lane in 0..STAMP_LANES {
         z[lane] = tri.z.at(rx[lane], ry[lane]).max(ctx.z_min).min(ctx.z_max);
     }
 
-    let face = if tri.front_facing {
-        &ctx.state.stencil.front
-    } else {
-        &ctx.state.stencil.back
-    };
+    let face = if tri.front_facing { &ctx.state.stencil.front } else { &ctx.state.stencil.back };
     let mut live = coverage;
     if ctx.early_tests {
         live = depth_stencil(ctx, face, t, base, &z, live, stats);
@@ -217,7 +279,7 @@ pub(crate) fn shade_stamp(
     }
 
     // Interpolate and run the fragment stage.
-    let mut varyings = [[0.0f32; STAMP_LANES]; MAX_VARYINGS];
+    let varyings = &mut *scratch.varyings;
     let mut w = [0.0f32; STAMP_LANES];
     for lane in 0..STAMP_LANES {
         w[lane] = 1.0 / tri.inv_w.at(rx[lane], ry[lane]);
@@ -280,6 +342,49 @@ pub(crate) fn shade_stamp(
     write_color(ctx, t, base, &output.color, live, stats);
 }
 
+/// The depth test of a whole stamp against a D24 buffer without stencil: converts all lanes,
+/// compares them in one loop per function (monomorphized), and writes the passing lanes.
+#[inline(always)]
+fn depth_test_d24(
+    compare: crate::state::CompareFunction,
+    write: bool,
+    z: &Lanes,
+    stored: &mut [u32; STAMP_LANES],
+    mask: u16,
+) -> u16 {
+    use crate::state::CompareFunction as F;
+    #[inline(always)]
+    fn run(z: &Lanes, stored: &mut [u32; STAMP_LANES], mask: u16, write: bool, test: impl Fn(u32, u32) -> bool) -> u16 {
+        let mut incoming = [0u32; STAMP_LANES];
+        for lane in 0..STAMP_LANES {
+            incoming[lane] = d24_from_depth(z[lane]);
+        }
+        let mut pass = 0u16;
+        for lane in 0..STAMP_LANES {
+            pass |= (test(incoming[lane], stored[lane]) as u16) << lane;
+        }
+        pass &= mask;
+        if write {
+            for lane in 0..STAMP_LANES {
+                if pass & (1 << lane) != 0 {
+                    stored[lane] = incoming[lane];
+                }
+            }
+        }
+        pass
+    }
+    match compare {
+        F::Never => 0,
+        F::Less => run(z, stored, mask, write, |a, b| a < b),
+        F::Equal => run(z, stored, mask, write, |a, b| a == b),
+        F::LessEqual => run(z, stored, mask, write, |a, b| a <= b),
+        F::Greater => run(z, stored, mask, write, |a, b| a > b),
+        F::NotEqual => run(z, stored, mask, write, |a, b| a != b),
+        F::GreaterEqual => run(z, stored, mask, write, |a, b| a >= b),
+        F::Always => run(z, stored, mask, write, |_, _| true),
+    }
+}
+
 /// The stencil and depth tests with their updates; returns the lanes that pass both.
 fn depth_stencil(
     ctx: &DrawContext<'_>,
@@ -292,6 +397,19 @@ fn depth_stencil(
 ) -> u16 {
     if !ctx.stencil_enabled && !ctx.depth_enabled {
         return mask;
+    }
+    if !ctx.stencil_enabled {
+        if let Some(DepthTile::D24(d)) = t.depth.as_mut() {
+            let stored: &mut [u32; STAMP_LANES] = (&mut d[base..base + STAMP_LANES]).try_into().unwrap();
+            let write = ctx.state.depth.write_enabled;
+            let pass = depth_test_d24(ctx.state.depth.compare, write, z, stored, mask);
+            stats.bytes_read += mask.count_ones() as u64 * 4;
+            if write {
+                stats.bytes_written += pass.count_ones() as u64 * 4;
+            }
+            stats.depth_fail += (mask.count_ones() - pass.count_ones()) as u64;
+            return pass;
+        }
     }
     let bits = t.stencil_bits;
     let stencil_write_mask = face.write_mask & stencil::max_value(bits);
@@ -387,6 +505,25 @@ fn write_color(
     let mut m = live;
     let n = live.count_ones() as u64;
     match target {
+        ColorTile::Rgba8(px) if !blend.enabled && mask == [true; 4] => {
+            let mut converted = [[0u8; 4]; STAMP_LANES];
+            for (lane, c) in converted.iter_mut().enumerate() {
+                for ch in 0..4 {
+                    c[ch] = unorm8_from_f32(color[ch][lane]);
+                }
+            }
+            let out: &mut [[u8; 4]; STAMP_LANES] = (&mut px[base..base + STAMP_LANES]).try_into().unwrap();
+            if live == 0xffff {
+                *out = converted;
+            } else {
+                for lane in 0..STAMP_LANES {
+                    if live & (1 << lane) != 0 {
+                        out[lane] = converted[lane];
+                    }
+                }
+            }
+            stats.bytes_written += n * 4;
+        }
         ColorTile::Rgba8(px) => {
             while m != 0 {
                 let lane = m.trailing_zeros() as usize;
@@ -399,11 +536,7 @@ fn write_color(
                     unorm8_from_f32(color[3][lane]),
                 ];
                 let dst = px[i];
-                let out = if blend.enabled {
-                    blend_rgba8(blend, src, dst, ctx.blend_constant)
-                } else {
-                    src
-                };
+                let out = if blend.enabled { blend_rgba8(blend, src, dst, ctx.blend_constant) } else { src };
                 for ch in 0..4 {
                     if mask[ch] {
                         px[i][ch] = out[ch];
@@ -420,18 +553,9 @@ fn write_color(
                 let lane = m.trailing_zeros() as usize;
                 m &= m - 1;
                 let i = base + lane;
-                let src = [
-                    color[0][lane],
-                    color[1][lane],
-                    color[2][lane],
-                    color[3][lane],
-                ];
+                let src = [color[0][lane], color[1][lane], color[2][lane], color[3][lane]];
                 let dst = px[i];
-                let out = if blend.enabled {
-                    blend_f32(blend, src, dst)
-                } else {
-                    src
-                };
+                let out = if blend.enabled { blend_f32(blend, src, dst) } else { src };
                 for ch in 0..4 {
                     if mask[ch] {
                         px[i][ch] = out[ch];

@@ -10,13 +10,7 @@ pub fn constant_unorm8(state: &BlendState) -> [u8; 4] {
 }
 
 #[inline(always)]
-fn factor_unorm8(
-    factor: BlendFactor,
-    channel: usize,
-    src: [u8; 4],
-    dst: [u8; 4],
-    k: [u8; 4],
-) -> u8 {
+fn factor_unorm8(factor: BlendFactor, channel: usize, src: [u8; 4], dst: [u8; 4], k: [u8; 4]) -> u8 {
     match factor {
         BlendFactor::Zero => 0,
         BlendFactor::One => 255,
@@ -43,13 +37,7 @@ fn factor_unorm8(
 }
 
 #[inline(always)]
-fn equation_unorm8(
-    c: &BlendComponent,
-    channel: usize,
-    src: [u8; 4],
-    dst: [u8; 4],
-    k: [u8; 4],
-) -> u8 {
+fn equation_unorm8(c: &BlendComponent, channel: usize, src: [u8; 4], dst: [u8; 4], k: [u8; 4]) -> u8 {
     let s = src[channel];
     let d = dst[channel];
     let term_s = || mul_unorm8(s, factor_unorm8(c.src_factor, channel, src, dst, k)) as i32;
@@ -76,13 +64,7 @@ pub fn blend_rgba8(state: &BlendState, src: [u8; 4], dst: [u8; 4], constant: [u8
 }
 
 #[inline(always)]
-fn factor_f32(
-    factor: BlendFactor,
-    channel: usize,
-    src: [f32; 4],
-    dst: [f32; 4],
-    k: [f32; 4],
-) -> f32 {
+fn factor_f32(factor: BlendFactor, channel: usize, src: [f32; 4], dst: [f32; 4], k: [f32; 4]) -> f32 {
     match factor {
         BlendFactor::Zero => 0.0,
         BlendFactor::One => 1.0,
@@ -114,11 +96,7 @@ pub fn blend_f32(state: &BlendState, src: [f32; 4], dst: [f32; 4]) -> [f32; 4] {
     let k = state.constant;
     let mut out = [0.0; 4];
     for (channel, o) in out.iter_mut().enumerate() {
-        let c = if channel == 3 {
-            &state.alpha
-        } else {
-            &state.color
-        };
+        let c = if channel == 3 { &state.alpha } else { &state.color };
         let s = src[channel];
         let d = dst[channel];
         let sf = factor_f32(c.src_factor, channel, src, dst, k);

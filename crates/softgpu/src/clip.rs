@@ -40,10 +40,9 @@ impl ClipPlane {
     #[inline(always)]
     fn distance(&self, v: &ShadedVertex) -> f32 {
         match *self {
-            ClipPlane::Clip {
-                coefficients: [a, b, c, d],
-                constant,
-            } => a * v.clip[0] + b * v.clip[1] + c * v.clip[2] + d * v.clip[3] + constant,
+            ClipPlane::Clip { coefficients: [a, b, c, d], constant } => {
+                a * v.clip[0] + b * v.clip[1] + c * v.clip[2] + d * v.clip[3] + constant
+            }
             ClipPlane::User(i) => v.clip_distances[i],
         }
     }
@@ -76,46 +75,21 @@ impl ClipVolume {
         // keeps window coordinates, and the planes set up from them, precise.
         let mut planes = Vec::with_capacity(6 + MAX_CLIP_PLANES);
         if depth_clamp {
-            planes.push(ClipPlane::Clip {
-                coefficients: [0.0, 0.0, 0.0, 1.0],
-                constant: -MIN_W_DEPTH_CLAMP,
-            });
+            planes.push(ClipPlane::Clip { coefficients: [0.0, 0.0, 0.0, 1.0], constant: -MIN_W_DEPTH_CLAMP });
         } else {
             // Near: z ≥ −w. Far: z ≤ w (inclusive, so points at infinity with z = w stay).
-            planes.push(ClipPlane::Clip {
-                coefficients: [0.0, 0.0, 1.0, 1.0],
-                constant: 0.0,
-            });
-            planes.push(ClipPlane::Clip {
-                coefficients: [0.0, 0.0, -1.0, 1.0],
-                constant: 0.0,
-            });
+            planes.push(ClipPlane::Clip { coefficients: [0.0, 0.0, 1.0, 1.0], constant: 0.0 });
+            planes.push(ClipPlane::Clip { coefficients: [0.0, 0.0, -1.0, 1.0], constant: 0.0 });
         }
         planes.extend([
-            ClipPlane::Clip {
-                coefficients: [-hw, 0.0, 0.0, l - cx],
-                constant: 0.0,
-            },
-            ClipPlane::Clip {
-                coefficients: [hw, 0.0, 0.0, l + cx],
-                constant: 0.0,
-            },
-            ClipPlane::Clip {
-                coefficients: [0.0, -hh, 0.0, l - cy],
-                constant: 0.0,
-            },
-            ClipPlane::Clip {
-                coefficients: [0.0, hh, 0.0, l + cy],
-                constant: 0.0,
-            },
+            ClipPlane::Clip { coefficients: [-hw, 0.0, 0.0, l - cx], constant: 0.0 },
+            ClipPlane::Clip { coefficients: [hw, 0.0, 0.0, l + cx], constant: 0.0 },
+            ClipPlane::Clip { coefficients: [0.0, -hh, 0.0, l - cy], constant: 0.0 },
+            ClipPlane::Clip { coefficients: [0.0, hh, 0.0, l + cy], constant: 0.0 },
         ]);
         let distances = user_planes.min(MAX_CLIP_PLANES);
         planes.extend((0..distances).map(ClipPlane::User));
-        ClipVolume {
-            planes,
-            varyings,
-            distances,
-        }
+        ClipVolume { planes, varyings, distances }
     }
 
     /// Classifies a triangle: returns a bit mask of the planes it crosses, or `None` when it lies
@@ -124,11 +98,7 @@ impl ClipVolume {
     pub fn classify(&self, tri: &[ShadedVertex; 3]) -> Option<u32> {
         let mut crossing = 0u32;
         for (i, plane) in self.planes.iter().enumerate() {
-            let d = [
-                plane.distance(&tri[0]),
-                plane.distance(&tri[1]),
-                plane.distance(&tri[2]),
-            ];
+            let d = [plane.distance(&tri[0]), plane.distance(&tri[1]), plane.distance(&tri[2])];
             // NaN counts as outside.
             let outside = d.map(|d| d.is_nan() || d < 0.0);
             if outside[0] && outside[1] && outside[2] {
@@ -172,11 +142,8 @@ impl ClipVolume {
                 }
                 if current_in != next_in && m < MAX_CLIPPED_VERTICES {
                     // Always interpolate from the inside vertex to the outside one.
-                    let (inside, d_in, outside, d_out) = if current_in {
-                        (current, dc, next, dn)
-                    } else {
-                        (next, dn, current, dc)
-                    };
+                    let (inside, d_in, outside, d_out) =
+                        if current_in { (current, dc, next, dn) } else { (next, dn, current, dc) };
                     let t = d_in / (d_in - d_out);
                     b[m] = self.lerp(inside, outside, t);
                     m += 1;
@@ -202,8 +169,7 @@ impl ClipVolume {
             v.varyings[i] = from.varyings[i] + t * (to.varyings[i] - from.varyings[i]);
         }
         for i in 0..self.distances {
-            v.clip_distances[i] =
-                from.clip_distances[i] + t * (to.clip_distances[i] - from.clip_distances[i]);
+            v.clip_distances[i] = from.clip_distances[i] + t * (to.clip_distances[i] - from.clip_distances[i]);
         }
         v
     }
@@ -221,10 +187,7 @@ mod tests {
     use super::*;
 
     fn vertex(clip: [f32; 4]) -> ShadedVertex {
-        ShadedVertex {
-            clip,
-            ..Default::default()
-        }
+        ShadedVertex { clip, ..Default::default() }
     }
 
     fn volume() -> ClipVolume {
@@ -233,32 +196,20 @@ mod tests {
 
     #[test]
     fn inside_triangles_are_not_clipped() {
-        let tri = [
-            vertex([0.0, 0.0, 0.0, 1.0]),
-            vertex([0.5, 0.0, 0.0, 1.0]),
-            vertex([0.0, 0.5, 0.0, 1.0]),
-        ];
+        let tri = [vertex([0.0, 0.0, 0.0, 1.0]), vertex([0.5, 0.0, 0.0, 1.0]), vertex([0.0, 0.5, 0.0, 1.0])];
         assert_eq!(volume().classify(&tri), Some(0));
     }
 
     #[test]
     fn triangles_beyond_far_are_rejected() {
-        let tri = [
-            vertex([0.0, 0.0, 2.0, 1.0]),
-            vertex([0.5, 0.0, 2.0, 1.0]),
-            vertex([0.0, 0.5, 2.0, 1.0]),
-        ];
+        let tri = [vertex([0.0, 0.0, 2.0, 1.0]), vertex([0.5, 0.0, 2.0, 1.0]), vertex([0.0, 0.5, 2.0, 1.0])];
         assert_eq!(volume().classify(&tri), None);
     }
 
     #[test]
     fn points_at_infinity_with_z_equal_w_stay() {
         // A shadow-volume cap at infinity: w = 0, z = w (P∞ gives zc = wc exactly).
-        let tri = [
-            vertex([0.0, 0.0, 0.0, 0.0]),
-            vertex([0.0, 0.0, 1.0, 1.0]),
-            vertex([0.5, 0.5, 1.0, 1.0]),
-        ];
+        let tri = [vertex([0.0, 0.0, 0.0, 0.0]), vertex([0.0, 0.0, 1.0, 1.0]), vertex([0.5, 0.5, 1.0, 1.0])];
         let crossing = volume().classify(&tri).unwrap();
         let mut out = [ShadedVertex::default(); MAX_CLIPPED_VERTICES];
         let n = volume().clip(&tri, crossing, &mut out);
@@ -270,11 +221,7 @@ mod tests {
 
     #[test]
     fn near_clipping_cuts_at_w_equals_minus_z_and_never_divides_by_zero() {
-        let tri = [
-            vertex([0.0, 0.0, -2.0, -1.0]),
-            vertex([0.5, 0.0, 0.5, 1.0]),
-            vertex([0.0, 0.5, 0.5, 1.0]),
-        ];
+        let tri = [vertex([0.0, 0.0, -2.0, -1.0]), vertex([0.5, 0.0, 0.5, 1.0]), vertex([0.0, 0.5, 0.5, 1.0])];
         let v = volume();
         let crossing = v.classify(&tri).unwrap();
         let mut out = [ShadedVertex::default(); MAX_CLIPPED_VERTICES];
@@ -299,21 +246,10 @@ mod tests {
         let t2 = [q, p, s];
         let n1 = v.clip(&t1, v.classify(&t1).unwrap(), &mut out1);
         let n2 = v.clip(&t2, v.classify(&t2).unwrap(), &mut out2);
-        let cut1: Vec<_> = out1[..n1]
-            .iter()
-            .map(|v| v.clip)
-            .filter(|c| c != &q.clip && c != &r.clip)
-            .collect();
-        let cut2: Vec<_> = out2[..n2]
-            .iter()
-            .map(|v| v.clip)
-            .filter(|c| c != &q.clip && c != &s.clip)
-            .collect();
+        let cut1: Vec<_> = out1[..n1].iter().map(|v| v.clip).filter(|c| c != &q.clip && c != &r.clip).collect();
+        let cut2: Vec<_> = out2[..n2].iter().map(|v| v.clip).filter(|c| c != &q.clip && c != &s.clip).collect();
         // The point where edge pq meets the near plane appears bit-identically in both.
-        assert!(
-            cut1.iter().any(|c| cut2.contains(c)),
-            "{cut1:?} vs {cut2:?}"
-        );
+        assert!(cut1.iter().any(|c| cut2.contains(c)), "{cut1:?} vs {cut2:?}");
     }
 
     #[test]

@@ -44,11 +44,7 @@ mod tests {
         for a in 0..=255u32 {
             for b in 0..=255u32 {
                 let exact = (a * b) as f64 / 255.0;
-                assert_eq!(
-                    mul_unorm8(a as u8, b as u8) as f64,
-                    exact.round(),
-                    "{a}*{b}"
-                );
+                assert_eq!(mul_unorm8(a as u8, b as u8) as f64, exact.round(), "{a}*{b}");
             }
         }
     }

@@ -77,12 +77,7 @@ impl Default for ClearCommand {
 impl ClearCommand {
     /// Clears colour, depth and stencil everywhere.
     pub fn all(color: [f32; 4], depth: f32, stencil: u32) -> Self {
-        ClearCommand {
-            color: Some(color),
-            depth: Some(depth),
-            stencil: Some(stencil),
-            ..Default::default()
-        }
+        ClearCommand { color: Some(color), depth: Some(depth), stencil: Some(stencil), ..Default::default() }
     }
 }
 

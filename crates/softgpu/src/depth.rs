@@ -9,7 +9,15 @@ pub const D24_MAX: u32 = 0x00ff_ffff;
 #[allow(clippy::manual_clamp)] // max/min, unlike clamp, turn NaN into 0
 pub fn d24_from_depth(z: f32) -> u32 {
     let z = z.max(0.0).min(1.0);
-    (z * D24_MAX as f32).round_ties_even() as u32
+    round_ties_even_small(z * D24_MAX as f32)
+}
+
+/// Round to nearest, ties to even, of a float in [0, 2^31): adding and removing 2^52 in f64
+/// rounds with the FPU's default mode, which is exactly that (and needs no SSE4.1 `roundss`).
+#[inline(always)]
+pub fn round_ties_even_small(x: f32) -> u32 {
+    const MAGIC: f64 = 4_503_599_627_370_496.0; // 2^52
+    ((x as f64 + MAGIC) - MAGIC) as u32
 }
 
 /// A clear value to 24 bits: round to nearest in double precision (Mesa's util_pack_z).
@@ -29,5 +37,17 @@ mod tests {
         assert_eq!(d24_from_depth(0.5), 0x80_0000);
         assert_eq!(d24_from_clear(0.5), 0x80_0000);
         assert_eq!(d24_from_depth(f32::NAN), 0);
+    }
+
+    #[test]
+    fn fast_rounding_matches_round_ties_even() {
+        for x in [0.0f32, 0.5, 1.5, 2.5, 8_388_607.5, 8_388_608.5, 16_777_214.0, 16_777_215.0, 1234.5] {
+            assert_eq!(round_ties_even_small(x), x.round_ties_even() as u32, "{x}");
+        }
+        let mut z = 0.0f32;
+        while z <= 1.0 {
+            assert_eq!(round_ties_even_small(z * 16_777_215.0), (z * 16_777_215.0).round_ties_even() as u32);
+            z += 0.000_123_7;
+        }
     }
 }

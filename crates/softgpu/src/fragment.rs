@@ -68,10 +68,7 @@ pub struct FragmentOutput {
 
 impl Default for FragmentOutput {
     fn default() -> Self {
-        FragmentOutput {
-            color: [[0.0; STAMP_LANES]; 4],
-            discard: 0,
-        }
+        FragmentOutput { color: [[0.0; STAMP_LANES]; 4], discard: 0 }
     }
 }
 

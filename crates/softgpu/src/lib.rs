@@ -37,10 +37,10 @@ pub use renderer::Renderer;
 pub use state::*;
 pub use stats::{FrameStats, PassStats};
 pub use target::{
-    ColorBuffer, ColorFormat, DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor,
-    Surface, MAX_STENCIL_BITS, MAX_TARGET_SIZE, TILE_SIZE,
+    ColorBuffer, ColorFormat, DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor, Surface, MAX_STENCIL_BITS,
+    MAX_TARGET_SIZE, TILE_SIZE,
 };
 pub use vertex::{
-    Attribute, FixedFunction, ShadedVertex, VaryingLayout, VertexAttributes, VertexProgram,
-    MAX_CLIP_PLANES, MAX_VARYINGS,
+    Attribute, FixedFunction, ShadedVertex, VaryingLayout, VertexAttributes, VertexProgram, MAX_CLIP_PLANES,
+    MAX_VARYINGS,
 };

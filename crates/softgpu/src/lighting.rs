@@ -204,39 +204,20 @@ pub fn light_vertex(state: &LightingState, eye: Vec4, normal: Vec3, color: [f32;
         return LitColors { front: c, back: c };
     }
 
-    let n = if state.normalize {
-        unit(normal).0
-    } else {
-        normal
-    };
+    let n = if state.normalize { unit(normal).0 } else { normal };
     let two_sided = state.two_sided;
     let front_material = tracked_material(&state.front, state.color_material, Face::Front, color);
-    let back_material = if two_sided {
-        tracked_material(&state.back, state.color_material, Face::Back, color)
-    } else {
-        front_material
-    };
+    let back_material =
+        if two_sided { tracked_material(&state.back, state.color_material, Face::Back, color) } else { front_material };
 
     // V, the vertex, as a 3D point. GL leaves lighting undefined for w_e = 0; use xyz then.
-    let v = if eye.w != 0.0 {
-        eye.truncate() / eye.w
-    } else {
-        eye.truncate()
-    };
+    let v = if eye.w != 0.0 { eye.truncate() / eye.w } else { eye.truncate() };
     // VP_e, the unit vector from V to the eye (0, 0, 0, 1), or (0, 0, 1) for the viewer at
     // (0, 0, ∞) (equation 2.3).
-    let vp_e = if state.local_viewer {
-        unit(-v).0
-    } else {
-        Vec3::Z
-    };
+    let vp_e = if state.local_viewer { unit(-v).0 } else { Vec3::Z };
 
     let mut front = scene_color(&front_material, state.model_ambient);
-    let mut back = if two_sided {
-        scene_color(&back_material, state.model_ambient)
-    } else {
-        front
-    };
+    let mut back = if two_sided { scene_color(&back_material, state.model_ambient) } else { front };
 
     for light in state.lights.iter().filter(|light| light.enabled) {
         let geometry = LightGeometry::new(light, v, vp_e);
@@ -251,11 +232,7 @@ pub fn light_vertex(state: &LightingState, eye: Vec4, normal: Vec3, color: [f32;
     }
 
     let front = clamp_color(front.extend(front_material.diffuse[3]).to_array());
-    let back = if two_sided {
-        clamp_color(back.extend(back_material.diffuse[3]).to_array())
-    } else {
-        front
-    };
+    let back = if two_sided { clamp_color(back.extend(back_material.diffuse[3]).to_array()) } else { front };
     LitColors { front, back }
 }
 
@@ -286,19 +263,14 @@ impl LightGeometry {
         };
         let spot = spot_factor(light, vp);
         let h = unit(vp + vp_e).0;
-        LightGeometry {
-            vp,
-            h,
-            scale: att * spot,
-        }
+        LightGeometry { vp, h, scale: att * spot }
     }
 }
 
 /// The i-th summand of the lighting equation for normal `n` and material `m`, RGB only.
 fn light_term(light: &Light, geometry: &LightGeometry, n: Vec3, m: &Material) -> Vec3 {
     let n_dot_vp = n.dot(geometry.vp);
-    let mut term = rgb(m.ambient) * rgb(light.ambient)
-        + n_dot_vp.max(0.0) * (rgb(m.diffuse) * rgb(light.diffuse));
+    let mut term = rgb(m.ambient) * rgb(light.ambient) + n_dot_vp.max(0.0) * (rgb(m.diffuse) * rgb(light.diffuse));
     // f_i = 1 iff n ⊙ VP_pli ≠ 0, i.e. n · VP_pli > 0 (equation 2.2).
     if n_dot_vp > 0.0 {
         let n_dot_h = n.dot(geometry.h).max(0.0);
@@ -414,19 +386,13 @@ mod tests {
     fn assert_color(actual: [f32; 4], expected: [f32; 4]) {
         for (a, e) in actual.iter().zip(expected) {
             assert!(a.is_finite(), "non-finite component in {actual:?}");
-            assert!(
-                (a - e).abs() <= EPS,
-                "got {actual:?}, expected {expected:?}"
-            );
+            assert!((a - e).abs() <= EPS, "got {actual:?}, expected {expected:?}");
         }
     }
 
     fn assert_in_unit_range(c: [f32; 4]) {
         for x in c {
-            assert!(
-                x.is_finite() && (0.0..=1.0).contains(&x),
-                "{c:?} is not a clamped colour"
-            );
+            assert!(x.is_finite() && (0.0..=1.0).contains(&x), "{c:?} is not a clamped colour");
         }
     }
 
@@ -454,27 +420,17 @@ mod tests {
     }
 
     fn light(position: [f32; 4]) -> Light {
-        Light {
-            enabled: true,
-            position,
-            ..Default::default()
-        }
+        Light { enabled: true, position, ..Default::default() }
     }
 
     /// An enabled light with white diffuse only.
     fn diffuse_light(position: [f32; 4]) -> Light {
-        Light {
-            diffuse: [1.0, 1.0, 1.0, 1.0],
-            ..light(position)
-        }
+        Light { diffuse: [1.0, 1.0, 1.0, 1.0], ..light(position) }
     }
 
     /// An enabled light with white specular only.
     fn specular_light(position: [f32; 4]) -> Light {
-        Light {
-            specular: [1.0, 1.0, 1.0, 1.0],
-            ..light(position)
-        }
+        Light { specular: [1.0, 1.0, 1.0, 1.0], ..light(position) }
     }
 
     const ORIGIN: Vec4 = Vec4::new(0.0, 0.0, 0.0, 1.0);
@@ -501,10 +457,7 @@ mod tests {
             emission: [0.1, 0.2, 0.3, 1.0],
             ..Default::default()
         };
-        let s = LightingState {
-            model_ambient: [0.2, 0.4, 0.6, 1.0],
-            ..state(m, vec![])
-        };
+        let s = LightingState { model_ambient: [0.2, 0.4, 0.6, 1.0], ..state(m, vec![]) };
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.2, 0.4, 0.6, 0.75]);
     }
 
@@ -512,16 +465,8 @@ mod tests {
     fn gl_defaults_with_one_white_light() {
         // Default material and scene ambient, light 0's GL defaults (white diffuse and specular),
         // n facing the light: c = 0.2 · 0.2 + 0.8 · 1 + (n ⊙ ĥ)^0 · 0 = 0.84, alpha 1.
-        let l = Light {
-            diffuse: WHITE,
-            specular: WHITE,
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
-        let s = LightingState {
-            enabled: true,
-            lights: vec![l],
-            ..Default::default()
-        };
+        let l = Light { diffuse: WHITE, specular: WHITE, ..light([0.0, 0.0, 1.0, 0.0]) };
+        let s = LightingState { enabled: true, lights: vec![l], ..Default::default() };
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.84, 0.84, 0.84, 1.0]);
     }
 
@@ -537,32 +482,19 @@ mod tests {
             emission: [0.1, 0.0, 0.0, 1.0],
             ..Default::default()
         };
-        let l = Light {
-            ambient: [0.25, 0.5, 1.0, 1.0],
-            diffuse: [0.5, 1.0, 0.25, 1.0],
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
-        let s = LightingState {
-            model_ambient: [0.5, 0.5, 0.5, 1.0],
-            ..state(m, vec![l])
-        };
+        let l = Light { ambient: [0.25, 0.5, 1.0, 1.0], diffuse: [0.5, 1.0, 0.25, 1.0], ..light([0.0, 0.0, 1.0, 0.0]) };
+        let s = LightingState { model_ambient: [0.5, 0.5, 0.5, 1.0], ..state(m, vec![l]) };
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.65, 0.8, 0.4, 0.5]);
     }
 
     #[test]
     fn directional_light_direction_is_normalized() {
         // P = (0, 3, 4, 0): VP = (0, 0.6, 0.8), n · VP = 0.8, c = 0.8 · d_cm = 0.8 · 0.5.
-        let m = Material {
-            diffuse: [0.5, 0.5, 0.5, 1.0],
-            ..black_material(1.0)
-        };
+        let m = Material { diffuse: [0.5, 0.5, 0.5, 1.0], ..black_material(1.0) };
         let s = state(m, vec![diffuse_light([0.0, 3.0, 4.0, 0.0])]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.4, 0.4, 0.4, 1.0]);
         // The vertex position does not matter for a directional light.
-        assert_color(
-            front(&s, Vec4::new(5.0, -7.0, 2.0, 1.0), Vec3::Z),
-            [0.4, 0.4, 0.4, 1.0],
-        );
+        assert_color(front(&s, Vec4::new(5.0, -7.0, 2.0, 1.0), Vec3::Z), [0.4, 0.4, 0.4, 1.0]);
     }
 
     #[test]
@@ -575,12 +507,8 @@ mod tests {
             specular: [1.0, 1.0, 1.0, 1.0],
             ..black_material(1.0)
         };
-        let l = Light {
-            ambient: [0.25, 0.25, 0.25, 1.0],
-            diffuse: WHITE,
-            specular: WHITE,
-            ..light([1.0, 0.0, 0.0, 0.0])
-        };
+        let l =
+            Light { ambient: [0.25, 0.25, 0.25, 1.0], diffuse: WHITE, specular: WHITE, ..light([1.0, 0.0, 0.0, 0.0]) };
         let s = state(m, vec![l]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.125, 0.125, 0.125, 1.0]);
     }
@@ -593,12 +521,8 @@ mod tests {
             specular: [1.0, 1.0, 1.0, 1.0],
             ..black_material(1.0)
         };
-        let l = Light {
-            ambient: [0.1, 0.2, 0.3, 1.0],
-            diffuse: WHITE,
-            specular: WHITE,
-            ..light([0.0, 0.0, -1.0, 0.0])
-        };
+        let l =
+            Light { ambient: [0.1, 0.2, 0.3, 1.0], diffuse: WHITE, specular: WHITE, ..light([0.0, 0.0, -1.0, 0.0]) };
         let s = state(m, vec![l]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.1, 0.2, 0.3, 1.0]);
     }
@@ -607,11 +531,7 @@ mod tests {
     fn specular_needs_f_even_when_the_half_vector_faces_the_normal() {
         // VP = (0.6, 0, -0.8): n · VP = -0.8 < 0 so f = 0, although ĥ ∝ (0.6, 0, 0.2) has
         // n · ĥ > 0.
-        let m = Material {
-            specular: [1.0, 1.0, 1.0, 1.0],
-            shininess: 1.0,
-            ..black_material(1.0)
-        };
+        let m = Material { specular: [1.0, 1.0, 1.0, 1.0], shininess: 1.0, ..black_material(1.0) };
         let s = state(m, vec![specular_light([0.6, 0.0, -0.8, 0.0])]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.0, 0.0, 0.0, 1.0]);
     }
@@ -620,11 +540,7 @@ mod tests {
     fn specular_with_infinite_viewer() {
         // VP = (0, 0.6, 0.8), h = VP + (0, 0, 1) = (0, 0.6, 1.8), |h|² = 3.6,
         // (n · ĥ)² = 1.8² / 3.6 = 0.9; s_cm = (1, 0.5, 0.25).
-        let m = Material {
-            specular: [1.0, 0.5, 0.25, 1.0],
-            shininess: 2.0,
-            ..black_material(0.5)
-        };
+        let m = Material { specular: [1.0, 0.5, 0.25, 1.0], shininess: 2.0, ..black_material(0.5) };
         let s = state(m, vec![specular_light([0.0, 0.6, 0.8, 0.0])]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.9, 0.45, 0.225, 0.5]);
         // The infinite viewer ignores the vertex position.
@@ -636,16 +552,9 @@ mod tests {
     fn specular_with_local_viewer() {
         // Light along +z: VP = (0, 0, 1). Vertex V = (-3, 0, -4): VP_e = (0.6, 0, 0.8),
         // h = (0.6, 0, 1.8), (n · ĥ)² = 0.9. With the infinite viewer h = (0, 0, 2), n · ĥ = 1.
-        let m = Material {
-            specular: [1.0, 1.0, 1.0, 1.0],
-            shininess: 2.0,
-            ..black_material(1.0)
-        };
+        let m = Material { specular: [1.0, 1.0, 1.0, 1.0], shininess: 2.0, ..black_material(1.0) };
         let infinite = state(m, vec![specular_light([0.0, 0.0, 1.0, 0.0])]);
-        let local = LightingState {
-            local_viewer: true,
-            ..infinite.clone()
-        };
+        let local = LightingState { local_viewer: true, ..infinite.clone() };
         let eye = Vec4::new(-3.0, 0.0, -4.0, 1.0);
         assert_color(front(&infinite, eye, Vec3::Z), [1.0, 1.0, 1.0, 1.0]);
         assert_color(front(&local, eye, Vec3::Z), [0.9, 0.9, 0.9, 1.0]);
@@ -657,11 +566,7 @@ mod tests {
     #[test]
     fn specular_exponent_zero_gives_full_specular_when_lit() {
         // n · VP = 0.5 > 0 so f = 1 and (n ⊙ ĥ)^0 = 1: c = s_cm * s_cl = 0.3.
-        let m = Material {
-            specular: [0.3, 0.3, 0.3, 1.0],
-            shininess: 0.0,
-            ..black_material(1.0)
-        };
+        let m = Material { specular: [0.3, 0.3, 0.3, 1.0], shininess: 0.0, ..black_material(1.0) };
         let p = [0.75f32.sqrt(), 0.0, 0.5, 0.0];
         let s = state(m, vec![specular_light(p)]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.3, 0.3, 0.3, 1.0]);
@@ -672,11 +577,7 @@ mod tests {
         // Light at (0, 0, 2), vertex at the origin: d = 2, k = (1, 0.5, 0.25),
         // att = 1 / (1 + 0.5 · 2 + 0.25 · 4) = 1/3, applied to the ambient term too:
         // [(0.6, 0.6, 0.6) * 0.5 + 1 · (0.9, 0.6, 0.3)] / 3 = (1.2, 0.9, 0.6) / 3.
-        let m = Material {
-            ambient: [0.6, 0.6, 0.6, 1.0],
-            diffuse: [0.9, 0.6, 0.3, 1.0],
-            ..black_material(1.0)
-        };
+        let m = Material { ambient: [0.6, 0.6, 0.6, 1.0], diffuse: [0.9, 0.6, 0.3, 1.0], ..black_material(1.0) };
         let l = Light {
             ambient: [0.5, 0.5, 0.5, 1.0],
             constant_attenuation: 1.0,
@@ -687,13 +588,7 @@ mod tests {
         let s = state(m, vec![l]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.4, 0.3, 0.2, 1.0]);
         // The light position is homogeneous: (0, 0, 4, 2) is the same point.
-        let s2 = state(
-            m,
-            vec![Light {
-                position: [0.0, 0.0, 4.0, 2.0],
-                ..l
-            }],
-        );
+        let s2 = state(m, vec![Light { position: [0.0, 0.0, 4.0, 2.0], ..l }]);
         assert_color(front(&s2, ORIGIN, Vec3::Z), [0.4, 0.3, 0.2, 1.0]);
         // So is the vertex: the light at (0, 0, 2) seen from (0, 0, -2, 2) ~ (0, 0, -1) is at
         // d = 3: att = 1 / (1 + 1.5 + 2.25) = 1 / 4.75.
@@ -706,10 +601,7 @@ mod tests {
     fn local_light_direction_and_diffuse_angle() {
         // Light at (3, 0, 4), vertex at the origin: VP = (0.6, 0, 0.8), n · VP = 0.8; no
         // attenuation with the default k = (1, 0, 0).
-        let m = Material {
-            diffuse: [1.0, 0.5, 0.25, 1.0],
-            ..black_material(1.0)
-        };
+        let m = Material { diffuse: [1.0, 0.5, 0.25, 1.0], ..black_material(1.0) };
         let s = state(m, vec![diffuse_light([3.0, 0.0, 4.0, 1.0])]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.8, 0.4, 0.2, 1.0]);
     }
@@ -722,10 +614,7 @@ mod tests {
             quadratic_attenuation: 0.25,
             ..diffuse_light([0.0, 0.0, 2.0, 0.0])
         };
-        let m = Material {
-            diffuse: [0.5, 0.5, 0.5, 1.0],
-            ..black_material(1.0)
-        };
+        let m = Material { diffuse: [0.5, 0.5, 0.5, 1.0], ..black_material(1.0) };
         let s = state(m, vec![l]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.5, 0.5, 0.5, 1.0]);
     }
@@ -742,10 +631,7 @@ mod tests {
     }
 
     fn spot_material() -> Material {
-        Material {
-            diffuse: [1.0, 1.0, 1.0, 1.0],
-            ..black_material(1.0)
-        }
+        Material { diffuse: [1.0, 1.0, 1.0, 1.0], ..black_material(1.0) }
     }
 
     #[test]
@@ -764,14 +650,8 @@ mod tests {
     fn spot_outside_the_cone_removes_the_whole_term() {
         // PV · ŝ = 0.8 < cos 30° ≈ 0.866: spot = 0, which also removes the light's ambient
         // term; only e + a_cm * a_cs = 0.25 · 0.4 is left.
-        let m = Material {
-            ambient: [0.25, 0.25, 0.25, 1.0],
-            ..spot_material()
-        };
-        let s = LightingState {
-            model_ambient: [0.4, 0.4, 0.4, 1.0],
-            ..state(m, vec![spot(30.0, 2.0)])
-        };
+        let m = Material { ambient: [0.25, 0.25, 0.25, 1.0], ..spot_material() };
+        let s = LightingState { model_ambient: [0.4, 0.4, 0.4, 1.0], ..state(m, vec![spot(30.0, 2.0)]) };
         let v = Vec4::new(0.75, 0.0, 0.0, 1.0);
         assert_color(front(&s, v, Vec3::Z), [0.1, 0.1, 0.1, 1.0]);
     }
@@ -806,13 +686,7 @@ mod tests {
         let s = state(spot_material(), vec![l]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [1.0, 1.0, 1.0, 1.0]);
         // Spot along +x: PV · ŝ = 0 < cos 10°, spot = 0.
-        let s = state(
-            spot_material(),
-            vec![Light {
-                spot_direction: [1.0, 0.0, 0.0],
-                ..l
-            }],
-        );
+        let s = state(spot_material(), vec![Light { spot_direction: [1.0, 0.0, 0.0], ..l }]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.0, 0.0, 0.0, 1.0]);
     }
 
@@ -820,40 +694,22 @@ mod tests {
     fn spot_cutoff_90_lights_one_half_space() {
         // The light at (0, 0, 1) points down -z with cutoff 90° and exponent 0; the material is
         // ambient-only so the light's ambient term (0.5) shows spot directly.
-        let m = Material {
-            ambient: [1.0, 1.0, 1.0, 1.0],
-            ..black_material(1.0)
-        };
+        let m = Material { ambient: [1.0, 1.0, 1.0, 1.0], ..black_material(1.0) };
         let s = state(m, vec![spot(90.0, 0.0)]);
         // Below the light: inside, spot = 1.
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.5, 0.5, 0.5, 1.0]);
         // Exactly level with the light (PV · ŝ = 0 = cos 90°): on the cone, spot = 0⁰ = 1.
-        assert_color(
-            front(&s, Vec4::new(1.0, 0.0, 1.0, 1.0), Vec3::Z),
-            [0.5, 0.5, 0.5, 1.0],
-        );
+        assert_color(front(&s, Vec4::new(1.0, 0.0, 1.0, 1.0), Vec3::Z), [0.5, 0.5, 0.5, 1.0]);
         // Above it (PV · ŝ < 0): outside, spot = 0.
-        assert_color(
-            front(&s, Vec4::new(0.0, 0.0, 2.0, 1.0), Vec3::Z),
-            [0.0, 0.0, 0.0, 1.0],
-        );
+        assert_color(front(&s, Vec4::new(0.0, 0.0, 2.0, 1.0), Vec3::Z), [0.0, 0.0, 0.0, 1.0]);
     }
 
     #[test]
     fn disabled_lights_contribute_nothing_and_enabled_ones_add_up() {
         // Two lights along +z with diffuse 0.25 and 0.5, one disabled light with diffuse 1.
-        let a = Light {
-            diffuse: [0.25, 0.25, 0.25, 1.0],
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
-        let b = Light {
-            diffuse: [0.5, 0.5, 0.5, 1.0],
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
-        let off = Light {
-            enabled: false,
-            ..diffuse_light([0.0, 0.0, 1.0, 0.0])
-        };
+        let a = Light { diffuse: [0.25, 0.25, 0.25, 1.0], ..light([0.0, 0.0, 1.0, 0.0]) };
+        let b = Light { diffuse: [0.5, 0.5, 0.5, 1.0], ..light([0.0, 0.0, 1.0, 0.0]) };
+        let off = Light { enabled: false, ..diffuse_light([0.0, 0.0, 1.0, 0.0]) };
         let s = state(spot_material(), vec![a, off, b]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.75, 0.75, 0.75, 1.0]);
     }
@@ -868,10 +724,7 @@ mod tests {
             emission: [0.0, 0.0, 0.0, 0.9],
             shininess: 0.0,
         };
-        let l = Light {
-            diffuse: [1.0, 1.0, 1.0, 0.5],
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
+        let l = Light { diffuse: [1.0, 1.0, 1.0, 0.5], ..light([0.0, 0.0, 1.0, 0.0]) };
         let s = state(m, vec![l]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [0.0, 0.0, 0.0, 0.3]);
     }
@@ -885,17 +738,10 @@ mod tests {
         // The vertex colour (0.5, 0.25, 1, 0.5) replaces a_cm and d_cm:
         // c = col * a_cs + col * a_cl + 1 · col * d_cl = col · (0.2 + 0.2 + 1) = col · 1.4,
         // alpha = the colour's alpha.
-        let l = Light {
-            ambient: [0.2, 0.2, 0.2, 1.0],
-            diffuse: WHITE,
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
+        let l = Light { ambient: [0.2, 0.2, 0.2, 1.0], diffuse: WHITE, ..light([0.0, 0.0, 1.0, 0.0]) };
         let s = LightingState {
             model_ambient: [0.2, 0.2, 0.2, 1.0],
-            color_material: color_material(
-                Face::FrontAndBack,
-                ColorMaterialMode::AmbientAndDiffuse,
-            ),
+            color_material: color_material(Face::FrontAndBack, ColorMaterialMode::AmbientAndDiffuse),
             ..state(Material::default(), vec![l])
         };
         let lit = light_vertex(&s, ORIGIN, Vec3::Z, [0.5, 0.25, 1.0, 0.5]);
@@ -906,18 +752,10 @@ mod tests {
     fn colour_material_single_properties() {
         let col = [0.5, 0.25, 0.125, 0.5];
         // The light has ambient 0.5, diffuse 1, specular 1; the scene ambient is 0.
-        let l = Light {
-            ambient: [0.5, 0.5, 0.5, 1.0],
-            diffuse: WHITE,
-            specular: WHITE,
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
+        let l = Light { ambient: [0.5, 0.5, 0.5, 1.0], diffuse: WHITE, specular: WHITE, ..light([0.0, 0.0, 1.0, 0.0]) };
         let base = black_material(0.75);
         let lit = |mode| {
-            let s = LightingState {
-                color_material: color_material(Face::Front, mode),
-                ..state(base, vec![l])
-            };
+            let s = LightingState { color_material: color_material(Face::Front, mode), ..state(base, vec![l]) };
             light_vertex(&s, ORIGIN, Vec3::Z, col).front
         };
         // Ambient: col * 0.5; the alpha stays the diffuse material's.
@@ -934,14 +772,8 @@ mod tests {
     fn colour_material_tracks_the_unclamped_colour() {
         // Emission tracking a colour of 2 and -1: clamping happens only after lighting, so a
         // negative diffuse light term can bring 2 back into range.
-        let l = Light {
-            diffuse: [-1.5, 0.0, 0.0, 1.0],
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
-        let m = Material {
-            diffuse: [1.0, 1.0, 1.0, 1.0],
-            ..black_material(1.0)
-        };
+        let l = Light { diffuse: [-1.5, 0.0, 0.0, 1.0], ..light([0.0, 0.0, 1.0, 0.0]) };
+        let m = Material { diffuse: [1.0, 1.0, 1.0, 1.0], ..black_material(1.0) };
         let s = LightingState {
             color_material: color_material(Face::Front, ColorMaterialMode::Emission),
             ..state(m, vec![l])
@@ -953,14 +785,8 @@ mod tests {
     #[test]
     fn colour_material_face_selection() {
         // Two-sided, ambient-only light; the back face sees the negated normal.
-        let l = Light {
-            ambient: WHITE,
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
-        let m = Material {
-            ambient: [0.5, 0.5, 0.5, 1.0],
-            ..black_material(1.0)
-        };
+        let l = Light { ambient: WHITE, ..light([0.0, 0.0, 1.0, 0.0]) };
+        let m = Material { ambient: [0.5, 0.5, 0.5, 1.0], ..black_material(1.0) };
         let col = [0.25, 0.25, 0.25, 1.0];
         let with_face = |face| LightingState {
             two_sided: true,
@@ -983,21 +809,11 @@ mod tests {
         // Light along +z, normal (0, 0, -1) facing away. Front: n · VP = -1, only the ambient
         // terms: 0.5 · 0.2 (scene) + 0.5 · 0.4 (light). Back: -n · VP = 1:
         // 0.25 · 0.2 + 0.25 · 0.4 + 1 · (0.3, 0.6, 0.9) · 1, alpha 0.25.
-        let l = Light {
-            ambient: [0.4, 0.4, 0.4, 1.0],
-            diffuse: WHITE,
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
-        let front_m = Material {
-            ambient: [0.5, 0.5, 0.5, 1.0],
-            diffuse: [1.0, 1.0, 1.0, 0.75],
-            ..black_material(0.75)
-        };
-        let back_m = Material {
-            ambient: [0.25, 0.25, 0.25, 1.0],
-            diffuse: [0.3, 0.6, 0.9, 0.25],
-            ..black_material(0.25)
-        };
+        let l = Light { ambient: [0.4, 0.4, 0.4, 1.0], diffuse: WHITE, ..light([0.0, 0.0, 1.0, 0.0]) };
+        let front_m =
+            Material { ambient: [0.5, 0.5, 0.5, 1.0], diffuse: [1.0, 1.0, 1.0, 0.75], ..black_material(0.75) };
+        let back_m =
+            Material { ambient: [0.25, 0.25, 0.25, 1.0], diffuse: [0.3, 0.6, 0.9, 0.25], ..black_material(0.25) };
         let s = LightingState {
             two_sided: true,
             model_ambient: [0.2, 0.2, 0.2, 1.0],
@@ -1015,25 +831,14 @@ mod tests {
         // Light at (0, 0.6, 0.8, 0), n = (0, 0, -1) (facing away): the front has n · VP = -0.8,
         // so f = 0 and no specular; the back normal (0, 0, 1) has f = 1 and, as in the
         // infinite-viewer test, (n · ĥ)² = 0.9.
-        let m = Material {
-            specular: [1.0, 1.0, 1.0, 1.0],
-            shininess: 2.0,
-            ..black_material(1.0)
-        };
-        let s = LightingState {
-            two_sided: true,
-            ..state(m, vec![specular_light([0.0, 0.6, 0.8, 0.0])])
-        };
+        let m = Material { specular: [1.0, 1.0, 1.0, 1.0], shininess: 2.0, ..black_material(1.0) };
+        let s = LightingState { two_sided: true, ..state(m, vec![specular_light([0.0, 0.6, 0.8, 0.0])]) };
         let lit = light_vertex(&s, ORIGIN, -Vec3::Z, WHITE);
         assert_color(lit.front, [0.0, 0.0, 0.0, 1.0]);
         assert_color(lit.back, [0.9, 0.9, 0.9, 1.0]);
         // The back uses the back material's shininess and specular colour:
         // (n · ĥ)⁴ s_cm = 0.81 · (0.5, 0.25, 1).
-        let back = Material {
-            specular: [0.5, 0.25, 1.0, 1.0],
-            shininess: 4.0,
-            ..black_material(0.5)
-        };
+        let back = Material { specular: [0.5, 0.25, 1.0, 1.0], shininess: 4.0, ..black_material(0.5) };
         let s = LightingState { back, ..s };
         let lit = light_vertex(&s, ORIGIN, -Vec3::Z, WHITE);
         assert_color(lit.front, [0.0, 0.0, 0.0, 1.0]);
@@ -1046,14 +851,8 @@ mod tests {
 
     #[test]
     fn one_sided_back_colour_equals_front() {
-        let m = Material {
-            diffuse: [0.5, 0.5, 0.5, 1.0],
-            ..black_material(1.0)
-        };
-        let s = LightingState {
-            back: black_material(0.0),
-            ..state(m, vec![diffuse_light([0.0, 0.0, 1.0, 0.0])])
-        };
+        let m = Material { diffuse: [0.5, 0.5, 0.5, 1.0], ..black_material(1.0) };
+        let s = LightingState { back: black_material(0.0), ..state(m, vec![diffuse_light([0.0, 0.0, 1.0, 0.0])]) };
         let lit = light_vertex(&s, ORIGIN, Vec3::Z, WHITE);
         assert_color(lit.front, [0.5, 0.5, 0.5, 1.0]);
         assert_eq!(lit.back, lit.front);
@@ -1063,53 +862,28 @@ mod tests {
     fn results_are_clamped_to_unit_range() {
         // Emission 0.75 + diffuse 0.5 · 1 per channel, red overflows; a negative light
         // diffuse drives blue below 0; alpha 1.5 clamps to 1.
-        let m = Material {
-            diffuse: [0.5, 0.5, 0.5, 1.5],
-            emission: [0.75, 0.25, 0.0, 1.0],
-            ..black_material(1.5)
-        };
-        let l = Light {
-            diffuse: [1.0, 1.0, -2.0, 1.0],
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
+        let m = Material { diffuse: [0.5, 0.5, 0.5, 1.5], emission: [0.75, 0.25, 0.0, 1.0], ..black_material(1.5) };
+        let l = Light { diffuse: [1.0, 1.0, -2.0, 1.0], ..light([0.0, 0.0, 1.0, 0.0]) };
         let s = state(m, vec![l]);
         let lit = light_vertex(&s, ORIGIN, Vec3::Z, WHITE);
         assert_color(lit.front, [1.0, 0.75, 0.0, 1.0]);
         // Negative diffuse alpha clamps to 0.
-        let s = state(
-            Material {
-                diffuse: [0.5, 0.5, 0.5, -0.5],
-                ..m
-            },
-            vec![l],
-        );
-        assert_color(
-            light_vertex(&s, ORIGIN, Vec3::Z, WHITE).front,
-            [1.0, 0.75, 0.0, 0.0],
-        );
+        let s = state(Material { diffuse: [0.5, 0.5, 0.5, -0.5], ..m }, vec![l]);
+        assert_color(light_vertex(&s, ORIGIN, Vec3::Z, WHITE).front, [1.0, 0.75, 0.0, 0.0]);
     }
 
     #[test]
     fn normalize_flag() {
         // Normal (0, 0, 2): unnormalized, n · VP = 2 doubles the diffuse term (0.25 → 0.5);
         // GL_NORMALIZE restores 0.25.
-        let m = Material {
-            diffuse: [0.25, 0.25, 0.25, 1.0],
-            ..black_material(1.0)
-        };
+        let m = Material { diffuse: [0.25, 0.25, 0.25, 1.0], ..black_material(1.0) };
         let s = state(m, vec![diffuse_light([0.0, 0.0, 1.0, 0.0])]);
         let n = Vec3::new(0.0, 0.0, 2.0);
         assert_color(front(&s, ORIGIN, n), [0.5, 0.5, 0.5, 1.0]);
-        let s = LightingState {
-            normalize: true,
-            ..s
-        };
+        let s = LightingState { normalize: true, ..s };
         assert_color(front(&s, ORIGIN, n), [0.25, 0.25, 0.25, 1.0]);
         // A normal of (0, 3, 4) normalizes to (0, 0.6, 0.8): n · VP = 0.8.
-        assert_color(
-            front(&s, ORIGIN, Vec3::new(0.0, 3.0, 4.0)),
-            [0.2, 0.2, 0.2, 1.0],
-        );
+        assert_color(front(&s, ORIGIN, Vec3::new(0.0, 3.0, 4.0)), [0.2, 0.2, 0.2, 1.0]);
     }
 
     #[test]
@@ -1120,18 +894,9 @@ mod tests {
             specular: [1.0, 1.0, 1.0, 1.0],
             ..black_material(1.0)
         };
-        let l = Light {
-            ambient: [0.5, 0.5, 0.5, 1.0],
-            diffuse: WHITE,
-            specular: WHITE,
-            ..light([0.0, 0.0, 1.0, 0.0])
-        };
+        let l = Light { ambient: [0.5, 0.5, 0.5, 1.0], diffuse: WHITE, specular: WHITE, ..light([0.0, 0.0, 1.0, 0.0]) };
         for normalize in [false, true] {
-            let s = LightingState {
-                normalize,
-                two_sided: true,
-                ..state(m, vec![l])
-            };
+            let s = LightingState { normalize, two_sided: true, ..state(m, vec![l]) };
             let lit = light_vertex(&s, ORIGIN, Vec3::ZERO, WHITE);
             // n · VP = 0: diffuse 0, f = 0; the ambient term 0.5 · 0.5 stays.
             assert_color(lit.front, [0.25, 0.25, 0.25, 1.0]);
@@ -1151,45 +916,19 @@ mod tests {
         let p = [1.0, 2.0, 3.0, 1.0];
         let eye = Vec4::from_array(p);
         // With k0 = 1: att = 1, only the ambient term (0.5) survives.
-        let l = Light {
-            ambient: [0.5, 0.5, 0.5, 1.0],
-            diffuse: WHITE,
-            specular: WHITE,
-            ..light(p)
-        };
-        let s = LightingState {
-            local_viewer: true,
-            ..state(m, vec![l])
-        };
+        let l = Light { ambient: [0.5, 0.5, 0.5, 1.0], diffuse: WHITE, specular: WHITE, ..light(p) };
+        let s = LightingState { local_viewer: true, ..state(m, vec![l]) };
         assert_color(front(&s, eye, Vec3::Z), [0.5, 0.5, 0.5, 1.0]);
         // With k = (0, 1, 0): 1 / (k1 · 0) is infinite; a black ambient light still gives 0
         // (no ∞ · 0 = NaN) and a non-black one saturates.
-        let l0 = Light {
-            constant_attenuation: 0.0,
-            linear_attenuation: 1.0,
-            ambient: [0.0, 0.0, 0.0, 1.0],
-            ..l
-        };
+        let l0 = Light { constant_attenuation: 0.0, linear_attenuation: 1.0, ambient: [0.0, 0.0, 0.0, 1.0], ..l };
         let s = state(m, vec![l0]);
         assert_color(front(&s, eye, Vec3::Z), [0.0, 0.0, 0.0, 1.0]);
-        let s = state(
-            m,
-            vec![Light {
-                ambient: [0.5, -0.5, 0.0, 1.0],
-                ..l0
-            }],
-        );
+        let s = state(m, vec![Light { ambient: [0.5, -0.5, 0.0, 1.0], ..l0 }]);
         assert_color(front(&s, eye, Vec3::Z), [1.0, 0.0, 0.0, 1.0]);
         // With a spot too (PV = 0 is on a 90° cone and outside a narrower one).
         for cutoff in [0.0, 45.0, 90.0] {
-            let s = state(
-                m,
-                vec![Light {
-                    spot_cutoff: cutoff,
-                    spot_exponent: 2.0,
-                    ..l0
-                }],
-            );
+            let s = state(m, vec![Light { spot_cutoff: cutoff, spot_exponent: 2.0, ..l0 }]);
             assert_in_unit_range(front(&s, eye, Vec3::Z));
         }
     }
@@ -1197,15 +936,8 @@ mod tests {
     #[test]
     fn zero_attenuation_factors_are_nan_free() {
         // k = (0, 0, 0) is in GL's range: att = 1/0. Diffuse-lit vertex at distance 1.
-        let m = Material {
-            diffuse: [0.5, 0.0, 0.5, 1.0],
-            ..black_material(1.0)
-        };
-        let l = Light {
-            constant_attenuation: 0.0,
-            diffuse: [1.0, 1.0, -1.0, 1.0],
-            ..light([0.0, 0.0, 1.0, 1.0])
-        };
+        let m = Material { diffuse: [0.5, 0.0, 0.5, 1.0], ..black_material(1.0) };
+        let l = Light { constant_attenuation: 0.0, diffuse: [1.0, 1.0, -1.0, 1.0], ..light([0.0, 0.0, 1.0, 1.0]) };
         let s = state(m, vec![l]);
         assert_color(front(&s, ORIGIN, Vec3::Z), [1.0, 0.0, 0.0, 1.0]);
     }
@@ -1219,41 +951,20 @@ mod tests {
             shininess: 10.0,
             ..Default::default()
         };
-        let all = Light {
-            ambient: WHITE,
-            diffuse: WHITE,
-            specular: WHITE,
-            ..light([0.0; 4])
-        };
+        let all = Light { ambient: WHITE, diffuse: WHITE, specular: WHITE, ..light([0.0; 4]) };
         let lights = vec![
             // A directional light with a zero direction.
             all,
             // A spot with a zero direction.
-            Light {
-                position: [0.0, 0.0, 1.0, 1.0],
-                spot_direction: [0.0; 3],
-                spot_cutoff: 30.0,
-                ..all
-            },
+            Light { position: [0.0, 0.0, 1.0, 1.0], spot_direction: [0.0; 3], spot_cutoff: 30.0, ..all },
             // A light at the eye, seen by a local viewer from the eye.
-            Light {
-                position: [0.0, 0.0, 0.0, 1.0],
-                ..all
-            },
+            Light { position: [0.0, 0.0, 0.0, 1.0], ..all },
             // A directional light opposite the infinite viewer: h = VP + (0, 0, 1) = 0.
-            Light {
-                position: [0.0, 0.0, -1.0, 0.0],
-                ..all
-            },
+            Light { position: [0.0, 0.0, -1.0, 0.0], ..all },
         ];
         for local_viewer in [false, true] {
             for normalize in [false, true] {
-                let s = LightingState {
-                    local_viewer,
-                    normalize,
-                    two_sided: true,
-                    ..state(m, lights.clone())
-                };
+                let s = LightingState { local_viewer, normalize, two_sided: true, ..state(m, lights.clone()) };
                 for eye in [ORIGIN, Vec4::ZERO, Vec4::new(1.0, 2.0, 3.0, 0.0)] {
                     for n in [Vec3::ZERO, Vec3::Z, -Vec3::Z, Vec3::X] {
                         let lit = light_vertex(&s, eye, n, WHITE);
@@ -1268,16 +979,8 @@ mod tests {
     #[test]
     fn nan_inputs_give_clamped_finite_colours() {
         let nan = f32::NAN;
-        let s = state(
-            Material::default(),
-            vec![diffuse_light([nan, 0.0, 1.0, 1.0])],
-        );
-        let lit = light_vertex(
-            &s,
-            Vec4::new(nan, nan, nan, 1.0),
-            Vec3::new(nan, 0.0, 1.0),
-            WHITE,
-        );
+        let s = state(Material::default(), vec![diffuse_light([nan, 0.0, 1.0, 1.0])]);
+        let lit = light_vertex(&s, Vec4::new(nan, nan, nan, 1.0), Vec3::new(nan, 0.0, 1.0), WHITE);
         assert_in_unit_range(lit.front);
         let lit = light_vertex(&LightingState::default(), ORIGIN, Vec3::Z, [nan; 4]);
         assert_color(lit.front, [0.0; 4]);

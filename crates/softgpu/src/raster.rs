@@ -10,8 +10,7 @@ use crate::target::LANE_XY;
 /// Lane mask of the lanes whose pixel lies inside `bounds`, for the stamp at (sx, sy).
 #[inline(always)]
 pub fn bounds_mask(sx: i32, sy: i32, bounds: &PixelBounds) -> u16 {
-    if sx >= bounds.min_x && sy >= bounds.min_y && sx + 3 <= bounds.max_x && sy + 3 <= bounds.max_y
-    {
+    if sx >= bounds.min_x && sy >= bounds.min_y && sx + 3 <= bounds.max_x && sy + 3 <= bounds.max_y {
         return 0xffff;
     }
     let mut mask = 0u16;

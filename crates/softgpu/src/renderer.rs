@@ -6,15 +6,14 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::backend::{clear_tile, shade_stamp, ColorTile, DepthTile, DrawContext, TileTargets};
+use crate::backend::{clear_tile, shade_stamp, ColorTile, DepthTile, DrawContext, Scratch, TileTargets};
 use crate::clip::{all_finite, ClipVolume, MAX_CLIPPED_VERTICES};
 use crate::command::{Command, Draw, FragmentStage};
 use crate::error::RenderError;
 use crate::raster::rasterize;
 use crate::setup::{
-    doubled_area, is_culled, is_front_facing, primitive_planes, project, setup_triangle,
-    DepthResolution, PixelBounds, Plane, SetupParams, SetupTriangle, WindowTransform, WindowVertex,
-    SUBPIXEL_ONE,
+    doubled_area, is_culled, is_front_facing, primitive_planes, project, setup_triangle, DepthResolution, PixelBounds,
+    Plane, SetupParams, SetupTriangle, WindowTransform, WindowVertex, SUBPIXEL_ONE,
 };
 use crate::state::{ShadeModel, Viewport};
 use crate::stats::{FrameStats, PassStats};
@@ -34,21 +33,13 @@ pub struct Renderer {
 impl Renderer {
     /// A renderer with `threads` workers; 0 means one per available core.
     pub fn new(threads: usize) -> Result<Self, RenderError> {
-        let threads = if threads == 0 {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-        } else {
-            threads
-        };
+        let threads =
+            if threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { threads };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|i| format!("softgpu-worker-{i}"))
             .build()
-            .map_err(|e| RenderError::Threads {
-                threads,
-                reason: e.to_string(),
-            })?;
+            .map_err(|e| RenderError::Threads { threads, reason: e.to_string() })?;
         Ok(Renderer { pool, threads })
     }
 
@@ -58,23 +49,15 @@ impl Renderer {
     }
 
     /// Executes `commands` in order on `target` and returns the frame's statistics.
-    pub fn render(
-        &self,
-        target: &mut Framebuffer,
-        commands: &[Command<'_>],
-    ) -> Result<FrameStats, RenderError> {
+    pub fn render(&self, target: &mut Framebuffer, commands: &[Command<'_>]) -> Result<FrameStats, RenderError> {
         let start = Instant::now();
         let plan = FramePlan::new(target, commands)?;
         let tiles_x = target.tiles_x();
         let tiles_y = target.tiles_y();
         let tile_count = (tiles_x * tiles_y) as usize;
 
-        let batch_outputs: Vec<BatchOutput> = self.pool.install(|| {
-            plan.batches
-                .par_iter()
-                .map(|b| run_front_end(&plan, b, tiles_x, tiles_y))
-                .collect()
-        });
+        let batch_outputs: Vec<BatchOutput> =
+            self.pool.install(|| plan.batches.par_iter().map(|b| run_front_end(&plan, b, tiles_x, tiles_y)).collect());
 
         let width = target.width();
         let height = target.height();
@@ -85,17 +68,11 @@ impl Renderer {
             tiles
                 .into_par_iter()
                 .enumerate()
-                .map(|(index, mut tile)| {
-                    run_back_end(&plan, &batch_outputs, index, &mut tile, pass_count)
-                })
+                .map(|(index, mut tile)| run_back_end(&plan, &batch_outputs, index, &mut tile, pass_count))
                 .collect()
         });
 
-        let mut passes: Vec<PassStats> = plan
-            .pass_names
-            .iter()
-            .map(|n| PassStats::named(n))
-            .collect();
+        let mut passes: Vec<PassStats> = plan.pass_names.iter().map(|n| PassStats::named(n)).collect();
         for out in &batch_outputs {
             passes[plan.draws[out.draw].pass].accumulate(&out.stats);
         }
@@ -133,10 +110,7 @@ struct DrawPlan<'a> {
 enum PlannedCommand {
     Pass(usize),
     Clear(crate::command::ClearCommand, usize),
-    Draw {
-        draw: usize,
-        batches: std::ops::Range<usize>,
-    },
+    Draw { draw: usize, batches: std::ops::Range<usize> },
 }
 
 struct Batch {
@@ -154,12 +128,8 @@ struct FramePlan<'a> {
 
 impl<'a> FramePlan<'a> {
     fn new(target: &Framebuffer, commands: &[Command<'a>]) -> Result<Self, RenderError> {
-        let mut plan = FramePlan {
-            pass_names: Vec::new(),
-            commands: Vec::new(),
-            draws: Vec::new(),
-            batches: Vec::new(),
-        };
+        let mut plan =
+            FramePlan { pass_names: Vec::new(), commands: Vec::new(), draws: Vec::new(), batches: Vec::new() };
         let mut pass = None;
         let current_pass = |plan: &mut FramePlan<'a>, pass: &mut Option<usize>| -> usize {
             *pass.get_or_insert_with(|| {
@@ -172,8 +142,7 @@ impl<'a> FramePlan<'a> {
                 Command::Pass(name) => {
                     plan.pass_names.push(name.to_string());
                     pass = Some(plan.pass_names.len() - 1);
-                    plan.commands
-                        .push(PlannedCommand::Pass(plan.pass_names.len() - 1));
+                    plan.commands.push(PlannedCommand::Pass(plan.pass_names.len() - 1));
                 }
                 Command::Clear(clear) => {
                     let p = current_pass(&mut plan, &mut pass);
@@ -192,17 +161,10 @@ impl<'a> FramePlan<'a> {
                     let mut first = 0;
                     while first < triangles {
                         let count = BATCH_TRIANGLES.min(triangles - first);
-                        plan.batches.push(Batch {
-                            draw: d,
-                            first,
-                            count,
-                        });
+                        plan.batches.push(Batch { draw: d, first, count });
                         first += count;
                     }
-                    plan.commands.push(PlannedCommand::Draw {
-                        draw: d,
-                        batches: first_batch..plan.batches.len(),
-                    });
+                    plan.commands.push(PlannedCommand::Draw { draw: d, batches: first_batch..plan.batches.len() });
                 }
             }
         }
@@ -211,22 +173,11 @@ impl<'a> FramePlan<'a> {
 }
 
 impl<'a> DrawPlan<'a> {
-    fn new(
-        target: &Framebuffer,
-        draw: &Draw<'a>,
-        pass: usize,
-        index: usize,
-    ) -> Result<Self, RenderError> {
-        let invalid = |reason: String| RenderError::InvalidDraw {
-            draw: index,
-            reason,
-        };
+    fn new(target: &Framebuffer, draw: &Draw<'a>, pass: usize, index: usize) -> Result<Self, RenderError> {
+        let invalid = |reason: String| RenderError::InvalidDraw { draw: index, reason };
         let layout = draw.vertex_program.layout();
         if layout.count > MAX_VARYINGS {
-            return Err(invalid(format!(
-                "vertex program writes {} varyings, at most {MAX_VARYINGS}",
-                layout.count
-            )));
+            return Err(invalid(format!("vertex program writes {} varyings, at most {MAX_VARYINGS}", layout.count)));
         }
         if layout.color_components > layout.count {
             return Err(invalid(format!(
@@ -236,10 +187,7 @@ impl<'a> DrawPlan<'a> {
         }
         if let Some(back) = layout.back_colors {
             if back + layout.color_components > layout.count {
-                return Err(invalid(format!(
-                    "back colours at {back} exceed the {} varyings",
-                    layout.count
-                )));
+                return Err(invalid(format!("back colours at {back} exceed the {} varyings", layout.count)));
             }
         }
         if layout.clip_distances > MAX_CLIP_PLANES {
@@ -259,29 +207,15 @@ impl<'a> DrawPlan<'a> {
             )));
         }
         let state = draw.state;
-        let viewport = state
-            .viewport
-            .unwrap_or_else(|| Viewport::full(target.width(), target.height()));
-        let vp_values = [
-            viewport.x,
-            viewport.y,
-            viewport.width,
-            viewport.height,
-            viewport.depth_near,
-            viewport.depth_far,
-        ];
-        if vp_values.iter().any(|v| !v.is_finite()) || viewport.width < 0.0 || viewport.height < 0.0
-        {
+        let viewport = state.viewport.unwrap_or_else(|| Viewport::full(target.width(), target.height()));
+        let vp_values =
+            [viewport.x, viewport.y, viewport.width, viewport.height, viewport.depth_near, viewport.depth_far];
+        if vp_values.iter().any(|v| !v.is_finite()) || viewport.width < 0.0 || viewport.height < 0.0 {
             return Err(invalid(format!("invalid viewport {viewport:?}")));
         }
         let transform = WindowTransform::new(&viewport, state.depth_clamp);
         let (fw, fh) = (target.width() as i32, target.height() as i32);
-        let mut raster_bounds = Some(PixelBounds {
-            min_x: 0,
-            min_y: 0,
-            max_x: fw - 1,
-            max_y: fh - 1,
-        });
+        let mut raster_bounds = Some(PixelBounds { min_x: 0, min_y: 0, max_x: fw - 1, max_y: fh - 1 });
         if let Some(s) = state.scissor {
             let scissor = PixelBounds {
                 min_x: s.x,
@@ -291,11 +225,8 @@ impl<'a> DrawPlan<'a> {
             };
             raster_bounds = raster_bounds.and_then(|b| b.intersect(&scissor));
         }
-        let flat = if state.shade_model == ShadeModel::Flat {
-            layout.color_components.min(fragment_varyings)
-        } else {
-            0
-        };
+        let flat =
+            if state.shade_model == ShadeModel::Flat { layout.color_components.min(fragment_varyings) } else { 0 };
         let context = DrawContext::new(
             state,
             draw.fragment,
@@ -346,10 +277,7 @@ struct VertexCache {
 
 impl VertexCache {
     fn new() -> Self {
-        VertexCache {
-            keys: [u32::MAX; 32],
-            values: Box::new([ShadedVertex::default(); 32]),
-        }
+        VertexCache { keys: [u32::MAX; 32], values: Box::new([ShadedVertex::default(); 32]) }
     }
 
     #[inline]
@@ -357,9 +285,7 @@ impl VertexCache {
         let slot = (index % 32) as usize;
         if self.keys[slot] != index {
             let mut v = ShadedVertex::default();
-            plan.draw
-                .vertex_program
-                .shade(plan.draw.attributes, index as usize, &mut v);
+            plan.draw.vertex_program.shade(plan.draw.attributes, index as usize, &mut v);
             self.values[slot] = v;
             self.keys[slot] = index;
         }
@@ -410,11 +336,7 @@ fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32
             out.stats.primitives_dropped += 1;
             continue;
         }
-        let mut tri = [
-            cache.get(d, ids[0]),
-            cache.get(d, ids[1]),
-            cache.get(d, ids[2]),
-        ];
+        let mut tri = [cache.get(d, ids[0]), cache.get(d, ids[1]), cache.get(d, ids[2])];
         if !all_finite(&tri) {
             out.stats.primitives_dropped += 1;
             continue;
@@ -478,8 +400,7 @@ fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32
                 }
             }
         }
-        let window_z: [f32; MAX_CLIPPED_VERTICES] =
-            std::array::from_fn(|k| if k < n { window[k].z } else { 0.0 });
+        let window_z: [f32; MAX_CLIPPED_VERTICES] = std::array::from_fn(|k| if k < n { window[k].z } else { 0.0 });
         // Planes are referenced to the middle of the visible part of the polygon's bounds, so
         // that f32 evaluation stays precise even for polygons reaching into the guard band.
         let (mut lo_x, mut lo_y, mut hi_x, mut hi_y) = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
@@ -489,33 +410,18 @@ fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32
             hi_x = hi_x.max(w.xf);
             hi_y = hi_y.max(w.yf);
         }
-        let clamp_x =
-            |x: f32| x.clamp(raster_bounds.min_x as f32, raster_bounds.max_x as f32 + 1.0);
-        let clamp_y =
-            |y: f32| y.clamp(raster_bounds.min_y as f32, raster_bounds.max_y as f32 + 1.0);
-        let reference = (
-            (clamp_x(lo_x) + clamp_x(hi_x)) * 0.5,
-            (clamp_y(lo_y) + clamp_y(hi_y)) * 0.5,
-        );
-        let Some(planes) = primitive_planes(
-            &tri,
-            &d.transform,
-            reference,
-            &window_z[..n],
-            &params,
-            &mut out.planes,
-        ) else {
+        let clamp_x = |x: f32| x.clamp(raster_bounds.min_x as f32, raster_bounds.max_x as f32 + 1.0);
+        let clamp_y = |y: f32| y.clamp(raster_bounds.min_y as f32, raster_bounds.max_y as f32 + 1.0);
+        let reference = ((clamp_x(lo_x) + clamp_x(hi_x)) * 0.5, (clamp_y(lo_y) + clamp_y(hi_y)) * 0.5);
+        let Some(planes) = primitive_planes(&tri, &d.transform, reference, &window_z[..n], &params, &mut out.planes)
+        else {
             out.stats.primitives_culled += 1;
             continue;
         };
         for k in 1..n - 1 {
-            let Some(setup) = setup_triangle(
-                [&window[0], &window[k], &window[k + 1]],
-                area,
-                front_facing,
-                &raster_bounds,
-                &planes,
-            ) else {
+            let Some(setup) =
+                setup_triangle([&window[0], &window[k], &window[k + 1]], area, front_facing, &raster_bounds, &planes)
+            else {
                 continue;
             };
             let index = out.triangles.len() as u32;
@@ -563,9 +469,7 @@ fn split_tiles(
 ) -> Vec<TileTargets<'_>> {
     let mut colors: Vec<Option<ColorTile<'_>>> = match target.color.as_mut() {
         Some(ColorBuffer::Rgba8(s)) => s.tiles_mut().map(|t| Some(ColorTile::Rgba8(t))).collect(),
-        Some(ColorBuffer::Rgba32F(s)) => {
-            s.tiles_mut().map(|t| Some(ColorTile::Rgba32F(t))).collect()
-        }
+        Some(ColorBuffer::Rgba32F(s)) => s.tiles_mut().map(|t| Some(ColorTile::Rgba32F(t))).collect(),
         None => (0..tile_count).map(|_| None).collect(),
     };
     let mut depths: Vec<Option<DepthTile<'_>>> = match target.depth.as_mut() {
@@ -609,6 +513,7 @@ fn run_back_end(
     pass_count: usize,
 ) -> TileResult {
     let mut passes = vec![PassStats::default(); pass_count];
+    let mut scratch = Scratch::new();
     let mut current = 0usize;
     let mut started = Instant::now();
     let region = targets.bounds;
@@ -625,10 +530,7 @@ fn run_back_end(
                 current = *p;
                 clear_tile(clear, targets, &mut passes[current]);
             }
-            PlannedCommand::Draw {
-                draw,
-                batches: range,
-            } => {
+            PlannedCommand::Draw { draw, batches: range } => {
                 let d = &plan.draws[*draw];
                 current = d.pass;
                 let stats = &mut passes[current];
@@ -636,16 +538,7 @@ fn run_back_end(
                     for &ti in &out.bins[tile] {
                         let tri = &out.triangles[ti as usize];
                         rasterize(tri, &region, |sx, sy, coverage| {
-                            shade_stamp(
-                                &d.context,
-                                tri,
-                                &out.planes,
-                                targets,
-                                sx,
-                                sy,
-                                coverage,
-                                stats,
-                            );
+                            shade_stamp(&d.context, tri, &out.planes, targets, sx, sy, coverage, &mut scratch, stats);
                         });
                     }
                 }
@@ -655,8 +548,5 @@ fn run_back_end(
     if pass_count > 0 {
         passes[current].ms += started.elapsed().as_secs_f64() * 1000.0;
     }
-    TileResult {
-        worker: rayon::current_thread_index().unwrap_or(0),
-        passes,
-    }
+    TileResult { worker: rayon::current_thread_index().unwrap_or(0), passes }
 }

@@ -27,9 +27,7 @@ impl Edge {
     /// E at the centre of pixel (x, y).
     #[inline(always)]
     pub fn at_pixel_center(&self, x: i32, y: i32) -> i64 {
-        self.a * (x as i64 * SUBPIXEL_ONE + SUBPIXEL_HALF)
-            + self.b * (y as i64 * SUBPIXEL_ONE + SUBPIXEL_HALF)
-            + self.c
+        self.a * (x as i64 * SUBPIXEL_ONE + SUBPIXEL_HALF) + self.b * (y as i64 * SUBPIXEL_ONE + SUBPIXEL_HALF) + self.c
     }
 }
 
@@ -88,11 +86,7 @@ impl WindowTransform {
     pub fn new(viewport: &Viewport, depth_clamp: bool) -> Self {
         let n = viewport.depth_near.clamp(0.0, 1.0);
         let f = viewport.depth_far.clamp(0.0, 1.0);
-        let (z_min, z_max) = if depth_clamp {
-            (n.min(f), n.max(f))
-        } else {
-            (0.0, 1.0)
-        };
+        let (z_min, z_max) = if depth_clamp { (n.min(f), n.max(f)) } else { (0.0, 1.0) };
         WindowTransform {
             cx: viewport.x + viewport.width * 0.5,
             cy: viewport.y + viewport.height * 0.5,
@@ -311,8 +305,7 @@ pub fn primitive_planes(
     planes: &mut Vec<Plane>,
 ) -> Option<PrimitivePlanes> {
     let m = tri.map(|v| [v.clip[0] as f64, v.clip[1] as f64, v.clip[3] as f64]);
-    let cof =
-        |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+    let cof = |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
     // Adjugate of M (inverse times determinant): inv[i][j] = cofactor(j, i).
     let adj = [
         [cof(1, 2, 1, 2), -cof(0, 2, 1, 2), cof(0, 1, 1, 2)],
@@ -337,48 +330,21 @@ pub fn primitive_planes(
         }
         let (fx, fy, f0) = (g[0] / hw, g[1] / hh, g[2]);
         let at_ref = f0 + g[0] * (rx - cx) / hw + g[1] * (ry - cy) / hh;
-        Plane {
-            c0: (at_ref * scale + bias) as f32,
-            dx: (fx * scale) as f32,
-            dy: (fy * scale) as f32,
-        }
+        Plane { c0: (at_ref * scale + bias) as f32, dx: (fx * scale) as f32, dy: (fy * scale) as f32 }
     };
-    let mut z = plane(
-        tri.map(|v| v.clip[2] as f64),
-        t.z_scale as f64,
-        t.z_bias as f64,
-    );
-    let zs = [
-        window_z.iter().copied().fold(0.0f32, |a, z| a.max(z.abs())),
-        0.0,
-        0.0,
-    ];
-    z.c0 += polygon_offset(
-        params.polygon_offset,
-        z.dx,
-        z.dy,
-        params.depth_resolution.r(zs),
-    );
+    let mut z = plane(tri.map(|v| v.clip[2] as f64), t.z_scale as f64, t.z_bias as f64);
+    let zs = [window_z.iter().copied().fold(0.0f32, |a, z| a.max(z.abs())), 0.0, 0.0];
+    z.c0 += polygon_offset(params.polygon_offset, z.dx, z.dy, params.depth_resolution.r(zs));
     let inv_w = plane([1.0; 3], 1.0, 0.0);
     let varying_planes = planes.len() as u32;
     for k in 0..params.varyings {
         if k < params.flat {
-            planes.push(Plane {
-                c0: tri[2].varyings[k],
-                dx: 0.0,
-                dy: 0.0,
-            });
+            planes.push(Plane { c0: tri[2].varyings[k], dx: 0.0, dy: 0.0 });
         } else {
             planes.push(plane(tri.map(|v| v.varyings[k] as f64), 1.0, 0.0));
         }
     }
-    Some(PrimitivePlanes {
-        ref_x: reference.0,
-        ref_y: reference.1,
-        z,
-        inv_w,
-        varying_planes,
-    })
+    Some(PrimitivePlanes { ref_x: reference.0, ref_y: reference.1, z, inv_w, varying_planes })
 }
 
 /// Sets up one triangle of window vertices: edges with the fill rule and bounds; the planes come
@@ -445,12 +411,7 @@ mod tests {
 
     #[test]
     fn polygon_offset_follows_eq_3_10_and_its_clamp() {
-        let mut s = PolygonOffsetState {
-            enabled: true,
-            factor: 2.0,
-            units: 3.0,
-            clamp: 0.0,
-        };
+        let mut s = PolygonOffsetState { enabled: true, factor: 2.0, units: 3.0, clamp: 0.0 };
         let r = 1.0 / 16_777_215.0;
         assert_eq!(polygon_offset(&s, 0.25, -0.5, r), 0.5 * 2.0 + 3.0 * r);
         s.clamp = 0.1;

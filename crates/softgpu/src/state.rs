@@ -169,11 +169,7 @@ plain_data! {
 impl StencilState {
     /// Both faces share one state, as with plain `glStencilFunc`/`glStencilOp`.
     pub fn both(face: StencilFaceState) -> Self {
-        StencilState {
-            enabled: true,
-            front: face,
-            back: face,
-        }
+        StencilState { enabled: true, front: face, back: face }
     }
 }
 
@@ -191,11 +187,7 @@ plain_data! {
 
 impl Default for DepthState {
     fn default() -> Self {
-        DepthState {
-            test_enabled: false,
-            compare: CompareFunction::Less,
-            write_enabled: true,
-        }
+        DepthState { test_enabled: false, compare: CompareFunction::Less, write_enabled: true }
     }
 }
 
@@ -312,11 +304,8 @@ plain_data! {
 
 impl BlendComponent {
     /// `1·src + 0·dst`: blending that changes nothing.
-    pub const REPLACE: BlendComponent = BlendComponent {
-        src_factor: BlendFactor::One,
-        dst_factor: BlendFactor::Zero,
-        equation: BlendEquation::Add,
-    };
+    pub const REPLACE: BlendComponent =
+        BlendComponent { src_factor: BlendFactor::One, dst_factor: BlendFactor::Zero, equation: BlendEquation::Add };
     /// `As·src + (1 − As)·dst`.
     pub const OVER: BlendComponent = BlendComponent {
         src_factor: BlendFactor::SrcAlpha,
@@ -324,11 +313,8 @@ impl BlendComponent {
         equation: BlendEquation::Add,
     };
     /// `src + dst`: accumulation of passes.
-    pub const ADDITIVE: BlendComponent = BlendComponent {
-        src_factor: BlendFactor::One,
-        dst_factor: BlendFactor::One,
-        equation: BlendEquation::Add,
-    };
+    pub const ADDITIVE: BlendComponent =
+        BlendComponent { src_factor: BlendFactor::One, dst_factor: BlendFactor::One, equation: BlendEquation::Add };
 }
 
 impl Default for BlendComponent {
@@ -355,12 +341,7 @@ plain_data! {
 impl BlendState {
     /// Enabled blending with one component for both RGB and alpha.
     pub fn uniform(component: BlendComponent) -> Self {
-        BlendState {
-            enabled: true,
-            color: component,
-            alpha: component,
-            constant: [0.0; 4],
-        }
+        BlendState { enabled: true, color: component, alpha: component, constant: [0.0; 4] }
     }
 }
 
@@ -380,19 +361,9 @@ plain_data! {
 
 impl ColorMask {
     /// Every channel written.
-    pub const ALL: ColorMask = ColorMask {
-        r: true,
-        g: true,
-        b: true,
-        a: true,
-    };
+    pub const ALL: ColorMask = ColorMask { r: true, g: true, b: true, a: true };
     /// No channel written (depth/stencil-only passes).
-    pub const NONE: ColorMask = ColorMask {
-        r: false,
-        g: false,
-        b: false,
-        a: false,
-    };
+    pub const NONE: ColorMask = ColorMask { r: false, g: false, b: false, a: false };
 
     /// The mask as four booleans in RGBA order.
     #[must_use]
@@ -427,11 +398,7 @@ plain_data! {
 
 impl Default for AlphaTestState {
     fn default() -> Self {
-        AlphaTestState {
-            enabled: false,
-            compare: CompareFunction::Always,
-            reference: 0.0,
-        }
+        AlphaTestState { enabled: false, compare: CompareFunction::Always, reference: 0.0 }
     }
 }
 
@@ -509,12 +476,7 @@ plain_data! {
 impl Rect {
     /// A rectangle from its lower-left corner and size.
     pub const fn new(x: i32, y: i32, width: u32, height: u32) -> Self {
-        Rect {
-            x,
-            y,
-            width,
-            height,
-        }
+        Rect { x, y, width, height }
     }
 }
 
@@ -539,14 +501,7 @@ plain_data! {
 impl Viewport {
     /// A viewport covering `width × height` pixels from the origin, depth range [0, 1].
     pub fn full(width: u32, height: u32) -> Self {
-        Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: width as f32,
-            height: height as f32,
-            depth_near: 0.0,
-            depth_far: 1.0,
-        }
+        Viewport { x: 0.0, y: 0.0, width: width as f32, height: height as f32, depth_near: 0.0, depth_far: 1.0 }
     }
 }
 

@@ -49,10 +49,7 @@ pub struct PassStats {
 impl PassStats {
     /// A zeroed counter set with a name.
     pub fn named(name: &str) -> Self {
-        PassStats {
-            name: name.to_string(),
-            ..Default::default()
-        }
+        PassStats { name: name.to_string(), ..Default::default() }
     }
 
     /// Adds another counter set into this one (the name stays).

@@ -75,11 +75,7 @@ mod tests {
 
     #[test]
     fn reference_is_clamped_before_the_test() {
-        let face = StencilFaceState {
-            compare: CompareFunction::Equal,
-            reference: 300,
-            ..Default::default()
-        };
+        let face = StencilFaceState { compare: CompareFunction::Equal, reference: 300, ..Default::default() };
         assert!(test(&face, 255, 8));
         assert!(!test(&face, 44, 8));
     }

@@ -65,13 +65,7 @@ impl<T: Copy> Surface<T> {
         let tiles_x = width.div_ceil(TILE_SIZE);
         let tiles_y = height.div_ceil(TILE_SIZE);
         let len = tiles_x as usize * tiles_y as usize * TILE_PIXELS;
-        Surface {
-            width,
-            height,
-            tiles_x,
-            tiles_y,
-            data: vec![value; len],
-        }
+        Surface { width, height, tiles_x, tiles_y, data: vec![value; len] }
     }
 
     /// Width in pixels.
@@ -218,19 +212,9 @@ pub struct Framebuffer {
 impl Framebuffer {
     /// Creates the buffers, cleared to colour 0, depth 1 and stencil 0.
     pub fn new(descriptor: FramebufferDescriptor) -> Result<Self, TargetError> {
-        let FramebufferDescriptor {
-            width,
-            height,
-            color,
-            depth,
-            stencil_bits,
-        } = descriptor;
+        let FramebufferDescriptor { width, height, color, depth, stencil_bits } = descriptor;
         if width == 0 || height == 0 || width > MAX_TARGET_SIZE || height > MAX_TARGET_SIZE {
-            return Err(TargetError::InvalidSize {
-                width,
-                height,
-                max: MAX_TARGET_SIZE,
-            });
+            return Err(TargetError::InvalidSize { width, height, max: MAX_TARGET_SIZE });
         }
         if stencil_bits > MAX_STENCIL_BITS {
             return Err(TargetError::InvalidStencilBits { bits: stencil_bits });
@@ -313,11 +297,7 @@ impl Framebuffer {
     /// The colour buffer as float RGBA, rows bottom-up (GL order). RGBA8 becomes k / 255.
     pub fn read_rgba_f32_bottom_up(&self) -> Option<Vec<[f32; 4]>> {
         Some(match self.color.as_ref()? {
-            ColorBuffer::Rgba8(s) => s
-                .rows_bottom_up()
-                .into_iter()
-                .map(|p| p.map(|c| c as f32 / 255.0))
-                .collect(),
+            ColorBuffer::Rgba8(s) => s.rows_bottom_up().into_iter().map(|p| p.map(|c| c as f32 / 255.0)).collect(),
             ColorBuffer::Rgba32F(s) => s.rows_bottom_up(),
         })
     }
@@ -325,11 +305,7 @@ impl Framebuffer {
     /// The depth buffer as values in [0, 1], rows bottom-up. D24 becomes k / (2^24 − 1) in f64.
     pub fn read_depth_bottom_up(&self) -> Option<Vec<f64>> {
         Some(match self.depth.as_ref()? {
-            DepthBuffer::D24(s) => s
-                .rows_bottom_up()
-                .into_iter()
-                .map(|k| k as f64 / 16_777_215.0)
-                .collect(),
+            DepthBuffer::D24(s) => s.rows_bottom_up().into_iter().map(|k| k as f64 / 16_777_215.0).collect(),
             DepthBuffer::D32F(s) => s.rows_bottom_up().into_iter().map(f64::from).collect(),
         })
     }
@@ -382,17 +358,11 @@ mod tests {
     #[test]
     fn sizes_are_validated() {
         let bad = FramebufferDescriptor::rgba8_d24_s8(0, 10);
-        assert!(matches!(
-            Framebuffer::new(bad),
-            Err(TargetError::InvalidSize { .. })
-        ));
+        assert!(matches!(Framebuffer::new(bad), Err(TargetError::InvalidSize { .. })));
         let huge = FramebufferDescriptor::rgba8_d24_s8(MAX_TARGET_SIZE + 1, 10);
         assert!(Framebuffer::new(huge).is_err());
         let mut s33 = FramebufferDescriptor::rgba8_d24_s8(4, 4);
         s33.stencil_bits = 33;
-        assert!(matches!(
-            Framebuffer::new(s33),
-            Err(TargetError::InvalidStencilBits { bits: 33 })
-        ));
+        assert!(matches!(Framebuffer::new(s33), Err(TargetError::InvalidStencilBits { bits: 33 })));
     }
 }

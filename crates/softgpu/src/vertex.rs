@@ -70,10 +70,7 @@ impl VertexAttributes {
     /// Number of vertices: the shortest per-vertex array.
     pub fn len(&self) -> usize {
         let mut n = self.positions.len();
-        for len in [self.colors.len(), self.normals.len()]
-            .into_iter()
-            .flatten()
-        {
+        for len in [self.colors.len(), self.normals.len()].into_iter().flatten() {
             n = n.min(len);
         }
         for t in &self.texcoords {
@@ -119,11 +116,7 @@ pub struct ShadedVertex {
 
 impl Default for ShadedVertex {
     fn default() -> Self {
-        ShadedVertex {
-            clip: [0.0; 4],
-            varyings: [0.0; MAX_VARYINGS],
-            clip_distances: [0.0; MAX_CLIP_PLANES],
-        }
+        ShadedVertex { clip: [0.0; 4], varyings: [0.0; MAX_VARYINGS], clip_distances: [0.0; MAX_CLIP_PLANES] }
     }
 }
 
@@ -166,11 +159,7 @@ impl Default for FixedFunction {
 impl FixedFunction {
     /// A transform-only stage.
     pub fn new(eye_from_object: Mat4, clip_from_eye: Mat4) -> Self {
-        FixedFunction {
-            eye_from_object,
-            clip_from_eye,
-            ..Default::default()
-        }
+        FixedFunction { eye_from_object, clip_from_eye, ..Default::default() }
     }
 }
 

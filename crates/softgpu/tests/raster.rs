@@ -4,8 +4,7 @@ use softgpu::*;
 
 fn ortho_pixels(width: u32, height: u32) -> FixedFunction {
     // Object coordinates are window pixels: x in [0, w], y in [0, h].
-    let projection =
-        glam::Mat4::orthographic_rh_gl(0.0, width as f32, 0.0, height as f32, -1.0, 1.0);
+    let projection = glam::Mat4::orthographic_rh_gl(0.0, width as f32, 0.0, height as f32, -1.0, 1.0);
     FixedFunction::new(glam::Mat4::IDENTITY, projection)
 }
 
@@ -39,16 +38,7 @@ fn a_full_screen_quad_rasterizes_every_pixel_once() {
     ]);
     let renderer = Renderer::new(2).unwrap();
     let stats = renderer
-        .render(
-            &mut fb,
-            &[draw(
-                &program,
-                &quad,
-                RenderState::default(),
-                Topology::TriangleFan,
-                None,
-            )],
-        )
+        .render(&mut fb, &[draw(&program, &quad, RenderState::default(), Topology::TriangleFan, None)])
         .unwrap();
     let total = stats.total();
     assert_eq!(total.primitives_submitted, 2);
@@ -75,17 +65,8 @@ fn shared_edges_are_watertight() {
     for j in 0..=n {
         for i in 0..=n {
             let edge = i == 0 || j == 0 || i == n || j == n;
-            let (jx, jy) = if edge {
-                (0.0, 0.0)
-            } else {
-                (jitter() * 7.0, jitter() * 7.0)
-            };
-            positions.push([
-                4.0 + i as f32 * 13.3 + jx,
-                4.0 + j as f32 * 13.3 + jy,
-                0.0,
-                1.0,
-            ]);
+            let (jx, jy) = if edge { (0.0, 0.0) } else { (jitter() * 7.0, jitter() * 7.0) };
+            positions.push([4.0 + i as f32 * 13.3 + jx, 4.0 + j as f32 * 13.3 + jy, 0.0, 1.0]);
         }
     }
     let mut indices = Vec::new();
@@ -114,13 +95,7 @@ fn shared_edges_are_watertight() {
             &mut fb,
             &[
                 Command::Clear(ClearCommand::all([0.0; 4], 1.0, 0)),
-                draw(
-                    &program,
-                    &attributes,
-                    state,
-                    Topology::TriangleList,
-                    Some(&indices),
-                ),
+                draw(&program, &attributes, state, Topology::TriangleList, Some(&indices)),
             ],
         )
         .unwrap();
@@ -146,12 +121,7 @@ fn pixels_do_not_depend_on_the_thread_count() {
         (seed >> 8) as f32 / (1u32 << 24) as f32
     };
     for _ in 0..3 * 400 {
-        positions.push([
-            next() * w as f32,
-            next() * h as f32,
-            next() * 2.0 - 1.0,
-            1.0,
-        ]);
+        positions.push([next() * w as f32, next() * h as f32, next() * 2.0 - 1.0, 1.0]);
         colors.push([next(), next(), next(), next()]);
     }
     let mut attributes = VertexAttributes::from_positions(positions);
@@ -172,10 +142,7 @@ fn pixels_do_not_depend_on_the_thread_count() {
                 ],
             )
             .unwrap();
-        images.push((
-            fb.read_rgba8_top_down().unwrap(),
-            fb.read_depth_raw_bottom_up().unwrap(),
-        ));
+        images.push((fb.read_rgba8_top_down().unwrap(), fb.read_depth_raw_bottom_up().unwrap()));
     }
     assert!(images[0] == images[1] && images[1] == images[2]);
 }

@@ -3,11 +3,7 @@
 
 use softgpu::*;
 
-fn run(
-    positions: Vec<[f32; 4]>,
-    indices: Option<&[u32]>,
-    state: RenderState,
-) -> Result<FrameStats, RenderError> {
+fn run(positions: Vec<[f32; 4]>, indices: Option<&[u32]>, state: RenderState) -> Result<FrameStats, RenderError> {
     let mut fb = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(32, 32)).unwrap();
     let program = FixedFunction::default();
     let attributes = VertexAttributes::from_positions(positions);
@@ -27,16 +23,9 @@ fn run(
 #[test]
 fn non_finite_positions_drop_the_triangle() {
     for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
-        let stats = run(
-            vec![
-                [0.0, 0.0, 0.0, 1.0],
-                [bad, 0.5, 0.0, 1.0],
-                [0.0, 0.5, 0.0, 1.0],
-            ],
-            None,
-            RenderState::default(),
-        )
-        .unwrap();
+        let stats =
+            run(vec![[0.0, 0.0, 0.0, 1.0], [bad, 0.5, 0.0, 1.0], [0.0, 0.5, 0.0, 1.0]], None, RenderState::default())
+                .unwrap();
         assert_eq!(stats.total().primitives_dropped, 1);
         assert_eq!(stats.total().fragments_rasterized, 0);
     }
@@ -46,16 +35,9 @@ fn non_finite_positions_drop_the_triangle() {
 fn huge_coordinates_are_clipped_not_overflowed() {
     // A triangle reaching a million viewports out covers the target exactly once.
     let big = 1e6;
-    let stats = run(
-        vec![
-            [-big, -big, 0.0, 1.0],
-            [big, -big, 0.0, 1.0],
-            [0.0, big, 0.0, 1.0],
-        ],
-        None,
-        RenderState::default(),
-    )
-    .unwrap();
+    let stats =
+        run(vec![[-big, -big, 0.0, 1.0], [big, -big, 0.0, 1.0], [0.0, big, 0.0, 1.0]], None, RenderState::default())
+            .unwrap();
     assert_eq!(stats.total().fragments_rasterized, 32 * 32);
     assert_eq!(stats.total().primitives_clipped, 1);
     // Absurd magnitudes (up to f32::MAX, and w near the smallest normal) must neither panic nor
@@ -78,17 +60,8 @@ fn huge_coordinates_are_clipped_not_overflowed() {
 
 #[test]
 fn out_of_range_indices_drop_their_triangles() {
-    let positions = vec![
-        [0.0, 0.0, 0.0, 1.0],
-        [0.5, 0.0, 0.0, 1.0],
-        [0.0, 0.5, 0.0, 1.0],
-    ];
-    let stats = run(
-        positions,
-        Some(&[0, 1, 2, 0, 1, 3, u32::MAX, 0, 1]),
-        RenderState::default(),
-    )
-    .unwrap();
+    let positions = vec![[0.0, 0.0, 0.0, 1.0], [0.5, 0.0, 0.0, 1.0], [0.0, 0.5, 0.0, 1.0]];
+    let stats = run(positions, Some(&[0, 1, 2, 0, 1, 3, u32::MAX, 0, 1]), RenderState::default()).unwrap();
     assert_eq!(stats.total().primitives_submitted, 3);
     assert_eq!(stats.total().primitives_dropped, 2);
 }
@@ -117,64 +90,25 @@ fn degenerate_triangles_produce_nothing() {
 #[test]
 fn invalid_viewports_are_typed_errors() {
     for viewport in [
-        Viewport {
-            width: f32::NAN,
-            ..Viewport::full(32, 32)
-        },
-        Viewport {
-            width: -5.0,
-            ..Viewport::full(32, 32)
-        },
-        Viewport {
-            depth_near: f32::INFINITY,
-            ..Viewport::full(32, 32)
-        },
+        Viewport { width: f32::NAN, ..Viewport::full(32, 32) },
+        Viewport { width: -5.0, ..Viewport::full(32, 32) },
+        Viewport { depth_near: f32::INFINITY, ..Viewport::full(32, 32) },
     ] {
-        let state = RenderState {
-            viewport: Some(viewport),
-            ..Default::default()
-        };
+        let state = RenderState { viewport: Some(viewport), ..Default::default() };
         let err = run(vec![[0.0; 4]; 3], None, state).unwrap_err();
-        assert!(
-            matches!(err, RenderError::InvalidDraw { draw: 0, .. }),
-            "{err}"
-        );
+        assert!(matches!(err, RenderError::InvalidDraw { draw: 0, .. }), "{err}");
     }
 }
 
 #[test]
 fn absurd_scissors_and_viewports_do_not_overflow() {
-    let tri = vec![
-        [-1.0, -1.0, 0.0, 1.0],
-        [1.0, -1.0, 0.0, 1.0],
-        [0.0, 1.0, 0.0, 1.0],
-    ];
+    let tri = vec![[-1.0, -1.0, 0.0, 1.0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0]];
     for (scissor, viewport) in [
-        (
-            Some(Rect::new(i32::MAX - 1, i32::MAX - 1, u32::MAX, u32::MAX)),
-            None,
-        ),
-        (
-            Some(Rect::new(i32::MIN, i32::MIN, u32::MAX, u32::MAX)),
-            None,
-        ),
-        (
-            None,
-            Some(Viewport {
-                x: 1e9,
-                y: -1e9,
-                width: 1e9,
-                height: 1e9,
-                depth_near: 0.0,
-                depth_far: 1.0,
-            }),
-        ),
+        (Some(Rect::new(i32::MAX - 1, i32::MAX - 1, u32::MAX, u32::MAX)), None),
+        (Some(Rect::new(i32::MIN, i32::MIN, u32::MAX, u32::MAX)), None),
+        (None, Some(Viewport { x: 1e9, y: -1e9, width: 1e9, height: 1e9, depth_near: 0.0, depth_far: 1.0 })),
     ] {
-        let state = RenderState {
-            scissor,
-            viewport,
-            ..Default::default()
-        };
+        let state = RenderState { scissor, viewport, ..Default::default() };
         run(tri.clone(), None, state).unwrap();
     }
 }
@@ -183,17 +117,10 @@ fn absurd_scissors_and_viewports_do_not_overflow() {
 #[test]
 fn samples_passed_counts_exactly() {
     let mut fb = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(64, 64)).unwrap();
-    let program = FixedFunction::new(
-        glam::Mat4::IDENTITY,
-        glam::Mat4::orthographic_rh_gl(0.0, 64.0, 0.0, 64.0, -1.0, 1.0),
-    );
+    let program =
+        FixedFunction::new(glam::Mat4::IDENTITY, glam::Mat4::orthographic_rh_gl(0.0, 64.0, 0.0, 64.0, -1.0, 1.0));
     let square = |x0: f32, y0: f32, x1: f32, y1: f32, z: f32| {
-        VertexAttributes::from_positions(vec![
-            [x0, y0, z, 1.0],
-            [x1, y0, z, 1.0],
-            [x1, y1, z, 1.0],
-            [x0, y1, z, 1.0],
-        ])
+        VertexAttributes::from_positions(vec![[x0, y0, z, 1.0], [x1, y0, z, 1.0], [x1, y1, z, 1.0], [x0, y1, z, 1.0]])
     };
     let near = square(0.0, 0.0, 40.0, 40.0, 0.5);
     let far = square(20.0, 20.0, 60.0, 60.0, -0.5);

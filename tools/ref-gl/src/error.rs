@@ -45,19 +45,13 @@ impl fmt::Display for RefGlError {
                  libosmesa6 (Mesa's off-screen GL with llvmpipe)"
             ),
             RefGlError::MissingFunction(name) => {
-                write!(
-                    f,
-                    "the GL function {name} is not available through OSMesaGetProcAddress"
-                )
+                write!(f, "the GL function {name} is not available through OSMesaGetProcAddress")
             }
             RefGlError::Context(message) => write!(f, "OSMesa context: {message}"),
             RefGlError::Unsupported(what) => write!(f, "unsupported by the GL reference: {what}"),
             RefGlError::InvalidCase(what) => write!(f, "invalid case: {what}"),
             RefGlError::IncompleteFramebuffer { status } => {
-                write!(
-                    f,
-                    "framebuffer object incomplete: glCheckFramebufferStatus = {status:#06x}"
-                )
+                write!(f, "framebuffer object incomplete: glCheckFramebufferStatus = {status:#06x}")
             }
             RefGlError::Gl { during, code } => {
                 write!(f, "{} ({code:#06x}) in {during}", gl::error_name(*code))

@@ -5,9 +5,9 @@ use std::ffi::c_void;
 use std::mem::{offset_of, size_of};
 
 use softgpu::{
-    BlendEquation, BlendFactor, ClearCommand, ColorFormat, ColorMask, ColorMaterialMode,
-    CompareFunction, CullMode, DepthFormat, Face, FramebufferDescriptor, FrontFace, Light,
-    Material, Rect, RenderState, ShadeModel, StencilOperation, Topology, MAX_TARGET_SIZE,
+    BlendEquation, BlendFactor, ClearCommand, ColorFormat, ColorMask, ColorMaterialMode, CompareFunction, CullMode,
+    DepthFormat, Face, FramebufferDescriptor, FrontFace, Light, Material, Rect, RenderState, ShadeModel,
+    StencilOperation, Topology, MAX_TARGET_SIZE,
 };
 use softgpu_cases::{Case, CaseCommand, CaseDraw, CaseOutput};
 
@@ -27,10 +27,7 @@ pub(crate) fn check(gl: &Gl, during: impl FnOnce() -> String) -> Result<(), RefG
     } else {
         // Drain further flags so they are not blamed on a later command.
         clear_errors(gl);
-        Err(RefGlError::Gl {
-            during: during(),
-            code,
-        })
+        Err(RefGlError::Gl { during: during(), code })
     }
 }
 
@@ -47,11 +44,7 @@ pub(crate) fn clear_errors(gl: &Gl) {
 /// Rejects what GL cannot run faithfully, before touching any GL state.
 pub(crate) fn validate(gl: &Gl, case: &Case) -> Result<(), RefGlError> {
     let desc = &case.framebuffer;
-    if desc.width == 0
-        || desc.height == 0
-        || desc.width > MAX_TARGET_SIZE
-        || desc.height > MAX_TARGET_SIZE
-    {
+    if desc.width == 0 || desc.height == 0 || desc.width > MAX_TARGET_SIZE || desc.height > MAX_TARGET_SIZE {
         return Err(RefGlError::InvalidCase(format!(
             "target size {}x{} outside 1..={MAX_TARGET_SIZE}",
             desc.width, desc.height
@@ -67,8 +60,7 @@ pub(crate) fn validate(gl: &Gl, case: &Case) -> Result<(), RefGlError> {
         let CaseCommand::Draw(draw) = command else {
             continue;
         };
-        let invalid =
-            |what: String| RefGlError::InvalidCase(format!("command {index} (draw): {what}"));
+        let invalid = |what: String| RefGlError::InvalidCase(format!("command {index} (draw): {what}"));
         if draw.lighting.lights.len() > MAX_LIGHTS {
             return Err(RefGlError::Unsupported(format!(
                 "command {index} (draw): {} lights, GL has {MAX_LIGHTS}",
@@ -89,17 +81,10 @@ pub(crate) fn validate(gl: &Gl, case: &Case) -> Result<(), RefGlError> {
         }
         if let Some(indices) = &draw.indices {
             if let Some(&bad) = indices.iter().find(|&&i| i as usize >= draw.vertices.len()) {
-                return Err(invalid(format!(
-                    "index {bad} out of range for {} vertices",
-                    draw.vertices.len()
-                )));
+                return Err(invalid(format!("index {bad} out of range for {} vertices", draw.vertices.len())));
             }
         }
-        if draw.vertices.len() > i32::MAX as usize
-            || draw
-                .indices
-                .as_ref()
-                .is_some_and(|i| i.len() > i32::MAX as usize)
+        if draw.vertices.len() > i32::MAX as usize || draw.indices.as_ref().is_some_and(|i| i.len() > i32::MAX as usize)
         {
             return Err(invalid("too many vertices".into()));
         }
@@ -117,11 +102,7 @@ pub(crate) struct Target {
 impl Target {
     /// Creates and binds the framebuffer object of `desc` (validated by [`validate`]).
     pub(crate) fn create(gl: &Gl, desc: &FramebufferDescriptor) -> Result<Target, RefGlError> {
-        let mut target = Target {
-            desc: *desc,
-            framebuffer: 0,
-            renderbuffers: Vec::new(),
-        };
+        let mut target = Target { desc: *desc, framebuffer: 0, renderbuffers: Vec::new() };
         // SAFETY: the context is current; the pointer is to a local.
         unsafe {
             gl.gen_framebuffers(1, &mut target.framebuffer);
@@ -147,45 +128,25 @@ impl Target {
         }
         let stencil = desc.stencil_bits == 8;
         match (desc.depth, stencil) {
-            (Some(DepthFormat::D24), true) => self.renderbuffer(
-                gl,
-                gl::DEPTH24_STENCIL8,
-                &[gl::DEPTH_ATTACHMENT, gl::STENCIL_ATTACHMENT],
-            ),
-            (Some(DepthFormat::D32F), true) => self.renderbuffer(
-                gl,
-                gl::DEPTH32F_STENCIL8,
-                &[gl::DEPTH_ATTACHMENT, gl::STENCIL_ATTACHMENT],
-            ),
-            (Some(DepthFormat::D24), false) => {
-                self.renderbuffer(gl, gl::DEPTH_COMPONENT24, &[gl::DEPTH_ATTACHMENT])
+            (Some(DepthFormat::D24), true) => {
+                self.renderbuffer(gl, gl::DEPTH24_STENCIL8, &[gl::DEPTH_ATTACHMENT, gl::STENCIL_ATTACHMENT])
             }
-            (Some(DepthFormat::D32F), false) => {
-                self.renderbuffer(gl, gl::DEPTH_COMPONENT32F, &[gl::DEPTH_ATTACHMENT])
+            (Some(DepthFormat::D32F), true) => {
+                self.renderbuffer(gl, gl::DEPTH32F_STENCIL8, &[gl::DEPTH_ATTACHMENT, gl::STENCIL_ATTACHMENT])
             }
+            (Some(DepthFormat::D24), false) => self.renderbuffer(gl, gl::DEPTH_COMPONENT24, &[gl::DEPTH_ATTACHMENT]),
+            (Some(DepthFormat::D32F), false) => self.renderbuffer(gl, gl::DEPTH_COMPONENT32F, &[gl::DEPTH_ATTACHMENT]),
             (None, true) => self.renderbuffer(gl, gl::STENCIL_INDEX8, &[gl::STENCIL_ATTACHMENT]),
             (None, false) => {
                 // No buffers at all: ARB_framebuffer_no_attachments gives the FBO its size.
                 // SAFETY: the context is current and the framebuffer bound.
                 unsafe {
-                    gl.framebuffer_parameteri(
-                        gl::FRAMEBUFFER,
-                        gl::FRAMEBUFFER_DEFAULT_WIDTH,
-                        desc.width as GLint,
-                    );
-                    gl.framebuffer_parameteri(
-                        gl::FRAMEBUFFER,
-                        gl::FRAMEBUFFER_DEFAULT_HEIGHT,
-                        desc.height as GLint,
-                    );
+                    gl.framebuffer_parameteri(gl::FRAMEBUFFER, gl::FRAMEBUFFER_DEFAULT_WIDTH, desc.width as GLint);
+                    gl.framebuffer_parameteri(gl::FRAMEBUFFER, gl::FRAMEBUFFER_DEFAULT_HEIGHT, desc.height as GLint);
                 }
             }
         }
-        let buffer = if desc.color.is_some() {
-            gl::COLOR_ATTACHMENT0
-        } else {
-            gl::NONE
-        };
+        let buffer = if desc.color.is_some() { gl::COLOR_ATTACHMENT0 } else { gl::NONE };
         // SAFETY: the context is current and the framebuffer bound.
         let status = unsafe {
             gl.draw_buffer(buffer);
@@ -212,12 +173,7 @@ impl Target {
                 self.desc.height as GLsizei,
             );
             for &attachment in attachments {
-                gl.framebuffer_renderbuffer(
-                    gl::FRAMEBUFFER,
-                    attachment,
-                    gl::RENDERBUFFER,
-                    renderbuffer,
-                );
+                gl.framebuffer_renderbuffer(gl::FRAMEBUFFER, attachment, gl::RENDERBUFFER, renderbuffer);
             }
             gl.bind_renderbuffer(gl::RENDERBUFFER, 0);
         }
@@ -230,26 +186,13 @@ impl Target {
         unsafe {
             gl.bind_framebuffer(gl::FRAMEBUFFER, 0);
             gl.delete_framebuffers(1, &self.framebuffer);
-            gl.delete_renderbuffers(
-                self.renderbuffers.len() as GLsizei,
-                self.renderbuffers.as_ptr(),
-            );
+            gl.delete_renderbuffers(self.renderbuffers.len() as GLsizei, self.renderbuffers.as_ptr());
         }
     }
 
     /// Reads every buffer back (after `glFinish`), rows bottom-up.
-    pub(crate) fn read_back(
-        &self,
-        gl: &Gl,
-        samples_passed: Vec<u64>,
-    ) -> Result<CaseOutput, RefGlError> {
-        let FramebufferDescriptor {
-            width,
-            height,
-            color,
-            depth,
-            stencil_bits,
-        } = self.desc;
+    pub(crate) fn read_back(&self, gl: &Gl, samples_passed: Vec<u64>) -> Result<CaseOutput, RefGlError> {
+        let FramebufferDescriptor { width, height, color, depth, stencil_bits } = self.desc;
         let pixels = width as usize * height as usize;
         let read = |format: GLenum, ty: GLenum, data: *mut c_void| {
             // SAFETY: `data` holds `pixels` elements of the size GL writes for format/type with
@@ -287,11 +230,7 @@ impl Target {
             Some(DepthFormat::D24) => {
                 // GL scales depth to the full 32 bits; the top 24 are the stored value.
                 let mut data = vec![0u32; pixels];
-                read(
-                    gl::DEPTH_COMPONENT,
-                    gl::UNSIGNED_INT,
-                    data.as_mut_ptr().cast(),
-                );
+                read(gl::DEPTH_COMPONENT, gl::UNSIGNED_INT, data.as_mut_ptr().cast());
                 output.depth = Some(data.into_iter().map(|d| d >> 8).collect());
             }
             Some(DepthFormat::D32F) => {
@@ -303,11 +242,7 @@ impl Target {
         }
         if stencil_bits > 0 {
             let mut data = vec![0u32; pixels];
-            read(
-                gl::STENCIL_INDEX,
-                gl::UNSIGNED_INT,
-                data.as_mut_ptr().cast(),
-            );
+            read(gl::STENCIL_INDEX, gl::UNSIGNED_INT, data.as_mut_ptr().cast());
             output.stencil = Some(data);
         }
         check(gl, || "readback".into())?;
@@ -327,14 +262,7 @@ pub(crate) struct Vertex {
 const STRIDE: GLsizei = size_of::<Vertex>() as GLsizei;
 
 fn vertices(draw: &CaseDraw) -> Vec<Vertex> {
-    draw.vertices
-        .iter()
-        .map(|v| Vertex {
-            position: v.position,
-            color: v.color,
-            normal: v.normal,
-        })
-        .collect()
+    draw.vertices.iter().map(|v| Vertex { position: v.position, color: v.color, normal: v.normal }).collect()
 }
 
 /// Where a draw's vertices come from.
@@ -359,12 +287,7 @@ pub(crate) enum Geometry {
 
 /// Client-array geometry of every draw of `case`, in command order.
 pub(crate) fn client_geometry(case: &Case) -> Vec<Geometry> {
-    draws(case)
-        .map(|draw| Geometry::Client {
-            vertices: vertices(draw),
-            indices: draw.indices.clone(),
-        })
-        .collect()
+    draws(case).map(|draw| Geometry::Client { vertices: vertices(draw), indices: draw.indices.clone() }).collect()
 }
 
 /// Uploads every draw of `case` into buffer objects, in command order.
@@ -383,24 +306,13 @@ pub(crate) fn upload_geometry(gl: &Gl, case: &Case) -> Result<Vec<Geometry>, Ref
                 }
                 buffer
             };
-            let vertex_buffer = upload(
-                gl::ARRAY_BUFFER,
-                data.len() * size_of::<Vertex>(),
-                data.as_ptr().cast(),
-            );
-            let index_buffer = draw.indices.as_ref().map(|indices| {
-                upload(
-                    gl::ELEMENT_ARRAY_BUFFER,
-                    indices.len() * 4,
-                    indices.as_ptr().cast(),
-                )
-            });
+            let vertex_buffer = upload(gl::ARRAY_BUFFER, data.len() * size_of::<Vertex>(), data.as_ptr().cast());
+            let index_buffer = draw
+                .indices
+                .as_ref()
+                .map(|indices| upload(gl::ELEMENT_ARRAY_BUFFER, indices.len() * 4, indices.as_ptr().cast()));
             let count = draw.indices.as_ref().map_or(draw.vertices.len(), Vec::len) as GLsizei;
-            Geometry::Buffers {
-                vertex_buffer,
-                index_buffer,
-                count,
-            }
+            Geometry::Buffers { vertex_buffer, index_buffer, count }
         })
         .collect();
     match check(gl, || "buffer upload".into()) {
@@ -415,12 +327,7 @@ pub(crate) fn upload_geometry(gl: &Gl, case: &Case) -> Result<Vec<Geometry>, Ref
 /// Deletes the buffer objects of [`upload_geometry`].
 pub(crate) fn release_geometry(gl: &Gl, geometry: &[Geometry]) {
     for g in geometry {
-        if let Geometry::Buffers {
-            vertex_buffer,
-            index_buffer,
-            ..
-        } = g
-        {
+        if let Geometry::Buffers { vertex_buffer, index_buffer, .. } = g {
             // SAFETY: the context is current; the names were generated by it.
             unsafe {
                 gl.delete_buffers(1, vertex_buffer);
@@ -459,10 +366,7 @@ impl Queries {
     /// The results of the first `passes` queries (waits for them).
     pub(crate) fn results(&self, gl: &Gl, passes: usize) -> Result<Vec<u64>, RefGlError> {
         // SAFETY: the context is current and the queries have ended.
-        let results = self.ids[..passes]
-            .iter()
-            .map(|&id| unsafe { gl.query_result(id) })
-            .collect();
+        let results = self.ids[..passes].iter().map(|&id| unsafe { gl.query_result(id) }).collect();
         check(gl, || "reading GL_SAMPLES_PASSED".into())?;
         Ok(results)
     }
@@ -564,23 +468,14 @@ fn apply_clear(gl: &Gl, clear: &ClearCommand) {
     }
 }
 
-fn apply_draw(
-    gl: &Gl,
-    draw: &CaseDraw,
-    geometry: &Geometry,
-    desc: &FramebufferDescriptor,
-) -> Result<(), RefGlError> {
+fn apply_draw(gl: &Gl, draw: &CaseDraw, geometry: &Geometry, desc: &FramebufferDescriptor) -> Result<(), RefGlError> {
     apply_state(gl, &draw.state, desc)?;
     apply_transform_and_lighting(gl, draw);
     submit(gl, draw.topology, geometry);
     Ok(())
 }
 
-fn apply_state(
-    gl: &Gl,
-    state: &RenderState,
-    desc: &FramebufferDescriptor,
-) -> Result<(), RefGlError> {
+fn apply_state(gl: &Gl, state: &RenderState, desc: &FramebufferDescriptor) -> Result<(), RefGlError> {
     // SAFETY: the context is current.
     unsafe {
         match state.viewport {
@@ -630,25 +525,14 @@ fn apply_state(
         set_enabled(gl, gl::DEPTH_CLAMP, state.depth_clamp);
 
         set_enabled(gl, gl::ALPHA_TEST, state.alpha_test.enabled);
-        gl.alpha_func(
-            compare(state.alpha_test.compare),
-            state.alpha_test.reference,
-        );
+        gl.alpha_func(compare(state.alpha_test.compare), state.alpha_test.reference);
 
         set_enabled(gl, gl::STENCIL_TEST, state.stencil.enabled);
-        for (face, s) in [
-            (gl::FRONT, &state.stencil.front),
-            (gl::BACK, &state.stencil.back),
-        ] {
+        for (face, s) in [(gl::FRONT, &state.stencil.front), (gl::BACK, &state.stencil.back)] {
             // GL clamps the (signed) reference to [0, 2^s - 1]; keep large values large.
             let reference = s.reference.min(i32::MAX as u32) as GLint;
             gl.stencil_func_separate(face, compare(s.compare), reference, s.read_mask);
-            gl.stencil_op_separate(
-                face,
-                stencil_op(s.fail_op),
-                stencil_op(s.depth_fail_op),
-                stencil_op(s.pass_op),
-            );
+            gl.stencil_op_separate(face, stencil_op(s.fail_op), stencil_op(s.depth_fail_op), stencil_op(s.pass_op));
             gl.stencil_mask_separate(face, s.write_mask);
         }
 
@@ -664,10 +548,7 @@ fn apply_state(
             blend_factor(blend.alpha.src_factor),
             blend_factor(blend.alpha.dst_factor),
         );
-        gl.blend_equation_separate(
-            blend_equation(blend.color.equation),
-            blend_equation(blend.alpha.equation),
-        );
+        gl.blend_equation_separate(blend_equation(blend.color.equation), blend_equation(blend.alpha.equation));
         let [r, g, b, a] = blend.constant;
         gl.blend_color(r, g, b, a);
 
@@ -699,10 +580,7 @@ fn apply_transform_and_lighting(gl: &Gl, draw: &CaseDraw) {
             }
         }
         gl.light_modelfv(gl::LIGHT_MODEL_AMBIENT, lighting.model_ambient.as_ptr());
-        gl.light_modeli(
-            gl::LIGHT_MODEL_LOCAL_VIEWER,
-            GLint::from(lighting.local_viewer),
-        );
+        gl.light_modeli(gl::LIGHT_MODEL_LOCAL_VIEWER, GLint::from(lighting.local_viewer));
         gl.light_modeli(gl::LIGHT_MODEL_TWO_SIDE, GLint::from(lighting.two_sided));
         set_enabled(gl, gl::NORMALIZE, lighting.normalize);
         set_material(gl, gl::FRONT, &lighting.front);
@@ -791,19 +669,12 @@ fn submit(gl: &Gl, topology: Topology, geometry: &Geometry) {
                 gl.normal_pointer(gl::FLOAT, STRIDE, base.add(normal).cast());
                 match indices {
                     None => gl.draw_arrays(mode, 0, count as GLsizei),
-                    Some(indices) => gl.draw_elements(
-                        mode,
-                        count as GLsizei,
-                        gl::UNSIGNED_INT,
-                        indices.as_ptr().cast(),
-                    ),
+                    Some(indices) => {
+                        gl.draw_elements(mode, count as GLsizei, gl::UNSIGNED_INT, indices.as_ptr().cast())
+                    }
                 }
             }
-            &Geometry::Buffers {
-                vertex_buffer,
-                index_buffer,
-                count,
-            } => {
+            &Geometry::Buffers { vertex_buffer, index_buffer, count } => {
                 if count == 0 {
                     return;
                 }

@@ -217,12 +217,7 @@ impl Gl {
     }
 
     /// `glPolygonOffsetClampEXT`; returns false (and does nothing) where it does not exist.
-    pub unsafe fn polygon_offset_clamp(
-        &self,
-        factor: GLfloat,
-        units: GLfloat,
-        clamp: GLfloat,
-    ) -> bool {
+    pub unsafe fn polygon_offset_clamp(&self, factor: GLfloat, units: GLfloat, clamp: GLfloat) -> bool {
         match self.polygon_offset_clamp {
             Some(f) => {
                 f(factor, units, clamp);
@@ -254,9 +249,7 @@ impl Gl {
         if pointer.is_null() {
             String::new()
         } else {
-            CStr::from_ptr(pointer.cast())
-                .to_string_lossy()
-                .into_owned()
+            CStr::from_ptr(pointer.cast()).to_string_lossy().into_owned()
         }
     }
 }

@@ -55,8 +55,7 @@ impl GlReference {
             return String::from("(OSMesa context cannot be made current)");
         }
         // SAFETY: the context is current.
-        let (renderer, version) =
-            unsafe { (self.gl.string(gl::RENDERER), self.gl.string(gl::VERSION)) };
+        let (renderer, version) = unsafe { (self.gl.string(gl::RENDERER), self.gl.string(gl::VERSION)) };
         format!("{renderer}; OpenGL {version}")
     }
 
@@ -80,12 +79,7 @@ impl GlReference {
     /// runs the commands `warmup` times, then `frames` times each followed by `glFinish`, and
     /// returns each of those frames' wall time in milliseconds. Occlusion queries run as in
     /// [`GlReference::run`]; their results are not read.
-    pub fn time_case(
-        &mut self,
-        case: &Case,
-        warmup: usize,
-        frames: usize,
-    ) -> Result<Vec<f64>, RefGlError> {
+    pub fn time_case(&mut self, case: &Case, warmup: usize, frames: usize) -> Result<Vec<f64>, RefGlError> {
         self.prepare(case)?;
         let gl = &self.gl;
         let target = Target::create(gl, &case.framebuffer)?;

@@ -12,24 +12,15 @@ const USAGE: &str = "usage:
 
 enum Command {
     Info,
-    Run {
-        case: PathBuf,
-        output: Option<PathBuf>,
-    },
+    Run { case: PathBuf, output: Option<PathBuf> },
 }
 
 fn parse(args: &[String]) -> Result<Command, String> {
     match args {
         [info] if info == "info" => Ok(Command::Info),
-        [run, case] if run == "run" => Ok(Command::Run {
-            case: case.into(),
-            output: None,
-        }),
+        [run, case] if run == "run" => Ok(Command::Run { case: case.into(), output: None }),
         [run, case, flag, output] if run == "run" && (flag == "-o" || flag == "--output") => {
-            Ok(Command::Run {
-                case: case.into(),
-                output: Some(output.into()),
-            })
+            Ok(Command::Run { case: case.into(), output: Some(output.into()) })
         }
         _ => Err(format!("unrecognized arguments {args:?}\n{USAGE}")),
     }
@@ -40,17 +31,15 @@ fn run(command: Command) -> Result<(), String> {
     match command {
         Command::Info => println!("{}", open()?.renderer_string()),
         Command::Run { case, output } => {
-            let text = std::fs::read_to_string(&case)
-                .map_err(|e| format!("cannot read {}: {e}", case.display()))?;
-            let parsed: Case = serde_json::from_str(&text)
-                .map_err(|e| format!("{} is not a case: {e}", case.display()))?;
-            let result = open()?
-                .run(&parsed)
-                .map_err(|e| format!("case {}: {e}", parsed.name))?;
+            let text = std::fs::read_to_string(&case).map_err(|e| format!("cannot read {}: {e}", case.display()))?;
+            let parsed: Case =
+                serde_json::from_str(&text).map_err(|e| format!("{} is not a case: {e}", case.display()))?;
+            let result = open()?.run(&parsed).map_err(|e| format!("case {}: {e}", parsed.name))?;
             let json = serde_json::to_string(&result).map_err(|e| e.to_string())?;
             match output {
-                Some(path) => std::fs::write(&path, json + "\n")
-                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?,
+                Some(path) => {
+                    std::fs::write(&path, json + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))?
+                }
                 None => println!("{json}"),
             }
         }
@@ -60,10 +49,7 @@ fn run(command: Command) -> Result<(), String> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    if matches!(
-        args.first().map(String::as_str),
-        Some("-h" | "--help" | "help")
-    ) {
+    if matches!(args.first().map(String::as_str), Some("-h" | "--help" | "help")) {
         println!("{USAGE}");
         return ExitCode::SUCCESS;
     }

@@ -18,10 +18,8 @@ const OSMESA_RGBA: GLenum = gl::RGBA;
 const BUFFER_SIDE: usize = 16;
 
 type OsMesaContext = *mut c_void;
-type CreateContextExt =
-    unsafe extern "C" fn(GLenum, GLint, GLint, GLint, OsMesaContext) -> OsMesaContext;
-type MakeCurrent =
-    unsafe extern "C" fn(OsMesaContext, *mut c_void, GLenum, GLsizei, GLsizei) -> GLboolean;
+type CreateContextExt = unsafe extern "C" fn(GLenum, GLint, GLint, GLint, OsMesaContext) -> OsMesaContext;
+type MakeCurrent = unsafe extern "C" fn(OsMesaContext, *mut c_void, GLenum, GLsizei, GLsizei) -> GLboolean;
 type DestroyContext = unsafe extern "C" fn(OsMesaContext);
 type GetProcAddress = unsafe extern "C" fn(*const c_char) -> *const c_void;
 
@@ -50,10 +48,7 @@ fn load_api() -> Result<Api, RefGlError> {
             Err(e) => messages.push(e.to_string()),
         }
     }
-    Err(RefGlError::Library {
-        tried: LIBRARY_NAMES.join(", "),
-        message: messages.join("; "),
-    })
+    Err(RefGlError::Library { tried: LIBRARY_NAMES.join(", "), message: messages.join("; ") })
 }
 
 fn resolve(library: Library, name: &str) -> Result<Api, RefGlError> {
@@ -67,22 +62,15 @@ fn resolve(library: Library, name: &str) -> Result<Api, RefGlError> {
         let create_context_ext = *library
             .get::<CreateContextExt>(b"OSMesaCreateContextExt\0")
             .map_err(|e| missing("OSMesaCreateContextExt", e))?;
-        let make_current = *library
-            .get::<MakeCurrent>(b"OSMesaMakeCurrent\0")
-            .map_err(|e| missing("OSMesaMakeCurrent", e))?;
+        let make_current =
+            *library.get::<MakeCurrent>(b"OSMesaMakeCurrent\0").map_err(|e| missing("OSMesaMakeCurrent", e))?;
         let destroy_context = *library
             .get::<DestroyContext>(b"OSMesaDestroyContext\0")
             .map_err(|e| missing("OSMesaDestroyContext", e))?;
         let get_proc_address = *library
             .get::<GetProcAddress>(b"OSMesaGetProcAddress\0")
             .map_err(|e| missing("OSMesaGetProcAddress", e))?;
-        Ok(Api {
-            _library: library,
-            create_context_ext,
-            make_current,
-            destroy_context,
-            get_proc_address,
-        })
+        Ok(Api { _library: library, create_context_ext, make_current, destroy_context, get_proc_address })
     }
 }
 
@@ -100,19 +88,12 @@ impl Context {
     pub(crate) fn new() -> Result<Context, RefGlError> {
         let api = api()?;
         // SAFETY: plain call with a null share list.
-        let context =
-            unsafe { (api.create_context_ext)(OSMESA_RGBA, 24, 8, 0, std::ptr::null_mut()) };
+        let context = unsafe { (api.create_context_ext)(OSMESA_RGBA, 24, 8, 0, std::ptr::null_mut()) };
         if context.is_null() {
-            return Err(RefGlError::Context(
-                "OSMesaCreateContextExt returned NULL".into(),
-            ));
+            return Err(RefGlError::Context("OSMesaCreateContextExt returned NULL".into()));
         }
         let buffer = Box::into_raw(vec![0u8; BUFFER_SIDE * BUFFER_SIDE * 4].into_boxed_slice());
-        let context = Context {
-            api,
-            context,
-            buffer,
-        };
+        let context = Context { api, context, buffer };
         context.make_current()?;
         Ok(context)
     }
@@ -121,15 +102,7 @@ impl Context {
     pub(crate) fn make_current(&self) -> Result<(), RefGlError> {
         let side = BUFFER_SIDE as GLsizei;
         // SAFETY: the buffer holds side × side RGBA8 pixels and lives as long as the context.
-        let ok = unsafe {
-            (self.api.make_current)(
-                self.context,
-                self.buffer.cast(),
-                gl::UNSIGNED_BYTE,
-                side,
-                side,
-            )
-        };
+        let ok = unsafe { (self.api.make_current)(self.context, self.buffer.cast(), gl::UNSIGNED_BYTE, side, side) };
         if ok == 0 {
             return Err(RefGlError::Context("OSMesaMakeCurrent failed".into()));
         }

@@ -17,9 +17,7 @@ fn known_differences() -> BTreeMap<String, String> {
     text.lines()
         .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
         .map(|l| {
-            let (name, why) = l
-                .split_once('\t')
-                .expect("known-differences lines are NAME<TAB>REASON");
+            let (name, why) = l.split_once('\t').expect("known-differences lines are NAME<TAB>REASON");
             (name.to_string(), why.to_string())
         })
         .collect()
@@ -36,45 +34,21 @@ fn write_png(path: &PathBuf, w: u32, h: u32, rgba: &[u8]) {
     let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     encoder.set_color(png::ColorType::Rgba);
     encoder.set_depth(png::BitDepth::Eight);
-    encoder
-        .write_header()
-        .unwrap()
-        .write_image_data(rgba)
-        .unwrap();
+    encoder.write_header().unwrap().write_image_data(rgba).unwrap();
 }
 
 fn save_artifacts(case: &Case, ours: &CaseOutput, mesa: &CaseOutput) {
     let dir = artifacts_dir();
     let stem = case.name.replace('/', "__");
-    if let (Some(a), Some(b), Some(d)) = (
-        rgba8_top_down(ours),
-        rgba8_top_down(mesa),
-        diff_image(ours, mesa),
-    ) {
-        write_png(
-            &dir.join(format!("{stem}.softgpu.png")),
-            ours.width,
-            ours.height,
-            &a,
-        );
-        write_png(
-            &dir.join(format!("{stem}.llvmpipe.png")),
-            mesa.width,
-            mesa.height,
-            &b,
-        );
-        write_png(
-            &dir.join(format!("{stem}.diff.png")),
-            ours.width,
-            ours.height,
-            &d,
-        );
+    if let (Some(a), Some(b), Some(d)) = (rgba8_top_down(ours), rgba8_top_down(mesa), diff_image(ours, mesa)) {
+        write_png(&dir.join(format!("{stem}.softgpu.png")), ours.width, ours.height, &a);
+        write_png(&dir.join(format!("{stem}.llvmpipe.png")), mesa.width, mesa.height, &b);
+        write_png(&dir.join(format!("{stem}.diff.png")), ours.width, ours.height, &d);
     }
 }
 
 fn run_both(case: &Case, renderer: &Renderer) -> (CaseOutput, CaseOutput, Comparison) {
-    let ours = run_softgpu(case, renderer)
-        .unwrap_or_else(|e| panic!("softgpu failed on {}: {e}", case.name));
+    let ours = run_softgpu(case, renderer).unwrap_or_else(|e| panic!("softgpu failed on {}: {e}", case.name));
     let mesa = with_reference(|gl| gl.run(case))
         .unwrap_or_else(|e| panic!("Mesa (OSMesa) is required for the reference tests: {e}"))
         .unwrap_or_else(|e| panic!("Mesa failed on {}: {e}", case.name));
@@ -92,11 +66,7 @@ fn every_reference_case_matches_mesa_within_tolerance() {
     let mut stale_known = Vec::new();
     let mut names = std::collections::HashSet::new();
     for case in &cases {
-        assert!(
-            names.insert(case.name.clone()),
-            "duplicate case name {}",
-            case.name
-        );
+        assert!(names.insert(case.name.clone()), "duplicate case name {}", case.name);
         let (ours, mesa, c) = run_both(case, &renderer);
         let entry = per_mechanism.entry(case.mechanism.clone()).or_default();
         entry.0 += 1;
@@ -129,17 +99,9 @@ fn every_reference_case_matches_mesa_within_tolerance() {
     for (mechanism, (total, ok)) in &per_mechanism {
         println!("  {mechanism:<16} {ok:>4} / {total}");
     }
-    println!(
-        "  {:<16} {:>4} / {}",
-        "all",
-        per_mechanism.values().map(|v| v.1).sum::<usize>(),
-        cases.len()
-    );
+    println!("  {:<16} {:>4} / {}", "all", per_mechanism.values().map(|v| v.1).sum::<usize>(), cases.len());
     assert!(cases.len() >= 80, "only {} cases", cases.len());
-    assert!(
-        stale_known.is_empty(),
-        "listed as known differences but now matching: {stale_known:?}"
-    );
+    assert!(stale_known.is_empty(), "listed as known differences but now matching: {stale_known:?}");
     assert!(
         failures.is_empty(),
         "{} cases differ from Mesa (images in target/ref-cases):\n{}",
@@ -154,10 +116,7 @@ fn every_reference_case_matches_mesa_within_tolerance() {
 /// does not is reported as a Mesa coverage departure (a pixel centre within a hair of an edge).
 #[test]
 fn live_differential_random_state() {
-    let count: u64 = std::env::var("SOFTGPU_DIFFERENTIAL_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(200);
+    let count: u64 = std::env::var("SOFTGPU_DIFFERENTIAL_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(200);
     let renderer = Renderer::new(2).unwrap();
     let mut softgpu_wrong = Vec::new();
     let mut mesa_departures = Vec::new();
@@ -177,14 +136,8 @@ fn live_differential_random_state() {
         }
         save_artifacts(&case, &ours, &mesa);
         let w = ours.width as usize;
-        let (oc, mc) = (
-            ours.color_rgba8.as_ref().unwrap(),
-            mesa.color_rgba8.as_ref().unwrap(),
-        );
-        let (os, ms) = (
-            ours.stencil.as_ref().unwrap(),
-            mesa.stencil.as_ref().unwrap(),
-        );
+        let (oc, mc) = (ours.color_rgba8.as_ref().unwrap(), mesa.color_rgba8.as_ref().unwrap());
+        let (os, ms) = (ours.stencil.as_ref().unwrap(), mesa.stencil.as_ref().unwrap());
         for i in 0..(ours.width * ours.height) as usize {
             if oc[i * 4..i * 4 + 4] == mc[i * 4..i * 4 + 4] && os[i] == ms[i] {
                 continue;
@@ -210,15 +163,8 @@ fn live_differential_random_state() {
         mesa_departures.len(),
         mesa_departures
     );
-    assert!(
-        softgpu_wrong.is_empty(),
-        "softgpu differs from the exact model:\n{}",
-        softgpu_wrong.join("\n")
-    );
-    assert!(
-        differing_cases * 10 <= count,
-        "{differing_cases} of {count} random cases differ from Mesa"
-    );
+    assert!(softgpu_wrong.is_empty(), "softgpu differs from the exact model:\n{}", softgpu_wrong.join("\n"));
+    assert!(differing_cases * 10 <= count, "{differing_cases} of {count} random cases differ from Mesa");
 }
 
 /// With depth clamp the floor of `clipping/depth-clamp-near` crosses the eye plane; both sides
@@ -226,10 +172,7 @@ fn live_differential_random_state() {
 /// coordinates; ARB_depth_clamp: z clamped to the depth range).
 #[test]
 fn depth_clamp_near_plane_against_exact_depth() {
-    let case = all_cases()
-        .into_iter()
-        .find(|c| c.name == "clipping/depth-clamp-near")
-        .unwrap();
+    let case = all_cases().into_iter().find(|c| c.name == "clipping/depth-clamp-near").unwrap();
     let renderer = Renderer::new(2).unwrap();
     let (ours, mesa, _) = run_both(&case, &renderer);
     let (n, f) = (1.0f64, 10.0f64);
@@ -240,10 +183,7 @@ fn depth_clamp_near_plane_against_exact_depth() {
     for py in 0..h {
         for px in 0..w {
             let i = py * w + px;
-            let (a, b) = (
-                ours.depth.as_ref().unwrap()[i],
-                mesa.depth.as_ref().unwrap()[i],
-            );
+            let (a, b) = (ours.depth.as_ref().unwrap()[i], mesa.depth.as_ref().unwrap()[i]);
             if a == 0xff_ffff && b == 0xff_ffff {
                 continue; // background
             }
@@ -263,12 +203,6 @@ fn depth_clamp_near_plane_against_exact_depth() {
         }
     }
     println!("depth error against exact f64: softgpu {ours_max} steps, llvmpipe {mesa_max} steps");
-    assert!(
-        ours_max <= 2,
-        "softgpu's depth is {ours_max} steps from exact"
-    );
-    assert!(
-        mesa_max <= 8,
-        "llvmpipe's depth is {mesa_max} steps from exact"
-    );
+    assert!(ours_max <= 2, "softgpu's depth is {ours_max} steps from exact");
+    assert!(mesa_max <= 8, "llvmpipe's depth is {mesa_max} steps from exact");
 }

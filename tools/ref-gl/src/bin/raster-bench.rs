@@ -6,10 +6,9 @@ use std::time::Instant;
 
 use ref_gl::GlReference;
 use softgpu::{
-    Attribute, BlendComponent, BlendState, ClearCommand, ColorBuffer, ColorMask, Command,
-    CompareFunction, DepthState, Draw, FixedFunction, FragmentStage, Framebuffer,
-    FramebufferDescriptor, LightingState, RenderState, Renderer, StencilFaceState,
-    StencilOperation, StencilState, Topology, VertexAttributes, MAX_TARGET_SIZE,
+    Attribute, BlendComponent, BlendState, ClearCommand, ColorBuffer, ColorMask, Command, CompareFunction, DepthState,
+    Draw, FixedFunction, FragmentStage, Framebuffer, FramebufferDescriptor, LightingState, RenderState, Renderer,
+    StencilFaceState, StencilOperation, StencilState, Topology, VertexAttributes, MAX_TARGET_SIZE,
 };
 use softgpu_cases::{compare, Case, CaseCommand, CaseDraw, CaseOutput, CaseVertex, Tolerance};
 
@@ -36,38 +35,21 @@ struct Options {
 }
 
 fn parse_args(args: &[String]) -> Result<Options, String> {
-    let mut options = Options {
-        width: 1280,
-        height: 720,
-        frames: 20,
-        threads: 0,
-        json: None,
-    };
+    let mut options = Options { width: 1280, height: 720, frames: 20, threads: 0, json: None };
     let mut args = args.iter();
     while let Some(flag) = args.next() {
-        let mut value = || {
-            args.next()
-                .ok_or_else(|| format!("{flag} needs a value\n{USAGE}"))
-        };
+        let mut value = || args.next().ok_or_else(|| format!("{flag} needs a value\n{USAGE}"));
         match flag.as_str() {
             "--size" => {
                 let v = value()?;
-                let parsed = v
-                    .split_once(['x', 'X'])
-                    .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)));
+                let parsed =
+                    v.split_once(['x', 'X']).and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)));
                 match parsed {
-                    Some((w, h))
-                        if (1..=MAX_TARGET_SIZE).contains(&w)
-                            && (1..=MAX_TARGET_SIZE).contains(&h) =>
-                    {
+                    Some((w, h)) if (1..=MAX_TARGET_SIZE).contains(&w) && (1..=MAX_TARGET_SIZE).contains(&h) => {
                         options.width = w;
                         options.height = h;
                     }
-                    _ => {
-                        return Err(format!(
-                            "--size {v}: expected WxH with sides in 1..={MAX_TARGET_SIZE}"
-                        ))
-                    }
+                    _ => return Err(format!("--size {v}: expected WxH with sides in 1..={MAX_TARGET_SIZE}")),
                 }
             }
             "--frames" => {
@@ -101,53 +83,23 @@ struct Workload {
     fragments: u64,
 }
 
-const IDENTITY: [f32; 16] = [
-    1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
-];
+const IDENTITY: [f32; 16] = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
 
 /// Orthographic projection with object units = window pixels and window z = 0.5 − 0.5·z
 /// (glOrtho(0, w, 0, h, -1, 1), column-major).
 fn pixels(width: u32, height: u32) -> [f32; 16] {
     let (w, h) = (width as f32, height as f32);
-    [
-        2.0 / w,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        2.0 / h,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        -1.0,
-        0.0,
-        -1.0,
-        -1.0,
-        0.0,
-        1.0,
-    ]
+    [2.0 / w, 0.0, 0.0, 0.0, 0.0, 2.0 / h, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, -1.0, -1.0, 0.0, 1.0]
 }
 
 fn vertex(x: f32, y: f32, z: f32, color: [f32; 4]) -> CaseVertex {
-    CaseVertex {
-        position: [x, y, z, 1.0],
-        color,
-        normal: [0.0, 0.0, 1.0],
-    }
+    CaseVertex { position: [x, y, z, 1.0], color, normal: [0.0, 0.0, 1.0] }
 }
 
 /// An axis-aligned rectangle as two CCW triangles.
 fn rect(x1: f32, y1: f32, z: f32, color: [f32; 4]) -> Vec<CaseVertex> {
     let v = |x, y| vertex(x, y, z, color);
-    vec![
-        v(0.0, 0.0),
-        v(x1, 0.0),
-        v(x1, y1),
-        v(0.0, 0.0),
-        v(x1, y1),
-        v(0.0, y1),
-    ]
+    vec![v(0.0, 0.0), v(x1, 0.0), v(x1, y1), v(0.0, 0.0), v(x1, y1), v(0.0, y1)]
 }
 
 fn draw(
@@ -178,10 +130,7 @@ fn clear() -> CaseCommand {
 }
 
 fn incr_wrap_stencil() -> StencilState {
-    StencilState::both(StencilFaceState {
-        pass_op: StencilOperation::IncrementWrap,
-        ..Default::default()
-    })
+    StencilState::both(StencilFaceState { pass_op: StencilOperation::IncrementWrap, ..Default::default() })
 }
 
 fn case(name: &str, width: u32, height: u32, commands: Vec<CaseCommand>) -> Case {
@@ -196,23 +145,11 @@ fn case(name: &str, width: u32, height: u32, commands: Vec<CaseCommand>) -> Case
 }
 
 /// `LAYERS` full-screen quads with `state`; layer `k` (in draw order) at object z `z(k)`.
-fn layers(
-    name: &str,
-    width: u32,
-    height: u32,
-    state: RenderState,
-    alpha: f32,
-    z: impl Fn(usize) -> f32,
-) -> Workload {
+fn layers(name: &str, width: u32, height: u32, state: RenderState, alpha: f32, z: impl Fn(usize) -> f32) -> Workload {
     let p = pixels(width, height);
     let mut commands = vec![clear()];
     for k in 0..LAYERS {
-        commands.push(draw(
-            state,
-            p,
-            rect(width as f32, height as f32, z(k), layer_color(k, alpha)),
-            None,
-        ));
+        commands.push(draw(state, p, rect(width as f32, height as f32, z(k), layer_color(k, alpha)), None));
     }
     Workload {
         case: case(name, width, height, commands),
@@ -243,10 +180,7 @@ fn grid(name: &str, width: u32, height: u32, state: RenderState) -> Workload {
             indices.extend_from_slice(&[a, b, c, a, c, d]);
         }
     }
-    let commands = vec![
-        clear(),
-        draw(state, pixels(width, height), vertices, Some(indices)),
-    ];
+    let commands = vec![clear(), draw(state, pixels(width, height), vertices, Some(indices))];
     Workload {
         case: case(name, width, height, commands),
         triangles: 2 * nx as u64 * ny as u64,
@@ -256,38 +190,22 @@ fn grid(name: &str, width: u32, height: u32, state: RenderState) -> Workload {
 
 fn workloads(width: u32, height: u32) -> Vec<Workload> {
     let depth_less = RenderState {
-        depth: DepthState {
-            test_enabled: true,
-            compare: CompareFunction::Less,
-            write_enabled: true,
-        },
+        depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
         ..Default::default()
     };
     // Object z from −0.875 (window 0.9375) to 0.875 (window 0.0625): nearer with k.
     let near = |k: usize| -0.875 + 0.25 * k as f32;
     let stencil_only = RenderState {
-        depth: DepthState {
-            write_enabled: false,
-            ..depth_less.depth
-        },
+        depth: DepthState { write_enabled: false, ..depth_less.depth },
         stencil: incr_wrap_stencil(),
         color_mask: ColorMask::NONE,
         ..Default::default()
     };
-    let blend = RenderState {
-        blend: BlendState::uniform(BlendComponent::OVER),
-        ..Default::default()
-    };
-    let grid_stencil = RenderState {
-        stencil: incr_wrap_stencil(),
-        color_mask: ColorMask::NONE,
-        ..depth_less
-    };
+    let blend = RenderState { blend: BlendState::uniform(BlendComponent::OVER), ..Default::default() };
+    let grid_stencil = RenderState { stencil: incr_wrap_stencil(), color_mask: ColorMask::NONE, ..depth_less };
     vec![
         layers("flat-fill", width, height, depth_less, 1.0, near),
-        layers("early-z-reject", width, height, depth_less, 1.0, |k| {
-            near(LAYERS - 1 - k)
-        }),
+        layers("early-z-reject", width, height, depth_less, 1.0, |k| near(LAYERS - 1 - k)),
         layers("stencil-only", width, height, stencil_only, 1.0, near),
         layers("blend-over", width, height, blend, 0.5, near),
         grid("small-triangles", width, height, depth_less),
@@ -313,8 +231,7 @@ fn softgpu_inputs(case: &Case) -> (Vec<FixedFunction>, Vec<VertexAttributes>) {
             let clip_from_eye: &mut [f32; 16] = program.clip_from_eye.as_mut();
             *clip_from_eye = d.projection;
             programs.push(program);
-            let mut a =
-                VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
+            let mut a = VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
             a.colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.color).collect());
             a.normals = Attribute::PerVertex(d.vertices.iter().map(|v| v.normal).collect());
             arrays.push(a);
@@ -352,19 +269,12 @@ fn softgpu_commands<'a>(
 
 /// Times `frames` frames of `case` after `WARMUP`; returns ms per frame and the last frame's
 /// output.
-fn time_softgpu(
-    case: &Case,
-    renderer: &Renderer,
-    frames: usize,
-) -> Result<(Vec<f64>, CaseOutput), String> {
+fn time_softgpu(case: &Case, renderer: &Renderer, frames: usize) -> Result<(Vec<f64>, CaseOutput), String> {
     let (programs, arrays) = softgpu_inputs(case);
     let commands = softgpu_commands(case, &programs, &arrays);
-    let mut target =
-        Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
+    let mut target = Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
     let render = |target: &mut Framebuffer| {
-        renderer
-            .render(target, &commands)
-            .map_err(|e| format!("{}: softgpu: {e}", case.name))
+        renderer.render(target, &commands).map_err(|e| format!("{}: softgpu: {e}", case.name))
     };
     for _ in 0..WARMUP {
         render(&mut target)?;
@@ -460,11 +370,7 @@ fn print_table(rows: &[Row]) {
         } else {
             format!("match: no ({} pixels differ)", r.differing_pixels)
         };
-        let samples = if r.samples_match {
-            ""
-        } else {
-            ", samples passed differ"
-        };
+        let samples = if r.samples_match { "" } else { ", samples passed differ" };
         println!(
             "{:<24} {:>7} {:>6.2} | {:>9.3} {:>9.3} {:>8.2} {:>8.0} | {:>9.3} {:>9.3} {:>8.2} {:>8.0} | {:>6.2} | {images}{samples}",
             r.workload,
@@ -517,10 +423,7 @@ fn run(options: &Options) -> Result<(), String> {
     };
     println!("llvmpipe: {}", gl.renderer_string());
     println!("machine: {cores} cores");
-    println!(
-        "softgpu threads: {}; llvmpipe threads: {lp_threads}",
-        renderer.threads()
-    );
+    println!("softgpu threads: {}; llvmpipe threads: {lp_threads}", renderer.threads());
     println!(
         "target {}x{} RGBA8 + D24S8; {WARMUP} warm-up frames, {} timed frames per side",
         options.width, options.height, options.frames
@@ -535,12 +438,9 @@ fn run(options: &Options) -> Result<(), String> {
     for workload in workloads(options.width, options.height) {
         let case = &workload.case;
         let (sg_times, mut sg_output) = time_softgpu(case, &renderer, options.frames)?;
-        let lp_times = gl
-            .time_case(case, WARMUP, options.frames)
-            .map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
-        let mut lp_output = gl
-            .run(case)
-            .map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
+        let lp_times =
+            gl.time_case(case, WARMUP, options.frames).map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
+        let mut lp_output = gl.run(case).map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
         // Colour and stencil only: depth interpolation may round differently.
         sg_output.depth = None;
         lp_output.depth = None;
@@ -569,8 +469,8 @@ fn run(options: &Options) -> Result<(), String> {
     }
 
     if let Some(path) = &options.json {
-        let text = serde_json::to_string_pretty(&json(&rows, options, renderer.threads()))
-            .map_err(|e| e.to_string())?;
+        let text =
+            serde_json::to_string_pretty(&json(&rows, options, renderer.threads())).map_err(|e| e.to_string())?;
         std::fs::write(path, text + "\n").map_err(|e| format!("cannot write {path}: {e}"))?;
         println!("wrote {path}");
     }
@@ -579,10 +479,7 @@ fn run(options: &Options) -> Result<(), String> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    if matches!(
-        args.first().map(String::as_str),
-        Some("-h" | "--help" | "help")
-    ) {
+    if matches!(args.first().map(String::as_str), Some("-h" | "--help" | "help")) {
         println!("{USAGE}");
         return ExitCode::SUCCESS;
     }

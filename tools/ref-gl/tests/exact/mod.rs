@@ -5,8 +5,8 @@
 //! It decides which side is right when softgpu and Mesa disagree on a pixel.
 
 use softgpu::{
-    BlendComponent, BlendEquation, BlendFactor, CompareFunction, CullMode, FrontFace,
-    StencilFaceState, StencilOperation,
+    BlendComponent, BlendEquation, BlendFactor, CompareFunction, CullMode, FrontFace, StencilFaceState,
+    StencilOperation,
 };
 use softgpu_cases::{Case, CaseCommand};
 
@@ -116,15 +116,9 @@ pub fn pixel(case: &Case, px: i64, py: i64) -> ([u64; 4], u64) {
                 for tri in d.vertices.chunks_exact(3) {
                     let p: Vec<(i64, i64)> = tri
                         .iter()
-                        .map(|v| {
-                            (
-                                (v.position[0] as f64 * 256.0) as i64,
-                                (v.position[1] as f64 * 256.0) as i64,
-                            )
-                        })
+                        .map(|v| ((v.position[0] as f64 * 256.0) as i64, (v.position[1] as f64 * 256.0) as i64))
                         .collect();
-                    let area = (p[1].0 - p[0].0) * (p[2].1 - p[0].1)
-                        - (p[2].0 - p[0].0) * (p[1].1 - p[0].1);
+                    let area = (p[1].0 - p[0].0) * (p[2].1 - p[0].1) - (p[2].0 - p[0].0) * (p[1].1 - p[0].1);
                     if area == 0 {
                         continue;
                     }
@@ -150,11 +144,7 @@ pub fn pixel(case: &Case, px: i64, py: i64) -> ([u64; 4], u64) {
                     }
                     let z_window = 0.5 - 0.5 * tri[0].position[2] as f64;
                     let z = (z_window * 16_777_215.0).round() as u64;
-                    let face: &StencilFaceState = if front {
-                        &st.stencil.front
-                    } else {
-                        &st.stencil.back
-                    };
+                    let face: &StencilFaceState = if front { &st.stencil.front } else { &st.stencil.back };
                     let reference = (face.reference as u64).min(255);
                     let mask = face.read_mask as u64 & 255;
                     let write = face.write_mask as u64 & 255;
@@ -165,14 +155,7 @@ pub fn pixel(case: &Case, px: i64, py: i64) -> ([u64; 4], u64) {
                     }
                     let depth_pass = !st.depth.test_enabled || test(st.depth.compare, z, depth);
                     if st.stencil.enabled {
-                        stencil = apply(
-                            stencil,
-                            if depth_pass {
-                                face.pass_op
-                            } else {
-                                face.depth_fail_op
-                            },
-                        );
+                        stencil = apply(stencil, if depth_pass { face.pass_op } else { face.depth_fail_op });
                     }
                     if !depth_pass {
                         continue;
@@ -183,19 +166,8 @@ pub fn pixel(case: &Case, px: i64, py: i64) -> ([u64; 4], u64) {
                     let src = tri[2].color.map(to_unorm);
                     let out = if st.blend.enabled {
                         let k = st.blend.constant.map(to_unorm);
-                        [0, 1, 2, 3].map(|ch| {
-                            blend(
-                                if ch == 3 {
-                                    &st.blend.alpha
-                                } else {
-                                    &st.blend.color
-                                },
-                                ch,
-                                src,
-                                color,
-                                k,
-                            )
-                        })
+                        [0, 1, 2, 3]
+                            .map(|ch| blend(if ch == 3 { &st.blend.alpha } else { &st.blend.color }, ch, src, color, k))
                     } else {
                         src
                     };
