@@ -4,13 +4,13 @@
 //! Early depth/stencil runs before the fragment stage whenever the result cannot change (no alpha
 //! test, no discarding program); otherwise the tests run after it.
 
-use crate::blend::{blend_f32, blend_rgba8};
-use crate::color::unorm8_from_f32;
+use crate::blend::{blend_f32, blend_rgba8_lanes};
+use crate::color::{unorm8_bits, unorm8_from_f32};
 use crate::command::{ClearCommand, FragmentStage};
 use crate::depth::{d24_from_clear, d24_from_depth};
 use crate::fragment::{FragmentOutput, FragmentStamp, Lanes, STAMP_LANES};
 use crate::setup::{PixelBounds, Plane, SetupTriangle};
-use crate::state::{RenderState, StencilFaceState, StencilOperation};
+use crate::state::{CompareFunction, RenderState, StencilFaceState, StencilOperation};
 use crate::stats::PassStats;
 use crate::stencil;
 use crate::target::{LANE_XY, TILE_SIZE};
@@ -40,11 +40,12 @@ const LANE_Y: [f32; STAMP_LANES] = {
 /// Per-worker scratch space reused across stamps, so no stamp clears kilobytes of varyings.
 pub(crate) struct Scratch {
     varyings: Box<[Lanes; MAX_VARYINGS]>,
+    output: FragmentOutput,
 }
 
 impl Scratch {
     pub fn new() -> Self {
-        Scratch { varyings: Box::new([[0.0; STAMP_LANES]; MAX_VARYINGS]) }
+        Scratch { varyings: Box::new([[0.0; STAMP_LANES]; MAX_VARYINGS]), output: FragmentOutput::default() }
     }
 }
 
@@ -240,6 +241,7 @@ fn stencil_bytes(bits: u32) -> u64 {
 
 /// Processes one covered stamp of a triangle.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub(crate) fn shade_stamp(
     ctx: &DrawContext<'_>,
     tri: &SetupTriangle,
@@ -280,15 +282,22 @@ pub(crate) fn shade_stamp(
 
     // Interpolate and run the fragment stage.
     let varyings = &mut *scratch.varyings;
-    let mut w = [0.0f32; STAMP_LANES];
-    for lane in 0..STAMP_LANES {
-        w[lane] = 1.0 / tri.inv_w.at(rx[lane], ry[lane]);
+    // Affine primitives (constant w, e.g. orthographic) need no per-fragment divide; constant
+    // planes need no per-lane work. Both give the same bits as the general formula.
+    let affine = tri.inv_w.dx == 0.0 && tri.inv_w.dy == 0.0;
+    let mut w = [1.0 / tri.inv_w.c0; STAMP_LANES];
+    if !affine {
+        for lane in 0..STAMP_LANES {
+            w[lane] = 1.0 / tri.inv_w.at(rx[lane], ry[lane]);
+        }
     }
     let vary = &planes[tri.varying_planes as usize..tri.varying_planes as usize + ctx.varyings];
     for (k, plane) in vary.iter().enumerate() {
         let out = &mut varyings[k];
         if k < ctx.flat {
             *out = [plane.c0; STAMP_LANES];
+        } else if affine && plane.dx == 0.0 && plane.dy == 0.0 {
+            *out = [plane.c0 * w[0]; STAMP_LANES];
         } else {
             for lane in 0..STAMP_LANES {
                 out[lane] = plane.at(rx[lane], ry[lane]) * w[lane];
@@ -296,7 +305,8 @@ pub(crate) fn shade_stamp(
         }
     }
     stats.fragments_shaded += live.count_ones() as u64;
-    let mut output = FragmentOutput::default();
+    let output = &mut scratch.output;
+    output.discard = 0;
     match ctx.fragment {
         FragmentStage::Color => {
             output.color.copy_from_slice(&varyings[..4]);
@@ -310,7 +320,7 @@ pub(crate) fn shade_stamp(
                 varyings: &varyings[..ctx.varyings],
                 depth: &z,
             };
-            program.shade(&stamp, &mut output);
+            program.shade(&stamp, output);
         }
     }
 
@@ -342,50 +352,51 @@ pub(crate) fn shade_stamp(
     write_color(ctx, t, base, &output.color, live, stats);
 }
 
-/// The depth test of a whole stamp against a D24 buffer without stencil: converts all lanes,
-/// compares them in one loop per function (monomorphized), and writes the passing lanes.
+/// Lanes of a stamp for which `incoming FUNC stored` holds, with the comparison chosen once per
+/// stamp (one monomorphized loop per function).
 #[inline(always)]
-fn depth_test_d24(
-    compare: crate::state::CompareFunction,
-    write: bool,
-    z: &Lanes,
-    stored: &mut [u32; STAMP_LANES],
-    mask: u16,
+fn compare_lanes<T: Copy + PartialOrd>(
+    f: CompareFunction,
+    incoming: &[T; STAMP_LANES],
+    stored: &[T; STAMP_LANES],
 ) -> u16 {
-    use crate::state::CompareFunction as F;
     #[inline(always)]
-    fn run(z: &Lanes, stored: &mut [u32; STAMP_LANES], mask: u16, write: bool, test: impl Fn(u32, u32) -> bool) -> u16 {
-        let mut incoming = [0u32; STAMP_LANES];
+    fn run<T: Copy>(a: &[T; STAMP_LANES], b: &[T; STAMP_LANES], test: impl Fn(T, T) -> bool) -> u16 {
+        let mut m = 0u16;
         for lane in 0..STAMP_LANES {
-            incoming[lane] = d24_from_depth(z[lane]);
+            m |= (test(a[lane], b[lane]) as u16) << lane;
         }
-        let mut pass = 0u16;
-        for lane in 0..STAMP_LANES {
-            pass |= (test(incoming[lane], stored[lane]) as u16) << lane;
-        }
-        pass &= mask;
-        if write {
-            for lane in 0..STAMP_LANES {
-                if pass & (1 << lane) != 0 {
-                    stored[lane] = incoming[lane];
-                }
-            }
-        }
-        pass
+        m
     }
-    match compare {
-        F::Never => 0,
-        F::Less => run(z, stored, mask, write, |a, b| a < b),
-        F::Equal => run(z, stored, mask, write, |a, b| a == b),
-        F::LessEqual => run(z, stored, mask, write, |a, b| a <= b),
-        F::Greater => run(z, stored, mask, write, |a, b| a > b),
-        F::NotEqual => run(z, stored, mask, write, |a, b| a != b),
-        F::GreaterEqual => run(z, stored, mask, write, |a, b| a >= b),
-        F::Always => run(z, stored, mask, write, |_, _| true),
+    match f {
+        CompareFunction::Never => 0,
+        CompareFunction::Less => run(incoming, stored, |a, b| a < b),
+        CompareFunction::Equal => run(incoming, stored, |a, b| a == b),
+        CompareFunction::LessEqual => run(incoming, stored, |a, b| a <= b),
+        CompareFunction::Greater => run(incoming, stored, |a, b| a > b),
+        CompareFunction::NotEqual => run(incoming, stored, |a, b| a != b),
+        CompareFunction::GreaterEqual => run(incoming, stored, |a, b| a >= b),
+        CompareFunction::Always => 0xffff,
     }
 }
 
-/// The stencil and depth tests with their updates; returns the lanes that pass both.
+/// Stores `new` into the lanes of `stored` selected by `lanes`.
+#[inline(always)]
+fn store_lanes<T: Copy>(stored: &mut [T; STAMP_LANES], new: &[T; STAMP_LANES], lanes: u16) {
+    if lanes == 0xffff {
+        *stored = *new;
+    } else {
+        for lane in 0..STAMP_LANES {
+            if lanes & (1 << lane) != 0 {
+                stored[lane] = new[lane];
+            }
+        }
+    }
+}
+
+/// The stencil and depth tests of a whole stamp with their updates (4.1.5, 4.1.6); returns the
+/// lanes that pass both. Each outcome's stencil operation runs once over its lanes.
+#[inline(always)]
 fn depth_stencil(
     ctx: &DrawContext<'_>,
     face: &StencilFaceState,
@@ -398,94 +409,126 @@ fn depth_stencil(
     if !ctx.stencil_enabled && !ctx.depth_enabled {
         return mask;
     }
-    if !ctx.stencil_enabled {
-        if let Some(DepthTile::D24(d)) = t.depth.as_mut() {
-            let stored: &mut [u32; STAMP_LANES] = (&mut d[base..base + STAMP_LANES]).try_into().unwrap();
-            let write = ctx.state.depth.write_enabled;
-            let pass = depth_test_d24(ctx.state.depth.compare, write, z, stored, mask);
-            stats.bytes_read += mask.count_ones() as u64 * 4;
-            if write {
-                stats.bytes_written += pass.count_ones() as u64 * 4;
-            }
-            stats.depth_fail += (mask.count_ones() - pass.count_ones()) as u64;
-            return pass;
-        }
-    }
+    let lanes = base..base + STAMP_LANES;
     let bits = t.stencil_bits;
-    let stencil_write_mask = face.write_mask & stencil::max_value(bits);
-    let writes = |op: StencilOperation| op != StencilOperation::Keep && stencil_write_mask != 0;
-    let depth_state = ctx.state.depth;
-    let mut pass = 0u16;
-    let mut m = mask;
-    while m != 0 {
-        let lane = m.trailing_zeros() as usize;
-        m &= m - 1;
-        let i = base + lane;
-        let stored_stencil = match (&t.stencil, ctx.stencil_enabled) {
-            (Some(s), true) => {
-                stats.bytes_read += stencil_bytes(bits);
-                Some(s[i])
+    let max = stencil::max_value(bits);
+
+    // The stencil test.
+    let mut stencil_values = [0u32; STAMP_LANES];
+    let stencil_pass = match (&t.stencil, ctx.stencil_enabled) {
+        (Some(s), true) => {
+            stencil_values.copy_from_slice(&s[lanes.clone()]);
+            stats.bytes_read += mask.count_ones() as u64 * stencil_bytes(bits);
+            let reference = face.reference.min(max);
+            let read_mask = face.read_mask & max;
+            let mut masked = [0u32; STAMP_LANES];
+            for lane in 0..STAMP_LANES {
+                masked[lane] = stencil_values[lane] & read_mask;
             }
-            _ => None,
-        };
-        let mut op = StencilOperation::Keep;
-        let mut lane_passes = true;
-        if let Some(value) = stored_stencil {
-            if !stencil::test(face, value, bits) {
-                stats.stencil_fail += 1;
-                op = face.fail_op;
-                lane_passes = false;
-            }
+            compare_lanes(face.compare, &[reference & read_mask; STAMP_LANES], &masked)
         }
-        if lane_passes {
-            let depth_pass = if ctx.depth_enabled {
-                stats.bytes_read += 4;
-                match t.depth.as_mut() {
-                    Some(DepthTile::D24(d)) => {
-                        let incoming = d24_from_depth(z[lane]);
-                        let ok = depth_state.compare.test(incoming, d[i]);
-                        if ok && depth_state.write_enabled {
-                            d[i] = incoming;
-                            stats.bytes_written += 4;
-                        }
-                        ok
-                    }
-                    Some(DepthTile::D32F(d)) => {
-                        let ok = depth_state.compare.test(z[lane], d[i]);
-                        if ok && depth_state.write_enabled {
-                            d[i] = z[lane];
-                            stats.bytes_written += 4;
-                        }
-                        ok
-                    }
-                    None => true,
+        _ => 0xffff,
+    };
+    let stencil_fail = mask & !stencil_pass;
+    let tested = mask & stencil_pass;
+
+    // The depth test, and depth writes for the lanes that pass it.
+    let depth = ctx.state.depth;
+    let depth_pass = if ctx.depth_enabled && tested != 0 {
+        stats.bytes_read += tested.count_ones() as u64 * 4;
+        match t.depth.as_mut() {
+            Some(DepthTile::D24(d)) => {
+                let stored: &mut [u32; STAMP_LANES] = (&mut d[lanes.clone()]).try_into().unwrap();
+                let mut incoming = [0u32; STAMP_LANES];
+                for lane in 0..STAMP_LANES {
+                    incoming[lane] = d24_from_depth(z[lane]);
                 }
-            } else {
-                true
-            };
-            if depth_pass {
-                op = face.pass_op;
-            } else {
-                stats.depth_fail += 1;
-                op = face.depth_fail_op;
-                lane_passes = false;
+                let pass = compare_lanes(depth.compare, &incoming, stored) & tested;
+                if depth.write_enabled {
+                    store_lanes(stored, &incoming, pass);
+                    stats.bytes_written += pass.count_ones() as u64 * 4;
+                }
+                pass
             }
-        }
-        if let (Some(value), Some(s)) = (stored_stencil, t.stencil.as_mut()) {
-            if writes(op) {
-                s[i] = stencil::update(op, value, face, bits);
-                stats.stencil_writes += 1;
-                stats.bytes_written += stencil_bytes(bits);
+            Some(DepthTile::D32F(d)) => {
+                let stored: &mut [f32; STAMP_LANES] = (&mut d[lanes.clone()]).try_into().unwrap();
+                let pass = compare_lanes(depth.compare, z, stored) & tested;
+                if depth.write_enabled {
+                    store_lanes(stored, z, pass);
+                    stats.bytes_written += pass.count_ones() as u64 * 4;
+                }
+                pass
             }
+            None => tested,
         }
-        if lane_passes {
-            pass |= 1 << lane;
+    } else {
+        tested
+    };
+    let depth_fail = tested & !depth_pass;
+    stats.stencil_fail += stencil_fail.count_ones() as u64;
+    stats.depth_fail += depth_fail.count_ones() as u64;
+
+    // The stencil operation of each outcome, through the write mask.
+    if let (Some(s), true) = (t.stencil.as_mut(), ctx.stencil_enabled) {
+        let write_mask = face.write_mask & max;
+        let stored: &mut [u32; STAMP_LANES] = (&mut s[lanes]).try_into().unwrap();
+        for (op, selected) in
+            [(face.fail_op, stencil_fail), (face.depth_fail_op, depth_fail), (face.pass_op, depth_pass)]
+        {
+            if selected == 0 || op == StencilOperation::Keep || write_mask == 0 {
+                continue;
+            }
+            let updated = stencil_operation_lanes(op, &stencil_values, face.reference, bits, write_mask);
+            store_lanes(stored, &updated, selected);
+            let n = selected.count_ones() as u64;
+            stats.stencil_writes += n;
+            stats.bytes_written += n * stencil_bytes(bits);
         }
     }
-    pass
+    depth_pass
+}
+
+/// A stencil operation over all lanes through the write mask, the operation chosen once.
+#[inline(always)]
+fn stencil_operation_lanes(
+    op: StencilOperation,
+    values: &[u32; STAMP_LANES],
+    reference: u32,
+    bits: u32,
+    write_mask: u32,
+) -> [u32; STAMP_LANES] {
+    #[inline(always)]
+    fn run(values: &[u32; STAMP_LANES], write_mask: u32, f: impl Fn(u32) -> u32) -> [u32; STAMP_LANES] {
+        let mut out = [0u32; STAMP_LANES];
+        for lane in 0..STAMP_LANES {
+            out[lane] = (values[lane] & !write_mask) | (f(values[lane]) & write_mask);
+        }
+        out
+    }
+    match op {
+        StencilOperation::Keep => *values,
+        StencilOperation::Zero => run(values, write_mask, |_| 0),
+        StencilOperation::Replace => {
+            run(values, write_mask, |v| stencil::operate(StencilOperation::Replace, v, reference, bits))
+        }
+        StencilOperation::IncrementClamp => {
+            run(values, write_mask, |v| stencil::operate(StencilOperation::IncrementClamp, v, reference, bits))
+        }
+        StencilOperation::DecrementClamp => run(values, write_mask, |v| v.saturating_sub(1)),
+        StencilOperation::Invert => {
+            run(values, write_mask, |v| stencil::operate(StencilOperation::Invert, v, reference, bits))
+        }
+        StencilOperation::IncrementWrap => {
+            run(values, write_mask, |v| stencil::operate(StencilOperation::IncrementWrap, v, reference, bits))
+        }
+        StencilOperation::DecrementWrap => {
+            run(values, write_mask, |v| stencil::operate(StencilOperation::DecrementWrap, v, reference, bits))
+        }
+    }
 }
 
 /// Blending and the colour mask.
+#[inline(always)]
 fn write_color(
     ctx: &DrawContext<'_>,
     t: &mut TileTargets<'_>,
@@ -505,48 +548,45 @@ fn write_color(
     let mut m = live;
     let n = live.count_ones() as u64;
     match target {
-        ColorTile::Rgba8(px) if !blend.enabled && mask == [true; 4] => {
-            let mut converted = [[0u8; 4]; STAMP_LANES];
-            for (lane, c) in converted.iter_mut().enumerate() {
-                for ch in 0..4 {
-                    c[ch] = unorm8_from_f32(color[ch][lane]);
-                }
-            }
-            let out: &mut [[u8; 4]; STAMP_LANES] = (&mut px[base..base + STAMP_LANES]).try_into().unwrap();
-            if live == 0xffff {
-                *out = converted;
-            } else {
-                for lane in 0..STAMP_LANES {
-                    if live & (1 << lane) != 0 {
-                        out[lane] = converted[lane];
-                    }
-                }
-            }
-            stats.bytes_written += n * 4;
-        }
         ColorTile::Rgba8(px) => {
-            while m != 0 {
-                let lane = m.trailing_zeros() as usize;
-                m &= m - 1;
-                let i = base + lane;
-                let src = [
-                    unorm8_from_f32(color[0][lane]),
-                    unorm8_from_f32(color[1][lane]),
-                    unorm8_from_f32(color[2][lane]),
-                    unorm8_from_f32(color[3][lane]),
-                ];
-                let dst = px[i];
-                let out = if blend.enabled { blend_rgba8(blend, src, dst, ctx.blend_constant) } else { src };
-                for ch in 0..4 {
-                    if mask[ch] {
-                        px[i][ch] = out[ch];
-                    }
+            let out: &mut [[u8; 4]; STAMP_LANES] = (&mut px[base..base + STAMP_LANES]).try_into().unwrap();
+            // Channel-major unorm8 source, converted in u32 lanes (which vectorize).
+            let mut src = [[0u32; STAMP_LANES]; 4];
+            for ch in 0..4 {
+                for lane in 0..STAMP_LANES {
+                    src[ch][lane] = unorm8_bits(color[ch][lane]);
                 }
             }
-            stats.bytes_written += n * 4;
-            if blend.enabled || !mask.iter().all(|&m| m) {
+            let packed_src = |src: &[[u32; STAMP_LANES]; 4]| {
+                let mut packed = [0u32; STAMP_LANES];
+                for lane in 0..STAMP_LANES {
+                    packed[lane] = src[0][lane] | src[1][lane] << 8 | src[2][lane] << 16 | src[3][lane] << 24;
+                }
+                packed
+            };
+            let packed = if blend.enabled {
+                let mut s8 = [[0u8; STAMP_LANES]; 4];
+                let mut dst = [[0u8; STAMP_LANES]; 4];
+                for ch in 0..4 {
+                    for lane in 0..STAMP_LANES {
+                        s8[ch][lane] = src[ch][lane] as u8;
+                        dst[ch][lane] = out[lane][ch];
+                    }
+                }
                 stats.bytes_read += n * 4;
+                let blended = blend_rgba8_lanes(blend, &s8, &dst, ctx.blend_constant);
+                packed_src(&blended.map(|c| c.map(u32::from)))
+            } else {
+                packed_src(&src)
+            };
+            // Pack to little-endian u32 pixels and merge masked channels and lanes with bit masks.
+            let channel_bits = (0..4).fold(0u32, |m, ch| if mask[ch] { m | (0xff << (8 * ch)) } else { m });
+            for lane in 0..STAMP_LANES {
+                let keep = if live & (1 << lane) != 0 { !channel_bits } else { u32::MAX };
+                let old = u32::from_le_bytes(out[lane]);
+                out[lane] = ((old & keep) | (packed[lane] & !keep)).to_le_bytes();
             }
+            stats.bytes_written += n * 4;
         }
         ColorTile::Rgba32F(px) => {
             while m != 0 {

@@ -2,65 +2,89 @@
 //! for RGBA8 targets and in f32 for float targets.
 
 use crate::color::{mul_unorm8, unorm8_from_f32};
-use crate::state::{BlendComponent, BlendEquation, BlendFactor, BlendState};
+use crate::state::{BlendEquation, BlendFactor, BlendState};
 
 /// The blend constant of `state` converted to unorm8.
 pub fn constant_unorm8(state: &BlendState) -> [u8; 4] {
     state.constant.map(unorm8_from_f32)
 }
 
+/// A blend factor for channel `ch` of N lanes, the factor chosen once for all lanes.
 #[inline(always)]
-fn factor_unorm8(factor: BlendFactor, channel: usize, src: [u8; 4], dst: [u8; 4], k: [u8; 4]) -> u8 {
+fn factor_unorm8<const N: usize>(
+    factor: BlendFactor,
+    ch: usize,
+    src: &[[u8; N]; 4],
+    dst: &[[u8; N]; 4],
+    k: [u8; 4],
+) -> [u8; N] {
+    let inv = |v: &[u8; N]| v.map(|x| 255 - x);
     match factor {
-        BlendFactor::Zero => 0,
-        BlendFactor::One => 255,
-        BlendFactor::SrcColor => src[channel],
-        BlendFactor::OneMinusSrcColor => 255 - src[channel],
-        BlendFactor::DstColor => dst[channel],
-        BlendFactor::OneMinusDstColor => 255 - dst[channel],
+        BlendFactor::Zero => [0; N],
+        BlendFactor::One => [255; N],
+        BlendFactor::SrcColor => src[ch],
+        BlendFactor::OneMinusSrcColor => inv(&src[ch]),
+        BlendFactor::DstColor => dst[ch],
+        BlendFactor::OneMinusDstColor => inv(&dst[ch]),
         BlendFactor::SrcAlpha => src[3],
-        BlendFactor::OneMinusSrcAlpha => 255 - src[3],
+        BlendFactor::OneMinusSrcAlpha => inv(&src[3]),
         BlendFactor::DstAlpha => dst[3],
-        BlendFactor::OneMinusDstAlpha => 255 - dst[3],
-        BlendFactor::ConstantColor => k[channel],
-        BlendFactor::OneMinusConstantColor => 255 - k[channel],
-        BlendFactor::ConstantAlpha => k[3],
-        BlendFactor::OneMinusConstantAlpha => 255 - k[3],
+        BlendFactor::OneMinusDstAlpha => inv(&dst[3]),
+        BlendFactor::ConstantColor => [k[ch]; N],
+        BlendFactor::OneMinusConstantColor => [255 - k[ch]; N],
+        BlendFactor::ConstantAlpha => [k[3]; N],
+        BlendFactor::OneMinusConstantAlpha => [255 - k[3]; N],
         BlendFactor::SrcAlphaSaturate => {
-            if channel == 3 {
-                255
+            if ch == 3 {
+                [255; N]
             } else {
-                src[3].min(255 - dst[3])
+                std::array::from_fn(|i| src[3][i].min(255 - dst[3][i]))
             }
         }
     }
 }
 
+/// Blends N lanes of unorm8 colours, channel-major (`src[channel][lane]`). Each weighted term is
+/// rounded to nearest (s·f / 255), then the terms are combined with saturation to [0, 255].
 #[inline(always)]
-fn equation_unorm8(c: &BlendComponent, channel: usize, src: [u8; 4], dst: [u8; 4], k: [u8; 4]) -> u8 {
-    let s = src[channel];
-    let d = dst[channel];
-    let term_s = || mul_unorm8(s, factor_unorm8(c.src_factor, channel, src, dst, k)) as i32;
-    let term_d = || mul_unorm8(d, factor_unorm8(c.dst_factor, channel, src, dst, k)) as i32;
-    match c.equation {
-        BlendEquation::Add => (term_s() + term_d()).min(255) as u8,
-        BlendEquation::Subtract => (term_s() - term_d()).max(0) as u8,
-        BlendEquation::ReverseSubtract => (term_d() - term_s()).max(0) as u8,
-        BlendEquation::Min => s.min(d),
-        BlendEquation::Max => s.max(d),
+pub fn blend_rgba8_lanes<const N: usize>(
+    state: &BlendState,
+    src: &[[u8; N]; 4],
+    dst: &[[u8; N]; 4],
+    constant: [u8; 4],
+) -> [[u8; N]; 4] {
+    let mut out = [[0u8; N]; 4];
+    for (ch, o) in out.iter_mut().enumerate() {
+        let c = if ch == 3 { &state.alpha } else { &state.color };
+        let (s, d) = (&src[ch], &dst[ch]);
+        match c.equation {
+            BlendEquation::Min => *o = std::array::from_fn(|i| s[i].min(d[i])),
+            BlendEquation::Max => *o = std::array::from_fn(|i| s[i].max(d[i])),
+            equation => {
+                let sf = factor_unorm8(c.src_factor, ch, src, dst, constant);
+                let df = factor_unorm8(c.dst_factor, ch, src, dst, constant);
+                let mut ts = [0i16; N];
+                let mut td = [0i16; N];
+                for i in 0..N {
+                    ts[i] = mul_unorm8(s[i], sf[i]) as i16;
+                    td[i] = mul_unorm8(d[i], df[i]) as i16;
+                }
+                *o = match equation {
+                    BlendEquation::Add => std::array::from_fn(|i| (ts[i] + td[i]).min(255) as u8),
+                    BlendEquation::Subtract => std::array::from_fn(|i| (ts[i] - td[i]).max(0) as u8),
+                    _ => std::array::from_fn(|i| (td[i] - ts[i]).max(0) as u8),
+                };
+            }
+        }
     }
+    out
 }
 
-/// Blends a source colour into a destination, both unorm8. Each weighted term is rounded to
-/// nearest (s·f / 255), then the terms are combined with saturation to [0, 255].
+/// Blends a source colour into a destination, both unorm8 (one lane of [`blend_rgba8_lanes`]).
 #[inline]
 pub fn blend_rgba8(state: &BlendState, src: [u8; 4], dst: [u8; 4], constant: [u8; 4]) -> [u8; 4] {
-    [
-        equation_unorm8(&state.color, 0, src, dst, constant),
-        equation_unorm8(&state.color, 1, src, dst, constant),
-        equation_unorm8(&state.color, 2, src, dst, constant),
-        equation_unorm8(&state.alpha, 3, src, dst, constant),
-    ]
+    let out = blend_rgba8_lanes::<1>(state, &src.map(|c| [c]), &dst.map(|c| [c]), constant);
+    out.map(|c| c[0])
 }
 
 #[inline(always)]

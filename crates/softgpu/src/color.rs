@@ -4,11 +4,28 @@
 /// round(c · 255). NaN becomes 0. The arithmetic is the one Mesa uses (a multiply by 255/256 and an
 /// add of 2^15 whose low mantissa bits hold the rounded result), so ties round identically.
 #[inline(always)]
-#[allow(clippy::manual_clamp)] // max/min, unlike clamp, turn NaN into 0
 pub fn unorm8_from_f32(c: f32) -> u8 {
-    let clamped = c.max(0.0).min(1.0);
-    let biased = clamped * (255.0 / 256.0) + 32768.0;
-    (biased.to_bits() & 0xff) as u8
+    unorm8_bits(c) as u8
+}
+
+/// [`unorm8_from_f32`] as a u32 in 0..=255, for code that packs pixels in 32-bit lanes.
+#[inline(always)]
+pub fn unorm8_bits(c: f32) -> u32 {
+    let biased = saturate(c) * (255.0 / 256.0) + 32768.0;
+    biased.to_bits() & 0xff
+}
+
+/// Clamps to [0, 1], NaN to 0. Written as comparisons so that loops over lanes vectorize to
+/// `maxps`/`minps` (f32::max and f32::min have IEEE maxNum semantics and stay scalar).
+#[inline(always)]
+#[allow(clippy::manual_clamp)]
+pub fn saturate(c: f32) -> f32 {
+    let c = if c > 0.0 { c } else { 0.0 };
+    if c < 1.0 {
+        c
+    } else {
+        1.0
+    }
 }
 
 /// k / 255 as a float.

@@ -6,10 +6,15 @@ pub const D24_MAX: u32 = 0x00ff_ffff;
 /// Window z in [0, 1] to a 24-bit depth value: round to nearest of z · (2^24 − 1) in f32, as Mesa
 /// converts it (the product is rounded to f32 first, then to the nearest integer, ties to even).
 #[inline(always)]
-#[allow(clippy::manual_clamp)] // max/min, unlike clamp, turn NaN into 0
 pub fn d24_from_depth(z: f32) -> u32 {
-    let z = z.max(0.0).min(1.0);
-    round_ties_even_small(z * D24_MAX as f32)
+    let v = crate::color::saturate(z) * D24_MAX as f32;
+    // Below 2^23, adding and removing 2^23 rounds to the nearest integer, ties to even; from
+    // 2^23 on, every f32 is already an integer. All f32, so lanes vectorize.
+    const TWO_23: f32 = 8_388_608.0;
+    let rounded = (v + TWO_23) - TWO_23;
+    let r = if v < TWO_23 { rounded } else { v };
+    // SAFETY: r is an integer in [0, 2^24 − 1] (NaN was saturated to 0), so the conversion is exact.
+    unsafe { r.to_int_unchecked::<i32>() as u32 }
 }
 
 /// Round to nearest, ties to even, of a float in [0, 2^31): adding and removing 2^52 in f64

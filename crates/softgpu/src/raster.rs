@@ -54,7 +54,7 @@ pub fn stamp_coverage(tri: &SetupTriangle, sx: i32, sy: i32) -> u16 {
 
 /// Calls `visit(sx, sy, coverage)` for every stamp of `region` (a tile's pixels, inclusive) that
 /// the triangle covers, in row-major stamp order.
-#[inline]
+#[inline(always)]
 pub fn rasterize(tri: &SetupTriangle, region: &PixelBounds, mut visit: impl FnMut(i32, i32, u16)) {
     let Some(b) = tri.bounds.intersect(region) else {
         return;

@@ -505,6 +505,24 @@ fn split_tiles(
     tiles
 }
 
+/// Rasterizes and shades one bin of triangles in a tile.
+fn draw_bin(
+    ctx: &DrawContext<'_>,
+    out: &BatchOutput,
+    bin: &[u32],
+    region: &PixelBounds,
+    targets: &mut TileTargets<'_>,
+    scratch: &mut Scratch,
+    stats: &mut PassStats,
+) {
+    for &ti in bin {
+        let tri = &out.triangles[ti as usize];
+        rasterize(tri, region, |sx, sy, coverage| {
+            shade_stamp(ctx, tri, &out.planes, targets, sx, sy, coverage, scratch, stats);
+        });
+    }
+}
+
 fn run_back_end(
     plan: &FramePlan<'_>,
     batches: &[BatchOutput],
@@ -535,11 +553,9 @@ fn run_back_end(
                 current = d.pass;
                 let stats = &mut passes[current];
                 for out in &batches[range.clone()] {
-                    for &ti in &out.bins[tile] {
-                        let tri = &out.triangles[ti as usize];
-                        rasterize(tri, &region, |sx, sy, coverage| {
-                            shade_stamp(&d.context, tri, &out.planes, targets, sx, sy, coverage, &mut scratch, stats);
-                        });
+                    let bin = &out.bins[tile];
+                    if !bin.is_empty() {
+                        draw_bin(&d.context, out, bin, &region, targets, &mut scratch, stats);
                     }
                 }
             }

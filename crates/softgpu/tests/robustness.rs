@@ -156,3 +156,38 @@ fn samples_passed_counts_exactly() {
     assert_eq!(stats.passes[2].fragments_early_rejected, 20 * 20);
     assert_eq!(stats.tiles_per_worker.iter().sum::<u64>(), 1);
 }
+
+/// A target with 0 stencil bits: the stencil test always passes and nothing is stored (4.1.5).
+#[test]
+fn zero_stencil_bits_pass_every_test() {
+    let descriptor = FramebufferDescriptor { stencil_bits: 0, ..FramebufferDescriptor::rgba8_d24_s8(16, 16) };
+    let mut fb = Framebuffer::new(descriptor).unwrap();
+    assert!(fb.stencil.is_none() && fb.read_stencil_bottom_up().is_none());
+    let program = FixedFunction::default();
+    let quad = VertexAttributes::from_positions(vec![
+        [-1.0, -1.0, 0.0, 1.0],
+        [1.0, -1.0, 0.0, 1.0],
+        [1.0, 1.0, 0.0, 1.0],
+        [-1.0, 1.0, 0.0, 1.0],
+    ]);
+    let state = RenderState {
+        stencil: StencilState::both(StencilFaceState { compare: CompareFunction::Never, ..Default::default() }),
+        ..Default::default()
+    };
+    let stats = Renderer::new(1)
+        .unwrap()
+        .render(
+            &mut fb,
+            &[Command::Draw(Draw {
+                state,
+                vertex_program: &program,
+                fragment: FragmentStage::Color,
+                attributes: &quad,
+                topology: Topology::TriangleFan,
+                indices: None,
+            })],
+        )
+        .unwrap();
+    assert_eq!(stats.total().fragments_passed, 256);
+    assert_eq!(stats.total().stencil_fail, 0);
+}

@@ -24,7 +24,9 @@ const USAGE: &str = "usage: raster-bench [--size WxH] [--frames N] [--threads N]
   --frames N     timed frames per workload and side, after 3 warm-up frames (default 20)
   --threads N    softgpu worker threads (default: available cores); llvmpipe uses its own
                  default, or LP_NUM_THREADS when set
-  --json FILE    also write the results as a JSON array";
+  --json FILE    also write the results as a JSON array
+  --workloads A,B  run only these workloads
+  --softgpu-only   time softgpu alone (for profiling); llvmpipe columns read 0";
 
 struct Options {
     width: u32,
@@ -32,10 +34,13 @@ struct Options {
     frames: usize,
     threads: usize,
     json: Option<String>,
+    workloads: Option<Vec<String>>,
+    softgpu_only: bool,
 }
 
 fn parse_args(args: &[String]) -> Result<Options, String> {
-    let mut options = Options { width: 1280, height: 720, frames: 20, threads: 0, json: None };
+    let mut options =
+        Options { width: 1280, height: 720, frames: 20, threads: 0, json: None, workloads: None, softgpu_only: false };
     let mut args = args.iter();
     while let Some(flag) = args.next() {
         let mut value = || args.next().ok_or_else(|| format!("{flag} needs a value\n{USAGE}"));
@@ -67,6 +72,8 @@ fn parse_args(args: &[String]) -> Result<Options, String> {
                 };
             }
             "--json" => options.json = Some(value()?.clone()),
+            "--workloads" => options.workloads = Some(value()?.split(',').map(str::to_string).collect()),
+            "--softgpu-only" => options.softgpu_only = true,
             other => return Err(format!("unrecognized argument {other:?}\n{USAGE}")),
         }
     }
@@ -437,10 +444,18 @@ fn run(options: &Options) -> Result<(), String> {
     let mut rows = Vec::new();
     for workload in workloads(options.width, options.height) {
         let case = &workload.case;
+        let name = case.name.trim_start_matches("bench/");
+        if options.workloads.as_ref().is_some_and(|w| !w.iter().any(|n| n == name)) {
+            continue;
+        }
         let (sg_times, mut sg_output) = time_softgpu(case, &renderer, options.frames)?;
-        let lp_times =
-            gl.time_case(case, WARMUP, options.frames).map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
-        let mut lp_output = gl.run(case).map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
+        let (lp_times, mut lp_output) = if options.softgpu_only {
+            (vec![0.0], sg_output.clone())
+        } else {
+            let times =
+                gl.time_case(case, WARMUP, options.frames).map_err(|e| format!("{}: llvmpipe: {e}", case.name))?;
+            (times, gl.run(case).map_err(|e| format!("{}: llvmpipe: {e}", case.name))?)
+        };
         // Colour and stencil only: depth interpolation may round differently.
         sg_output.depth = None;
         lp_output.depth = None;
