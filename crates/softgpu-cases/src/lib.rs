@@ -4,4 +4,4 @@ pub mod case;
 pub use case::*;
 pub mod generate;
 pub mod run;
-pub use run::{compare, run_softgpu, Comparison};
+pub use run::{compare, output_of, run_softgpu, Comparison, SoftgpuInputs};

@@ -2,52 +2,71 @@
 
 use glam::Mat4;
 use softgpu::{
-    Attribute, ColorBuffer, Command, Draw, FixedFunction, FragmentStage, Framebuffer, Renderer, VertexAttributes,
+    Attribute, ColorBuffer, Command, Draw, FixedFunction, FragmentStage, FrameStats, Framebuffer, Renderer,
+    VertexAttributes,
 };
 
 use crate::case::{Case, CaseCommand, CaseOutput, Tolerance};
 
-/// Runs `case` through softgpu with `renderer`.
-pub fn run_softgpu(case: &Case, renderer: &Renderer) -> Result<CaseOutput, String> {
-    let mut target = Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
-    let mut programs = Vec::new();
-    let mut arrays = Vec::new();
-    for command in &case.commands {
-        if let CaseCommand::Draw(d) = command {
-            programs.push(FixedFunction {
-                eye_from_object: Mat4::from_cols_array(&d.modelview),
-                clip_from_eye: Mat4::from_cols_array(&d.projection),
-                lighting: d.lighting.clone(),
-                clip_planes: d.clip_planes.clone(),
-            });
-            let mut a = VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
-            a.colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.color).collect());
-            a.normals = Attribute::PerVertex(d.vertices.iter().map(|v| v.normal).collect());
-            arrays.push(a);
-        }
-    }
-    let mut commands = Vec::new();
-    let mut draw_index = 0;
-    for command in &case.commands {
-        commands.push(match command {
-            CaseCommand::Pass { name } => Command::Pass(name),
-            CaseCommand::Clear(c) => Command::Clear(*c),
-            CaseCommand::Draw(d) => {
-                let i = draw_index;
-                draw_index += 1;
-                Command::Draw(Draw {
-                    state: d.state,
-                    vertex_program: &programs[i],
-                    fragment: FragmentStage::Color,
-                    attributes: &arrays[i],
-                    topology: d.topology,
-                    indices: d.indices.as_deref(),
-                })
+/// softgpu's inputs for a case, built once: one fixed-function program and one set of vertex
+/// arrays per draw. Benchmarks build them outside the timed loop.
+#[derive(Debug, Clone)]
+pub struct SoftgpuInputs {
+    programs: Vec<FixedFunction>,
+    arrays: Vec<VertexAttributes>,
+}
+
+impl SoftgpuInputs {
+    /// Builds the programs and arrays of every draw of `case`.
+    pub fn new(case: &Case) -> Self {
+        let mut programs = Vec::new();
+        let mut arrays = Vec::new();
+        for command in &case.commands {
+            if let CaseCommand::Draw(d) = command {
+                programs.push(FixedFunction {
+                    eye_from_object: Mat4::from_cols_array(&d.modelview),
+                    clip_from_eye: Mat4::from_cols_array(&d.projection),
+                    lighting: d.lighting.clone(),
+                    clip_planes: d.clip_planes.clone(),
+                });
+                let mut a = VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
+                a.colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.color).collect());
+                a.normals = Attribute::PerVertex(d.vertices.iter().map(|v| v.normal).collect());
+                arrays.push(a);
             }
-        });
+        }
+        SoftgpuInputs { programs, arrays }
     }
-    let stats = renderer.render(&mut target, &commands).map_err(|e| format!("{}: {e}", case.name))?;
-    Ok(CaseOutput {
+
+    /// The pipeline commands of `case` (the case these inputs were built from).
+    pub fn commands<'a>(&'a self, case: &'a Case) -> Vec<Command<'a>> {
+        let mut draw_index = 0;
+        case.commands
+            .iter()
+            .map(|command| match command {
+                CaseCommand::Pass { name } => Command::Pass(name),
+                CaseCommand::Clear(c) => Command::Clear(*c),
+                CaseCommand::Draw(d) => {
+                    let i = draw_index;
+                    draw_index += 1;
+                    Command::Draw(Draw {
+                        state: d.state,
+                        vertex_program: &self.programs[i],
+                        fragment: FragmentStage::Color,
+                        attributes: &self.arrays[i],
+                        topology: d.topology,
+                        indices: d.indices.as_deref(),
+                    })
+                }
+            })
+            .collect()
+    }
+}
+
+/// The case output of a rendered target: its buffers in GL row order and the samples passed
+/// per pass.
+pub fn output_of(target: &Framebuffer, stats: &FrameStats) -> CaseOutput {
+    CaseOutput {
         width: target.width(),
         height: target.height(),
         color_rgba8: match &target.color {
@@ -61,7 +80,15 @@ pub fn run_softgpu(case: &Case, renderer: &Renderer) -> Result<CaseOutput, Strin
         depth: target.read_depth_raw_bottom_up(),
         stencil: target.read_stencil_bottom_up(),
         samples_passed: stats.passes.iter().map(|p| p.fragments_passed).collect(),
-    })
+    }
+}
+
+/// Runs `case` through softgpu with `renderer`.
+pub fn run_softgpu(case: &Case, renderer: &Renderer) -> Result<CaseOutput, String> {
+    let mut target = Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
+    let inputs = SoftgpuInputs::new(case);
+    let stats = renderer.render(&mut target, &inputs.commands(case)).map_err(|e| format!("{}: {e}", case.name))?;
+    Ok(output_of(&target, &stats))
 }
 
 /// The outcome of comparing two outputs of one case.

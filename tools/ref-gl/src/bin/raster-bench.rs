@@ -6,11 +6,13 @@ use std::time::Instant;
 
 use ref_gl::GlReference;
 use softgpu::{
-    Attribute, BlendComponent, BlendState, ClearCommand, ColorBuffer, ColorMask, Command, CompareFunction, DepthState,
-    Draw, FixedFunction, FragmentStage, Framebuffer, FramebufferDescriptor, LightingState, RenderState, Renderer,
-    StencilFaceState, StencilOperation, StencilState, Topology, VertexAttributes, MAX_TARGET_SIZE,
+    BlendComponent, BlendState, ClearCommand, ColorMask, CompareFunction, DepthState, Framebuffer,
+    FramebufferDescriptor, LightingState, RenderState, Renderer, StencilFaceState, StencilOperation, StencilState,
+    Topology, MAX_TARGET_SIZE,
 };
-use softgpu_cases::{compare, Case, CaseCommand, CaseDraw, CaseOutput, CaseVertex, Tolerance};
+use softgpu_cases::{
+    compare, output_of, Case, CaseCommand, CaseDraw, CaseOutput, CaseVertex, SoftgpuInputs, Tolerance,
+};
 
 const WARMUP: usize = 3;
 /// Full-screen layers of the fill-rate workloads.
@@ -223,62 +225,11 @@ fn workloads(width: u32, height: u32) -> Vec<Workload> {
 // ---------------------------------------------------------------------------------------------
 // softgpu side: programs, vertex arrays and commands built once, only `Renderer::render` timed.
 
-fn softgpu_inputs(case: &Case) -> (Vec<FixedFunction>, Vec<VertexAttributes>) {
-    let mut programs = Vec::new();
-    let mut arrays = Vec::new();
-    for command in &case.commands {
-        if let CaseCommand::Draw(d) = command {
-            let mut program = FixedFunction {
-                lighting: d.lighting.clone(),
-                clip_planes: d.clip_planes.clone(),
-                ..FixedFunction::default()
-            };
-            let eye_from_object: &mut [f32; 16] = program.eye_from_object.as_mut();
-            *eye_from_object = d.modelview;
-            let clip_from_eye: &mut [f32; 16] = program.clip_from_eye.as_mut();
-            *clip_from_eye = d.projection;
-            programs.push(program);
-            let mut a = VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
-            a.colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.color).collect());
-            a.normals = Attribute::PerVertex(d.vertices.iter().map(|v| v.normal).collect());
-            arrays.push(a);
-        }
-    }
-    (programs, arrays)
-}
-
-fn softgpu_commands<'a>(
-    case: &'a Case,
-    programs: &'a [FixedFunction],
-    arrays: &'a [VertexAttributes],
-) -> Vec<Command<'a>> {
-    let mut draw_index = 0;
-    case.commands
-        .iter()
-        .map(|command| match command {
-            CaseCommand::Pass { name } => Command::Pass(name),
-            CaseCommand::Clear(c) => Command::Clear(*c),
-            CaseCommand::Draw(d) => {
-                let i = draw_index;
-                draw_index += 1;
-                Command::Draw(Draw {
-                    state: d.state,
-                    vertex_program: &programs[i],
-                    fragment: FragmentStage::Color,
-                    attributes: &arrays[i],
-                    topology: d.topology,
-                    indices: d.indices.as_deref(),
-                })
-            }
-        })
-        .collect()
-}
-
 /// Times `frames` frames of `case` after `WARMUP`; returns ms per frame and the last frame's
 /// output.
 fn time_softgpu(case: &Case, renderer: &Renderer, frames: usize) -> Result<(Vec<f64>, CaseOutput), String> {
-    let (programs, arrays) = softgpu_inputs(case);
-    let commands = softgpu_commands(case, &programs, &arrays);
+    let inputs = SoftgpuInputs::new(case);
+    let commands = inputs.commands(case);
     let mut target = Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
     let render = |target: &mut Framebuffer| {
         renderer.render(target, &commands).map_err(|e| format!("{}: softgpu: {e}", case.name))
@@ -287,28 +238,14 @@ fn time_softgpu(case: &Case, renderer: &Renderer, frames: usize) -> Result<(Vec<
         render(&mut target)?;
     }
     let mut times = Vec::with_capacity(frames);
-    let mut samples_passed = Vec::new();
+    let mut last_stats = None;
     for _ in 0..frames {
         let start = Instant::now();
         let stats = render(&mut target)?;
         times.push(start.elapsed().as_secs_f64() * 1000.0);
-        samples_passed = stats.passes.iter().map(|p| p.fragments_passed).collect();
+        last_stats = Some(stats);
     }
-    let output = CaseOutput {
-        width: target.width(),
-        height: target.height(),
-        color_rgba8: match &target.color {
-            Some(ColorBuffer::Rgba8(s)) => Some(s.rows_bottom_up().into_iter().flatten().collect()),
-            _ => None,
-        },
-        color_f32: match &target.color {
-            Some(ColorBuffer::Rgba32F(s)) => Some(s.rows_bottom_up()),
-            _ => None,
-        },
-        depth: target.read_depth_raw_bottom_up(),
-        stencil: target.read_stencil_bottom_up(),
-        samples_passed,
-    };
+    let output = output_of(&target, &last_stats.ok_or("no frames")?);
     Ok((times, output))
 }
 
