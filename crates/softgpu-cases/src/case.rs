@@ -2,7 +2,10 @@
 //! by OpenGL. Every field maps to one GL call; nothing is implied.
 
 use serde::{Deserialize, Serialize};
-use softgpu::{ClearCommand, FramebufferDescriptor, LightingState, RenderState, Topology};
+use softgpu::{
+    ClearCommand, FramebufferDescriptor, LightingState, RenderState, SamplerState, TexCoordUnit, TexEnv, TextureFormat,
+    TextureTarget, Topology,
+};
 
 /// One reference case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -17,8 +20,63 @@ pub struct Case {
     pub framebuffer: FramebufferDescriptor,
     /// How closely the two sides must agree.
     pub tolerance: Tolerance,
+    /// Textures the draws use, by index.
+    #[serde(default)]
+    pub textures: Vec<CaseTexture>,
     /// The commands, in order.
     pub commands: Vec<CaseCommand>,
+}
+
+/// A texture of a case: target, format, size and the levels given (others are generated when
+/// `generate_mipmaps`, else left undefined).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseTexture {
+    /// The target.
+    pub target: TextureTarget,
+    /// The internal format.
+    pub format: TextureFormat,
+    /// Level-0 width.
+    pub width: u32,
+    /// Level-0 height (1 for 1D).
+    pub height: u32,
+    /// Level-0 depth (1 except 3D).
+    pub depth: u32,
+    /// Uploaded images (glTexImage): RGBA floats, row 0 first, converted by the format.
+    pub images: Vec<CaseImage>,
+    /// glGenerateMipmap after the uploads (box filter).
+    #[serde(default)]
+    pub generate_mipmaps: bool,
+}
+
+/// One uploaded image of a texture.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseImage {
+    /// Mipmap level.
+    pub level: u32,
+    /// Cube face 0..6 (+X −X +Y −Y +Z −Z); 0 for other targets.
+    #[serde(default)]
+    pub face: u32,
+    /// Texels, RGBA floats.
+    pub texels: Vec<[f32; 4]>,
+}
+
+/// One texture unit of a draw: texture, sampler, environment and coordinates.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseTextureUnit {
+    /// Index into [`Case::textures`]; `None` leaves the unit disabled.
+    pub texture: Option<usize>,
+    /// Sampler (texture object) state.
+    #[serde(default)]
+    pub sampler: SamplerState,
+    /// Texture environment.
+    #[serde(default)]
+    pub env: TexEnv,
+    /// Coordinate generation and texture matrix.
+    #[serde(default)]
+    pub coords: TexCoordUnit,
 }
 
 /// How two images of a case are compared.
@@ -79,10 +137,13 @@ pub struct CaseDraw {
     /// Indices for glDrawElements; none for glDrawArrays.
     #[serde(default)]
     pub indices: Option<Vec<u32>>,
+    /// Texture units 0.. (empty: texturing off).
+    #[serde(default)]
+    pub texture_units: Vec<CaseTextureUnit>,
 }
 
 /// One vertex of a case draw.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseVertex {
     /// Object-space position (glVertex4f).
@@ -92,6 +153,9 @@ pub struct CaseVertex {
     /// Normal (glNormal3f).
     #[serde(default = "default_normal")]
     pub normal: [f32; 3],
+    /// Texture coordinates per unit (glMultiTexCoord4f); missing units get (0, 0, 0, 1).
+    #[serde(default)]
+    pub texcoords: Vec<[f32; 4]>,
 }
 
 fn default_normal() -> [f32; 3] {
@@ -117,4 +181,29 @@ pub struct CaseOutput {
     /// GL_SAMPLES_PASSED of each pass, in order (commands before the first pass form pass 0
     /// named "default").
     pub samples_passed: Vec<u64>,
+}
+
+impl Default for CaseVertex {
+    fn default() -> Self {
+        CaseVertex { position: [0.0, 0.0, 0.0, 1.0], color: [1.0; 4], normal: default_normal(), texcoords: Vec::new() }
+    }
+}
+
+/// The identity matrix, column-major.
+pub const IDENTITY: [f32; 16] = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+
+impl Default for CaseDraw {
+    fn default() -> Self {
+        CaseDraw {
+            state: RenderState::default(),
+            modelview: IDENTITY,
+            projection: IDENTITY,
+            lighting: LightingState::default(),
+            clip_planes: Vec::new(),
+            topology: Topology::TriangleList,
+            vertices: Vec::new(),
+            indices: None,
+            texture_units: Vec::new(),
+        }
+    }
 }

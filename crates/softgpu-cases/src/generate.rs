@@ -39,7 +39,7 @@ fn pixels(width: u32, height: u32) -> [f32; 16] {
 }
 
 fn v(x: f32, y: f32, z: f32, color: [f32; 4]) -> CaseVertex {
-    CaseVertex { position: [x, y, z, 1.0], color, normal: [0.0, 0.0, 1.0] }
+    CaseVertex { position: [x, y, z, 1.0], color, ..Default::default() }
 }
 
 /// An axis-aligned rectangle as two CCW triangles.
@@ -64,6 +64,7 @@ fn draw(state: RenderState, projection: [f32; 16], vertices: Vec<CaseVertex>) ->
         topology: Topology::TriangleList,
         vertices,
         indices: None,
+        texture_units: Vec::new(),
     })
 }
 
@@ -86,7 +87,14 @@ fn case(
     tolerance: Tolerance,
     commands: Vec<CaseCommand>,
 ) -> Case {
-    Case { name: format!("{mechanism}/{name}"), mechanism: mechanism.to_string(), framebuffer: fb, tolerance, commands }
+    Case {
+        name: format!("{mechanism}/{name}"),
+        mechanism: mechanism.to_string(),
+        framebuffer: fb,
+        tolerance,
+        textures: Vec::new(),
+        commands,
+    }
 }
 
 fn depth_tested() -> RenderState {
@@ -124,6 +132,7 @@ fn coverage_cases() -> Vec<Case> {
                 topology,
                 vertices: verts,
                 indices,
+                texture_units: Vec::new(),
             }));
             cases.push(case(name, "coverage", fb, Tolerance::Exact, commands));
         };
@@ -288,6 +297,7 @@ fn coverage_cases() -> Vec<Case> {
                 topology: Topology::TriangleStrip,
                 vertices: strip_fan,
                 indices: None,
+                texture_units: Vec::new(),
             }),
         ],
     ));
@@ -319,6 +329,7 @@ fn pdraw(
         topology: Topology::TriangleList,
         vertices,
         indices: None,
+        texture_units: Vec::new(),
     })
 }
 
@@ -359,7 +370,7 @@ fn clipping_cases() -> Vec<Case> {
     add("depth-clamp-far", vec![pdraw(clamp, persp, deep, vec![])]);
     // Points at infinity under P∞: a quad extruded from z = −3 to infinity.
     let inf = infinite_perspective(60f32.to_radians(), 1.0, 1.0);
-    let w0 = |x: f32, y: f32, z: f32, c| CaseVertex { position: [x, y, z, 0.0], color: c, normal: [0.0, 0.0, 1.0] };
+    let w0 = |x: f32, y: f32, z: f32, c| CaseVertex { position: [x, y, z, 0.0], color: c, ..Default::default() };
     let extruded = vec![
         v(-1.0, -1.0, -3.0, red),
         v(1.0, -1.0, -3.0, green),
@@ -383,7 +394,7 @@ fn clipping_cases() -> Vec<Case> {
     add("vertex-behind-eye", vec![pdraw(depth_tested(), persp, behind, vec![])]);
     // Vertices with tiny positive w, directly in clip space.
     let tiny_w = vec![
-        CaseVertex { position: [0.0, 0.0, 0.0, 1e-4], color: red, normal: [0.0, 0.0, 1.0] },
+        CaseVertex { position: [0.0, 0.0, 0.0, 1e-4], color: red, ..Default::default() },
         v(-0.8, -0.8, 0.0, green),
         v(0.8, -0.6, 0.0, blue),
     ];
@@ -877,7 +888,12 @@ fn lighting_cases() -> Vec<Case> {
             for s in 0..=slices {
                 let (n, p) = point(k, s);
                 let c = rgba(200, (100 + 10 * k) as u8, (50 + 5 * s) as u8, 255);
-                verts.push(CaseVertex { position: [p.x, p.y, p.z, 1.0], color: c, normal: n.to_array() });
+                verts.push(CaseVertex {
+                    position: [p.x, p.y, p.z, 1.0],
+                    color: c,
+                    normal: n.to_array(),
+                    ..Default::default()
+                });
             }
         }
         let row = slices + 1;
@@ -1026,6 +1042,7 @@ fn lighting_cases() -> Vec<Case> {
                     topology: Topology::TriangleList,
                     vertices: verts.clone(),
                     indices: Some(indices.clone()),
+                    texture_units: Vec::new(),
                 }),
             ],
         ));
@@ -1049,6 +1066,7 @@ fn lighting_cases() -> Vec<Case> {
                 topology: Topology::TriangleList,
                 vertices: verts,
                 indices: Some(indices),
+                texture_units: Vec::new(),
             }),
         ],
     ));

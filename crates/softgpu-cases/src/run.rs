@@ -2,23 +2,38 @@
 
 use glam::Mat4;
 use softgpu::{
-    Attribute, ColorBuffer, Command, Draw, FixedFunction, FragmentStage, FrameStats, Framebuffer, Renderer,
-    VertexAttributes,
+    Attribute, ColorBuffer, Command, Draw, FixedFunction, FragmentStage, FrameStats, Framebuffer, Renderer, Texture,
+    TextureStages, TextureUnit, VertexAttributes,
 };
 
 use crate::case::{Case, CaseCommand, CaseOutput, Tolerance};
 
 /// softgpu's inputs for a case, built once: one fixed-function program and one set of vertex
-/// arrays per draw. Benchmarks build them outside the timed loop.
+/// arrays per draw, and the textures. Benchmarks build them outside the timed loop.
 #[derive(Debug, Clone)]
 pub struct SoftgpuInputs {
     programs: Vec<FixedFunction>,
     arrays: Vec<VertexAttributes>,
+    textures: Vec<Texture>,
 }
 
 impl SoftgpuInputs {
-    /// Builds the programs and arrays of every draw of `case`.
-    pub fn new(case: &Case) -> Self {
+    /// Builds the programs, arrays and textures of `case`.
+    pub fn new(case: &Case) -> Result<Self, String> {
+        let mut textures = Vec::new();
+        for (i, t) in case.textures.iter().enumerate() {
+            let mut texture = Texture::new(t.target, t.format, t.width, t.height, t.depth)
+                .map_err(|e| format!("{}: texture {i}: {e}", case.name))?;
+            for image in &t.images {
+                texture
+                    .upload_face(image.face, image.level, &image.texels)
+                    .map_err(|e| format!("{}: texture {i}: {e}", case.name))?;
+            }
+            if t.generate_mipmaps {
+                texture.generate_mipmaps(false);
+            }
+            textures.push(texture);
+        }
         let mut programs = Vec::new();
         let mut arrays = Vec::new();
         for command in &case.commands {
@@ -28,18 +43,57 @@ impl SoftgpuInputs {
                     clip_from_eye: Mat4::from_cols_array(&d.projection),
                     lighting: d.lighting.clone(),
                     clip_planes: d.clip_planes.clone(),
+                    texture_units: d.texture_units.iter().map(|u| u.coords.clone()).collect(),
                 });
                 let mut a = VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
                 a.colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.color).collect());
                 a.normals = Attribute::PerVertex(d.vertices.iter().map(|v| v.normal).collect());
+                a.texcoords = (0..d.texture_units.len())
+                    .map(|unit| {
+                        Attribute::PerVertex(
+                            d.vertices
+                                .iter()
+                                .map(|v| v.texcoords.get(unit).copied().unwrap_or([0.0, 0.0, 0.0, 1.0]))
+                                .collect(),
+                        )
+                    })
+                    .collect();
                 arrays.push(a);
             }
         }
-        SoftgpuInputs { programs, arrays }
+        Ok(SoftgpuInputs { programs, arrays, textures })
     }
 
-    /// The pipeline commands of `case` (the case these inputs were built from).
-    pub fn commands<'a>(&'a self, case: &'a Case) -> Vec<Command<'a>> {
+    /// The fixed-function texture stages of each draw (`None` for untextured draws).
+    pub fn stages<'a>(&'a self, case: &Case) -> Vec<Option<TextureStages<'a>>> {
+        case.commands
+            .iter()
+            .filter_map(|c| match c {
+                CaseCommand::Draw(d) => Some(d),
+                _ => None,
+            })
+            .map(|d| {
+                (!d.texture_units.is_empty()).then(|| TextureStages {
+                    units: d
+                        .texture_units
+                        .iter()
+                        .map(|u| {
+                            u.texture.and_then(|t| self.textures.get(t)).map(|texture| TextureUnit {
+                                texture,
+                                sampler: u.sampler,
+                                env: u.env,
+                            })
+                        })
+                        .collect(),
+                    precision: Default::default(),
+                })
+            })
+            .collect()
+    }
+
+    /// The pipeline commands of `case` (the case these inputs were built from), with the stages
+    /// from [`Self::stages`].
+    pub fn commands<'a>(&'a self, case: &'a Case, stages: &'a [Option<TextureStages<'a>>]) -> Vec<Command<'a>> {
         let mut draw_index = 0;
         case.commands
             .iter()
@@ -52,7 +106,10 @@ impl SoftgpuInputs {
                     Command::Draw(Draw {
                         state: d.state,
                         vertex_program: &self.programs[i],
-                        fragment: FragmentStage::Color,
+                        fragment: match &stages[i] {
+                            Some(s) => FragmentStage::Textured(s),
+                            None => FragmentStage::Color,
+                        },
                         attributes: &self.arrays[i],
                         topology: d.topology,
                         indices: d.indices.as_deref(),
@@ -86,8 +143,10 @@ pub fn output_of(target: &Framebuffer, stats: &FrameStats) -> CaseOutput {
 /// Runs `case` through softgpu with `renderer`.
 pub fn run_softgpu(case: &Case, renderer: &Renderer) -> Result<CaseOutput, String> {
     let mut target = Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
-    let inputs = SoftgpuInputs::new(case);
-    let stats = renderer.render(&mut target, &inputs.commands(case)).map_err(|e| format!("{}: {e}", case.name))?;
+    let inputs = SoftgpuInputs::new(case)?;
+    let stages = inputs.stages(case);
+    let stats =
+        renderer.render(&mut target, &inputs.commands(case, &stages)).map_err(|e| format!("{}: {e}", case.name))?;
     Ok(output_of(&target, &stats))
 }
 

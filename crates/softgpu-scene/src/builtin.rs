@@ -85,7 +85,13 @@ fn raster_smoke(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
 
     let programs = vec![
         FixedFunction::new(view, projection),
-        FixedFunction { eye_from_object, clip_from_eye: projection, lighting, clip_planes: vec![plane_eye.to_array()] },
+        FixedFunction {
+            eye_from_object,
+            clip_from_eye: projection,
+            lighting,
+            clip_planes: vec![plane_eye.to_array()],
+            texture_units: Vec::new(),
+        },
         FixedFunction::new(Mat4::IDENTITY, screen),
     ];
     let meshes = vec![

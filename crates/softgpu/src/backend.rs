@@ -101,7 +101,7 @@ impl<'a> DrawContext<'a> {
         targets: (bool, bool),
     ) -> Self {
         let discards = match fragment {
-            FragmentStage::Color => false,
+            FragmentStage::Color | FragmentStage::Textured(_) => false,
             FragmentStage::Program(p) => p.may_discard(),
         };
         let (has_depth, has_stencil) = targets;
@@ -310,6 +310,12 @@ pub(crate) fn shade_stamp(
     match ctx.fragment {
         FragmentStage::Color => {
             output.color.copy_from_slice(&varyings[..4]);
+        }
+        FragmentStage::Textured(stages) => {
+            if stats.texel_fetches.len() < stages.units.len() {
+                stats.texel_fetches.resize(stages.units.len(), 0);
+            }
+            output.color = crate::texturing::shade(stages, &varyings[..ctx.varyings], live, &mut stats.texel_fetches);
         }
         FragmentStage::Program(program) => {
             let stamp = FragmentStamp {

@@ -2,6 +2,7 @@
 
 use crate::fragment::FragmentProgram;
 use crate::state::{ColorMask, Rect, RenderState};
+use crate::texturing::TextureStages;
 use crate::vertex::{VertexAttributes, VertexProgram};
 
 /// How vertices form triangles (2.6.1).
@@ -86,6 +87,8 @@ impl ClearCommand {
 pub enum FragmentStage<'a> {
     /// The interpolated (or flat) primary colour, varyings 0..4: GL with texturing off.
     Color,
+    /// GL's fixed-function texturing: texture units with their environments.
+    Textured(&'a TextureStages<'a>),
     /// A Rust fragment program.
     Program(&'a dyn FragmentProgram),
 }
@@ -94,6 +97,7 @@ impl std::fmt::Debug for FragmentStage<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             FragmentStage::Color => f.write_str("Color"),
+            FragmentStage::Textured(t) => write!(f, "Textured({} units)", t.units.len()),
             FragmentStage::Program(_) => f.write_str("Program(..)"),
         }
     }

@@ -22,11 +22,15 @@ pub mod fragment;
 pub mod lighting;
 pub mod raster;
 mod renderer;
+pub mod sampler;
 pub mod setup;
 pub mod state;
 pub mod stats;
 pub mod stencil;
 pub mod target;
+pub mod texenv;
+pub mod texture;
+pub mod texturing;
 pub mod vertex;
 
 pub use command::{ClearCommand, Command, Draw, FragmentStage, Topology};
@@ -34,13 +38,17 @@ pub use error::{RenderError, TargetError};
 pub use fragment::{FragmentOutput, FragmentProgram, FragmentStamp, Lanes, STAMP_LANES};
 pub use lighting::{ColorMaterial, ColorMaterialMode, Face, Light, LightingState, Material};
 pub use renderer::Renderer;
+pub use sampler::{DepthTextureMode, MagFilter, MinFilter, SamplerState, WrapMode};
 pub use state::*;
 pub use stats::{FrameStats, PassStats};
 pub use target::{
     ColorBuffer, ColorFormat, DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor, Surface, MAX_STENCIL_BITS,
     MAX_TARGET_SIZE, TILE_SIZE,
 };
+pub use texenv::{AlphaOperand, CombineFunction, CombineSource, CombineState, RgbOperand, TexEnv, TexEnvMode};
+pub use texture::{BaseFormat, Texture, TextureError, TextureFormat, TextureTarget};
+pub use texturing::{EnvPrecision, TextureStages, TextureUnit, MAX_TEXTURE_UNITS, TEXCOORD_VARYINGS};
 pub use vertex::{
-    Attribute, FixedFunction, ShadedVertex, VaryingLayout, VertexAttributes, VertexProgram, MAX_CLIP_PLANES,
-    MAX_VARYINGS,
+    Attribute, FixedFunction, ShadedVertex, TexCoordUnit, TexGen, VaryingLayout, VertexAttributes, VertexProgram,
+    MAX_CLIP_PLANES, MAX_VARYINGS,
 };

@@ -198,6 +198,7 @@ impl<'a> DrawPlan<'a> {
         }
         let fragment_varyings = match draw.fragment {
             FragmentStage::Color => 4,
+            FragmentStage::Textured(t) => t.varyings_read(),
             FragmentStage::Program(p) => p.varyings_read(),
         };
         if fragment_varyings > layout.count {

@@ -129,6 +129,41 @@ pub trait VertexProgram: Sync {
     fn shade(&self, attributes: &VertexAttributes, index: usize, out: &mut ShadedVertex);
 }
 
+/// Texture coordinate generation for one coordinate (2.11.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum TexGen {
+    /// OBJECT_LINEAR: plane · object position.
+    ObjectLinear([f32; 4]),
+    /// EYE_LINEAR: plane · eye position; the plane is in eye coordinates (GL transforms it by the
+    /// inverse modelview in force when it is specified).
+    EyeLinear([f32; 4]),
+    /// SPHERE_MAP (s and t only).
+    SphereMap,
+    /// REFLECTION_MAP: the eye-space reflection vector (s, t and r).
+    ReflectionMap,
+    /// NORMAL_MAP: the eye-space normal (s, t and r).
+    NormalMap,
+}
+
+/// Texture coordinates of one unit: per-coordinate generation, then the texture matrix.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct TexCoordUnit {
+    /// Generation for s, t, r and q; `None` takes the vertex's texture coordinate of this unit.
+    pub texgen: [Option<TexGen>; 4],
+    /// GL_TEXTURE matrix.
+    pub matrix: Mat4,
+}
+
+impl Default for TexCoordUnit {
+    fn default() -> Self {
+        TexCoordUnit { texgen: [None; 4], matrix: Mat4::IDENTITY }
+    }
+}
+
 /// GL's fixed-function vertex stage: modelview, projection, lighting and user clip planes.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -143,6 +178,9 @@ pub struct FixedFunction {
     /// Enabled user clip planes in eye coordinates (glClipPlane, already transformed by the
     /// inverse modelview in force when they were specified): keep where `plane · eye ≥ 0`.
     pub clip_planes: Vec<[f32; 4]>,
+    /// Texture coordinates per texture unit, written to varyings
+    /// [`crate::texturing::TEXCOORD_VARYINGS`] + 4·unit.
+    pub texture_units: Vec<TexCoordUnit>,
 }
 
 impl Default for FixedFunction {
@@ -152,6 +190,7 @@ impl Default for FixedFunction {
             clip_from_eye: Mat4::IDENTITY,
             lighting: LightingState::default(),
             clip_planes: Vec::new(),
+            texture_units: Vec::new(),
         }
     }
 }
@@ -166,8 +205,15 @@ impl FixedFunction {
 impl VertexProgram for FixedFunction {
     fn layout(&self) -> VaryingLayout {
         let two_sided = self.lighting.enabled && self.lighting.two_sided;
+        let units = self.texture_units.len().min(crate::texturing::MAX_TEXTURE_UNITS);
         VaryingLayout {
-            count: if two_sided { 8 } else { 4 },
+            count: if units > 0 {
+                crate::texturing::TEXCOORD_VARYINGS + 4 * units
+            } else if two_sided {
+                8
+            } else {
+                4
+            },
             color_components: 4,
             back_colors: two_sided.then_some(4),
             clip_distances: self.clip_planes.len().min(MAX_CLIP_PLANES),
@@ -195,6 +241,60 @@ impl VertexProgram for FixedFunction {
         }
         for (distance, plane) in out.clip_distances.iter_mut().zip(&self.clip_planes) {
             *distance = Vec4::from_array(*plane).dot(eye);
+        }
+        if !self.texture_units.is_empty() {
+            self.texture_coordinates(attributes, index, object, eye, out);
+        }
+    }
+}
+
+impl FixedFunction {
+    fn texture_coordinates(
+        &self,
+        attributes: &VertexAttributes,
+        index: usize,
+        object: Vec4,
+        eye: Vec4,
+        out: &mut ShadedVertex,
+    ) {
+        let needs_normal = self.texture_units.iter().any(|u| {
+            u.texgen.iter().any(|g| matches!(g, Some(TexGen::SphereMap | TexGen::ReflectionMap | TexGen::NormalMap)))
+        });
+        let (n, r, sphere) = if needs_normal {
+            let mut n = normal_matrix(self.eye_from_object) * Vec3::from_array(attributes.normals.get(index));
+            if self.lighting.normalize {
+                n = n.normalize_or_zero();
+            }
+            // u: the unit vector from the eye to the vertex; r = u − 2 n (n · u) (2.11.4).
+            let u = if eye.w != 0.0 {
+                (eye.truncate() / eye.w).normalize_or_zero()
+            } else {
+                eye.truncate().normalize_or_zero()
+            };
+            let r = u - 2.0 * n * n.dot(u);
+            let m = 2.0 * (r.x * r.x + r.y * r.y + (r.z + 1.0) * (r.z + 1.0)).sqrt();
+            let sphere = if m > 0.0 { [r.x / m + 0.5, r.y / m + 0.5] } else { [0.5, 0.5] };
+            (n, r, sphere)
+        } else {
+            (Vec3::ZERO, Vec3::ZERO, [0.5, 0.5])
+        };
+        for (unit, tc) in self.texture_units.iter().enumerate().take(crate::texturing::MAX_TEXTURE_UNITS) {
+            let given = attributes.texcoords.get(unit).map_or([0.0, 0.0, 0.0, 1.0], |a| a.get(index));
+            let mut coords = given;
+            for (k, generation) in tc.texgen.iter().enumerate() {
+                if let Some(g) = generation {
+                    coords[k] = match g {
+                        TexGen::ObjectLinear(p) => Vec4::from_array(*p).dot(object),
+                        TexGen::EyeLinear(p) => Vec4::from_array(*p).dot(eye),
+                        TexGen::SphereMap => sphere.get(k).copied().unwrap_or(given[k]),
+                        TexGen::ReflectionMap => r.to_array().get(k).copied().unwrap_or(given[k]),
+                        TexGen::NormalMap => n.to_array().get(k).copied().unwrap_or(given[k]),
+                    };
+                }
+            }
+            let transformed = tc.matrix * Vec4::from_array(coords);
+            let base = crate::texturing::TEXCOORD_VARYINGS + 4 * unit;
+            out.varyings[base..base + 4].copy_from_slice(&transformed.to_array());
         }
     }
 }

@@ -8,7 +8,14 @@ const IDENTITY: [f32; 16] = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1
 const RED: [f32; 4] = [1.0, 0.0, 0.0, 1.0];
 
 fn case(framebuffer: FramebufferDescriptor, commands: Vec<CaseCommand>) -> Case {
-    Case { name: "smoke/test".into(), mechanism: "smoke".into(), framebuffer, tolerance: Tolerance::Exact, commands }
+    Case {
+        name: "smoke/test".into(),
+        mechanism: "smoke".into(),
+        framebuffer,
+        tolerance: Tolerance::Exact,
+        textures: Vec::new(),
+        commands,
+    }
 }
 
 fn run(case: &Case) -> CaseOutput {
@@ -28,9 +35,10 @@ fn triangles(size: f32, points: &[[f32; 2]], color: [f32; 4]) -> CaseDraw {
         topology: Topology::TriangleList,
         vertices: points
             .iter()
-            .map(|&[x, y]| CaseVertex { position: [ndc(x), ndc(y), 0.0, 1.0], color, normal: [0.0, 0.0, 1.0] })
+            .map(|&[x, y]| CaseVertex { position: [ndc(x), ndc(y), 0.0, 1.0], color, ..Default::default() })
             .collect(),
         indices: None,
+        texture_units: Vec::new(),
     }
 }
 

@@ -102,7 +102,7 @@ fn pixels(width: u32, height: u32) -> [f32; 16] {
 }
 
 fn vertex(x: f32, y: f32, z: f32, color: [f32; 4]) -> CaseVertex {
-    CaseVertex { position: [x, y, z, 1.0], color, normal: [0.0, 0.0, 1.0] }
+    CaseVertex { position: [x, y, z, 1.0], color, ..Default::default() }
 }
 
 /// An axis-aligned rectangle as two CCW triangles.
@@ -126,6 +126,7 @@ fn draw(
         topology: Topology::TriangleList,
         vertices,
         indices,
+        texture_units: Vec::new(),
     })
 }
 
@@ -149,6 +150,7 @@ fn case(name: &str, width: u32, height: u32, commands: Vec<CaseCommand>) -> Case
         framebuffer: FramebufferDescriptor::rgba8_d24_s8(width, height),
         // Colour and stencil are compared exactly (depth is left out of the comparison).
         tolerance: Tolerance::Exact,
+        textures: Vec::new(),
         commands,
     }
 }
@@ -228,8 +230,9 @@ fn workloads(width: u32, height: u32) -> Vec<Workload> {
 /// Times `frames` frames of `case` after `WARMUP`; returns ms per frame and the last frame's
 /// output.
 fn time_softgpu(case: &Case, renderer: &Renderer, frames: usize) -> Result<(Vec<f64>, CaseOutput), String> {
-    let inputs = SoftgpuInputs::new(case);
-    let commands = inputs.commands(case);
+    let inputs = SoftgpuInputs::new(case)?;
+    let stages = inputs.stages(case);
+    let commands = inputs.commands(case, &stages);
     let mut target = Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
     let render = |target: &mut Framebuffer| {
         renderer.render(target, &commands).map_err(|e| format!("{}: softgpu: {e}", case.name))

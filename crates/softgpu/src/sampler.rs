@@ -1,0 +1,541 @@
+//! Texture sampling (3.8.7–3.8.9, 3.8.14): wrap modes, LOD from quad derivatives, mipmap level
+//! selection, nearest and linear filtering, cube face selection and depth comparison (2×2
+//! percentage-closer filtering with LINEAR), over whole 4×4 stamps.
+
+use crate::fragment::{Lanes, STAMP_LANES};
+use crate::state::CompareFunction;
+use crate::texture::{Level, Texture, TextureFormat, TextureTarget};
+
+/// GL_MAX_TEXTURE_LOD_BIAS.
+pub const MAX_TEXTURE_LOD_BIAS: f32 = 16.0;
+
+macro_rules! sampler_enum {
+    ($($item:item)*) => {
+        $(
+            #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+            #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+            #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+            $item
+        )*
+    };
+}
+
+sampler_enum! {
+    /// TEXTURE_WRAP_S/T/R (3.8.7).
+    #[derive(Default)]
+    pub enum WrapMode {
+        /// Only the fractional part of the coordinate counts.
+        #[default]
+        Repeat,
+        /// Repeats mirrored every other time (ARB_texture_mirrored_repeat).
+        MirroredRepeat,
+        /// Clamps the coordinate to [0, 1]; LINEAR then blends in the border colour at the edge.
+        Clamp,
+        /// Clamps to [1/2N, 1 − 1/2N]: never reads the border.
+        ClampToEdge,
+        /// Clamps to [−1/2N, 1 + 1/2N]: reads the border colour beyond the edge.
+        ClampToBorder,
+    }
+
+    /// TEXTURE_MAG_FILTER.
+    #[derive(Default)]
+    pub enum MagFilter {
+        /// The nearest texel.
+        Nearest,
+        /// Bilinear (trilinear for 3D) weighting of the nearest texels.
+        #[default]
+        Linear,
+    }
+
+    /// TEXTURE_MIN_FILTER.
+    #[derive(Default)]
+    pub enum MinFilter {
+        /// NEAREST on the base level.
+        Nearest,
+        /// LINEAR on the base level.
+        Linear,
+        /// NEAREST on the nearest mipmap level.
+        NearestMipmapNearest,
+        /// LINEAR on the nearest mipmap level.
+        LinearMipmapNearest,
+        /// NEAREST on the two nearest levels, blended.
+        #[default]
+        NearestMipmapLinear,
+        /// LINEAR on the two nearest levels, blended (trilinear).
+        LinearMipmapLinear,
+    }
+
+    /// DEPTH_TEXTURE_MODE (ARB_depth_texture): how a depth (or comparison) result becomes a colour.
+    #[derive(Default)]
+    pub enum DepthTextureMode {
+        /// (D, D, D, 1).
+        #[default]
+        Luminance,
+        /// (D, D, D, D).
+        Intensity,
+        /// (0, 0, 0, D).
+        Alpha,
+    }
+}
+
+impl MinFilter {
+    /// True when the filter reads mipmap levels other than the base.
+    pub fn uses_mipmaps(self) -> bool {
+        !matches!(self, MinFilter::Nearest | MinFilter::Linear)
+    }
+}
+
+/// Sampler state of one texture (3.8.4, 3.8.14, EXT_texture_lod_bias, EXT_texture_filter_anisotropic).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct SamplerState {
+    /// Wrap mode of s.
+    pub wrap_s: WrapMode,
+    /// Wrap mode of t.
+    pub wrap_t: WrapMode,
+    /// Wrap mode of r.
+    pub wrap_r: WrapMode,
+    /// Minification filter.
+    pub min_filter: MinFilter,
+    /// Magnification filter.
+    pub mag_filter: MagFilter,
+    /// TEXTURE_MIN_LOD.
+    pub min_lod: f32,
+    /// TEXTURE_MAX_LOD.
+    pub max_lod: f32,
+    /// TEXTURE_LOD_BIAS of the texture object.
+    pub lod_bias: f32,
+    /// TEXTURE_BASE_LEVEL.
+    pub base_level: u32,
+    /// TEXTURE_MAX_LEVEL.
+    pub max_level: u32,
+    /// TEXTURE_BORDER_COLOR.
+    pub border_color: [f32; 4],
+    /// TEXTURE_COMPARE_MODE = COMPARE_R_TO_TEXTURE with this TEXTURE_COMPARE_FUNC, or none.
+    pub compare: Option<CompareFunction>,
+    /// DEPTH_TEXTURE_MODE.
+    pub depth_mode: DepthTextureMode,
+    /// TEXTURE_MAX_ANISOTROPY_EXT, 1 to 16 (1: isotropic).
+    pub max_anisotropy: f32,
+}
+
+impl Default for SamplerState {
+    fn default() -> Self {
+        SamplerState {
+            wrap_s: WrapMode::Repeat,
+            wrap_t: WrapMode::Repeat,
+            wrap_r: WrapMode::Repeat,
+            min_filter: MinFilter::NearestMipmapLinear,
+            mag_filter: MagFilter::Linear,
+            min_lod: -1000.0,
+            max_lod: 1000.0,
+            lod_bias: 0.0,
+            base_level: 0,
+            max_level: 1000,
+            border_color: [0.0; 4],
+            compare: None,
+            depth_mode: DepthTextureMode::Luminance,
+            max_anisotropy: 1.0,
+        }
+    }
+}
+
+/// Where the level of detail comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum LodSource<'a> {
+    /// From the differences of the coordinates across each 2×2 quad (fixed function, `texture2D`).
+    Implicit,
+    /// A given λ per lane (`texture2DLod`): bias does not apply.
+    Explicit(&'a Lanes),
+    /// Given derivatives of (s, t, r) in x and y per lane (`texture2DGrad`).
+    Gradients {
+        /// ∂(s, t, r)/∂x.
+        ddx: &'a [Lanes; 3],
+        /// ∂(s, t, r)/∂y.
+        ddy: &'a [Lanes; 3],
+    },
+}
+
+/// One texture lookup over a stamp.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleRequest<'a> {
+    /// Coordinates (s, t, r), already divided by q; for cube maps the direction; for depth
+    /// comparison on 2D textures r is the reference.
+    pub coords: &'a [Lanes; 3],
+    /// Lanes that need a result; others may hold anything but still feed quad derivatives.
+    pub lanes: u16,
+    /// How λ is found.
+    pub lod: LodSource<'a>,
+    /// Added to λ with the texture's bias (the texture unit's TEXTURE_LOD_BIAS), clamped together
+    /// to ±[`MAX_TEXTURE_LOD_BIAS`].
+    pub unit_lod_bias: f32,
+}
+
+/// Whether the texture is complete for this sampler (3.8.10); an incomplete texture disables its
+/// texture unit.
+pub fn is_complete(texture: &Texture, sampler: &SamplerState) -> bool {
+    let levels = texture.levels();
+    if sampler.base_level >= levels || sampler.base_level > sampler.max_level {
+        return false;
+    }
+    if sampler.compare.is_some() && !texture.format().is_depth() {
+        // Comparison on a colour texture: GL leaves the result undefined; softgpu treats the
+        // texture as incomplete so the unit is disabled.
+        return false;
+    }
+    texture.format() != TextureFormat::Index16
+        || (sampler.min_filter == MinFilter::Nearest && sampler.mag_filter == MagFilter::Nearest)
+}
+
+/// The face (0..6: +X −X +Y −Y +Z −Z) and face coordinates (s, t) in [0, 1] of a cube direction
+/// (Table 3.19). Ties between axes go to Z, then Y, then X (the order Mesa uses).
+#[inline]
+pub fn cube_face(r: [f32; 3]) -> (usize, f32, f32) {
+    let [rx, ry, rz] = r;
+    let (ax, ay, az) = (rx.abs(), ry.abs(), rz.abs());
+    let (face, sc, tc, ma) = if az >= ax && az >= ay {
+        if rz >= 0.0 {
+            (4, rx, -ry, az)
+        } else {
+            (5, -rx, -ry, az)
+        }
+    } else if ay >= ax {
+        if ry >= 0.0 {
+            (2, rx, rz, ay)
+        } else {
+            (3, rx, -rz, ay)
+        }
+    } else if rx >= 0.0 {
+        (0, -rz, -ry, ax)
+    } else {
+        (1, rz, -ry, ax)
+    };
+    if ma == 0.0 {
+        return (face, 0.5, 0.5);
+    }
+    (face, 0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0))
+}
+
+/// Texel coordinates and weights along one axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Taps {
+    /// First texel index (may be outside [0, size) only where the border colour is read).
+    i0: i32,
+    /// Second texel index (LINEAR).
+    i1: i32,
+    /// Weight of i1 (LINEAR); 0 for NEAREST.
+    alpha: f32,
+}
+
+#[inline(always)]
+fn mirror(f: f32) -> f32 {
+    let fl = f.floor();
+    let frac = f - fl;
+    if (fl as i64).rem_euclid(2) == 0 {
+        frac
+    } else {
+        1.0 - frac
+    }
+}
+
+/// Applies a wrap mode to coordinate `s` for a level of `size` texels (3.8.7, 3.8.8).
+#[inline]
+fn taps(mode: WrapMode, s: f32, size: u32, linear: bool) -> Taps {
+    let n = size as f32;
+    let s = if s.is_finite() { s } else { 0.0 };
+    let u = match mode {
+        WrapMode::Repeat => (s - s.floor()) * n,
+        WrapMode::MirroredRepeat => mirror(s) * n,
+        WrapMode::Clamp => s.clamp(0.0, 1.0) * n,
+        WrapMode::ClampToEdge => s.clamp(0.0, 1.0) * n,
+        WrapMode::ClampToBorder => s.clamp(-0.5 / n, 1.0 + 0.5 / n) * n,
+    };
+    let size = size as i32;
+    let wrap_index = |i: i32| match mode {
+        WrapMode::Repeat => i.rem_euclid(size),
+        WrapMode::MirroredRepeat | WrapMode::ClampToEdge => i.clamp(0, size - 1),
+        WrapMode::Clamp | WrapMode::ClampToBorder => i,
+    };
+    if linear {
+        let uu = match mode {
+            // Clamping the texel centre keeps both taps inside the image.
+            WrapMode::ClampToEdge | WrapMode::MirroredRepeat => u.clamp(0.5, n - 0.5),
+            _ => u,
+        } - 0.5;
+        let i0 = uu.floor();
+        let alpha = uu - i0;
+        let i0 = i0 as i32;
+        Taps { i0: wrap_index(i0), i1: wrap_index(i0 + 1), alpha }
+    } else {
+        let i = (u.floor() as i32).min(match mode {
+            // s = 1 selects the last texel (i = size − 1 when u = size).
+            WrapMode::ClampToBorder => size,
+            _ => size - 1,
+        });
+        let i = wrap_index(i);
+        Taps { i0: i, i1: i, alpha: 0.0 }
+    }
+}
+
+/// Reads texel (i, j, k) of a level, or the border colour outside it.
+#[inline(always)]
+fn fetch(level: &Level, i: i32, j: i32, k: i32, border: &[f32; 4]) -> [f32; 4] {
+    if i < 0 || j < 0 || k < 0 || i >= level.width as i32 || j >= level.height as i32 || k >= level.depth as i32 {
+        *border
+    } else {
+        level.texel(i as u32, j as u32, k as u32)
+    }
+}
+
+/// What one lane's lookup computes before filtering.
+struct LaneLookup {
+    face: usize,
+    coords: [f32; 3],
+    lambda: f32,
+}
+
+/// Samples `texture` over a stamp; returns RGBA per lane and adds the texels read to `fetches`.
+pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest<'_>, fetches: &mut u64) -> [Lanes; 4] {
+    let mut out = [[0.0f32; STAMP_LANES]; 4];
+    if !is_complete(texture, sampler) {
+        // The unit is disabled; callers check completeness, but be safe.
+        out[3] = [1.0; STAMP_LANES];
+        return out;
+    }
+    let target = texture.target();
+    let base = sampler.base_level.min(texture.levels() - 1);
+    let top = sampler.max_level.min(texture.levels() - 1).max(base);
+    let base_level = texture.level(0, base);
+    let (w, h, d) = (base_level.width as f32, base_level.height as f32, base_level.depth as f32);
+    let coords = request.coords;
+
+    // Per-lane face and face coordinates.
+    let mut lookups: Vec<LaneLookup> = (0..STAMP_LANES)
+        .map(|lane| {
+            let c = [coords[0][lane], coords[1][lane], coords[2][lane]];
+            if target == TextureTarget::Cube {
+                let (face, s, t) = cube_face(c);
+                LaneLookup { face, coords: [s, t, 0.0], lambda: 0.0 }
+            } else {
+                LaneLookup { face: 0, coords: c, lambda: 0.0 }
+            }
+        })
+        .collect();
+
+    // λ per quad from the quad's first pixel's differences (as llvmpipe does by default), or as given.
+    let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
+    let dims = [w, h, d];
+    let used_axes = match target {
+        TextureTarget::D1 => 1,
+        TextureTarget::D2 | TextureTarget::Cube => 2,
+        TextureTarget::D3 => 3,
+    };
+    for quad in 0..4 {
+        let b = quad * 4;
+        let lambda = match request.lod {
+            LodSource::Explicit(l) => [l[b], l[b + 1], l[b + 2], l[b + 3]],
+            LodSource::Implicit | LodSource::Gradients { .. } => {
+                let mut rho = [0.0f32; 4];
+                for (k, r) in rho.iter_mut().enumerate() {
+                    let (mut x2, mut y2) = (0.0f32, 0.0f32);
+                    for axis in 0..used_axes {
+                        let (dx, dy) = match request.lod {
+                            LodSource::Gradients { ddx, ddy } => (ddx[axis][b + k], ddy[axis][b + k]),
+                            _ => {
+                                let c = |lane: usize| lookups[lane].coords[axis];
+                                (c(b + 1) - c(b), c(b + 2) - c(b))
+                            }
+                        };
+                        x2 += (dx * dims[axis]).powi(2);
+                        y2 += (dy * dims[axis]).powi(2);
+                    }
+                    *r = x2.sqrt().max(y2.sqrt());
+                }
+                // Implicit LOD is one value per quad; gradients give one per lane.
+                let per_quad = matches!(request.lod, LodSource::Implicit);
+                std::array::from_fn(|k| {
+                    let r = if per_quad { rho[0] } else { rho[k] };
+                    r.log2() + bias
+                })
+            }
+        };
+        for k in 0..4 {
+            let l = lambda[k];
+            let l = if l.is_nan() { 0.0 } else { l };
+            lookups[b + k].lambda = l.clamp(sampler.min_lod, sampler.max_lod);
+        }
+    }
+
+    // The magnification/minification switch point (3.8.9).
+    let c = if sampler.mag_filter == MagFilter::Linear
+        && matches!(sampler.min_filter, MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear)
+    {
+        0.5
+    } else {
+        0.0
+    };
+
+    let q = top;
+    for (lane, look) in lookups.iter().enumerate() {
+        if request.lanes & (1 << lane) == 0 {
+            continue;
+        }
+        let lambda = look.lambda;
+        let color = if lambda <= c {
+            filter_level(texture, sampler, look, base, sampler.mag_filter == MagFilter::Linear, coords, lane, fetches)
+        } else {
+            let linear = matches!(
+                sampler.min_filter,
+                MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear
+            );
+            match sampler.min_filter {
+                MinFilter::Nearest | MinFilter::Linear => {
+                    filter_level(texture, sampler, look, base, linear, coords, lane, fetches)
+                }
+                MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
+                    // Eq. 3.27: d = base if λ ≤ ½, else ⌈base + λ + ½⌉ − 1, at most q.
+                    let level = if lambda <= 0.5 {
+                        base
+                    } else {
+                        let dl = (base as f32 + lambda + 0.5).ceil() - 1.0;
+                        (dl.min(q as f32) as u32).max(base)
+                    };
+                    filter_level(texture, sampler, look, level, linear, coords, lane, fetches)
+                }
+                MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {
+                    let bl = base as f32 + lambda;
+                    if bl >= q as f32 {
+                        filter_level(texture, sampler, look, q, linear, coords, lane, fetches)
+                    } else {
+                        let d1 = bl.floor().max(base as f32) as u32;
+                        let d2 = (d1 + 1).min(q);
+                        let f = bl - bl.floor();
+                        let t1 = filter_level(texture, sampler, look, d1, linear, coords, lane, fetches);
+                        let t2 = filter_level(texture, sampler, look, d2, linear, coords, lane, fetches);
+                        std::array::from_fn(|ch| (1.0 - f) * t1[ch] + f * t2[ch])
+                    }
+                }
+            }
+        };
+        for ch in 0..4 {
+            out[ch][lane] = color[ch];
+        }
+    }
+    out
+}
+
+/// Filters one level for one lane: NEAREST or LINEAR, with depth comparison and the depth mode.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn filter_level(
+    texture: &Texture,
+    sampler: &SamplerState,
+    look: &LaneLookup,
+    level_index: u32,
+    linear: bool,
+    coords: &[Lanes; 3],
+    lane: usize,
+    fetches: &mut u64,
+) -> [f32; 4] {
+    let level = texture.level(look.face, level_index);
+    let target = texture.target();
+    // Non-seamless cube maps (GL 2.1) address each face with the sampler's wrap modes.
+    let (wrap_s, wrap_t) = (sampler.wrap_s, sampler.wrap_t);
+    let ts = taps(wrap_s, look.coords[0], level.width, linear);
+    let tt = if matches!(target, TextureTarget::D1) {
+        Taps { i0: 0, i1: 0, alpha: 0.0 }
+    } else {
+        taps(wrap_t, look.coords[1], level.height, linear)
+    };
+    let tr = if target == TextureTarget::D3 {
+        taps(sampler.wrap_r, look.coords[2], level.depth, linear)
+    } else {
+        Taps { i0: 0, i1: 0, alpha: 0.0 }
+    };
+    let border = &sampler.border_color;
+    // Depth comparison: each texel's depth against the reference, then the results filtered.
+    let reference = coords[2][lane].clamp(0.0, 1.0);
+    let texel = |i: i32, j: i32, k: i32| -> [f32; 4] {
+        let t = fetch(level, i, j, k, border);
+        if texture.format().is_depth() {
+            let dval = match sampler.compare {
+                Some(f) => {
+                    if f.test(reference, t[0]) {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }
+                None => t[0],
+            };
+            match sampler.depth_mode {
+                DepthTextureMode::Luminance => [dval, dval, dval, 1.0],
+                DepthTextureMode::Intensity => [dval; 4],
+                DepthTextureMode::Alpha => [0.0, 0.0, 0.0, dval],
+            }
+        } else {
+            t
+        }
+    };
+    if !linear {
+        *fetches += 1;
+        return texel(ts.i0, tt.i0, tr.i0);
+    }
+    let lerp = |a: [f32; 4], b: [f32; 4], f: f32| -> [f32; 4] { std::array::from_fn(|c| (1.0 - f) * a[c] + f * b[c]) };
+    let row = |j: i32, k: i32| lerp(texel(ts.i0, j, k), texel(ts.i1, j, k), ts.alpha);
+    match target {
+        TextureTarget::D1 => {
+            *fetches += 2;
+            row(0, 0)
+        }
+        TextureTarget::D2 | TextureTarget::Cube => {
+            *fetches += 4;
+            lerp(row(tt.i0, 0), row(tt.i1, 0), tt.alpha)
+        }
+        TextureTarget::D3 => {
+            *fetches += 8;
+            let slice = |k: i32| lerp(row(tt.i0, k), row(tt.i1, k), tt.alpha);
+            lerp(slice(tr.i0), slice(tr.i1), tr.alpha)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_modes_follow_3_8_7() {
+        // NEAREST on 4 texels.
+        assert_eq!(taps(WrapMode::Repeat, 1.3, 4, false).i0, 1);
+        assert_eq!(taps(WrapMode::Repeat, -0.1, 4, false).i0, 3);
+        assert_eq!(taps(WrapMode::ClampToEdge, 1.0, 4, false).i0, 3);
+        assert_eq!(taps(WrapMode::ClampToBorder, 1.1, 4, false).i0, 4);
+        assert_eq!(taps(WrapMode::ClampToBorder, -0.1, 4, false).i0, -1);
+        assert_eq!(taps(WrapMode::MirroredRepeat, 1.1, 4, false).i0, 3);
+        // LINEAR: CLAMP blends the border at the edge; CLAMP_TO_EDGE never does.
+        let t = taps(WrapMode::Clamp, 0.0, 4, true);
+        assert_eq!((t.i0, t.i1, t.alpha), (-1, 0, 0.5));
+        let t = taps(WrapMode::ClampToEdge, 0.0, 4, true);
+        assert_eq!((t.i0, t.i1, t.alpha), (0, 1, 0.0));
+        let t = taps(WrapMode::Repeat, 0.0, 4, true);
+        assert_eq!((t.i0, t.i1, t.alpha), (3, 0, 0.5));
+    }
+
+    #[test]
+    fn cube_faces_follow_table_3_19() {
+        assert_eq!(cube_face([1.0, 0.0, 0.0]), (0, 0.5, 0.5));
+        assert_eq!(cube_face([-1.0, 0.0, 0.0]).0, 1);
+        assert_eq!(cube_face([0.0, 1.0, 0.0]).0, 2);
+        assert_eq!(cube_face([0.0, -1.0, 0.0]).0, 3);
+        assert_eq!(cube_face([0.0, 0.0, 1.0]).0, 4);
+        assert_eq!(cube_face([0.0, 0.0, -1.0]).0, 5);
+        // +X: sc = −rz, tc = −ry.
+        let (_, s, t) = cube_face([1.0, 0.5, -0.5]);
+        assert_eq!((s, t), (0.75, 0.25));
+        // Ties go to Z, then Y.
+        assert_eq!(cube_face([1.0, 1.0, 1.0]).0, 4);
+        assert_eq!(cube_face([1.0, 1.0, 0.0]).0, 2);
+    }
+}

@@ -1,0 +1,360 @@
+//! The texture environment (3.8.13): REPLACE, MODULATE, DECAL, BLEND and ADD by base format
+//! (Tables 3.22–3.23), and ARB_texture_env_combine with ARB_texture_env_dot3 and
+//! ARB_texture_env_crossbar: three arguments from any source, four operands, eight functions,
+//! RGB and alpha scale, clamped to [0, 1].
+
+use crate::fragment::{Lanes, STAMP_LANES};
+use crate::texture::BaseFormat;
+
+macro_rules! env_enum {
+    ($($item:item)*) => {
+        $(
+            #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+            #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+            #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+            $item
+        )*
+    };
+}
+
+env_enum! {
+    /// COMBINE_RGB / COMBINE_ALPHA functions.
+    pub enum CombineFunction {
+        /// Arg0.
+        Replace,
+        /// Arg0 · Arg1.
+        Modulate,
+        /// Arg0 + Arg1.
+        Add,
+        /// Arg0 + Arg1 − ½.
+        AddSigned,
+        /// Arg0 · Arg2 + Arg1 · (1 − Arg2).
+        Interpolate,
+        /// Arg0 − Arg1.
+        Subtract,
+        /// 4 · Σ (Arg0 − ½)(Arg1 − ½) over RGB, into R, G and B (RGB function only).
+        Dot3Rgb,
+        /// The same dot product into R, G, B and A; the alpha function is ignored (RGB only).
+        Dot3Rgba,
+    }
+
+    /// SOURCEn_RGB / SOURCEn_ALPHA.
+    pub enum CombineSource {
+        /// This unit's texture.
+        Texture,
+        /// Texture unit n's texture (ARB_texture_env_crossbar).
+        TextureUnit(u8),
+        /// TEXTURE_ENV_COLOR.
+        Constant,
+        /// The fragment's primary colour.
+        PrimaryColor,
+        /// The previous unit's result (the primary colour on unit 0).
+        Previous,
+    }
+
+    /// OPERANDn_RGB.
+    pub enum RgbOperand {
+        /// C.
+        SrcColor,
+        /// 1 − C.
+        OneMinusSrcColor,
+        /// (A, A, A).
+        SrcAlpha,
+        /// 1 − (A, A, A).
+        OneMinusSrcAlpha,
+    }
+
+    /// OPERANDn_ALPHA.
+    pub enum AlphaOperand {
+        /// A.
+        SrcAlpha,
+        /// 1 − A.
+        OneMinusSrcAlpha,
+    }
+}
+
+/// ARB_texture_env_combine state of one unit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct CombineState {
+    /// COMBINE_RGB.
+    pub rgb: CombineFunction,
+    /// COMBINE_ALPHA (DOT3 functions are not allowed here).
+    pub alpha: CombineFunction,
+    /// SOURCE0..2_RGB.
+    pub rgb_sources: [CombineSource; 3],
+    /// OPERAND0..2_RGB.
+    pub rgb_operands: [RgbOperand; 3],
+    /// SOURCE0..2_ALPHA.
+    pub alpha_sources: [CombineSource; 3],
+    /// OPERAND0..2_ALPHA.
+    pub alpha_operands: [AlphaOperand; 3],
+    /// RGB_SCALE: 1, 2 or 4.
+    pub rgb_scale: f32,
+    /// ALPHA_SCALE: 1, 2 or 4.
+    pub alpha_scale: f32,
+}
+
+impl Default for CombineState {
+    /// GL's initial state: MODULATE of TEXTURE and PREVIOUS with CONSTANT third.
+    fn default() -> Self {
+        use CombineSource::*;
+        CombineState {
+            rgb: CombineFunction::Modulate,
+            alpha: CombineFunction::Modulate,
+            rgb_sources: [Texture, Previous, Constant],
+            rgb_operands: [RgbOperand::SrcColor, RgbOperand::SrcColor, RgbOperand::SrcAlpha],
+            alpha_sources: [Texture, Previous, Constant],
+            alpha_operands: [AlphaOperand::SrcAlpha; 3],
+            rgb_scale: 1.0,
+            alpha_scale: 1.0,
+        }
+    }
+}
+
+/// TEXTURE_ENV_MODE.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum TexEnvMode {
+    /// GL_REPLACE.
+    Replace,
+    /// GL_MODULATE (GL's initial mode).
+    Modulate,
+    /// GL_DECAL.
+    Decal,
+    /// GL_BLEND, with TEXTURE_ENV_COLOR.
+    Blend,
+    /// GL_ADD.
+    Add,
+    /// GL_COMBINE.
+    Combine(CombineState),
+}
+
+/// The environment of one texture unit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct TexEnv {
+    /// The mode.
+    pub mode: TexEnvMode,
+    /// TEXTURE_ENV_COLOR.
+    pub color: [f32; 4],
+    /// TEXTURE_LOD_BIAS of the unit (EXT_texture_lod_bias).
+    pub lod_bias: f32,
+}
+
+impl Default for TexEnv {
+    fn default() -> Self {
+        TexEnv { mode: TexEnvMode::Modulate, color: [0.0; 4], lod_bias: 0.0 }
+    }
+}
+
+/// RGBA over the lanes of a stamp, channel-major.
+pub type StampColor = [Lanes; 4];
+
+/// What an environment reads: this unit's texel colour (`None` when the unit's texture is
+/// incomplete, which makes the unit pass `previous` through), the previous result, the primary
+/// colour, and every unit's texel colour for crossbar sources.
+#[derive(Clone, Copy, Debug)]
+pub struct EnvInputs<'a> {
+    /// This unit's filtered texel colour (Table 3.21 expanded) and the texture's base format.
+    pub texture: Option<(&'a StampColor, BaseFormat)>,
+    /// The previous unit's output (primary colour on unit 0).
+    pub previous: &'a StampColor,
+    /// The primary colour.
+    pub primary: &'a StampColor,
+    /// The texel colours of all units (`None` where disabled), for TEXTUREn sources.
+    pub units: &'a [Option<StampColor>],
+}
+
+#[inline(always)]
+fn lanes(f: impl Fn(usize) -> f32) -> Lanes {
+    std::array::from_fn(f)
+}
+
+/// Applies one unit's environment over a stamp.
+pub fn apply(env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
+    let Some((texel, base)) = inputs.texture else {
+        return *inputs.previous;
+    };
+    let p = inputs.previous;
+    let s = texel;
+    let c = env.color;
+    let sat = |x: f32| x.clamp(0.0, 1.0);
+    let rgb = |f: &dyn Fn(usize, usize) -> f32| -> [Lanes; 3] { std::array::from_fn(|ch| lanes(|l| f(ch, l))) };
+    let with_alpha = |rgb: [Lanes; 3], a: Lanes| -> StampColor { [rgb[0], rgb[1], rgb[2], a] };
+    let cp = |ch: usize, l: usize| p[ch][l];
+    let ap = |l: usize| p[3][l];
+    match env.mode {
+        TexEnvMode::Combine(combine) => apply_combine(&combine, env, inputs),
+        TexEnvMode::Replace => match base {
+            BaseFormat::Alpha => with_alpha(rgb(&cp), s[3]),
+            BaseFormat::Luminance | BaseFormat::Rgb => with_alpha(rgb(&|ch, l| s[ch][l]), p[3]),
+            _ => *s,
+        },
+        TexEnvMode::Modulate => {
+            let cv = |ch: usize, l: usize| if base == BaseFormat::Alpha { p[ch][l] } else { p[ch][l] * s[ch][l] };
+            let av =
+                if matches!(base, BaseFormat::Luminance | BaseFormat::Rgb) { p[3] } else { lanes(|l| ap(l) * s[3][l]) };
+            with_alpha(rgb(&cv), av)
+        }
+        TexEnvMode::Decal => match base {
+            BaseFormat::Rgb => with_alpha(rgb(&|ch, l| s[ch][l]), p[3]),
+            BaseFormat::Rgba => with_alpha(rgb(&|ch, l| p[ch][l] * (1.0 - s[3][l]) + s[ch][l] * s[3][l]), p[3]),
+            // Undefined in GL for other formats; pass the fragment through.
+            _ => *p,
+        },
+        TexEnvMode::Blend => {
+            let cv = |ch: usize, l: usize| {
+                if base == BaseFormat::Alpha {
+                    p[ch][l]
+                } else {
+                    p[ch][l] * (1.0 - s[ch][l]) + c[ch] * s[ch][l]
+                }
+            };
+            let av = match base {
+                BaseFormat::Luminance | BaseFormat::Rgb => p[3],
+                BaseFormat::Intensity => lanes(|l| ap(l) * (1.0 - s[3][l]) + c[3] * s[3][l]),
+                _ => lanes(|l| ap(l) * s[3][l]),
+            };
+            with_alpha(rgb(&cv), av)
+        }
+        TexEnvMode::Add => {
+            let cv = |ch: usize, l: usize| {
+                if base == BaseFormat::Alpha {
+                    p[ch][l]
+                } else {
+                    sat(p[ch][l] + s[ch][l])
+                }
+            };
+            let av = match base {
+                BaseFormat::Luminance | BaseFormat::Rgb => p[3],
+                BaseFormat::Intensity => lanes(|l| sat(ap(l) + s[3][l])),
+                _ => lanes(|l| ap(l) * s[3][l]),
+            };
+            with_alpha(rgb(&cv), av)
+        }
+    }
+}
+
+fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
+    let constant: StampColor = env.color.map(|c| [c; STAMP_LANES]);
+    let source = |src: CombineSource| -> Option<&StampColor> {
+        match src {
+            CombineSource::Texture => inputs.texture.map(|(t, _)| t),
+            CombineSource::TextureUnit(n) => inputs.units.get(n as usize).and_then(|u| u.as_ref()),
+            CombineSource::Constant => Some(&constant),
+            CombineSource::PrimaryColor => Some(inputs.primary),
+            CombineSource::Previous => Some(inputs.previous),
+        }
+    };
+    // A crossbar reference to a disabled unit is undefined in GL; softgpu reads (0, 0, 0, 0)...
+    // but ARB_texture_env_crossbar says the unit is then disabled: pass previous through.
+    let mut rgb_args = [[[0.0f32; STAMP_LANES]; 3]; 3];
+    for (k, (src, operand)) in combine.rgb_sources.iter().zip(combine.rgb_operands).enumerate() {
+        let Some(v) = source(*src) else {
+            return *inputs.previous;
+        };
+        for ch in 0..3 {
+            rgb_args[k][ch] = lanes(|l| match operand {
+                RgbOperand::SrcColor => v[ch][l],
+                RgbOperand::OneMinusSrcColor => 1.0 - v[ch][l],
+                RgbOperand::SrcAlpha => v[3][l],
+                RgbOperand::OneMinusSrcAlpha => 1.0 - v[3][l],
+            });
+        }
+    }
+    let mut alpha_args = [[0.0f32; STAMP_LANES]; 3];
+    for (k, (src, operand)) in combine.alpha_sources.iter().zip(combine.alpha_operands).enumerate() {
+        let Some(v) = source(*src) else {
+            return *inputs.previous;
+        };
+        alpha_args[k] = lanes(|l| match operand {
+            AlphaOperand::SrcAlpha => v[3][l],
+            AlphaOperand::OneMinusSrcAlpha => 1.0 - v[3][l],
+        });
+    }
+    let f = |function: CombineFunction, a0: f32, a1: f32, a2: f32| match function {
+        CombineFunction::Replace => a0,
+        CombineFunction::Modulate => a0 * a1,
+        CombineFunction::Add => a0 + a1,
+        CombineFunction::AddSigned => a0 + a1 - 0.5,
+        CombineFunction::Interpolate => a0 * a2 + a1 * (1.0 - a2),
+        CombineFunction::Subtract => a0 - a1,
+        // Dot products are computed below; as an alpha function they are invalid in GL.
+        CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => a0,
+    };
+    let sat = |x: f32| x.clamp(0.0, 1.0);
+    let mut out = [[0.0f32; STAMP_LANES]; 4];
+    match combine.rgb {
+        CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => {
+            let [a0, a1, _] = &rgb_args;
+            let dot = lanes(|l| {
+                4.0 * ((a0[0][l] - 0.5) * (a1[0][l] - 0.5)
+                    + (a0[1][l] - 0.5) * (a1[1][l] - 0.5)
+                    + (a0[2][l] - 0.5) * (a1[2][l] - 0.5))
+            });
+            let scaled = lanes(|l| sat(dot[l] * combine.rgb_scale));
+            out[..3].fill(scaled);
+            if combine.rgb == CombineFunction::Dot3Rgba {
+                out[3] = out[0];
+                return out;
+            }
+        }
+        function => {
+            for ch in 0..3 {
+                out[ch] = lanes(|l| {
+                    sat(f(function, rgb_args[0][ch][l], rgb_args[1][ch][l], rgb_args[2][ch][l]) * combine.rgb_scale)
+                });
+            }
+        }
+    }
+    out[3] =
+        lanes(|l| sat(f(combine.alpha, alpha_args[0][l], alpha_args[1][l], alpha_args[2][l]) * combine.alpha_scale));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn uniform(c: [f32; 4]) -> StampColor {
+        c.map(|v| [v; STAMP_LANES])
+    }
+
+    fn run(mode: TexEnvMode, base: BaseFormat, texel: [f32; 4], previous: [f32; 4]) -> [f32; 4] {
+        let t = uniform(texel);
+        let p = uniform(previous);
+        let env = TexEnv { mode, color: [0.25, 0.5, 0.75, 1.0], lod_bias: 0.0 };
+        let inputs = EnvInputs { texture: Some((&t, base)), previous: &p, primary: &p, units: &[] };
+        apply(&env, &inputs).map(|c| c[0])
+    }
+
+    #[test]
+    fn classic_modes_follow_tables_3_22_and_3_23() {
+        let p = [0.5, 0.5, 0.5, 0.5];
+        assert_eq!(run(TexEnvMode::Modulate, BaseFormat::Rgba, [1.0, 0.5, 0.0, 0.5], p), [0.5, 0.25, 0.0, 0.25]);
+        assert_eq!(run(TexEnvMode::Modulate, BaseFormat::Rgb, [1.0, 0.5, 0.0, 1.0], p), [0.5, 0.25, 0.0, 0.5]);
+        assert_eq!(run(TexEnvMode::Replace, BaseFormat::Alpha, [0.0, 0.0, 0.0, 0.25], p), [0.5, 0.5, 0.5, 0.25]);
+        assert_eq!(run(TexEnvMode::Decal, BaseFormat::Rgba, [1.0, 1.0, 1.0, 0.25], p), [0.625, 0.625, 0.625, 0.5]);
+        assert_eq!(run(TexEnvMode::Blend, BaseFormat::Luminance, [0.5, 0.5, 0.5, 1.0], p), [0.375, 0.5, 0.625, 0.5]);
+        assert_eq!(run(TexEnvMode::Add, BaseFormat::Intensity, [0.75; 4], p), [1.0, 1.0, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn dot3_uses_expanded_arguments_and_the_rgb_scale() {
+        let combine = CombineState {
+            rgb: CombineFunction::Dot3Rgba,
+            rgb_sources: [CombineSource::Texture, CombineSource::Previous, CombineSource::Constant],
+            ..Default::default()
+        };
+        // (1, 0.5, 0.5) · (1, 0.5, 0.5) expanded: 4 · (0.5 · 0.5) = 1.
+        let out = run(TexEnvMode::Combine(combine), BaseFormat::Rgb, [1.0, 0.5, 0.5, 1.0], [1.0, 0.5, 0.5, 0.0]);
+        assert_eq!(out, [1.0; 4]);
+        let half = CombineState { rgb_scale: 2.0, ..combine };
+        let out = run(TexEnvMode::Combine(half), BaseFormat::Rgb, [0.75, 0.5, 0.5, 1.0], [0.75, 0.5, 0.5, 0.0]);
+        assert_eq!(out, [0.5; 4]);
+    }
+}

@@ -1,0 +1,119 @@
+//! The fixed-function fragment stage with texturing (3.8, 3.9): each enabled texture unit samples
+//! its texture at its projected coordinates and applies its environment to the previous unit's
+//! result, in unit order; then the colour sum adds the secondary colour.
+
+use crate::fragment::{Lanes, STAMP_LANES};
+use crate::sampler::{is_complete, sample, LodSource, SampleRequest, SamplerState};
+use crate::texenv::{apply, EnvInputs, StampColor, TexEnv};
+use crate::texture::{BaseFormat, Texture};
+
+/// Texture units of the fixed-function pipeline (GL_MAX_TEXTURE_UNITS is at least 8).
+pub const MAX_TEXTURE_UNITS: usize = 8;
+/// The varying where unit 0's (s, t, r, q) starts; unit i's follows at 4·i. Varyings 0..4 are the
+/// front colour, 4..8 the back colour (two-sided lighting).
+pub const TEXCOORD_VARYINGS: usize = 8;
+
+/// One enabled texture unit: a texture, how it is sampled, and its environment.
+#[derive(Clone, Copy, Debug)]
+pub struct TextureUnit<'a> {
+    /// The bound texture (of its target; GL enables the highest-priority target per unit).
+    pub texture: &'a Texture,
+    /// The texture object's sampling state.
+    pub sampler: SamplerState,
+    /// TEXTURE_ENV state.
+    pub env: TexEnv,
+}
+
+/// Arithmetic of the environment chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum EnvPrecision {
+    /// f32 throughout.
+    #[default]
+    Float,
+    /// Each unit's result is rounded to 8-bit unsigned, as 2001 hardware did (banding visible).
+    Unorm8,
+}
+
+/// The fixed-function fragment stage: the units in order (`None`: disabled).
+#[derive(Clone, Debug, Default)]
+pub struct TextureStages<'a> {
+    /// Units 0.., at most [`MAX_TEXTURE_UNITS`].
+    pub units: Vec<Option<TextureUnit<'a>>>,
+    /// Combiner arithmetic.
+    pub precision: EnvPrecision,
+}
+
+impl TextureStages<'_> {
+    /// Varyings the stage reads: the colours and the coordinates of every unit.
+    pub fn varyings_read(&self) -> usize {
+        if self.units.is_empty() {
+            4
+        } else {
+            TEXCOORD_VARYINGS + 4 * self.units.len()
+        }
+    }
+}
+
+/// Runs the stage over a stamp: `varyings` as interpolated, `lanes` the covered lanes. Returns
+/// the fragment colour and adds each unit's texel reads to `fetches[unit]`.
+pub fn shade(stages: &TextureStages<'_>, varyings: &[Lanes], lanes: u16, fetches: &mut [u64]) -> StampColor {
+    let primary: StampColor = [varyings[0], varyings[1], varyings[2], varyings[3]];
+    let mut texels: [Option<StampColor>; MAX_TEXTURE_UNITS] = [None; MAX_TEXTURE_UNITS];
+    let mut bases = [BaseFormat::Rgba; MAX_TEXTURE_UNITS];
+    for (i, unit) in stages.units.iter().enumerate().take(MAX_TEXTURE_UNITS) {
+        let Some(unit) = unit else { continue };
+        if !is_complete(unit.texture, &unit.sampler) {
+            continue;
+        }
+        let v = TEXCOORD_VARYINGS + 4 * i;
+        let mut coords = [[0.0f32; STAMP_LANES]; 3];
+        for lane in 0..STAMP_LANES {
+            let q = varyings[v + 3][lane];
+            let inv_q = if q != 0.0 { 1.0 / q } else { 0.0 };
+            for k in 0..3 {
+                coords[k][lane] = varyings[v + k][lane] * inv_q;
+            }
+        }
+        if unit.texture.target() == crate::texture::TextureTarget::Cube {
+            // Cube maps ignore q (3.8.6): the direction is (s, t, r) as interpolated.
+            coords.copy_from_slice(&varyings[v..v + 3]);
+        }
+        let request =
+            SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: unit.env.lod_bias };
+        let mut n = 0;
+        texels[i] = Some(sample(unit.texture, &unit.sampler, &request, &mut n));
+        if let Some(f) = fetches.get_mut(i) {
+            *f += n;
+        }
+        bases[i] = match unit.texture.format().base() {
+            BaseFormat::Depth => match unit.sampler.depth_mode {
+                crate::sampler::DepthTextureMode::Luminance => BaseFormat::Luminance,
+                crate::sampler::DepthTextureMode::Intensity => BaseFormat::Intensity,
+                crate::sampler::DepthTextureMode::Alpha => BaseFormat::Alpha,
+            },
+            b => b,
+        };
+    }
+    let mut previous = primary;
+    for (i, unit) in stages.units.iter().enumerate().take(MAX_TEXTURE_UNITS) {
+        let Some(unit) = unit else { continue };
+        let inputs = EnvInputs {
+            texture: texels[i].as_ref().map(|t| (t, bases[i])),
+            previous: &previous,
+            primary: &primary,
+            units: &texels[..stages.units.len().min(MAX_TEXTURE_UNITS)],
+        };
+        let mut result = apply(&unit.env, &inputs);
+        if stages.precision == EnvPrecision::Unorm8 {
+            for channel in &mut result {
+                for v in channel.iter_mut() {
+                    *v = crate::color::unorm8_from_f32(*v) as f32 / 255.0;
+                }
+            }
+        }
+        previous = result;
+    }
+    previous
+}
