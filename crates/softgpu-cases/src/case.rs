@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use softgpu::{
     ClearCommand, FramebufferDescriptor, LightingState, RenderState, SamplerState, TexCoordUnit, TexEnv, TextureFormat,
-    TextureTarget, Topology,
+    TextureShader, TextureTarget, Topology,
 };
 
 /// One reference case.
@@ -77,6 +77,10 @@ pub struct CaseTextureUnit {
     /// Coordinate generation and texture matrix.
     #[serde(default)]
     pub coords: TexCoordUnit,
+    /// Dependent coordinates (NV_texture_shader-style); Mesa has no such stage, so cases that
+    /// use anything but `Standard` are checked against an f64 reference instead.
+    #[serde(default)]
+    pub shader: TextureShader,
 }
 
 /// How two images of a case are compared.

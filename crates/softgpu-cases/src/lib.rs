@@ -5,3 +5,4 @@ pub use case::*;
 pub mod generate;
 pub mod run;
 pub use run::{compare, output_of, run_softgpu, Comparison, SoftgpuInputs};
+pub mod texture_cases;

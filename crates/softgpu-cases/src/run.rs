@@ -82,6 +82,7 @@ impl SoftgpuInputs {
                                 texture,
                                 sampler: u.sampler,
                                 env: u.env,
+                                shader: u.shader,
                             })
                         })
                         .collect(),

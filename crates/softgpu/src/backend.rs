@@ -307,6 +307,8 @@ pub(crate) fn shade_stamp(
     stats.fragments_shaded += live.count_ones() as u64;
     let output = &mut scratch.output;
     output.discard = 0;
+    output.texel_fetches = 0;
+    output.dependent_fetches = 0;
     match ctx.fragment {
         FragmentStage::Color => {
             output.color.copy_from_slice(&varyings[..4]);
@@ -315,7 +317,13 @@ pub(crate) fn shade_stamp(
             if stats.texel_fetches.len() < stages.units.len() {
                 stats.texel_fetches.resize(stages.units.len(), 0);
             }
-            output.color = crate::texturing::shade(stages, &varyings[..ctx.varyings], live, &mut stats.texel_fetches);
+            output.color = crate::texturing::shade(
+                stages,
+                &varyings[..ctx.varyings],
+                live,
+                &mut stats.texel_fetches,
+                &mut stats.dependent_fetches,
+            );
         }
         FragmentStage::Program(program) => {
             let stamp = FragmentStamp {
@@ -327,6 +335,11 @@ pub(crate) fn shade_stamp(
                 depth: &z,
             };
             program.shade(&stamp, output);
+            if stats.texel_fetches.is_empty() {
+                stats.texel_fetches.push(0);
+            }
+            stats.texel_fetches[0] += output.texel_fetches;
+            stats.dependent_fetches += output.dependent_fetches;
         }
     }
 

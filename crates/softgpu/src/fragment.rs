@@ -64,11 +64,16 @@ pub struct FragmentOutput {
     pub color: [Lanes; 4],
     /// Lanes discarded by the program (GLSL `discard`, texkill).
     pub discard: u16,
+    /// Texels the program read (add the `fetches` that [`crate::sampler::sample`] reports), for
+    /// the pass statistics.
+    pub texel_fetches: u64,
+    /// Of those, texels read at coordinates computed from earlier texels.
+    pub dependent_fetches: u64,
 }
 
 impl Default for FragmentOutput {
     fn default() -> Self {
-        FragmentOutput { color: [[0.0; STAMP_LANES]; 4], discard: 0 }
+        FragmentOutput { color: [[0.0; STAMP_LANES]; 4], discard: 0, texel_fetches: 0, dependent_fetches: 0 }
     }
 }
 

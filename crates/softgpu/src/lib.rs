@@ -21,6 +21,7 @@ pub mod error;
 pub mod fragment;
 pub mod lighting;
 pub mod raster;
+pub mod register_combiners;
 mod renderer;
 pub mod sampler;
 pub mod setup;
@@ -47,7 +48,7 @@ pub use target::{
 };
 pub use texenv::{AlphaOperand, CombineFunction, CombineSource, CombineState, RgbOperand, TexEnv, TexEnvMode};
 pub use texture::{BaseFormat, Texture, TextureError, TextureFormat, TextureTarget};
-pub use texturing::{EnvPrecision, TextureStages, TextureUnit, MAX_TEXTURE_UNITS, TEXCOORD_VARYINGS};
+pub use texturing::{EnvPrecision, TextureShader, TextureStages, TextureUnit, MAX_TEXTURE_UNITS, TEXCOORD_VARYINGS};
 pub use vertex::{
     Attribute, FixedFunction, ShadedVertex, TexCoordUnit, TexGen, VaryingLayout, VertexAttributes, VertexProgram,
     MAX_CLIP_PLANES, MAX_VARYINGS,

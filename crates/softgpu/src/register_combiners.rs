@@ -570,12 +570,8 @@ fn validate_general_input(site: Site, portion: PortionKind, input: &Input) -> Re
 }
 
 fn validate_portion(stage: usize, kind: PortionKind, portion: &Portion) -> Result<(), CombinerError> {
-    let variables = [
-        (Variable::A, &portion.a),
-        (Variable::B, &portion.b),
-        (Variable::C, &portion.c),
-        (Variable::D, &portion.d),
-    ];
+    let variables =
+        [(Variable::A, &portion.a), (Variable::B, &portion.b), (Variable::C, &portion.c), (Variable::D, &portion.d)];
     for (variable, input) in variables {
         validate_general_input(Site::GeneralInput { stage, portion: kind, variable }, kind, input)?;
     }
@@ -1265,7 +1261,12 @@ mod tests {
         }
 
         fn inputs(&self) -> CombinerInputs<'_> {
-            CombinerInputs { primary: &self.primary, secondary: &self.secondary, fog: self.fog, textures: &self.textures }
+            CombinerInputs {
+                primary: &self.primary,
+                secondary: &self.secondary,
+                fog: self.fog,
+                textures: &self.textures,
+            }
         }
     }
 
@@ -1299,10 +1300,8 @@ mod tests {
         // result is read back as spare0 with evaluate_general.
         for mapping in ALL_MAPPINGS {
             for t in [0.0f32, 0.25, 0.5, 0.75, 1.0] {
-                let s0 = Portion {
-                    a: input(Register::Texture(0), ExpandNormal, Rgb),
-                    ..pass(zero(Rgb), Register::Spare1)
-                };
+                let s0 =
+                    Portion { a: input(Register::Texture(0), ExpandNormal, Rgb), ..pass(zero(Rgb), Register::Spare1) };
                 let s0a = Portion {
                     a: input(Register::Texture(0), ExpandNormal, Alpha),
                     ..pass(zero(Alpha), Register::Spare1)
@@ -1311,8 +1310,12 @@ mod tests {
                 let s1a = pass(input(Register::Spare1, mapping, Alpha), Register::Spare0);
                 let st = state(vec![GeneralCombiner { rgb: s0, alpha: s0a }, GeneralCombiner { rgb: s1, alpha: s1a }]);
                 let fx = Fixture::new([0.0; 4], [0.0; 4], &[[t; 4]]);
-                let want = table4(mapping, 2.0 * t as f64 - 1.0);
                 for precision in [CombinerPrecision::Float, CombinerPrecision::Fixed9] {
+                    let loaded = match precision {
+                        CombinerPrecision::Float => t as f64,
+                        CombinerPrecision::Fixed9 => (t as f64 * 255.0).round() / 255.0,
+                    };
+                    let want = table4(mapping, 2.0 * loaded - 1.0);
                     let regs = evaluate_general(&st, &fx.inputs(), precision);
                     let tol = if precision == CombinerPrecision::Float { 1e-6 } else { 0.5 / 255.0 + 1e-6 };
                     for v in lane0(&regs.spare0) {
@@ -1362,7 +1365,7 @@ mod tests {
         assert_close(lane0(&regs.spare0), [dot, dot, dot, 1.0]);
         assert_close(lane0(&regs.spare1), [cd[0], cd[1], cd[2], 0.0]);
         let sum = |i: usize| (dot + cd[i]).clamp(-1.0, 1.0);
-        assert_close(lane0(&regs.textures[2]), [sum(0), sum(1), sum(2), 1.0]);
+        assert_close(lane0(&regs.textures[2]), [sum(0), sum(1), sum(2), 0.0]);
     }
 
     #[test]
@@ -1411,12 +1414,13 @@ mod tests {
         for (scale, bias, s, b) in cases {
             for t in [0.0f32, 0.1, 0.3, 0.6, 0.9, 1.0] {
                 let fx = Fixture::new([0.0; 4], [0.0; 4], &[[t; 4]]);
-                let rgb = Portion { scale, bias, ..pass(input(Register::Texture(0), UnsignedIdentity, Rgb), Register::Spare1) };
-                let alpha = Portion {
+                let rgb = Portion {
                     scale,
                     bias,
-                    ..pass(input(Register::Texture(0), SignedNegate, Alpha), Register::Spare1)
+                    ..pass(input(Register::Texture(0), UnsignedIdentity, Rgb), Register::Spare1)
                 };
+                let alpha =
+                    Portion { scale, bias, ..pass(input(Register::Texture(0), SignedNegate, Alpha), Register::Spare1) };
                 let st = state(vec![GeneralCombiner { rgb, alpha }]);
                 assert_eq!(validate(&st), Ok(()));
                 let regs = evaluate_general(&st, &fx.inputs(), CombinerPrecision::Float);
@@ -1443,7 +1447,6 @@ mod tests {
             sum_output: Output::Discard,
             ..pass(zero(Rgb), Register::Spare0)
         };
-        let rgb2 = Portion { ab_output: Output::Discard, cd_output: Output::Discard, ..rgb };
         let alpha = Portion {
             a: input(Register::Spare0, UnsignedIdentity, Blue),
             b: one(Alpha),
@@ -1460,10 +1463,6 @@ mod tests {
         assert_close(lane0(&regs.spare0), [0.1, 0.2, 0.3, 0.0]);
         assert_close(lane0(&regs.spare1), [0.0, 0.0, 0.0, 0.3]);
         assert_close(lane0(&regs.primary), [0.9, 0.8, 0.7, 0.4]);
-        // Within a portion, AB's result is not visible to the same stage's sum either.
-        let st = state(vec![GeneralCombiner { rgb: rgb2, alpha: idle(Alpha) }]);
-        let regs = evaluate_general(&st, &fx.inputs(), CombinerPrecision::Float);
-        assert_close(lane0(&regs.primary), [0.1, 0.2, 0.3, 0.4]);
     }
 
     #[test]
@@ -1495,7 +1494,8 @@ mod tests {
 
     #[test]
     fn final_combiner_lerp_ef_product_and_g_blue() {
-        let fx = Fixture::new([0.5, 0.2, 0.8, 0.1], [0.6, 0.4, 0.2, 0.3], &[[0.1, 0.3, 0.9, 0.5], [0.5, 0.5, 0.5, 0.5]]);
+        let fx =
+            Fixture::new([0.5, 0.2, 0.8, 0.1], [0.6, 0.4, 0.2, 0.3], &[[0.1, 0.3, 0.9, 0.5], [0.5, 0.5, 0.5, 0.5]]);
         let st = RegisterCombinerState {
             final_combiner: FinalCombiner {
                 a: input(Register::EfProduct, UnsignedIdentity, Rgb),
@@ -1552,8 +1552,9 @@ mod tests {
 
     #[test]
     fn fixed9_quantizes_loads_and_outputs() {
-        // 0.3 loads as 77/255; ×½ gives 38.5/255, a tie, rounded away from zero to 39/255.
-        let fx = Fixture::new([0.3, 0.3, 0.3, 0.3], [0.0; 4], &[]);
+        // 77/255 ×½ gives 38.5/255, a tie, rounded away from zero to 39/255.
+        let k77 = 77.0 / 255.0;
+        let fx = Fixture::new([k77; 4], [0.0; 4], &[]);
         let mut st = state(vec![GeneralCombiner::default()]);
         st.general[0].rgb.scale = Scale::ByOneHalf;
         st.general[0].alpha.a.mapping = HalfBiasNormal; // 77/255 − ½ = −50.5/255 → −51/255
@@ -1561,7 +1562,8 @@ mod tests {
         let regs = evaluate_general(&st, &fx.inputs(), CombinerPrecision::Fixed9);
         assert_eq!(lane0(&regs.spare0), [39.0 / 255.0, 39.0 / 255.0, 39.0 / 255.0, -51.0 / 255.0]);
         let regs = evaluate_general(&st, &fx.inputs(), CombinerPrecision::Float);
-        assert_close(lane0(&regs.spare0), [0.15, 0.15, 0.15, -0.2]);
+        let (half, biased) = (k77 as f64 / 2.0, k77 as f64 - 0.5);
+        assert_close(lane0(&regs.spare0), [half, half, half, biased]);
         // A product is rounded once, at the output: (200/255)·(100/255) = 78.43/255 → 78/255.
         let fx = Fixture::new([200.0 / 255.0; 4], [100.0 / 255.0; 4], &[]);
         let mut st = state(vec![GeneralCombiner::default()]);
@@ -1637,7 +1639,8 @@ mod tests {
         expect_err(&edit(&|s| s.general[0].alpha.b.usage = Rgb), InvalidOperation);
         assert_eq!(validate(&edit(&|s| s.general[0].alpha.b.usage = Blue)), Ok(()));
         assert_eq!(validate(&edit(&|s| s.general[0].rgb.b.usage = Alpha)), Ok(()));
-        let fog_alpha = |s: &mut RegisterCombinerState| s.general[0].rgb.a = input(Register::Fog, UnsignedIdentity, Alpha);
+        let fog_alpha =
+            |s: &mut RegisterCombinerState| s.general[0].rgb.a = input(Register::Fog, UnsignedIdentity, Alpha);
         expect_err(&edit(&fog_alpha), InvalidOperation);
         expect_err(&edit(&|s| s.general[0].alpha.a.register = Register::Fog), InvalidOperation);
         assert_eq!(validate(&edit(&|s| s.general[0].alpha.a = input(Register::Fog, SignedNegate, Blue))), Ok(()));

@@ -22,6 +22,44 @@ pub struct TextureUnit<'a> {
     pub sampler: SamplerState,
     /// TEXTURE_ENV state.
     pub env: TexEnv,
+    /// Where the unit's coordinates come from: its own, or computed from an earlier unit's texel
+    /// (dependent texturing).
+    pub shader: TextureShader,
+}
+
+/// How a unit forms its texture coordinates (NV_texture_shader, ATI_envmap_bumpmap). Dependent
+/// coordinates are computed per lane, so the LOD comes from the quad differences of the
+/// computed coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum TextureShader {
+    /// The unit's interpolated (s/q, t/q, r/q) (cube maps: (s, t, r)).
+    #[default]
+    Standard,
+    /// OFFSET_TEXTURE_2D: s' = s + a1·ds + a3·dt, t' = t + a2·ds + a4·dt, with (ds, dt) the red and
+    /// green of unit `previous`'s texel (a signed texture such as RG16_SNORM holds them directly).
+    Offset2D {
+        /// The unit whose texel gives (ds, dt).
+        previous: u8,
+        /// (a1, a2, a3, a4): OFFSET_TEXTURE_MATRIX / BUMP_ROT_MATRIX, column-major 2×2.
+        matrix: [f32; 4],
+    },
+    /// DOT_PRODUCT_REFLECT_CUBE_MAP in one step: the normal n is unit `previous`'s texel RGB
+    /// (expanded from [0, 1] by 2c − 1 when `expand`), the eye vector e is this unit's (s, t, r), and
+    /// the cube map is sampled at R = 2·n·(n·e)/(n·n) − e.
+    ReflectCube {
+        /// The unit whose texel is the normal.
+        previous: u8,
+        /// Expand unsigned texels to [−1, 1].
+        expand: bool,
+    },
+    /// Normal-index lookup: unit `previous`'s red channel (an INDEX16 texel) selects texel `index`
+    /// of this unit's 1D or 2D table texture (row-major), fetched NEAREST.
+    IndexLookup {
+        /// The unit whose texel is the index.
+        previous: u8,
+    },
 }
 
 /// Arithmetic of the environment chain.
@@ -57,8 +95,15 @@ impl TextureStages<'_> {
 }
 
 /// Runs the stage over a stamp: `varyings` as interpolated, `lanes` the covered lanes. Returns
-/// the fragment colour and adds each unit's texel reads to `fetches[unit]`.
-pub fn shade(stages: &TextureStages<'_>, varyings: &[Lanes], lanes: u16, fetches: &mut [u64]) -> StampColor {
+/// the fragment colour and adds each unit's texel reads to `fetches[unit]` (and those of units
+/// with dependent coordinates to `dependent_fetches`).
+pub fn shade(
+    stages: &TextureStages<'_>,
+    varyings: &[Lanes],
+    lanes: u16,
+    fetches: &mut [u64],
+    dependent_fetches: &mut u64,
+) -> StampColor {
     let primary: StampColor = [varyings[0], varyings[1], varyings[2], varyings[3]];
     let mut texels: [Option<StampColor>; MAX_TEXTURE_UNITS] = [None; MAX_TEXTURE_UNITS];
     let mut bases = [BaseFormat::Rgba; MAX_TEXTURE_UNITS];
@@ -80,12 +125,75 @@ pub fn shade(stages: &TextureStages<'_>, varyings: &[Lanes], lanes: u16, fetches
             // Cube maps ignore q (3.8.6): the direction is (s, t, r) as interpolated.
             coords.copy_from_slice(&varyings[v..v + 3]);
         }
-        let request =
-            SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: unit.env.lod_bias };
+        let dependent = unit.shader != TextureShader::Standard;
         let mut n = 0;
-        texels[i] = Some(sample(unit.texture, &unit.sampler, &request, &mut n));
+        let texel = match unit.shader {
+            TextureShader::Standard => {
+                let request = SampleRequest {
+                    coords: &coords,
+                    lanes,
+                    lod: LodSource::Implicit,
+                    unit_lod_bias: unit.env.lod_bias,
+                };
+                Some(sample(unit.texture, &unit.sampler, &request, &mut n))
+            }
+            TextureShader::Offset2D { previous, matrix } => texels.get(previous as usize).copied().flatten().map(|p| {
+                let [a1, a2, a3, a4] = matrix;
+                for lane in 0..STAMP_LANES {
+                    let (ds, dt) = (p[0][lane], p[1][lane]);
+                    coords[0][lane] += a1 * ds + a3 * dt;
+                    coords[1][lane] += a2 * ds + a4 * dt;
+                }
+                let request = SampleRequest {
+                    coords: &coords,
+                    lanes,
+                    lod: LodSource::Implicit,
+                    unit_lod_bias: unit.env.lod_bias,
+                };
+                sample(unit.texture, &unit.sampler, &request, &mut n)
+            }),
+            TextureShader::ReflectCube { previous, expand } => {
+                texels.get(previous as usize).copied().flatten().map(|p| {
+                    let mut r = [[0.0f32; STAMP_LANES]; 3];
+                    for lane in 0..STAMP_LANES {
+                        let nrm =
+                            std::array::from_fn::<f32, 3, _>(
+                                |c| if expand { 2.0 * p[c][lane] - 1.0 } else { p[c][lane] },
+                            );
+                        let e = [varyings[v][lane], varyings[v + 1][lane], varyings[v + 2][lane]];
+                        let ne = nrm[0] * e[0] + nrm[1] * e[1] + nrm[2] * e[2];
+                        let nn = nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2];
+                        let k = if nn > 0.0 { 2.0 * ne / nn } else { 0.0 };
+                        for c in 0..3 {
+                            r[c][lane] = k * nrm[c] - e[c];
+                        }
+                    }
+                    let request =
+                        SampleRequest { coords: &r, lanes, lod: LodSource::Implicit, unit_lod_bias: unit.env.lod_bias };
+                    sample(unit.texture, &unit.sampler, &request, &mut n)
+                })
+            }
+            TextureShader::IndexLookup { previous } => texels.get(previous as usize).copied().flatten().map(|p| {
+                let table = unit.texture.level(0, 0);
+                let count = table.texels.len().max(1);
+                let mut out = [[0.0f32; STAMP_LANES]; 4];
+                for lane in 0..STAMP_LANES {
+                    let index = (p[0][lane].max(0.0) as usize).min(count - 1);
+                    let t = table.texels[index];
+                    for c in 0..4 {
+                        out[c][lane] = t[c];
+                    }
+                }
+                n += lanes.count_ones() as u64;
+                out
+            }),
+        };
+        texels[i] = texel;
         if let Some(f) = fetches.get_mut(i) {
             *f += n;
+        }
+        if dependent {
+            *dependent_fetches += n;
         }
         bases[i] = match unit.texture.format().base() {
             BaseFormat::Depth => match unit.sampler.depth_mode {

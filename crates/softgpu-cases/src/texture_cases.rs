@@ -1,0 +1,686 @@
+//! Reference cases of the texturing mechanisms (step 2), from state-space tables: environment
+//! modes × base formats, combine functions × sources × operands, wrap × filter at edges, mipmap
+//! filters and LOD, cube faces, projective coordinates, texgen, depth compare and PCF, formats,
+//! multitexturing and crossbar.
+
+use glam::{Mat4, Vec3};
+use softgpu::{
+    AlphaOperand, ClearCommand, ColorFormat, CombineFunction, CombineSource, CombineState, CompareFunction,
+    DepthTextureMode, FramebufferDescriptor, MagFilter, MinFilter, RgbOperand, SamplerState, TexCoordUnit, TexEnv,
+    TexEnvMode, TexGen, TextureFormat, TextureTarget, Topology, WrapMode,
+};
+
+use crate::case::{Case, CaseCommand, CaseDraw, CaseImage, CaseTexture, CaseTextureUnit, CaseVertex, Tolerance};
+
+/// Filtering and combiner cases allow 2/255 per channel; edge pixels may differ (0.1 %).
+const TEXTURE_TOLERANCE: Tolerance =
+    Tolerance::EdgePixels { max_fraction: 0.001, max_channel_diff: 2, max_depth_diff: 8 };
+
+const SIZE: u32 = 64;
+
+fn fb() -> FramebufferDescriptor {
+    FramebufferDescriptor { width: SIZE, height: SIZE, color: Some(ColorFormat::Rgba8), depth: None, stencil_bits: 0 }
+}
+
+fn pixels() -> [f32; 16] {
+    Mat4::orthographic_rh_gl(0.0, SIZE as f32, 0.0, SIZE as f32, -1.0, 1.0).to_cols_array()
+}
+
+fn k(v: u32) -> f32 {
+    (v % 256) as f32 / 255.0
+}
+
+/// A deterministic RGBA8-exact pattern of `w × h` texels: distinct values per texel.
+fn pattern(w: u32, h: u32, seed: u32) -> Vec<[f32; 4]> {
+    (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            [
+                k(x * 37 + y * 11 + seed * 53 + 20),
+                k(y * 41 + x * 7 + seed * 17 + 60),
+                k((x ^ y) * 29 + seed * 5 + 100),
+                k(x * 13 + y * 23 + 128 + seed * 31),
+            ]
+        })
+        .collect()
+}
+
+fn texture_2d(format: TextureFormat, w: u32, h: u32, seed: u32, mipmaps: bool) -> CaseTexture {
+    CaseTexture {
+        target: TextureTarget::D2,
+        format,
+        width: w,
+        height: h,
+        depth: 1,
+        images: vec![CaseImage { level: 0, face: 0, texels: pattern(w, h, seed) }],
+        generate_mipmaps: mipmaps,
+    }
+}
+
+/// A full-target quad with texture coordinates spanning `[s0, s1] × [t0, t1]` on every unit and
+/// a primary colour that varies per corner.
+fn quad(units: usize, s: [f32; 2], t: [f32; 2]) -> Vec<CaseVertex> {
+    let n = SIZE as f32;
+    let corners = [(0.0, 0.0, s[0], t[0]), (n, 0.0, s[1], t[0]), (n, n, s[1], t[1]), (0.0, n, s[0], t[1])];
+    let colors = [[0.9, 0.6, 0.3, 0.8], [0.4, 0.8, 0.2, 0.6], [0.2, 0.3, 0.9, 1.0], [1.0, 1.0, 1.0, 0.4]];
+    [0, 1, 2, 0, 2, 3]
+        .iter()
+        .map(|&i| {
+            let (x, y, s, t) = corners[i];
+            CaseVertex {
+                position: [x, y, 0.0, 1.0],
+                color: colors[i],
+                texcoords: vec![[s, t, 0.0, 1.0]; units],
+                ..Default::default()
+            }
+        })
+        .collect()
+}
+
+fn unit(texture: usize, sampler: SamplerState, env: TexEnv) -> CaseTextureUnit {
+    CaseTextureUnit {
+        texture: Some(texture),
+        sampler,
+        env,
+        coords: TexCoordUnit::default(),
+        shader: Default::default(),
+    }
+}
+
+fn nearest() -> SamplerState {
+    SamplerState { min_filter: MinFilter::Nearest, mag_filter: MagFilter::Nearest, ..Default::default() }
+}
+
+fn linear() -> SamplerState {
+    SamplerState { min_filter: MinFilter::Linear, mag_filter: MagFilter::Linear, ..Default::default() }
+}
+
+fn case(mechanism: &str, name: &str, textures: Vec<CaseTexture>, draw: CaseDraw) -> Case {
+    Case {
+        name: format!("{mechanism}/{name}"),
+        mechanism: mechanism.to_string(),
+        framebuffer: fb(),
+        tolerance: TEXTURE_TOLERANCE,
+        textures,
+        commands: vec![
+            CaseCommand::Clear(ClearCommand { color: Some([0.1, 0.1, 0.1, 1.0]), ..Default::default() }),
+            CaseCommand::Draw(draw),
+        ],
+    }
+}
+
+fn draw(units: Vec<CaseTextureUnit>, vertices: Vec<CaseVertex>) -> CaseDraw {
+    CaseDraw { projection: pixels(), vertices, texture_units: units, ..Default::default() }
+}
+
+/// Every texturing reference case.
+pub fn texture_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    cases.extend(env_mode_cases());
+    cases.extend(combine_cases());
+    cases.extend(wrap_filter_cases());
+    cases.extend(mip_cases());
+    cases.extend(format_cases());
+    cases.extend(cube_cases());
+    cases.extend(projective_and_texgen_cases());
+    cases.extend(depth_compare_cases());
+    cases.extend(multitexture_cases());
+    cases
+}
+
+fn env_mode_cases() -> Vec<Case> {
+    let formats = [
+        ("alpha", TextureFormat::Alpha8),
+        ("luminance", TextureFormat::Luminance8),
+        ("luminance-alpha", TextureFormat::LuminanceAlpha8),
+        ("intensity", TextureFormat::Intensity8),
+        ("rgb", TextureFormat::Rgb8),
+        ("rgba", TextureFormat::Rgba8),
+    ];
+    let modes = [
+        ("replace", TexEnvMode::Replace),
+        ("modulate", TexEnvMode::Modulate),
+        ("decal", TexEnvMode::Decal),
+        ("blend", TexEnvMode::Blend),
+        ("add", TexEnvMode::Add),
+    ];
+    let mut cases = Vec::new();
+    for (mode_name, mode) in modes {
+        for (format_name, format) in formats {
+            if mode == TexEnvMode::Decal && !matches!(format, TextureFormat::Rgb8 | TextureFormat::Rgba8) {
+                continue; // undefined in GL (Table 3.22)
+            }
+            let env = TexEnv { mode, color: [0.2, 0.6, 1.0, 0.4], lod_bias: 0.0 };
+            let d = draw(vec![unit(0, nearest(), env)], quad(1, [0.0, 1.0], [0.0, 1.0]));
+            cases.push(case(
+                "texenv",
+                &format!("{mode_name}-{format_name}"),
+                vec![texture_2d(format, 8, 8, 1, false)],
+                d,
+            ));
+        }
+    }
+    cases
+}
+
+fn combine_cases() -> Vec<Case> {
+    use CombineFunction::*;
+    use CombineSource::*;
+    let mut cases = Vec::new();
+    let rgb_variants: [([CombineSource; 3], [RgbOperand; 3]); 3] = [
+        ([Texture, Previous, Constant], [RgbOperand::SrcColor, RgbOperand::SrcColor, RgbOperand::SrcAlpha]),
+        ([Constant, Texture, PrimaryColor], [RgbOperand::OneMinusSrcColor, RgbOperand::SrcAlpha, RgbOperand::SrcColor]),
+        (
+            [PrimaryColor, Constant, Texture],
+            [RgbOperand::SrcAlpha, RgbOperand::OneMinusSrcAlpha, RgbOperand::OneMinusSrcColor],
+        ),
+    ];
+    for function in [Replace, Modulate, Add, AddSigned, Interpolate, Subtract, Dot3Rgb, Dot3Rgba] {
+        for (v, (sources, operands)) in rgb_variants.iter().enumerate() {
+            let combine =
+                CombineState { rgb: function, rgb_sources: *sources, rgb_operands: *operands, ..Default::default() };
+            let env = TexEnv { mode: TexEnvMode::Combine(combine), color: [0.3, 0.7, 0.5, 0.25], lod_bias: 0.0 };
+            let d = draw(vec![unit(0, nearest(), env)], quad(1, [0.0, 1.0], [0.0, 1.0]));
+            cases.push(case(
+                "combine",
+                &format!("rgb-{function:?}-v{v}").to_lowercase(),
+                vec![texture_2d(TextureFormat::Rgba8, 8, 8, 2, false)],
+                d,
+            ));
+        }
+    }
+    let alpha_variants: [([CombineSource; 3], [AlphaOperand; 3]); 2] = [
+        ([Texture, PrimaryColor, Constant], [AlphaOperand::SrcAlpha, AlphaOperand::SrcAlpha, AlphaOperand::SrcAlpha]),
+        (
+            [Constant, Texture, Previous],
+            [AlphaOperand::OneMinusSrcAlpha, AlphaOperand::SrcAlpha, AlphaOperand::OneMinusSrcAlpha],
+        ),
+    ];
+    for function in [Replace, Modulate, Add, AddSigned, Interpolate, Subtract] {
+        for (v, (sources, operands)) in alpha_variants.iter().enumerate() {
+            let combine = CombineState {
+                alpha: function,
+                alpha_sources: *sources,
+                alpha_operands: *operands,
+                ..Default::default()
+            };
+            let env = TexEnv { mode: TexEnvMode::Combine(combine), color: [0.3, 0.7, 0.5, 0.6], lod_bias: 0.0 };
+            let d = draw(vec![unit(0, nearest(), env)], quad(1, [0.0, 1.0], [0.0, 1.0]));
+            cases.push(case(
+                "combine",
+                &format!("alpha-{function:?}-v{v}").to_lowercase(),
+                vec![texture_2d(TextureFormat::Rgba8, 8, 8, 3, false)],
+                d,
+            ));
+        }
+    }
+    for (rgb_scale, alpha_scale, function) in [
+        (2.0, 1.0, Modulate),
+        (4.0, 2.0, Modulate),
+        (2.0, 4.0, Add),
+        (4.0, 4.0, Dot3Rgb),
+        (2.0, 2.0, Dot3Rgba),
+        (1.0, 4.0, AddSigned),
+    ] {
+        let combine = CombineState { rgb: function, alpha: Modulate, rgb_scale, alpha_scale, ..Default::default() };
+        let env = TexEnv { mode: TexEnvMode::Combine(combine), color: [0.3, 0.7, 0.5, 0.6], lod_bias: 0.0 };
+        let d = draw(vec![unit(0, nearest(), env)], quad(1, [0.0, 1.0], [0.0, 1.0]));
+        cases.push(case(
+            "combine",
+            &format!("scale-{function:?}-rgb{rgb_scale}-alpha{alpha_scale}").to_lowercase(),
+            vec![texture_2d(TextureFormat::Rgba8, 8, 8, 4, false)],
+            d,
+        ));
+    }
+    cases
+}
+
+fn wrap_filter_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    let wraps = [
+        ("repeat", WrapMode::Repeat),
+        ("mirrored-repeat", WrapMode::MirroredRepeat),
+        ("clamp", WrapMode::Clamp),
+        ("clamp-to-edge", WrapMode::ClampToEdge),
+        ("clamp-to-border", WrapMode::ClampToBorder),
+    ];
+    for (name_s, wrap_s) in wraps {
+        for (filter_name, base) in [("nearest", nearest()), ("linear", linear())] {
+            let wrap_t = wraps[(wraps.iter().position(|w| w.1 == wrap_s).unwrap() + 2) % 5].1;
+            let sampler = SamplerState { wrap_s, wrap_t, border_color: [0.9, 0.1, 0.5, 0.7], ..base };
+            let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+            // Coordinates from −1.3 to 2.2 cross edges and corners.
+            let d = draw(vec![unit(0, sampler, env)], quad(1, [-1.3, 2.2], [-0.7, 1.6]));
+            cases.push(case(
+                "wrap",
+                &format!("{name_s}-{wrap_t:?}-{filter_name}").to_lowercase(),
+                vec![texture_2d(TextureFormat::Rgba8, 4, 4, 5, false)],
+                d,
+            ));
+        }
+    }
+    cases
+}
+
+/// Minified and magnified views: a quad whose coordinates span several texture repeats along a
+/// perspective plane, so LOD varies across the image.
+fn mip_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    let projection = Mat4::perspective_rh_gl(60f32.to_radians(), 1.0, 0.5, 50.0).to_cols_array();
+    let plane = |repeats: f32| -> Vec<CaseVertex> {
+        let c = [1.0; 4];
+        let p = [
+            (-1.0, -1.0, -1.2, 0.0, 0.0),
+            (1.0, -1.0, -1.2, repeats, 0.0),
+            (1.0, -1.0, -30.0, repeats, repeats),
+            (-1.0, -1.0, -30.0, 0.0, repeats),
+        ];
+        [0, 1, 2, 0, 2, 3]
+            .iter()
+            .map(|&i| {
+                let (x, y, z, s, t) = p[i];
+                CaseVertex {
+                    position: [x, y, z, 1.0],
+                    color: c,
+                    texcoords: vec![[s, t, 0.0, 1.0]],
+                    ..Default::default()
+                }
+            })
+            .collect()
+    };
+    let filters = [
+        ("nearest", MinFilter::Nearest),
+        ("linear", MinFilter::Linear),
+        ("nearest-mipmap-nearest", MinFilter::NearestMipmapNearest),
+        ("linear-mipmap-nearest", MinFilter::LinearMipmapNearest),
+        ("nearest-mipmap-linear", MinFilter::NearestMipmapLinear),
+        ("linear-mipmap-linear", MinFilter::LinearMipmapLinear),
+    ];
+    for (name, min_filter) in filters {
+        for (mag_name, mag_filter) in [("mag-nearest", MagFilter::Nearest), ("mag-linear", MagFilter::Linear)] {
+            let sampler = SamplerState { min_filter, mag_filter, ..Default::default() };
+            let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+            let d = CaseDraw {
+                projection,
+                vertices: plane(6.0),
+                texture_units: vec![unit(0, sampler, env)],
+                ..Default::default()
+            };
+            cases.push(case(
+                "mip",
+                &format!("{name}-{mag_name}"),
+                vec![texture_2d(TextureFormat::Rgba8, 32, 32, 6, true)],
+                d,
+            ));
+        }
+    }
+    for (name, sampler, unit_bias) in [
+        (
+            "lod-bias-plus-1",
+            SamplerState { min_filter: MinFilter::LinearMipmapLinear, lod_bias: 1.0, ..Default::default() },
+            0.0,
+        ),
+        (
+            "unit-lod-bias-minus-1",
+            SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..Default::default() },
+            -1.0,
+        ),
+        (
+            "min-lod-2",
+            SamplerState { min_filter: MinFilter::LinearMipmapLinear, min_lod: 2.0, ..Default::default() },
+            0.0,
+        ),
+        (
+            "max-lod-1",
+            SamplerState { min_filter: MinFilter::LinearMipmapLinear, max_lod: 1.0, ..Default::default() },
+            0.0,
+        ),
+        (
+            "base-level-1",
+            SamplerState { min_filter: MinFilter::NearestMipmapNearest, base_level: 1, ..Default::default() },
+            0.0,
+        ),
+        (
+            "max-level-2",
+            SamplerState { min_filter: MinFilter::LinearMipmapNearest, max_level: 2, ..Default::default() },
+            0.0,
+        ),
+    ] {
+        let env = TexEnv { mode: TexEnvMode::Replace, lod_bias: unit_bias, ..Default::default() };
+        let d = CaseDraw {
+            projection,
+            vertices: plane(6.0),
+            texture_units: vec![unit(0, sampler, env)],
+            ..Default::default()
+        };
+        cases.push(case("mip", name, vec![texture_2d(TextureFormat::Rgba8, 32, 32, 7, true)], d));
+    }
+    // Magnification of a 4×4 texture over the whole target, both filters.
+    for (name, sampler) in [("magnified-linear", linear()), ("magnified-nearest", nearest())] {
+        let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+        let d = draw(vec![unit(0, sampler, env)], quad(1, [0.0, 1.0], [0.0, 1.0]));
+        cases.push(case("mip", name, vec![texture_2d(TextureFormat::Rgba8, 4, 4, 8, false)], d));
+    }
+    cases
+}
+
+fn format_cases() -> Vec<Case> {
+    use TextureFormat::*;
+    let mut cases = Vec::new();
+    for format in [
+        Rgba8,
+        Rgb8,
+        Luminance8,
+        LuminanceAlpha8,
+        Alpha8,
+        Intensity8,
+        Srgb8Alpha8,
+        R16,
+        Rg16,
+        Rg16Snorm,
+        Rgba16F,
+        R32F,
+        Rgba32F,
+    ] {
+        for (filter_name, sampler) in [("nearest", nearest()), ("linear", linear())] {
+            let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+            let d = draw(vec![unit(0, sampler, env)], quad(1, [0.0, 1.0], [0.0, 1.0]));
+            cases.push(case(
+                "format",
+                &format!("{format:?}-{filter_name}").to_lowercase(),
+                vec![texture_2d(format, 8, 8, 9, false)],
+                d,
+            ));
+        }
+    }
+    cases
+}
+
+fn cube_texture() -> CaseTexture {
+    let size = 8;
+    CaseTexture {
+        target: TextureTarget::Cube,
+        format: TextureFormat::Rgba8,
+        width: size,
+        height: size,
+        depth: 1,
+        images: (0..6).map(|face| CaseImage { level: 0, face, texels: pattern(size, size, 20 + face) }).collect(),
+        generate_mipmaps: false,
+    }
+}
+
+/// A sphere of `n × n` quads facing the viewer, with normals and (s, t, r) = normal.
+fn sphere(n: u32) -> (Vec<CaseVertex>, Vec<u32>) {
+    let mut vertices = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let theta = std::f32::consts::PI * j as f32 / n as f32;
+            let phi = std::f32::consts::TAU * i as f32 / n as f32;
+            let normal = Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+            let p = normal * 0.9;
+            vertices.push(CaseVertex {
+                position: [p.x, p.y, p.z - 3.0, 1.0],
+                normal: normal.to_array(),
+                texcoords: vec![[normal.x, normal.y, normal.z, 1.0]],
+                ..Default::default()
+            });
+        }
+    }
+    let mut indices = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * (n + 1) + i;
+            indices.extend_from_slice(&[a, a + n + 1, a + 1, a + 1, a + n + 1, a + n + 2]);
+        }
+    }
+    (vertices, indices)
+}
+
+fn cube_cases() -> Vec<Case> {
+    let projection = Mat4::perspective_rh_gl(40f32.to_radians(), 1.0, 1.0, 10.0).to_cols_array();
+    let (vertices, indices) = sphere(24);
+    let mut cases = Vec::new();
+    for (name, texgen, sampler, modelview) in [
+        ("given-directions-nearest", [None; 4], nearest(), Mat4::IDENTITY),
+        (
+            "given-directions-linear",
+            [None; 4],
+            SamplerState { wrap_s: WrapMode::ClampToEdge, wrap_t: WrapMode::ClampToEdge, ..linear() },
+            Mat4::IDENTITY,
+        ),
+        (
+            "normal-map-texgen",
+            [Some(TexGen::NormalMap), Some(TexGen::NormalMap), Some(TexGen::NormalMap), None],
+            nearest(),
+            Mat4::from_rotation_y(0.7),
+        ),
+        (
+            "reflection-map-texgen",
+            [Some(TexGen::ReflectionMap), Some(TexGen::ReflectionMap), Some(TexGen::ReflectionMap), None],
+            nearest(),
+            Mat4::IDENTITY,
+        ),
+    ] {
+        let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+        let mut u = unit(0, sampler, env);
+        u.coords.texgen = texgen;
+        let mv = (Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0))
+            * modelview
+            * Mat4::from_translation(Vec3::new(0.0, 0.0, 3.0)))
+        .to_cols_array();
+        let d = CaseDraw {
+            projection,
+            modelview: mv,
+            topology: Topology::TriangleList,
+            vertices: vertices.clone(),
+            indices: Some(indices.clone()),
+            texture_units: vec![u],
+            ..Default::default()
+        };
+        cases.push(case("cube", name, vec![cube_texture()], d));
+    }
+    cases
+}
+
+fn projective_and_texgen_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+    // Projective coordinates: q varies per vertex, so s/q and t/q are not affine.
+    for (name, qs) in
+        [("q-varying", [1.0, 2.0, 0.5, 1.5]), ("q-uniform-2", [2.0; 4]), ("q-steep", [0.25, 4.0, 1.0, 0.5])]
+    {
+        let mut verts = quad(1, [0.0, 1.0], [0.0, 1.0]);
+        let corner_q = [qs[0], qs[1], qs[2], qs[0], qs[2], qs[3]];
+        for (v, q) in verts.iter_mut().zip(corner_q) {
+            let tc = v.texcoords[0];
+            v.texcoords[0] = [tc[0] * q, tc[1] * q, 0.0, q];
+        }
+        let d = draw(vec![unit(0, linear(), env)], verts);
+        cases.push(case("projective", name, vec![texture_2d(TextureFormat::Rgba8, 8, 8, 10, false)], d));
+    }
+    // A texture matrix that scales and rotates.
+    let mut u = unit(0, linear(), env);
+    u.coords.matrix = Mat4::from_rotation_z(0.3) * Mat4::from_scale(Vec3::new(1.7, 0.8, 1.0));
+    cases.push(case(
+        "texgen",
+        "texture-matrix",
+        vec![texture_2d(TextureFormat::Rgba8, 8, 8, 11, false)],
+        draw(vec![u], quad(1, [0.0, 1.0], [0.0, 1.0])),
+    ));
+    // OBJECT_LINEAR and EYE_LINEAR planes, SPHERE_MAP on a sphere.
+    for (name, texgen) in [
+        (
+            "object-linear",
+            [
+                Some(TexGen::ObjectLinear([1.0 / 32.0, 0.005, 0.0, 0.1])),
+                Some(TexGen::ObjectLinear([-0.004, 1.0 / 24.0, 0.0, 0.0])),
+                None,
+                None,
+            ],
+        ),
+        (
+            "eye-linear",
+            [
+                Some(TexGen::EyeLinear([0.02, 0.01, 0.0, 0.0])),
+                Some(TexGen::EyeLinear([0.0, 0.03, 0.0, -0.2])),
+                None,
+                None,
+            ],
+        ),
+    ] {
+        let mut u = unit(0, linear(), env);
+        u.coords.texgen = texgen;
+        cases.push(case(
+            "texgen",
+            name,
+            vec![texture_2d(TextureFormat::Rgba8, 8, 8, 12, false)],
+            draw(vec![u], quad(1, [0.0, 1.0], [0.0, 1.0])),
+        ));
+    }
+    let projection = Mat4::perspective_rh_gl(40f32.to_radians(), 1.0, 1.0, 10.0).to_cols_array();
+    let (vertices, indices) = sphere(24);
+    let mut u = unit(0, linear(), env);
+    u.coords.texgen = [Some(TexGen::SphereMap), Some(TexGen::SphereMap), None, None];
+    let d = CaseDraw { projection, vertices, indices: Some(indices), texture_units: vec![u], ..Default::default() };
+    cases.push(case("texgen", "sphere-map", vec![texture_2d(TextureFormat::Rgba8, 16, 16, 13, false)], d));
+    cases
+}
+
+fn depth_compare_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    let depth_texture = |format| {
+        let (w, h) = (8, 8);
+        CaseTexture {
+            target: TextureTarget::D2,
+            format,
+            width: w,
+            height: h,
+            depth: 1,
+            images: vec![CaseImage {
+                level: 0,
+                face: 0,
+                texels: (0..w * h).map(|i| [((i * 37) % 64) as f32 / 63.0, 0.0, 0.0, 1.0]).collect(),
+            }],
+            generate_mipmaps: false,
+        }
+    };
+    // r (the reference) rises from 0 to 1 across the quad, diagonally.
+    let with_reference = |mut verts: Vec<CaseVertex>| {
+        for v in &mut verts {
+            let tc = v.texcoords[0];
+            v.texcoords[0] = [tc[0], tc[1], (tc[0] + tc[1]) * 0.5, 1.0];
+        }
+        verts
+    };
+    let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+    for compare in CompareFunction::ALL {
+        let sampler = SamplerState { compare: Some(compare), ..nearest() };
+        let d = draw(vec![unit(0, sampler, env)], with_reference(quad(1, [0.0, 1.0], [0.0, 1.0])));
+        cases.push(case(
+            "depth_compare",
+            &format!("{compare:?}").to_lowercase(),
+            vec![depth_texture(TextureFormat::Depth24)],
+            d,
+        ));
+    }
+    for (name, mode, format) in [
+        ("pcf-2x2-luminance", DepthTextureMode::Luminance, TextureFormat::Depth24),
+        ("pcf-2x2-intensity", DepthTextureMode::Intensity, TextureFormat::Depth16),
+        ("pcf-2x2-alpha-d32f", DepthTextureMode::Alpha, TextureFormat::Depth32F),
+    ] {
+        let sampler = SamplerState { compare: Some(CompareFunction::LessEqual), depth_mode: mode, ..linear() };
+        let d = draw(
+            vec![unit(0, sampler, TexEnv { mode: TexEnvMode::Modulate, ..Default::default() })],
+            with_reference(quad(1, [0.0, 1.0], [0.0, 1.0])),
+        );
+        cases.push(case("depth_compare", name, vec![depth_texture(format)], d));
+    }
+    cases
+}
+
+fn multitexture_cases() -> Vec<Case> {
+    use CombineSource::*;
+    let mut cases = Vec::new();
+    let textures: Vec<CaseTexture> = (0..4).map(|i| texture_2d(TextureFormat::Rgba8, 8, 8, 30 + i, false)).collect();
+    let modes = [TexEnvMode::Modulate, TexEnvMode::Add, TexEnvMode::Decal, TexEnvMode::Blend];
+    let units: Vec<CaseTextureUnit> = (0..4)
+        .map(|i| {
+            unit(
+                i,
+                if i % 2 == 0 { nearest() } else { linear() },
+                TexEnv { mode: modes[i], color: [0.5, 0.2, 0.7, 0.5], lod_bias: 0.0 },
+            )
+        })
+        .collect();
+    cases.push(case(
+        "multitexture",
+        "four-units-classic",
+        textures.clone(),
+        draw(units, quad(4, [0.0, 1.0], [0.0, 1.0])),
+    ));
+    // A 4-unit combine chain: interpolate, dot3, add-signed, modulate.
+    let chain = [
+        CombineState {
+            rgb: CombineFunction::Interpolate,
+            rgb_sources: [Texture, PrimaryColor, Constant],
+            ..Default::default()
+        },
+        CombineState {
+            rgb: CombineFunction::AddSigned,
+            rgb_sources: [Previous, Texture, Constant],
+            ..Default::default()
+        },
+        CombineState {
+            rgb: CombineFunction::Modulate,
+            rgb_sources: [Previous, Texture, Constant],
+            alpha: CombineFunction::Add,
+            ..Default::default()
+        },
+        CombineState {
+            rgb: CombineFunction::Dot3Rgb,
+            rgb_sources: [Previous, Texture, Constant],
+            ..Default::default()
+        },
+    ];
+    let units: Vec<CaseTextureUnit> = (0..4)
+        .map(|i| {
+            unit(
+                i,
+                nearest(),
+                TexEnv { mode: TexEnvMode::Combine(chain[i]), color: [0.5, 0.6, 0.7, 0.3], lod_bias: 0.0 },
+            )
+        })
+        .collect();
+    cases.push(case(
+        "multitexture",
+        "four-unit-combine-chain",
+        textures.clone(),
+        draw(units, quad(4, [0.0, 1.0], [0.0, 1.0])),
+    ));
+    // Crossbar: unit 1 reads unit 0's and unit 2's textures.
+    let crossbar = CombineState {
+        rgb: CombineFunction::Interpolate,
+        rgb_sources: [TextureUnit(0), TextureUnit(2), PrimaryColor],
+        rgb_operands: [RgbOperand::SrcColor, RgbOperand::SrcColor, RgbOperand::SrcAlpha],
+        ..Default::default()
+    };
+    let units = vec![
+        unit(0, nearest(), TexEnv { mode: TexEnvMode::Replace, ..Default::default() }),
+        unit(1, nearest(), TexEnv { mode: TexEnvMode::Combine(crossbar), ..Default::default() }),
+        unit(2, nearest(), TexEnv { mode: TexEnvMode::Modulate, ..Default::default() }),
+    ];
+    cases.push(case("multitexture", "crossbar", textures.clone(), draw(units, quad(3, [0.0, 1.0], [0.0, 1.0]))));
+    // Eight units, each modulating.
+    let textures8: Vec<CaseTexture> = (0..8).map(|i| texture_2d(TextureFormat::Rgba8, 4, 4, 40 + i, false)).collect();
+    let units: Vec<CaseTextureUnit> = (0..8)
+        .map(|i| {
+            unit(
+                i,
+                nearest(),
+                TexEnv { mode: if i == 0 { TexEnvMode::Replace } else { TexEnvMode::Add }, ..Default::default() },
+            )
+        })
+        .collect();
+    cases.push(case("multitexture", "eight-units", textures8, draw(units, quad(8, [0.0, 1.0], [0.0, 1.0]))));
+    cases
+}
