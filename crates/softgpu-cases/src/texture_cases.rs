@@ -19,7 +19,13 @@ const TEXTURE_TOLERANCE: Tolerance =
 const SIZE: u32 = 64;
 
 fn fb() -> FramebufferDescriptor {
-    FramebufferDescriptor { width: SIZE, height: SIZE, color: Some(ColorFormat::Rgba8), depth: None, stencil_bits: 0 }
+    FramebufferDescriptor {
+        width: SIZE,
+        height: SIZE,
+        color: Some(ColorFormat::Rgba8),
+        depth: Some(softgpu::DepthFormat::D24),
+        stencil_bits: 0,
+    }
 }
 
 fn pixels() -> [f32; 16] {
@@ -103,10 +109,20 @@ fn case(mechanism: &str, name: &str, textures: Vec<CaseTexture>, draw: CaseDraw)
         tolerance: TEXTURE_TOLERANCE,
         textures,
         commands: vec![
-            CaseCommand::Clear(ClearCommand { color: Some([0.1, 0.1, 0.1, 1.0]), ..Default::default() }),
+            CaseCommand::Clear(ClearCommand {
+                color: Some([0.1, 0.1, 0.1, 1.0]),
+                depth: Some(1.0),
+                ..Default::default()
+            }),
             CaseCommand::Draw(draw),
         ],
     }
+}
+
+fn depth_tested() -> softgpu::RenderState {
+    let mut s = softgpu::RenderState::default();
+    s.depth.test_enabled = true;
+    s
 }
 
 fn draw(units: Vec<CaseTextureUnit>, vertices: Vec<CaseVertex>) -> CaseDraw {
@@ -469,6 +485,7 @@ fn cube_cases() -> Vec<Case> {
             * Mat4::from_translation(Vec3::new(0.0, 0.0, 3.0)))
         .to_cols_array();
         let d = CaseDraw {
+            state: depth_tested(),
             projection,
             modelview: mv,
             topology: Topology::TriangleList,
@@ -541,7 +558,14 @@ fn projective_and_texgen_cases() -> Vec<Case> {
     let (vertices, indices) = sphere(24);
     let mut u = unit(0, linear(), env);
     u.coords.texgen = [Some(TexGen::SphereMap), Some(TexGen::SphereMap), None, None];
-    let d = CaseDraw { projection, vertices, indices: Some(indices), texture_units: vec![u], ..Default::default() };
+    let d = CaseDraw {
+        state: depth_tested(),
+        projection,
+        vertices,
+        indices: Some(indices),
+        texture_units: vec![u],
+        ..Default::default()
+    };
     cases.push(case("texgen", "sphere-map", vec![texture_2d(TextureFormat::Rgba8, 16, 16, 13, false)], d));
     cases
 }
@@ -682,5 +706,122 @@ fn multitexture_cases() -> Vec<Case> {
         })
         .collect();
     cases.push(case("multitexture", "eight-units", textures8, draw(units, quad(8, [0.0, 1.0], [0.0, 1.0]))));
+    cases
+}
+
+/// Dependent-texturing cases (no Mesa counterpart: NV_texture_shader; checked against f64 models
+/// in crates/softgpu/tests/texturing.rs and shown by the `dependent-offset` scene).
+pub fn dependent_cases() -> Vec<Case> {
+    use softgpu::TextureShader;
+    let bump = |seed: u32| CaseTexture {
+        target: TextureTarget::D2,
+        format: TextureFormat::Rg16Snorm,
+        width: 16,
+        height: 16,
+        depth: 1,
+        images: vec![CaseImage {
+            level: 0,
+            face: 0,
+            texels: (0..256)
+                .map(|i| {
+                    let (x, y) = ((i % 16) as f32, (i / 16) as f32);
+                    let a = (x * 0.8 + seed as f32).sin();
+                    let b = (y * 0.6 + x * 0.3).cos();
+                    [a, b, 0.0, 1.0]
+                })
+                .collect(),
+        }],
+        generate_mipmaps: false,
+    };
+    let pass_through = TexEnv {
+        mode: TexEnvMode::Combine(CombineState {
+            rgb: CombineFunction::Replace,
+            rgb_sources: [CombineSource::Previous; 3],
+            alpha: CombineFunction::Replace,
+            alpha_sources: [CombineSource::Previous; 3],
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    let mut cases = Vec::new();
+    for (name, matrix) in [
+        ("offset-identity-0.05", [0.05, 0.0, 0.0, 0.05]),
+        ("offset-0.15", [0.15, 0.0, 0.0, 0.15]),
+        ("offset-rotated", [0.0, 0.1, -0.1, 0.0]),
+        ("offset-sheared", [0.12, 0.05, 0.0, 0.02]),
+    ] {
+        let units = vec![
+            unit(0, linear(), pass_through),
+            CaseTextureUnit {
+                shader: TextureShader::Offset2D { previous: 0, matrix },
+                ..unit(
+                    1,
+                    SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..Default::default() },
+                    TexEnv { mode: TexEnvMode::Replace, ..Default::default() },
+                )
+            },
+        ];
+        cases.push(case(
+            "dependent",
+            name,
+            vec![bump(1), texture_2d(TextureFormat::Rgba8, 16, 16, 50, true)],
+            draw(units, quad(2, [0.0, 1.0], [0.0, 1.0])),
+        ));
+    }
+    // Reflect a cube map through a normal map; the eye vector rides in unit 1's coordinates.
+    let normals = CaseTexture {
+        target: TextureTarget::D2,
+        format: TextureFormat::Rgba8,
+        width: 8,
+        height: 8,
+        depth: 1,
+        images: vec![CaseImage {
+            level: 0,
+            face: 0,
+            texels: (0..64)
+                .map(|i| {
+                    let n = Vec3::new(((i % 8) as f32 - 3.5) * 0.15, ((i / 8) as f32 - 3.5) * 0.15, 1.0).normalize();
+                    [(n.x + 1.0) / 2.0, (n.y + 1.0) / 2.0, (n.z + 1.0) / 2.0, 1.0]
+                })
+                .collect(),
+        }],
+        generate_mipmaps: false,
+    };
+    let mut verts = quad(2, [0.0, 1.0], [0.0, 1.0]);
+    for v in &mut verts {
+        let tc = v.texcoords[0];
+        v.texcoords[1] = [tc[0] - 0.5, tc[1] - 0.5, 1.0, 1.0];
+    }
+    let units = vec![
+        unit(0, nearest(), pass_through),
+        CaseTextureUnit {
+            shader: TextureShader::ReflectCube { previous: 0, expand: true },
+            ..unit(1, nearest(), TexEnv { mode: TexEnvMode::Replace, ..Default::default() })
+        },
+    ];
+    cases.push(case("dependent", "reflect-cube", vec![normals, cube_texture()], draw(units, verts)));
+    // Normal-index: an index map selects colours from a 16-entry table.
+    let index = CaseTexture {
+        target: TextureTarget::D2,
+        format: TextureFormat::Index16,
+        width: 8,
+        height: 8,
+        depth: 1,
+        images: vec![CaseImage {
+            level: 0,
+            face: 0,
+            texels: (0..64).map(|i| [((i * 7 + i / 8) % 16) as f32, 0.0, 0.0, 1.0]).collect(),
+        }],
+        generate_mipmaps: false,
+    };
+    let table = texture_2d(TextureFormat::Rgba8, 16, 1, 60, false);
+    let units = vec![
+        unit(0, nearest(), pass_through),
+        CaseTextureUnit {
+            shader: TextureShader::IndexLookup { previous: 0 },
+            ..unit(1, nearest(), TexEnv { mode: TexEnvMode::Replace, ..Default::default() })
+        },
+    ];
+    cases.push(case("dependent", "normal-index", vec![index, table], draw(units, quad(2, [0.0, 1.0], [0.0, 1.0]))));
     cases
 }

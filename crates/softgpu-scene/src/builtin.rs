@@ -7,6 +7,7 @@ use softgpu::{
     StencilState,
 };
 
+use crate::case_grid::case_grid;
 use crate::mesh::{disc, ground_grid, quad, uv_sphere};
 use crate::{Scene, Step};
 
@@ -22,21 +23,90 @@ pub struct BuiltinInfo {
 }
 
 /// Every built-in scene.
-pub const BUILTINS: &[BuiltinInfo] = &[BuiltinInfo {
-    name: "raster-smoke",
-    description: "Clipping, depth, stencil and blending on simple geometry: a flat-shaded checker \
-        ground clipped by the near plane, two quads interpenetrating along a straight depth-tested \
-        seam, a lit sphere cut open by a user clip plane (two-sided lighting shows its orange inside), \
-        a star-shaped stencil window tinting what is behind it, and three additive discs mixing to white.",
-    size: (320, 180),
-}];
+pub const BUILTINS: &[BuiltinInfo] = &[
+    BuiltinInfo {
+        name: "raster-smoke",
+        description: "Clipping, depth, stencil and blending on simple geometry: a flat-shaded checker \
+            ground clipped by the near plane, two quads interpenetrating along a straight depth-tested \
+            seam, a lit sphere cut open by a user clip plane (two-sided lighting shows its orange inside), \
+            a star-shaped stencil window tinting what is behind it, and three additive discs mixing to white.",
+        size: (320, 180),
+    },
+    BuiltinInfo {
+        name: "texenv-modes",
+        description: "The texture environment: REPLACE, MODULATE, DECAL, BLEND and ADD on every base \
+            format (alpha, luminance, luminance-alpha, intensity, RGB, RGBA) over a shaded quad; DECAL is \
+            shown only for RGB and RGBA, where GL defines it.",
+        size: (576, 540),
+    },
+    BuiltinInfo {
+        name: "combine-modes",
+        description: "ARB_texture_env_combine: every RGB function (REPLACE to DOT3_RGBA) with three \
+            source/operand choices, the alpha functions, and RGB/alpha scale; DOT3 cells show expanded dot \
+            products of the texture with the constant colour.",
+        size: (672, 648),
+    },
+    BuiltinInfo {
+        name: "wrap-modes",
+        description: "Wrap modes beyond the edges with NEAREST and LINEAR: REPEAT, MIRRORED_REPEAT, CLAMP \
+            (blends the magenta border under LINEAR), CLAMP_TO_EDGE and CLAMP_TO_BORDER (magenta beyond the image).",
+        size: (480, 216),
+    },
+    BuiltinInfo {
+        name: "mip-filters",
+        description: "Minification along a receding plane: the six minification filters with both \
+            magnification filters, LOD bias, LOD and level clamps; mipmapped cells blur with distance instead \
+            of aliasing.",
+        size: (480, 432),
+    },
+    BuiltinInfo {
+        name: "cube-faces",
+        description: "Cube maps on a sphere: given directions (NEAREST, LINEAR), NORMAL_MAP and \
+            REFLECTION_MAP texture generation; each face has its own hue.",
+        size: (384, 108),
+    },
+    BuiltinInfo {
+        name: "projective",
+        description: "Projective texturing (s/q, t/q per fragment) with varying q, a texture matrix, \
+            OBJECT_LINEAR, EYE_LINEAR and SPHERE_MAP coordinate generation.",
+        size: (384, 216),
+    },
+    BuiltinInfo {
+        name: "dependent-offset",
+        description: "Dependent texturing: offset 2D reads with four bump matrices (the texture swims \
+            by the bump map), a reflected cube map read through a normal map, and a normal-index lookup.",
+        size: (576, 108),
+    },
+    BuiltinInfo {
+        name: "stencil-ops",
+        description: "The stencil stage: every function and every operation in each of its three \
+            slots over columns of stored values 0, 1, 5, 255, 200, 4, 254, 128, with the bottom half failing \
+            the depth test; orange where the fragment passed.",
+        size: (672, 432),
+    },
+];
 
 /// Builds the built-in scene `name` at `size` (its default size when `None`).
 pub fn builtin(name: &str, size: Option<(u32, u32)>) -> Option<Scene> {
     let info = BUILTINS.iter().find(|b| b.name == name)?;
     let (w, h) = size.unwrap_or(info.size);
+    let grid = |prefixes: &[&str], columns: u32, cases: Vec<softgpu_cases::Case>| {
+        let selected: Vec<_> = cases.into_iter().filter(|c| prefixes.iter().any(|p| c.name.starts_with(p))).collect();
+        let rows = (selected.len() as u32).div_ceil(columns).max(1);
+        let cell = (w / columns).min((h / rows).saturating_sub(12)).max(8);
+        case_grid(info.name, info.description, &selected, columns, cell)
+    };
+    let textured = softgpu_cases::texture_cases::texture_cases;
     match info.name {
         "raster-smoke" => Some(raster_smoke(info, w, h)),
+        "texenv-modes" => Some(grid(&["texenv/"], 6, textured())),
+        "combine-modes" => Some(grid(&["combine/"], 7, textured())),
+        "wrap-modes" => Some(grid(&["wrap/"], 5, textured())),
+        "mip-filters" => Some(grid(&["mip/"], 5, textured())),
+        "cube-faces" => Some(grid(&["cube/"], 4, textured())),
+        "projective" => Some(grid(&["projective/", "texgen/"], 4, textured())),
+        "dependent-offset" => Some(grid(&["dependent/"], 6, softgpu_cases::texture_cases::dependent_cases())),
+        "stencil-ops" => Some(grid(&["stencil/"], 7, softgpu_cases::generate::all_cases())),
         _ => None,
     }
 }
@@ -147,20 +217,20 @@ fn raster_smoke(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
         Step::Pass("clear".into()),
         Step::Clear(ClearCommand::all([0.05, 0.05, 0.08, 1.0], 1.0, 0)),
         Step::Pass("ground".into()),
-        Step::Draw { mesh: 0, program: 0, state: ground },
+        Step::Draw { mesh: 0, program: 0, state: ground, texturing: None },
         Step::Pass("depth".into()),
-        Step::Draw { mesh: 1, program: 0, state: depth_tested },
-        Step::Draw { mesh: 2, program: 0, state: depth_tested },
+        Step::Draw { mesh: 1, program: 0, state: depth_tested, texturing: None },
+        Step::Draw { mesh: 2, program: 0, state: depth_tested, texturing: None },
         Step::Pass("lit-sphere".into()),
-        Step::Draw { mesh: 3, program: 1, state: sphere },
+        Step::Draw { mesh: 3, program: 1, state: sphere, texturing: None },
         Step::Pass("stencil-mask".into()),
-        Step::Draw { mesh: 4, program: 2, state: stencil_mark },
+        Step::Draw { mesh: 4, program: 2, state: stencil_mark, texturing: None },
         Step::Pass("stencil-window".into()),
-        Step::Draw { mesh: 5, program: 2, state: stencil_window },
+        Step::Draw { mesh: 5, program: 2, state: stencil_window, texturing: None },
         Step::Pass("blend".into()),
-        Step::Draw { mesh: 6, program: 2, state: additive },
-        Step::Draw { mesh: 7, program: 2, state: additive },
-        Step::Draw { mesh: 8, program: 2, state: additive },
+        Step::Draw { mesh: 6, program: 2, state: additive, texturing: None },
+        Step::Draw { mesh: 7, program: 2, state: additive, texturing: None },
+        Step::Draw { mesh: 8, program: 2, state: additive, texturing: None },
     ];
     Scene {
         name: info.name.to_string(),
@@ -168,6 +238,7 @@ fn raster_smoke(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
         framebuffer: FramebufferDescriptor::rgba8_d24_s8(width, height),
         meshes,
         programs,
+        textures: Vec::new(),
         steps,
     }
 }

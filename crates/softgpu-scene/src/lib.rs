@@ -2,8 +2,10 @@
 //! scenes, procedural meshes and PNG output live here; the pipeline knows none of them.
 
 pub mod builtin;
+mod case_grid;
+pub mod font;
 pub mod image;
 pub mod mesh;
 mod scene;
 
-pub use scene::{Mesh, Scene, SceneError, Step};
+pub use scene::{Mesh, Scene, SceneError, SceneTextureUnit, SceneTexturing, Step};

@@ -1,8 +1,9 @@
 //! A scene: meshes, vertex programs and an ordered list of passes, clears and draws.
 
 use softgpu::{
-    ClearCommand, Command, Draw, FixedFunction, FragmentStage, FrameStats, Framebuffer, FramebufferDescriptor,
-    RenderError, RenderState, Renderer, TargetError, Topology, VertexAttributes,
+    ClearCommand, Command, Draw, EnvPrecision, FixedFunction, FragmentStage, FrameStats, Framebuffer,
+    FramebufferDescriptor, RenderError, RenderState, Renderer, SamplerState, TargetError, TexEnv, Texture,
+    TextureShader, TextureStages, TextureUnit, Topology, VertexAttributes,
 };
 use thiserror::Error;
 
@@ -38,6 +39,28 @@ pub struct Mesh {
     pub topology: Topology,
 }
 
+/// One texture unit of a scene draw.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneTextureUnit {
+    /// Index into [`Scene::textures`].
+    pub texture: usize,
+    /// Sampling state.
+    pub sampler: SamplerState,
+    /// Environment.
+    pub env: TexEnv,
+    /// Coordinate source (dependent texturing).
+    pub shader: TextureShader,
+}
+
+/// Fixed-function texturing of a scene draw.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SceneTexturing {
+    /// Units 0.. (`None`: disabled).
+    pub units: Vec<Option<SceneTextureUnit>>,
+    /// Combiner arithmetic.
+    pub precision: EnvPrecision,
+}
+
 /// One step of a scene.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Step {
@@ -53,6 +76,8 @@ pub enum Step {
         program: usize,
         /// Raster and fragment state.
         state: RenderState,
+        /// Texturing; `None` draws the interpolated colour.
+        texturing: Option<SceneTexturing>,
     },
 }
 
@@ -69,24 +94,57 @@ pub struct Scene {
     pub meshes: Vec<Mesh>,
     /// The fixed-function vertex stages.
     pub programs: Vec<FixedFunction>,
+    /// The textures.
+    pub textures: Vec<Texture>,
     /// What to do, in order.
     pub steps: Vec<Step>,
 }
 
 impl Scene {
-    /// The pipeline commands of the scene, borrowing its data.
-    pub fn commands(&self) -> Vec<Command<'_>> {
+    /// The texture stages of each step (`None` for steps without texturing).
+    pub fn stages(&self) -> Vec<Option<TextureStages<'_>>> {
         self.steps
             .iter()
             .map(|step| match step {
+                Step::Draw { texturing: Some(t), .. } => Some(TextureStages {
+                    units: t
+                        .units
+                        .iter()
+                        .map(|u| {
+                            u.and_then(|u| {
+                                self.textures.get(u.texture).map(|texture| TextureUnit {
+                                    texture,
+                                    sampler: u.sampler,
+                                    env: u.env,
+                                    shader: u.shader,
+                                })
+                            })
+                        })
+                        .collect(),
+                    precision: t.precision,
+                }),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The pipeline commands of the scene, borrowing its data and the stages of [`Self::stages`].
+    pub fn commands<'a>(&'a self, stages: &'a [Option<TextureStages<'a>>]) -> Vec<Command<'a>> {
+        self.steps
+            .iter()
+            .zip(stages)
+            .map(|(step, stage)| match step {
                 Step::Pass(name) => Command::Pass(name),
                 Step::Clear(clear) => Command::Clear(*clear),
-                Step::Draw { mesh, program, state } => {
+                Step::Draw { mesh, program, state, .. } => {
                     let mesh = &self.meshes[*mesh];
                     Command::Draw(Draw {
                         state: *state,
                         vertex_program: &self.programs[*program],
-                        fragment: FragmentStage::Color,
+                        fragment: match stage {
+                            Some(s) => FragmentStage::Textured(s),
+                            None => FragmentStage::Color,
+                        },
                         attributes: &mesh.attributes,
                         topology: mesh.topology,
                         indices: mesh.indices.as_deref(),
@@ -101,7 +159,7 @@ impl Scene {
         let mut target = Framebuffer::new(self.framebuffer)
             .map_err(|source| SceneError::Target { scene: self.name.clone(), source })?;
         let stats = renderer
-            .render(&mut target, &self.commands())
+            .render(&mut target, &self.commands(&self.stages()))
             .map_err(|source| SceneError::Render { scene: self.name.clone(), source })?;
         Ok((target, stats))
     }

@@ -1,4 +1,5 @@
-//! Golden images of the built-in scenes at 320x180. `SOFTGPU_BLESS=1` rewrites them; on a
+//! Golden images of the built-in scenes at their own sizes (raster-smoke 320x180; the mechanism
+//! grids at the size that keeps their labels readable). `SOFTGPU_BLESS=1` rewrites them; on a
 //! mismatch the actual image and a diff image are written to target/golden/.
 
 use std::path::PathBuf;
@@ -16,17 +17,18 @@ fn builtin_scenes_match_their_golden_images() {
     let renderer = Renderer::new(2).unwrap();
     let mut failures = Vec::new();
     for info in BUILTINS {
-        let scene = builtin(info.name, Some((320, 180))).unwrap();
+        let scene = builtin(info.name, None).unwrap();
+        let (w, h) = (scene.framebuffer.width, scene.framebuffer.height);
         let (target, _) = scene.render(&renderer).unwrap();
         let actual = target.read_rgba8_top_down().unwrap();
         let golden = golden_dir.join(format!("{}.png", info.name));
         if bless {
-            write_png_rgba8(&golden, 320, 180, &actual).unwrap();
+            write_png_rgba8(&golden, w, h, &actual).unwrap();
             continue;
         }
-        let (w, h, expected) = read_png_rgba8(&golden)
+        let (gw, gh, expected) = read_png_rgba8(&golden)
             .unwrap_or_else(|e| panic!("{}: {e} (bless with SOFTGPU_BLESS=1)", golden.display()));
-        assert_eq!((w, h), (320, 180));
+        assert_eq!((gw, gh), (w, h), "{}: golden size", info.name);
         let differing = actual.chunks(4).zip(expected.chunks(4)).filter(|(a, b)| a != b).count();
         if differing > 0 {
             let diff: Vec<u8> = actual
@@ -34,8 +36,8 @@ fn builtin_scenes_match_their_golden_images() {
                 .zip(expected.chunks(4))
                 .flat_map(|(a, b)| if a == b { [a[0] / 4, a[1] / 4, a[2] / 4, 255] } else { [255, 0, 255, 255] })
                 .collect();
-            write_png_rgba8(&out_dir.join(format!("{}.actual.png", info.name)), 320, 180, &actual).unwrap();
-            write_png_rgba8(&out_dir.join(format!("{}.diff.png", info.name)), 320, 180, &diff).unwrap();
+            write_png_rgba8(&out_dir.join(format!("{}.actual.png", info.name)), w, h, &actual).unwrap();
+            write_png_rgba8(&out_dir.join(format!("{}.diff.png", info.name)), w, h, &diff).unwrap();
             failures.push(format!("{}: {differing} pixels differ", info.name));
         }
     }

@@ -1,4 +1,4 @@
-//! NV_register_combiners as plain data and a pure evaluator over 4×4 stamps: general stages, final combiner, validation.
+//! NV_register_combiners as plain data and a pure evaluator over 4×4 stamps: general and final combiners, validation.
 //!
 //! The model follows the extension's section 3.8.12 (version 1.7). A fragment's register set holds
 //! RGBA vectors in [−1, 1]: the read-only `ZERO`, two constant colours and the fog colour, and the
@@ -31,7 +31,7 @@
 //! [`CombinerPrecision::Fixed9`] models the 9-bit signed fixed point of 2001 hardware exactly, in
 //! integer arithmetic: see its documentation.
 
-use crate::color::{saturate, unorm8_from_f32};
+use crate::color::saturate;
 use crate::fragment::{Lanes, STAMP_LANES};
 use std::fmt;
 use std::ops::Range;
@@ -165,9 +165,9 @@ plain_enum! {
         #[default]
         Float,
         /// NV10/NV20's 9-bit signed fixed point, modelled exactly. Loaded values (colours,
-        /// texels, fog colour, constants) become 8-bit unsigned k/255 (round to nearest, as the
-        /// framebuffer conversion [`crate::color::unorm8_from_f32`]). Inside a stage the
-        /// arithmetic is exact; every stage output, after its clamp, is rounded to the nearest
+        /// texels, fog colour, constants) become 8-bit unsigned k = round(255·c), exactly rounded
+        /// (Mesa's [`crate::color::unorm8_from_f32`] can differ within 1e-5 of a tie). Inside a
+        /// stage the arithmetic is exact; every stage output, after its clamp, is rounded to the nearest
         /// k/255 with k in −255..=255 (ties away from zero), and so is the final combiner's
         /// output (k in 0..=255). Intermediate values inside a stage (the products, the sum, the
         /// final combiner's `E·F` and `SPARE0 + SECONDARY`) are not rounded. Results are the f32
@@ -817,7 +817,8 @@ impl Arith for Fixed9 {
 
     #[inline(always)]
     fn load(x: f32) -> i32 {
-        unorm8_from_f32(x) as i32
+        // Exact: c·255 is exact in f64, and round() takes ties (only c = ½) up.
+        (saturate(x) as f64 * 255.0).round() as i32
     }
 
     #[inline(always)]

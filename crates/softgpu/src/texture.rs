@@ -359,6 +359,76 @@ impl Texture {
         self.upload_face(0, level, texels)
     }
 
+    /// glCopyTexSubImage: copies the `width × height` rectangle of `source`'s colour buffer at
+    /// (x, y) (GL orientation, lower-left origin) into level `level` of `face` at texel
+    /// (xoffset, yoffset), converted to the texture's format (4.3.2 read conversions: RGBA8 to
+    /// k/255). Pixels outside the framebuffer leave their texels unchanged (GL leaves them
+    /// undefined). Rendering into a texture is a render followed by this copy of the whole target.
+    #[allow(clippy::too_many_arguments)]
+    pub fn copy_from_framebuffer(
+        &mut self,
+        face: u32,
+        level: u32,
+        xoffset: u32,
+        yoffset: u32,
+        source: &crate::target::Framebuffer,
+        rect: crate::state::Rect,
+    ) -> Result<(), TextureError> {
+        let levels = self.levels();
+        if level >= levels {
+            return Err(TextureError::NoSuchLevel { level, levels });
+        }
+        let format = self.format;
+        let target = self.target;
+        let Some(chain) = self.faces.get_mut(face as usize) else {
+            return Err(TextureError::InvalidSize {
+                target,
+                width: 0,
+                height: 0,
+                depth: 0,
+                max: 6,
+                extra: " (no such face)",
+            });
+        };
+        let l = &mut chain[level as usize];
+        if xoffset.saturating_add(rect.width) > l.width || yoffset.saturating_add(rect.height) > l.height {
+            return Err(TextureError::InvalidSize {
+                target,
+                width: xoffset.saturating_add(rect.width),
+                height: yoffset.saturating_add(rect.height),
+                depth: 1,
+                max: l.width.max(l.height),
+                extra: " (copy region exceeds the level)",
+            });
+        }
+        let depth_copy = format.is_depth();
+        for j in 0..rect.height {
+            for i in 0..rect.width {
+                let (x, y) = (rect.x as i64 + i as i64, rect.y as i64 + j as i64);
+                if x < 0 || y < 0 || x >= source.width() as i64 || y >= source.height() as i64 {
+                    continue;
+                }
+                let (x, y) = (x as u32, y as u32);
+                let value = if depth_copy {
+                    match &source.depth {
+                        Some(crate::target::DepthBuffer::D24(s)) => [s.get(x, y) as f32 / 16_777_215.0, 0.0, 0.0, 1.0],
+                        Some(crate::target::DepthBuffer::D32F(s)) => [s.get(x, y), 0.0, 0.0, 1.0],
+                        None => continue,
+                    }
+                } else {
+                    match &source.color {
+                        Some(crate::target::ColorBuffer::Rgba8(s)) => s.get(x, y).map(|c| c as f32 / 255.0),
+                        Some(crate::target::ColorBuffer::Rgba32F(s)) => s.get(x, y),
+                        None => continue,
+                    }
+                };
+                let index = ((yoffset + j) * l.width + xoffset + i) as usize;
+                l.texels[index] = format.store(value);
+            }
+        }
+        Ok(())
+    }
+
     /// Generates levels 1.. from level 0 of each face with a box filter (average of the 2×2(×2)
     /// texels below, in float, each level quantized to the format separately). With
     /// `renormalize`, texels are treated as normals encoded c = (n + 1) / 2 and renormalized per

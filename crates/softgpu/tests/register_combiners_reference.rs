@@ -246,7 +246,7 @@ fn alpha_variable(m: &Model, set: &Set, input: &Input) -> X {
 
 fn mux_picks_ab(m: &mut Model, set: &Set) -> bool {
     let alpha = set.0[6][3];
-    if m.mode == Mode::Float && (alpha.v - 0.5).abs() <= 2.0 * alpha.e {
+    if m.mode == Mode::Float && (alpha.v - 0.5).abs() < 2.0 * alpha.e {
         m.undecidable = true;
     }
     alpha.v < 0.5
@@ -656,6 +656,10 @@ struct Stats {
     undecidable: usize,
     /// Values whose f32 error bound exceeded the fixed 1e-5.
     loose: usize,
+    /// Values more than 1e-5 from the model (each within its bound).
+    beyond: usize,
+    /// Largest |f32 − model| seen.
+    max_diff: f64,
     values: usize,
 }
 
@@ -667,7 +671,12 @@ fn check_value(mode: Mode, got: f32, want: X, what: &dyn Fn() -> String, stats: 
             if 2.0 * want.e > 1e-5 {
                 stats.loose += 1;
             }
-            assert!((got as f64 - want.v).abs() <= tol, "{}: got {got}, want {} (±{tol})", what(), want.v);
+            let diff = (got as f64 - want.v).abs();
+            stats.max_diff = stats.max_diff.max(diff);
+            if diff > 1e-5 {
+                stats.beyond += 1;
+            }
+            assert!(diff <= tol, "{}: got {got}, want {} (±{tol})", what(), want.v);
         }
         Mode::Fixed9 => {
             let k = (want.v * 255.0).round();
@@ -700,22 +709,23 @@ fn compare(mode: Mode, st: &RegisterCombinerState, stamp: &Stamp, stats: &mut St
             continue;
         }
         for &(name, i, got) in &named {
-            for c in 0..4 {
+            for (c, (got, want)) in got.iter().zip(r.set.0[i]).enumerate() {
                 let what = || format!("{mode:?} lane {lane} {name} (set index {i}) component {c}\nstate {st:#?}");
-                check_value(mode, got[c][lane], r.set.0[i][c], &what, stats);
+                check_value(mode, got[lane], want, &what, stats);
             }
         }
-        for c in 0..4 {
+        for (c, (got, want)) in fcoc.iter().zip(r.fcoc).enumerate() {
             let what = || format!("{mode:?} lane {lane} fcoc component {c}\nstate {st:#?}");
-            check_value(mode, fcoc[c][lane], r.fcoc[c], &what, stats);
+            check_value(mode, got[lane], want, &what, stats);
         }
     }
 }
 
 fn report(test: &str, stats: &Stats) {
     eprintln!(
-        "{test}: {} lanes, {} values compared; {} lanes with an undecidable f32 mux skipped; {} values needed more than 1e-5",
-        stats.lanes, stats.values, stats.undecidable, stats.loose
+        "{test}: {} lanes, {} values compared; {} lanes with an undecidable f32 mux skipped; {} values had an \
+         f32 error bound above 1e-5, {} differed by more; largest difference {:.3e}",
+        stats.lanes, stats.values, stats.undecidable, stats.loose, stats.beyond, stats.max_diff
     );
     assert!(stats.undecidable * 200 <= stats.lanes, "too many undecidable lanes: {stats:?}");
 }

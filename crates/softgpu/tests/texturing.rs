@@ -395,3 +395,51 @@ fn unorm8_precision_bands_where_float_does_not() {
     assert_eq!(distinct(&results[0]), N as usize);
     assert!(results[1].iter().all(|p| ((p[0] * 255.0).round() as u32) % 2 == 0));
 }
+
+#[test]
+fn copy_tex_sub_image_reads_the_framebuffer_in_gl_orientation() {
+    let mut fb = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(8, 8)).unwrap();
+    let program =
+        FixedFunction::new(glam::Mat4::IDENTITY, glam::Mat4::orthographic_rh_gl(0.0, 8.0, 0.0, 8.0, -1.0, 1.0));
+    // The bottom half red, the top half green, at depth 0.25.
+    let mut a = VertexAttributes::from_positions(vec![
+        [0.0, 0.0, 0.5, 1.0],
+        [8.0, 0.0, 0.5, 1.0],
+        [8.0, 4.0, 0.5, 1.0],
+        [0.0, 4.0, 0.5, 1.0],
+        [0.0, 4.0, 0.5, 1.0],
+        [8.0, 4.0, 0.5, 1.0],
+        [8.0, 8.0, 0.5, 1.0],
+        [0.0, 8.0, 0.5, 1.0],
+    ]);
+    a.colors = Attribute::PerVertex([[1.0, 0.0, 0.0, 1.0]; 4].into_iter().chain([[0.0, 1.0, 0.0, 1.0]; 4]).collect());
+    let indices = [0u32, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7];
+    let mut state = RenderState::default();
+    state.depth.test_enabled = true;
+    Renderer::new(1)
+        .unwrap()
+        .render(
+            &mut fb,
+            &[
+                Command::Clear(ClearCommand::all([0.0; 4], 1.0, 0)),
+                Command::Draw(Draw {
+                    state,
+                    vertex_program: &program,
+                    fragment: FragmentStage::Color,
+                    attributes: &a,
+                    topology: Topology::TriangleList,
+                    indices: Some(&indices),
+                }),
+            ],
+        )
+        .unwrap();
+    let mut color = Texture::new(TextureTarget::D2, TextureFormat::Rgba8, 4, 4, 1).unwrap();
+    color.copy_from_framebuffer(0, 0, 0, 0, &fb, Rect::new(2, 2, 4, 4)).unwrap();
+    // Texel row 0 comes from window row 2 (red), row 3 from window row 5 (green).
+    assert_eq!(color.level(0, 0).texel(0, 0, 0), [1.0, 0.0, 0.0, 1.0]);
+    assert_eq!(color.level(0, 0).texel(3, 3, 0), [0.0, 1.0, 0.0, 1.0]);
+    let mut depth = Texture::new(TextureTarget::D2, TextureFormat::Depth24, 8, 8, 1).unwrap();
+    depth.copy_from_framebuffer(0, 0, 0, 0, &fb, Rect::new(0, 0, 8, 8)).unwrap();
+    assert!((depth.level(0, 0).texel(5, 5, 0)[0] - 0.25).abs() < 1e-6);
+    assert!(color.copy_from_framebuffer(0, 0, 2, 2, &fb, Rect::new(0, 0, 4, 4)).is_err());
+}
