@@ -97,8 +97,8 @@ impl FragmentProgram for SampleAndDiscard<'_> {
         let mut fetches = 0;
         out.color = sample(self.texture, &self.sampler, &request, &mut fetches);
         out.texel_fetches += fetches;
-        for lane in 0..STAMP_LANES {
-            if coords[0][lane] > 0.75 {
+        for (lane, s) in coords[0].iter().enumerate() {
+            if *s > 0.75 {
                 out.discard |= 1 << lane;
             }
         }
@@ -393,7 +393,7 @@ fn unorm8_precision_bands_where_float_does_not() {
     // A ramp across 32 pixels keeps 32 distinct values in float; 8-bit rounding with a halving
     // keeps every value even, so steps merge pairwise and the ramp bands.
     assert_eq!(distinct(&results[0]), N as usize);
-    assert!(results[1].iter().all(|p| ((p[0] * 255.0).round() as u32) % 2 == 0));
+    assert!(results[1].iter().all(|p| ((p[0] * 255.0).round() as u32).is_multiple_of(2)));
 }
 
 #[test]
