@@ -87,6 +87,7 @@ impl SoftgpuInputs {
                         })
                         .collect(),
                     precision: Default::default(),
+                    register_combiners: None,
                 })
             })
             .collect()

@@ -120,6 +120,7 @@ pub fn case_grid(name: &str, description: &str, cases: &[Case], columns: u32, ce
                             })
                             .collect(),
                         precision: Default::default(),
+                        register_combiners: None,
                     });
                     scene.steps.push(Step::Draw {
                         mesh: scene.meshes.len() - 1,

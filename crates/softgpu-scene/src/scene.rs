@@ -2,8 +2,8 @@
 
 use softgpu::{
     ClearCommand, Command, Draw, EnvPrecision, FixedFunction, FragmentStage, FrameStats, Framebuffer,
-    FramebufferDescriptor, RenderError, RenderState, Renderer, SamplerState, TargetError, TexEnv, Texture,
-    TextureShader, TextureStages, TextureUnit, Topology, VertexAttributes,
+    FramebufferDescriptor, RegisterCombiners, RenderError, RenderState, Renderer, SamplerState, TargetError, TexEnv,
+    Texture, TextureShader, TextureStages, TextureUnit, Topology, VertexAttributes,
 };
 use thiserror::Error;
 
@@ -59,6 +59,8 @@ pub struct SceneTexturing {
     pub units: Vec<Option<SceneTextureUnit>>,
     /// Combiner arithmetic.
     pub precision: EnvPrecision,
+    /// NV_register_combiners in place of the environments.
+    pub register_combiners: Option<RegisterCombiners>,
 }
 
 /// One step of a scene.
@@ -122,6 +124,7 @@ impl Scene {
                         })
                         .collect(),
                     precision: t.precision,
+                    register_combiners: t.register_combiners.clone(),
                 }),
                 _ => None,
             })

@@ -48,7 +48,9 @@ pub use target::{
 };
 pub use texenv::{AlphaOperand, CombineFunction, CombineSource, CombineState, RgbOperand, TexEnv, TexEnvMode};
 pub use texture::{BaseFormat, Texture, TextureError, TextureFormat, TextureTarget};
-pub use texturing::{EnvPrecision, TextureShader, TextureStages, TextureUnit, MAX_TEXTURE_UNITS, TEXCOORD_VARYINGS};
+pub use texturing::{
+    EnvPrecision, RegisterCombiners, TextureShader, TextureStages, TextureUnit, MAX_TEXTURE_UNITS, TEXCOORD_VARYINGS,
+};
 pub use vertex::{
     Attribute, FixedFunction, ShadedVertex, TexCoordUnit, TexGen, VaryingLayout, VertexAttributes, VertexProgram,
     MAX_CLIP_PLANES, MAX_VARYINGS,

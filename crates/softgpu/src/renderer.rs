@@ -18,6 +18,7 @@ use crate::setup::{
 use crate::state::{ShadeModel, Viewport};
 use crate::stats::{FrameStats, PassStats};
 use crate::target::{ColorBuffer, DepthBuffer, DepthFormat, Framebuffer, TILE_SIZE};
+use crate::texturing::TextureStages;
 use crate::vertex::{ShadedVertex, VaryingLayout, MAX_CLIP_PLANES, MAX_VARYINGS};
 
 /// Triangles per front-end batch.
@@ -195,6 +196,10 @@ impl<'a> DrawPlan<'a> {
                 "{} clip distances requested, at most {MAX_CLIP_PLANES}",
                 layout.clip_distances
             )));
+        }
+        if let FragmentStage::Textured(TextureStages { register_combiners: Some(rc), .. }) = draw.fragment {
+            crate::register_combiners::validate(&rc.state)
+                .map_err(|e| invalid(format!("invalid register combiners: {e}")))?;
         }
         let fragment_varyings = match draw.fragment {
             FragmentStage::Color => 4,

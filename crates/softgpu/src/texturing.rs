@@ -81,6 +81,18 @@ pub struct TextureStages<'a> {
     pub units: Vec<Option<TextureUnit<'a>>>,
     /// Combiner arithmetic.
     pub precision: EnvPrecision,
+    /// GL_REGISTER_COMBINERS_NV: when set, the register combiners replace the texture
+    /// environments (which are then ignored) and combine the units' texels.
+    pub register_combiners: Option<RegisterCombiners>,
+}
+
+/// Register combiners enabled on a texture stage, with their arithmetic.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RegisterCombiners {
+    /// The combiner state (validated by [`crate::register_combiners::validate`] when drawn).
+    pub state: crate::register_combiners::RegisterCombinerState,
+    /// f32, or the 9-bit signed arithmetic of 2001 hardware.
+    pub precision: crate::register_combiners::CombinerPrecision,
 }
 
 impl TextureStages<'_> {
@@ -203,6 +215,17 @@ pub fn shade(
             },
             b => b,
         };
+    }
+    if let Some(rc) = &stages.register_combiners {
+        let zero = [[0.0f32; STAMP_LANES]; 4];
+        let textures: Vec<StampColor> = texels.iter().map(|t| t.unwrap_or(zero)).collect();
+        let inputs = crate::register_combiners::CombinerInputs {
+            primary: &primary,
+            secondary: &zero,
+            fog: [0.0, 0.0, 0.0, 1.0],
+            textures: &textures,
+        };
+        return crate::register_combiners::evaluate(&rc.state, &inputs, rc.precision);
     }
     let mut previous = primary;
     for (i, unit) in stages.units.iter().enumerate().take(MAX_TEXTURE_UNITS) {

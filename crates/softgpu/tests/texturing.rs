@@ -119,6 +119,7 @@ fn a_fragment_program_samples_like_the_fixed_stage_and_discards() {
             shader: TextureShader::Standard,
         })],
         precision: EnvPrecision::Float,
+        register_combiners: None,
     };
     let (fixed, fixed_stats) = render(FragmentStage::Textured(&stages), &attributes);
     let program = SampleAndDiscard { texture: &texture, sampler };
@@ -175,6 +176,7 @@ fn offset_2d_reads_at_s_plus_matrix_times_ds_dt() {
             }),
         ],
         precision: EnvPrecision::Float,
+        register_combiners: None,
     };
     let (image, stats) = render(FragmentStage::Textured(&stages), &quad(0.0));
     let mut checked = 0;
@@ -269,6 +271,7 @@ fn reflect_cube_reads_at_the_reflected_eye_vector() {
             }),
         ],
         precision: EnvPrecision::Float,
+        register_combiners: None,
     };
     // Unit 1's (s, t, r) is the eye vector: (x/N, y/N, 0.7).
     let (image, _) = render(FragmentStage::Textured(&stages), &quad(0.7));
@@ -323,6 +326,7 @@ fn normal_index_maps_look_up_a_table() {
             }),
         ],
         precision: EnvPrecision::Float,
+        register_combiners: None,
     };
     let (image, _) = render(FragmentStage::Textured(&stages), &quad(0.0));
     for y in 0..N {
@@ -362,7 +366,11 @@ fn unorm8_precision_bands_where_float_does_not() {
     let _ = n;
     let mut results = Vec::new();
     for precision in [EnvPrecision::Float, EnvPrecision::Unorm8] {
-        let stages = TextureStages { units: vec![unit(halve), unit(double), unit(halve), unit(double)], precision };
+        let stages = TextureStages {
+            units: vec![unit(halve), unit(double), unit(halve), unit(double)],
+            precision,
+            register_combiners: None,
+        };
         let mut program = ortho();
         program.texture_units = vec![TexCoordUnit::default(); 4];
         let mut fb = float_target();

@@ -1,5 +1,5 @@
-//! Executing a case through GL: the framebuffer object, the commands (state, transform, lighting,
-//! geometry, occlusion queries per pass) and the readback.
+//! Executing a case through GL: the framebuffer object, the commands (state, texture units (see
+//! `textures`), transform, lighting, geometry, occlusion queries per pass) and the readback.
 
 use std::ffi::c_void;
 use std::mem::{offset_of, size_of};
@@ -12,6 +12,7 @@ use softgpu::{
 use softgpu_cases::{Case, CaseCommand, CaseDraw, CaseOutput};
 
 use crate::gl::{self, GLenum, GLint, GLsizei, GLuint, Gl};
+use crate::textures::{self, Limits, Textures};
 use crate::RefGlError;
 
 /// GL_MAX_LIGHTS and GL_MAX_CLIP_PLANES of the fixed-function pipeline ref-gl drives.
@@ -42,7 +43,7 @@ pub(crate) fn clear_errors(gl: &Gl) {
 }
 
 /// Rejects what GL cannot run faithfully, before touching any GL state.
-pub(crate) fn validate(gl: &Gl, case: &Case) -> Result<(), RefGlError> {
+pub(crate) fn validate(gl: &Gl, case: &Case, limits: Limits) -> Result<(), RefGlError> {
     let desc = &case.framebuffer;
     if desc.width == 0 || desc.height == 0 || desc.width > MAX_TARGET_SIZE || desc.height > MAX_TARGET_SIZE {
         return Err(RefGlError::InvalidCase(format!(
@@ -89,7 +90,7 @@ pub(crate) fn validate(gl: &Gl, case: &Case) -> Result<(), RefGlError> {
             return Err(invalid("too many vertices".into()));
         }
     }
-    Ok(())
+    textures::validate(case, limits)
 }
 
 /// A framebuffer object with its renderbuffers, bound for drawing and reading.
@@ -260,9 +261,21 @@ pub(crate) struct Vertex {
 }
 
 const STRIDE: GLsizei = size_of::<Vertex>() as GLsizei;
+/// Bytes of one texture coordinate set (s, t, r, q).
+const TEXCOORD_SIZE: usize = size_of::<[f32; 4]>();
 
 fn vertices(draw: &CaseDraw) -> Vec<Vertex> {
     draw.vertices.iter().map(|v| Vertex { position: v.position, color: v.color, normal: v.normal }).collect()
+}
+
+/// The texture coordinates of every unit of `draw`, interleaved per vertex (vertex-major, one
+/// (s, t, r, q) per unit); units a vertex does not give get (0, 0, 0, 1).
+fn texcoords(draw: &CaseDraw) -> Vec<[f32; 4]> {
+    let units = draw.texture_units.len();
+    draw.vertices
+        .iter()
+        .flat_map(|v| (0..units).map(|unit| v.texcoords.get(unit).copied().unwrap_or([0.0, 0.0, 0.0, 1.0])))
+        .collect()
 }
 
 /// Where a draw's vertices come from.
@@ -271,6 +284,10 @@ pub(crate) enum Geometry {
     Client {
         /// The interleaved vertices.
         vertices: Vec<Vertex>,
+        /// Texture coordinate sets, `units` per vertex.
+        texcoords: Vec<[f32; 4]>,
+        /// Texture units of the draw.
+        units: usize,
         /// glDrawElements indices.
         indices: Option<Vec<u32>>,
     },
@@ -278,6 +295,10 @@ pub(crate) enum Geometry {
     Buffers {
         /// GL_ARRAY_BUFFER with the interleaved vertices.
         vertex_buffer: GLuint,
+        /// GL_ARRAY_BUFFER with the texture coordinate sets, `units` per vertex, when `units > 0`.
+        texcoord_buffer: Option<GLuint>,
+        /// Texture units of the draw.
+        units: usize,
         /// GL_ELEMENT_ARRAY_BUFFER, when the draw is indexed.
         index_buffer: Option<GLuint>,
         /// Vertices (glDrawArrays) or indices (glDrawElements) drawn.
@@ -287,7 +308,14 @@ pub(crate) enum Geometry {
 
 /// Client-array geometry of every draw of `case`, in command order.
 pub(crate) fn client_geometry(case: &Case) -> Vec<Geometry> {
-    draws(case).map(|draw| Geometry::Client { vertices: vertices(draw), indices: draw.indices.clone() }).collect()
+    draws(case)
+        .map(|draw| Geometry::Client {
+            vertices: vertices(draw),
+            texcoords: texcoords(draw),
+            units: draw.texture_units.len(),
+            indices: draw.indices.clone(),
+        })
+        .collect()
 }
 
 /// Uploads every draw of `case` into buffer objects, in command order.
@@ -307,12 +335,17 @@ pub(crate) fn upload_geometry(gl: &Gl, case: &Case) -> Result<Vec<Geometry>, Ref
                 buffer
             };
             let vertex_buffer = upload(gl::ARRAY_BUFFER, data.len() * size_of::<Vertex>(), data.as_ptr().cast());
+            let units = draw.texture_units.len();
+            let texcoord_buffer = (units > 0).then(|| {
+                let coords = texcoords(draw);
+                upload(gl::ARRAY_BUFFER, coords.len() * TEXCOORD_SIZE, coords.as_ptr().cast())
+            });
             let index_buffer = draw
                 .indices
                 .as_ref()
                 .map(|indices| upload(gl::ELEMENT_ARRAY_BUFFER, indices.len() * 4, indices.as_ptr().cast()));
             let count = draw.indices.as_ref().map_or(draw.vertices.len(), Vec::len) as GLsizei;
-            Geometry::Buffers { vertex_buffer, index_buffer, count }
+            Geometry::Buffers { vertex_buffer, texcoord_buffer, units, index_buffer, count }
         })
         .collect();
     match check(gl, || "buffer upload".into()) {
@@ -327,10 +360,13 @@ pub(crate) fn upload_geometry(gl: &Gl, case: &Case) -> Result<Vec<Geometry>, Ref
 /// Deletes the buffer objects of [`upload_geometry`].
 pub(crate) fn release_geometry(gl: &Gl, geometry: &[Geometry]) {
     for g in geometry {
-        if let Geometry::Buffers { vertex_buffer, index_buffer, .. } = g {
+        if let Geometry::Buffers { vertex_buffer, texcoord_buffer, index_buffer, .. } = g {
             // SAFETY: the context is current; the names were generated by it.
             unsafe {
                 gl.delete_buffers(1, vertex_buffer);
+                if let Some(texcoord_buffer) = texcoord_buffer {
+                    gl.delete_buffers(1, texcoord_buffer);
+                }
                 if let Some(index_buffer) = index_buffer {
                     gl.delete_buffers(1, index_buffer);
                 }
@@ -378,14 +414,26 @@ impl Queries {
     }
 }
 
+/// What [`execute`] draws with besides the case: its target, geometry, textures and GL limits.
+pub(crate) struct Resources<'a> {
+    /// The framebuffer object.
+    pub(crate) target: &'a Target,
+    /// Each draw's geometry, in command order.
+    pub(crate) geometry: &'a [Geometry],
+    /// The case's texture objects.
+    pub(crate) textures: &'a Textures,
+    /// GL's texturing limits.
+    pub(crate) limits: Limits,
+}
+
 /// Runs the commands of `case` into the bound `target`; returns the number of passes.
 pub(crate) fn execute(
     gl: &Gl,
     case: &Case,
-    target: &Target,
-    geometry: &[Geometry],
+    resources: &Resources<'_>,
     queries: &mut Queries,
 ) -> Result<usize, RefGlError> {
+    let &Resources { target, geometry, textures, limits } = resources;
     let mut passes = 0;
     let mut result = Ok(());
     let mut draw_index = 0;
@@ -421,7 +469,8 @@ pub(crate) fn execute(
                 Ok(())
             }
             CaseCommand::Draw(draw) => {
-                let outcome = apply_draw(gl, draw, &geometry[draw_index], &target.desc);
+                let during = || format!("command {index} (draw)");
+                let outcome = apply_draw(gl, draw, &geometry[draw_index], &target.desc, textures, limits, &during);
                 draw_index += 1;
                 outcome
             }
@@ -437,6 +486,8 @@ pub(crate) fn execute(
     unsafe {
         gl.bind_buffer(gl::ARRAY_BUFFER, 0);
         gl.bind_buffer(gl::ELEMENT_ARRAY_BUFFER, 0);
+        gl.active_texture(gl::TEXTURE0);
+        gl.client_active_texture(gl::TEXTURE0);
     }
     result.map(|()| passes)
 }
@@ -468,10 +519,20 @@ fn apply_clear(gl: &Gl, clear: &ClearCommand) {
     }
 }
 
-fn apply_draw(gl: &Gl, draw: &CaseDraw, geometry: &Geometry, desc: &FramebufferDescriptor) -> Result<(), RefGlError> {
+fn apply_draw(
+    gl: &Gl,
+    draw: &CaseDraw,
+    geometry: &Geometry,
+    desc: &FramebufferDescriptor,
+    textures: &Textures,
+    limits: Limits,
+    during: &dyn Fn() -> String,
+) -> Result<(), RefGlError> {
     apply_state(gl, &draw.state, desc)?;
+    check(gl, || format!("{}: state", during()))?;
+    textures::apply_units(gl, draw, textures, limits, during)?;
     apply_transform_and_lighting(gl, draw);
-    submit(gl, draw.topology, geometry);
+    submit(gl, draw.topology, geometry, limits.units);
     Ok(())
 }
 
@@ -643,7 +704,23 @@ unsafe fn set_material(gl: &Gl, face: GLenum, material: &Material) {
     gl.materialf(face, gl::SHININESS, material.shininess);
 }
 
-fn submit(gl: &Gl, topology: Topology, geometry: &Geometry) {
+/// Points unit `unit`'s texture coordinate array at `base` + 16·unit with `units` sets a vertex,
+/// for every unit GL has (`units` and beyond: array disabled). Leaves unit 0 client-active.
+unsafe fn texcoord_arrays(gl: &Gl, base: *const u8, units: usize, gl_units: usize) {
+    let stride = (units * TEXCOORD_SIZE) as GLsizei;
+    for unit in 0..gl_units {
+        gl.client_active_texture(gl::TEXTURE0 + unit as GLenum);
+        if unit < units {
+            gl.enable_client_state(gl::TEXTURE_COORD_ARRAY);
+            gl.tex_coord_pointer(4, gl::FLOAT, stride, base.wrapping_add(unit * TEXCOORD_SIZE).cast());
+        } else {
+            gl.disable_client_state(gl::TEXTURE_COORD_ARRAY);
+        }
+    }
+    gl.client_active_texture(gl::TEXTURE0);
+}
+
+fn submit(gl: &Gl, topology: Topology, geometry: &Geometry, gl_units: usize) {
     let mode = match topology {
         Topology::TriangleList => gl::TRIANGLES,
         Topology::TriangleStrip => gl::TRIANGLE_STRIP,
@@ -656,13 +733,14 @@ fn submit(gl: &Gl, topology: Topology, geometry: &Geometry) {
     // were validated against the vertex count; buffer offsets lie within the uploaded data.
     unsafe {
         match geometry {
-            Geometry::Client { vertices, indices } => {
+            Geometry::Client { vertices, texcoords, units, indices } => {
                 let count = indices.as_ref().map_or(vertices.len(), Vec::len);
                 if count == 0 || vertices.is_empty() {
                     return;
                 }
                 gl.bind_buffer(gl::ARRAY_BUFFER, 0);
                 gl.bind_buffer(gl::ELEMENT_ARRAY_BUFFER, 0);
+                texcoord_arrays(gl, texcoords.as_ptr().cast(), *units, gl_units);
                 let base = vertices.as_ptr().cast::<u8>();
                 gl.vertex_pointer(4, gl::FLOAT, STRIDE, base.add(position).cast());
                 gl.color_pointer(4, gl::FLOAT, STRIDE, base.add(color).cast());
@@ -674,10 +752,13 @@ fn submit(gl: &Gl, topology: Topology, geometry: &Geometry) {
                     }
                 }
             }
-            &Geometry::Buffers { vertex_buffer, index_buffer, count } => {
+            &Geometry::Buffers { vertex_buffer, texcoord_buffer, units, index_buffer, count } => {
                 if count == 0 {
                     return;
                 }
+                gl.bind_buffer(gl::ARRAY_BUFFER, texcoord_buffer.unwrap_or(0));
+                // Offsets into the bound buffer (null-based), as GL reads them.
+                texcoord_arrays(gl, std::ptr::null(), units, gl_units);
                 gl.bind_buffer(gl::ARRAY_BUFFER, vertex_buffer);
                 gl.vertex_pointer(4, gl::FLOAT, STRIDE, position as *const c_void);
                 gl.color_pointer(4, gl::FLOAT, STRIDE, color as *const c_void);
@@ -725,7 +806,7 @@ unsafe fn set_color_mask(gl: &Gl, mask: ColorMask) {
     gl.color_mask(b(mask.r), b(mask.g), b(mask.b), b(mask.a));
 }
 
-fn compare(function: CompareFunction) -> GLenum {
+pub(crate) fn compare(function: CompareFunction) -> GLenum {
     gl::NEVER
         + match function {
             CompareFunction::Never => 0,

@@ -198,6 +198,63 @@ gl_api! {
     "glEndQuery" fn end_query(target: GLenum);
     "glGetQueryObjectuiv" fn get_query_objectuiv(id: GLuint, name: GLenum, params: *mut GLuint);
 
+    "glGetIntegerv" fn get_integerv(name: GLenum, data: *mut GLint);
+
+    "glGenTextures" fn gen_textures(n: GLsizei, textures: *mut GLuint);
+    "glDeleteTextures" fn delete_textures(n: GLsizei, textures: *const GLuint);
+    "glBindTexture" fn bind_texture(target: GLenum, texture: GLuint);
+    "glTexImage1D" fn tex_image_1d(
+        target: GLenum,
+        level: GLint,
+        internal_format: GLint,
+        width: GLsizei,
+        border: GLint,
+        format: GLenum,
+        ty: GLenum,
+        pixels: *const c_void,
+    );
+    "glTexImage2D" fn tex_image_2d(
+        target: GLenum,
+        level: GLint,
+        internal_format: GLint,
+        width: GLsizei,
+        height: GLsizei,
+        border: GLint,
+        format: GLenum,
+        ty: GLenum,
+        pixels: *const c_void,
+    );
+    "glTexImage3D" fn tex_image_3d(
+        target: GLenum,
+        level: GLint,
+        internal_format: GLint,
+        width: GLsizei,
+        height: GLsizei,
+        depth: GLsizei,
+        border: GLint,
+        format: GLenum,
+        ty: GLenum,
+        pixels: *const c_void,
+    );
+    "glGenerateMipmap" fn generate_mipmap(target: GLenum);
+    "glTexParameteri" fn tex_parameteri(target: GLenum, name: GLenum, param: GLint);
+    "glTexParameterf" fn tex_parameterf(target: GLenum, name: GLenum, param: GLfloat);
+    "glTexParameterfv" fn tex_parameterfv(target: GLenum, name: GLenum, params: *const GLfloat);
+    "glTexEnvi" fn tex_envi(target: GLenum, name: GLenum, param: GLint);
+    "glTexEnvf" fn tex_envf(target: GLenum, name: GLenum, param: GLfloat);
+    "glTexEnvfv" fn tex_envfv(target: GLenum, name: GLenum, params: *const GLfloat);
+    "glTexGeni" fn tex_geni(coord: GLenum, name: GLenum, param: GLint);
+    "glTexGenfv" fn tex_genfv(coord: GLenum, name: GLenum, params: *const GLfloat);
+    "glActiveTexture" fn active_texture(texture: GLenum);
+    "glClientActiveTexture" fn client_active_texture(texture: GLenum);
+    "glTexCoordPointer" fn tex_coord_pointer(
+        size: GLint,
+        ty: GLenum,
+        stride: GLsizei,
+        pointer: *const c_void,
+    );
+    "glDisableClientState" fn disable_client_state(array: GLenum);
+
     "glPixelStorei" fn pixel_storei(name: GLenum, param: GLint);
     "glReadPixels" fn read_pixels(
         x: GLint,
@@ -287,6 +344,7 @@ pub const INVALID_FRAMEBUFFER_OPERATION: GLenum = 0x0506;
 // Strings.
 pub const RENDERER: GLenum = 0x1F01;
 pub const VERSION: GLenum = 0x1F02;
+pub const EXTENSIONS: GLenum = 0x1F03;
 
 // Capabilities.
 pub const CULL_FACE: GLenum = 0x0B44;
@@ -368,11 +426,14 @@ pub const LIGHT_MODEL_AMBIENT: GLenum = 0x0B53;
 // Matrices.
 pub const MODELVIEW: GLenum = 0x1700;
 pub const PROJECTION: GLenum = 0x1701;
+/// GL_TEXTURE: the texture matrix mode, and the combiner source "this unit's texture".
+pub const TEXTURE: GLenum = 0x1702;
 
 // Vertex arrays and buffers.
 pub const VERTEX_ARRAY: GLenum = 0x8074;
 pub const NORMAL_ARRAY: GLenum = 0x8075;
 pub const COLOR_ARRAY: GLenum = 0x8076;
+pub const TEXTURE_COORD_ARRAY: GLenum = 0x8078;
 pub const UNSIGNED_BYTE: GLenum = 0x1401;
 pub const UNSIGNED_INT: GLenum = 0x1405;
 pub const FLOAT: GLenum = 0x1406;
@@ -412,6 +473,103 @@ pub const QUERY_RESULT: GLenum = 0x8866;
 
 // Pixel transfer.
 pub const PACK_ALIGNMENT: GLenum = 0x0D05;
+pub const UNPACK_ALIGNMENT: GLenum = 0x0CF5;
 pub const STENCIL_INDEX: GLenum = 0x1901;
 pub const DEPTH_COMPONENT: GLenum = 0x1902;
 pub const RGBA: GLenum = 0x1908;
+pub const ALPHA: GLenum = 0x1906;
+pub const LUMINANCE: GLenum = 0x1909;
+pub const INTENSITY: GLenum = 0x8049;
+
+// Limits.
+pub const MAX_TEXTURE_UNITS: GLenum = 0x84E2;
+pub const MAX_TEXTURE_COORDS: GLenum = 0x8871;
+
+// Texture targets and units.
+pub const TEXTURE_1D: GLenum = 0x0DE0;
+pub const TEXTURE_2D: GLenum = 0x0DE1;
+pub const TEXTURE_3D: GLenum = 0x806F;
+pub const TEXTURE_CUBE_MAP: GLenum = 0x8513;
+pub const TEXTURE_CUBE_MAP_POSITIVE_X: GLenum = 0x8515;
+pub const TEXTURE0: GLenum = 0x84C0;
+
+// Texture internal formats.
+pub const RGB8: GLenum = 0x8051;
+pub const ALPHA8: GLenum = 0x803C;
+pub const LUMINANCE8: GLenum = 0x8040;
+pub const LUMINANCE8_ALPHA8: GLenum = 0x8045;
+pub const INTENSITY8: GLenum = 0x804B;
+pub const SRGB8_ALPHA8: GLenum = 0x8C43;
+pub const R16: GLenum = 0x822A;
+pub const RG16: GLenum = 0x822C;
+pub const RG16_SNORM: GLenum = 0x8F99;
+pub const RGBA16F: GLenum = 0x881A;
+pub const R32F: GLenum = 0x822E;
+pub const DEPTH_COMPONENT16: GLenum = 0x81A5;
+
+// Texture parameters.
+pub const TEXTURE_MAG_FILTER: GLenum = 0x2800;
+pub const TEXTURE_MIN_FILTER: GLenum = 0x2801;
+pub const TEXTURE_WRAP_S: GLenum = 0x2802;
+pub const TEXTURE_WRAP_T: GLenum = 0x2803;
+pub const TEXTURE_WRAP_R: GLenum = 0x8072;
+pub const TEXTURE_BORDER_COLOR: GLenum = 0x1004;
+pub const TEXTURE_MIN_LOD: GLenum = 0x813A;
+pub const TEXTURE_MAX_LOD: GLenum = 0x813B;
+pub const TEXTURE_BASE_LEVEL: GLenum = 0x813C;
+pub const TEXTURE_MAX_LEVEL: GLenum = 0x813D;
+pub const TEXTURE_LOD_BIAS: GLenum = 0x8501;
+pub const TEXTURE_COMPARE_MODE: GLenum = 0x884C;
+pub const TEXTURE_COMPARE_FUNC: GLenum = 0x884D;
+pub const COMPARE_R_TO_TEXTURE: GLenum = 0x884E;
+pub const DEPTH_TEXTURE_MODE: GLenum = 0x884B;
+pub const TEXTURE_MAX_ANISOTROPY_EXT: GLenum = 0x84FE;
+pub const REPEAT: GLenum = 0x2901;
+pub const CLAMP: GLenum = 0x2900;
+pub const CLAMP_TO_EDGE: GLenum = 0x812F;
+pub const CLAMP_TO_BORDER: GLenum = 0x812D;
+pub const MIRRORED_REPEAT: GLenum = 0x8370;
+pub const NEAREST: GLenum = 0x2600;
+pub const LINEAR: GLenum = 0x2601;
+pub const NEAREST_MIPMAP_NEAREST: GLenum = 0x2700;
+pub const LINEAR_MIPMAP_NEAREST: GLenum = 0x2701;
+pub const NEAREST_MIPMAP_LINEAR: GLenum = 0x2702;
+pub const LINEAR_MIPMAP_LINEAR: GLenum = 0x2703;
+
+// Texture environment.
+pub const TEXTURE_ENV: GLenum = 0x2300;
+pub const TEXTURE_ENV_MODE: GLenum = 0x2200;
+pub const TEXTURE_ENV_COLOR: GLenum = 0x2201;
+pub const TEXTURE_FILTER_CONTROL: GLenum = 0x8500;
+pub const MODULATE: GLenum = 0x2100;
+pub const DECAL: GLenum = 0x2101;
+pub const ADD: GLenum = 0x0104;
+pub const COMBINE: GLenum = 0x8570;
+pub const COMBINE_RGB: GLenum = 0x8571;
+pub const COMBINE_ALPHA: GLenum = 0x8572;
+pub const RGB_SCALE: GLenum = 0x8573;
+pub const ALPHA_SCALE: GLenum = 0x0D1C;
+pub const ADD_SIGNED: GLenum = 0x8574;
+pub const INTERPOLATE: GLenum = 0x8575;
+pub const SUBTRACT: GLenum = 0x84E7;
+pub const DOT3_RGB: GLenum = 0x86AE;
+pub const DOT3_RGBA: GLenum = 0x86AF;
+pub const CONSTANT: GLenum = 0x8576;
+pub const PRIMARY_COLOR: GLenum = 0x8577;
+pub const PREVIOUS: GLenum = 0x8578;
+pub const SOURCE0_RGB: GLenum = 0x8580;
+pub const SOURCE0_ALPHA: GLenum = 0x8588;
+pub const OPERAND0_RGB: GLenum = 0x8590;
+pub const OPERAND0_ALPHA: GLenum = 0x8598;
+
+// Texture coordinate generation.
+pub const S: GLenum = 0x2000;
+pub const TEXTURE_GEN_MODE: GLenum = 0x2500;
+pub const OBJECT_PLANE: GLenum = 0x2501;
+pub const EYE_PLANE: GLenum = 0x2502;
+pub const EYE_LINEAR: GLenum = 0x2400;
+pub const OBJECT_LINEAR: GLenum = 0x2401;
+pub const SPHERE_MAP: GLenum = 0x2402;
+pub const NORMAL_MAP: GLenum = 0x8511;
+pub const REFLECTION_MAP: GLenum = 0x8512;
+pub const TEXTURE_GEN_S: GLenum = 0x0C60;

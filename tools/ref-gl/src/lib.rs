@@ -16,6 +16,7 @@ mod error;
 mod exec;
 mod gl;
 mod osmesa;
+mod textures;
 
 use std::cell::RefCell;
 use std::fmt;
@@ -24,12 +25,14 @@ use std::time::Instant;
 use softgpu_cases::{Case, CaseOutput};
 
 pub use error::RefGlError;
-use exec::{Queries, Target};
+use exec::{Queries, Resources, Target};
+use textures::{Limits, Textures};
 
 /// An OSMesa (llvmpipe) context with its GL functions: the reference implementation.
 pub struct GlReference {
     gl: gl::Gl,
     context: osmesa::Context,
+    limits: Limits,
 }
 
 impl fmt::Debug for GlReference {
@@ -46,7 +49,9 @@ impl GlReference {
         // SAFETY: OSMesaGetProcAddress returns the GL entry points with GL's signatures.
         let gl = unsafe { gl::Gl::load(|name| context.proc_address(name))? };
         exec::clear_errors(&gl);
-        Ok(GlReference { gl, context })
+        let limits = Limits::query(&gl);
+        exec::clear_errors(&gl);
+        Ok(GlReference { gl, context, limits })
     }
 
     /// GL_RENDERER and GL_VERSION, e.g. "llvmpipe (LLVM 15.0.6, 256 bits); OpenGL 4.5 ...".
@@ -64,37 +69,55 @@ impl GlReference {
         self.prepare(case)?;
         let gl = &self.gl;
         let target = Target::create(gl, &case.framebuffer)?;
+        let textures = match Textures::create(gl, case) {
+            Ok(textures) => textures,
+            Err(e) => {
+                target.delete(gl);
+                return Err(e);
+            }
+        };
         let mut queries = Queries::default();
         let geometry = exec::client_geometry(case);
-        let output = exec::execute(gl, case, &target, &geometry, &mut queries).and_then(|passes| {
+        let resources = Resources { target: &target, geometry: &geometry, textures: &textures, limits: self.limits };
+        let output = exec::execute(gl, case, &resources, &mut queries).and_then(|passes| {
             let samples = queries.results(gl, passes)?;
             target.read_back(gl, samples)
         });
         queries.delete(gl);
+        textures.delete(gl);
         target.delete(gl);
         output
     }
 
-    /// Times `case`: sets its framebuffer up and uploads its geometry into buffer objects once,
-    /// runs the commands `warmup` times, then `frames` times each followed by `glFinish`, and
-    /// returns each of those frames' wall time in milliseconds. Occlusion queries run as in
+    /// Times `case`: sets its framebuffer up and uploads its textures and geometry (into buffer
+    /// objects) once, runs the commands `warmup` times, then `frames` times each followed by
+    /// `glFinish`, and returns each of those frames' wall time in milliseconds. Occlusion queries run as in
     /// [`GlReference::run`]; their results are not read.
     pub fn time_case(&mut self, case: &Case, warmup: usize, frames: usize) -> Result<Vec<f64>, RefGlError> {
         self.prepare(case)?;
         let gl = &self.gl;
+        let limits = self.limits;
         let target = Target::create(gl, &case.framebuffer)?;
+        let textures = match Textures::create(gl, case) {
+            Ok(textures) => textures,
+            Err(e) => {
+                target.delete(gl);
+                return Err(e);
+            }
+        };
         let mut queries = Queries::default();
         let result = exec::upload_geometry(gl, case).and_then(|geometry| {
+            let resources = Resources { target: &target, geometry: &geometry, textures: &textures, limits };
             let timed = (|| {
                 for _ in 0..warmup {
-                    exec::execute(gl, case, &target, &geometry, &mut queries)?;
+                    exec::execute(gl, case, &resources, &mut queries)?;
                 }
                 // SAFETY: the context is current.
                 unsafe { gl.finish() };
                 let mut times = Vec::with_capacity(frames);
                 for _ in 0..frames {
                     let start = Instant::now();
-                    exec::execute(gl, case, &target, &geometry, &mut queries)?;
+                    exec::execute(gl, case, &resources, &mut queries)?;
                     // SAFETY: the context is current.
                     unsafe { gl.finish() };
                     times.push(start.elapsed().as_secs_f64() * 1000.0);
@@ -105,6 +128,7 @@ impl GlReference {
             timed
         });
         queries.delete(gl);
+        textures.delete(gl);
         target.delete(gl);
         result
     }
@@ -112,7 +136,7 @@ impl GlReference {
     fn prepare(&self, case: &Case) -> Result<(), RefGlError> {
         self.context.make_current()?;
         exec::clear_errors(&self.gl);
-        exec::validate(&self.gl, case)
+        exec::validate(&self.gl, case, self.limits)
     }
 }
 
