@@ -64,6 +64,7 @@ pub struct SceneTexturing {
 }
 
 /// One step of a scene.
+#[allow(clippy::large_enum_variant)] // scene steps are built once and read in order
 #[derive(Clone, Debug, PartialEq)]
 pub enum Step {
     /// A named pass.

@@ -99,7 +99,7 @@ fn lane_xy(lane: usize) -> (f64, f64) {
     ((qx + (lane as u32 & 1)) as f64, (qy + ((lane as u32 >> 1) & 1)) as f64)
 }
 
-fn lanes_from(f: impl Fn(usize) -> f32) -> Lanes {
+fn lanes_from(f: impl FnMut(usize) -> f32) -> Lanes {
     std::array::from_fn(f)
 }
 
@@ -908,41 +908,39 @@ fn implicit_lod_from_quad_derivatives() {
             };
             let base_size = tex.faces[0][base_level as usize].size;
             // Per quad and axis: ∂/∂x and ∂/∂y in texels (0, or ±2^[−4, levels + 1]), a bilinear
-            // term that only lanes other than the first three see, and a random origin.
+            // term that only the quad's last lane sees, and a random origin. Cube directions stay
+            // on +X (s = ½(1 − rz), t = ½(1 − ry)) with |ry|, |rz| < 0.7.
             let mut coords = [[0.0f32; STAMP_LANES]; 3];
             for quad in 0..4 {
+                let (qx, qy) = (QUAD_ORIGIN[quad].0 as f64, QUAD_ORIGIN[quad].1 as f64);
                 for (axis, lanes) in coords.iter_mut().enumerate() {
-                    let mut deriv = || {
+                    let mut deriv = |lo: f64, hi: f64| {
                         if rng.below(4) == 0 {
                             0.0
                         } else {
                             let sign = if rng.below(2) == 0 { -1.0 } else { 1.0 };
-                            sign * 2f64.powf(rng.range(-4.0, levels as f64 + 1.0))
+                            sign * 2f64.powf(rng.range(lo, hi))
                         }
                     };
-                    let (dx, dy) = (deriv(), deriv());
-                    let n = if cube { base_size[0] as f64 } else { base_size[axis] as f64 };
-                    let origin = rng.range(-1.0, 2.0);
+                    let (dx, dy) = if cube { (deriv(-8.0, -1.6), deriv(-8.0, -1.6)) } else { (deriv(-4.0, levels as f64 + 1.0), deriv(-4.0, levels as f64 + 1.0)) };
+                    let n = base_size[axis.min(tex.axes - 1)] as f64;
+                    let origin = if cube { rng.range(-0.05, 0.05) } else { rng.range(-1.0, 2.0) };
                     let twist = rng.range(-0.5, 0.5) / n;
-                    for (k, lane) in lanes.iter_mut().enumerate().skip(quad * 4).take(4) {
-                        let (x, y) = lane_xy(k);
+                    for (lane, value) in lanes.iter_mut().enumerate().skip(quad * 4).take(4) {
+                        let (x, y) = lane_xy(lane);
                         let v = if cube {
-                            // On +X: s = ½(−rz + 1), t = ½(−ry + 1), so rz, ry move by 2 / n per texel.
-                            let (ox, oy) = (x - QUAD_ORIGIN[quad].0 as f64, y - QUAD_ORIGIN[quad].1 as f64);
-                            let o = rng_free_origin(quad, axis);
-                            o + 2.0 * (dx * ox + dy * oy) / n / 64.0
+                            if axis == 0 {
+                                1.0
+                            } else {
+                                origin + dx * (x - qx) + dy * (y - qy)
+                            }
                         } else if axis >= tex.axes {
                             // Unused axes (t of 1D, r of 2D) must not count: make them wild.
-                            (k as f64 * 7.3).sin() * 5.0
+                            (lane as f64 * 7.3).sin() * 5.0
                         } else {
                             origin + (dx * x + dy * y) / n + twist * x * y
                         };
-                        *lane = v as f32;
-                    }
-                }
-                if cube {
-                    for lane in quad * 4..quad * 4 + 4 {
-                        coords[0][lane] = 1.0;
+                        *value = v as f32;
                     }
                 }
             }
@@ -987,11 +985,6 @@ fn implicit_lod_from_quad_derivatives() {
     }
     eprintln!("implicit_lod_from_quad_derivatives: {quads} quads over 1D, 2D, 3D, cube and a textured 2D chain");
     tally.finish();
-}
-
-/// Cube directions of the LOD test stay on +X: ry, rz of quad origins spread in (−0.5, 0.5).
-fn rng_free_origin(quad: usize, axis: usize) -> f64 {
-    [[0.0, -0.3, 0.2], [0.0, 0.25, -0.35], [0.0, 0.05, 0.4], [0.0, -0.45, -0.1]][quad][axis]
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -1044,7 +1037,7 @@ fn cube_face_selection() {
                 for &u in &axis_subset(n) {
                     for &v in &axis_subset(n) {
                         let (a, b) = (u.clamp(-0.1, 1.1) * 2.0 - 1.0, v.clamp(-0.1, 1.1) * 2.0 - 1.0);
-                        let mut p = [a, b, a];
+                        let mut p = [0.0; 3];
                         p[major] = sign;
                         p[(major + 1) % 3] = a;
                         p[(major + 2) % 3] = b;
@@ -1129,7 +1122,7 @@ fn depth_compare_and_pcf() {
     for format in [TextureFormat::Depth16, TextureFormat::Depth24, TextureFormat::Depth32F] {
         for size in [[4usize, 4, 1], [3, 5, 1]] {
             // Depths in [−0.1, 1.1] (clamped on upload), avoiding exact rounding ties, plus 0, 1.
-            let mut depth = |_, _, i: usize| {
+            let depth = |_: usize, _: usize, i: usize| {
                 let d = match i % 7 {
                     0 => 0.0,
                     3 => 1.0,
@@ -1144,7 +1137,7 @@ fn depth_compare_and_pcf() {
                 };
                 [d, rng.unit() as f32, rng.unit() as f32, rng.unit() as f32]
             };
-            let (texture, tex) = build(TextureTarget::D2, format, size, &mut depth, |t| {
+            let (texture, tex) = build(TextureTarget::D2, format, size, depth, |t| {
                 [ref_depth_store(format, t[0]), 0.0, 0.0, 1.0]
             });
             // References: every stored depth, its f32 neighbours, 0, 1, beyond [0, 1], the border.
