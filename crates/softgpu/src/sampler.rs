@@ -179,6 +179,11 @@ pub fn is_complete(texture: &Texture, sampler: &SamplerState) -> bool {
     if sampler.base_level >= levels || sampler.base_level > sampler.max_level {
         return false;
     }
+    // The base level must be defined, and with a mipmap filter every level up to q.
+    let q = if sampler.min_filter.uses_mipmaps() { sampler.max_level.min(levels - 1) } else { sampler.base_level };
+    if !(sampler.base_level..=q).all(|l| texture.is_level_defined(l)) {
+        return false;
+    }
     if sampler.compare.is_some() && !texture.format().is_depth() {
         // Comparison on a colour texture: GL leaves the result undefined; softgpu treats the
         // texture as incomplete so the unit is disabled.

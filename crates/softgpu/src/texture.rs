@@ -247,6 +247,9 @@ pub struct Texture {
     format: TextureFormat,
     /// `faces[face][level]`: one face except for cube maps (six).
     faces: Vec<Vec<Level>>,
+    /// `defined[face][level]`: whether the level was given (uploaded or generated); undefined
+    /// levels make the texture incomplete for filters that read them (3.8.10).
+    defined: Vec<Vec<bool>>,
 }
 
 /// Number of levels of a full mipmap chain for a level-0 size (3.8.8): ⌊log2 max⌋ + 1.
@@ -287,7 +290,12 @@ impl Texture {
                 Level { width: w, height: h, depth: d, texels: vec![[0.0; 4]; (w * h * d) as usize] }
             })
             .collect::<Vec<_>>();
-        Ok(Texture { target, format, faces: vec![chain; face_count] })
+        Ok(Texture {
+            target,
+            format,
+            faces: vec![chain; face_count],
+            defined: vec![vec![false; levels as usize]; face_count],
+        })
     }
 
     /// A 2D texture with level 0 given as RGBA floats (row 0 first).
@@ -351,7 +359,14 @@ impl Texture {
         for (dst, src) in l.texels.iter_mut().zip(texels) {
             *dst = format.store(*src);
         }
+        self.defined[face as usize][level as usize] = true;
         Ok(())
+    }
+
+    /// Whether level `level` of every face has been given (uploaded, generated or copied into
+    /// after definition).
+    pub fn is_level_defined(&self, level: u32) -> bool {
+        self.defined.iter().all(|face| face.get(level as usize).copied().unwrap_or(false))
     }
 
     /// [`Self::upload_face`] for face 0.
@@ -434,6 +449,9 @@ impl Texture {
     /// `renormalize`, texels are treated as normals encoded c = (n + 1) / 2 and renormalized per
     /// level (normal-map mode).
     pub fn generate_mipmaps(&mut self, renormalize: bool) {
+        for face in &mut self.defined {
+            face.fill(true);
+        }
         let format = self.format;
         for chain in &mut self.faces {
             for level in 1..chain.len() {

@@ -58,7 +58,15 @@ fn run_both(case: &Case, renderer: &Renderer) -> (CaseOutput, CaseOutput, Compar
 
 #[test]
 fn every_reference_case_matches_mesa_within_tolerance() {
-    let cases = all_cases();
+    check_cases(all_cases(), 80);
+}
+
+#[test]
+fn every_texturing_case_matches_mesa_within_tolerance() {
+    check_cases(softgpu_cases::texture_cases::texture_cases(), 120);
+}
+
+fn check_cases(cases: Vec<Case>, minimum: usize) {
     let known = known_differences();
     let renderer = Renderer::new(2).unwrap();
     let mut per_mechanism: BTreeMap<String, (usize, usize)> = BTreeMap::new();
@@ -100,7 +108,7 @@ fn every_reference_case_matches_mesa_within_tolerance() {
         println!("  {mechanism:<16} {ok:>4} / {total}");
     }
     println!("  {:<16} {:>4} / {}", "all", per_mechanism.values().map(|v| v.1).sum::<usize>(), cases.len());
-    assert!(cases.len() >= 80, "only {} cases", cases.len());
+    assert!(cases.len() >= minimum, "only {} cases", cases.len());
     assert!(stale_known.is_empty(), "listed as known differences but now matching: {stale_known:?}");
     assert!(
         failures.is_empty(),
@@ -205,4 +213,52 @@ fn depth_clamp_near_plane_against_exact_depth() {
     println!("depth error against exact f64: softgpu {ours_max} steps, llvmpipe {mesa_max} steps");
     assert!(ours_max <= 2, "softgpu's depth is {ours_max} steps from exact");
     assert!(mesa_max <= 8, "llvmpipe's depth is {mesa_max} steps from exact");
+}
+
+/// `mip/nearest-mag-nearest` samples a receding plane NEAREST without mipmaps, so a tiny error in
+/// the perspective-correct (s, t) picks a neighbouring texel. Both sides are held to the texel the
+/// exact f64 coordinates select (3.8.8 eq. 3.23, i = ⌊u⌋; 3.5.1 eq. 3.8 interpolation), skipping
+/// pixels whose exact coordinate lies within 1/1000 texel of a texel edge.
+#[test]
+fn nearest_minification_against_exact_coordinates() {
+    let case = softgpu_cases::texture_cases::texture_cases()
+        .into_iter()
+        .find(|c| c.name == "mip/nearest-mag-nearest")
+        .unwrap();
+    let renderer = Renderer::new(2).unwrap();
+    let (ours, mesa, _) = run_both(&case, &renderer);
+    let texels = &case.textures[0].images[0].texels;
+    let tan = 30f64.to_radians().tan();
+    let (mut checked, mut ours_wrong, mut mesa_wrong) = (0, 0, 0);
+    for py in 0..64usize {
+        for px in 0..64usize {
+            let x = ((px as f64 + 0.5) / 32.0 - 1.0) * tan;
+            let y = ((py as f64 + 0.5) / 32.0 - 1.0) * tan;
+            if y >= 0.0 {
+                continue;
+            }
+            // The plane y = −1 from z = −1.2 to −30, x in [−1, 1], (s, t) = 6 repeats across.
+            let k = -1.0 / y;
+            let (wx, wz) = (k * x, -k);
+            if wx.abs() > 1.0 || !(-30.0..=-1.2).contains(&wz) {
+                continue;
+            }
+            let s = (wx + 1.0) / 2.0 * 6.0;
+            let t = (-wz - 1.2) / 28.8 * 6.0;
+            let (u, v) = ((s - s.floor()) * 32.0, (t - t.floor()) * 32.0);
+            let edge = |c: f64| (c - c.round()).abs() < 1e-3;
+            if edge(u) || edge(v) {
+                continue;
+            }
+            let texel = texels[v.floor() as usize * 32 + u.floor() as usize];
+            let expected: Vec<u8> = texel.iter().map(|c| (c * 255.0).round() as u8).collect();
+            let i = (py * 64 + px) * 4;
+            checked += 1;
+            ours_wrong += (ours.color_rgba8.as_ref().unwrap()[i..i + 3] != expected[..3]) as usize;
+            mesa_wrong += (mesa.color_rgba8.as_ref().unwrap()[i..i + 3] != expected[..3]) as usize;
+        }
+    }
+    println!("NEAREST minification: {checked} pixels checked; softgpu picks another texel at {ours_wrong}, llvmpipe at {mesa_wrong}");
+    assert!(checked > 500);
+    assert!(ours_wrong * 100 <= checked, "softgpu misses the exact texel at {ours_wrong} of {checked}");
 }
