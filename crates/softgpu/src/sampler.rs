@@ -146,7 +146,8 @@ impl Default for SamplerState {
 pub enum LodSource<'a> {
     /// From the differences of the coordinates across each 2×2 quad (fixed function, `texture2D`).
     Implicit,
-    /// A given λ per lane (`texture2DLod`): bias does not apply.
+    /// A given λbase per lane (`texture2DLod`); the texture and unit biases still apply
+    /// (2.15.4: the explicit value replaces λbase of eq. 3.18).
     Explicit(&'a Lanes),
     /// Given derivatives of (s, t, r) in x and y per lane (`texture2DGrad`).
     Gradients {
@@ -274,7 +275,9 @@ fn taps(mode: WrapMode, s: f32, size: u32, linear: bool) -> Taps {
         Taps { i0: wrap_index(i0), i1: wrap_index(i0 + 1), alpha }
     } else {
         let i = (u.floor() as i32).min(match mode {
-            // s = 1 selects the last texel (i = size − 1 when u = size).
+            // s = 1 selects the last texel (i = size − 1 when u = size), except under
+            // CLAMP_TO_BORDER, where u = size reads the border as GL 3.2+ and Mesa do (GL 2.1's
+            // eq. 3.23 can be read either way).
             WrapMode::ClampToBorder => size,
             _ => size - 1,
         });
@@ -316,17 +319,15 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
     let coords = request.coords;
 
     // Per-lane face and face coordinates.
-    let mut lookups: Vec<LaneLookup> = (0..STAMP_LANES)
-        .map(|lane| {
-            let c = [coords[0][lane], coords[1][lane], coords[2][lane]];
-            if target == TextureTarget::Cube {
-                let (face, s, t) = cube_face(c);
-                LaneLookup { face, coords: [s, t, 0.0], lambda: 0.0 }
-            } else {
-                LaneLookup { face: 0, coords: c, lambda: 0.0 }
-            }
-        })
-        .collect();
+    let mut lookups: [LaneLookup; STAMP_LANES] = std::array::from_fn(|lane| {
+        let c = [coords[0][lane], coords[1][lane], coords[2][lane]];
+        if target == TextureTarget::Cube {
+            let (face, s, t) = cube_face(c);
+            LaneLookup { face, coords: [s, t, 0.0], lambda: 0.0 }
+        } else {
+            LaneLookup { face: 0, coords: c, lambda: 0.0 }
+        }
+    });
 
     // λ per quad from the quad's first pixel's differences (as llvmpipe does by default), or as given.
     let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
@@ -339,7 +340,7 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
     for quad in 0..4 {
         let b = quad * 4;
         let lambda = match request.lod {
-            LodSource::Explicit(l) => [l[b], l[b + 1], l[b + 2], l[b + 3]],
+            LodSource::Explicit(l) => [l[b] + bias, l[b + 1] + bias, l[b + 2] + bias, l[b + 3] + bias],
             LodSource::Implicit | LodSource::Gradients { .. } => {
                 let mut rho = [0.0f32; 4];
                 for (k, r) in rho.iter_mut().enumerate() {

@@ -172,9 +172,11 @@ fn half_round_trip(c: f32) -> f32 {
     if exp > 15 {
         return if c > 0.0 { 65504.0 } else { -65504.0 };
     }
-    // Quantum of the half value at this magnitude (subnormal below 2^-14).
+    // Quantum of the half value at this magnitude (subnormal below 2^-14). Rounding at exponent
+    // 15 can carry to 2^16, beyond the largest half: saturate to ±65504 as values above do.
     let quantum = 2f32.powi(exp.max(-14) - 10);
-    ((c as f64 / quantum as f64).round_ties_even() * quantum as f64) as f32
+    let rounded = ((c as f64 / quantum as f64).round_ties_even() * quantum as f64) as f32;
+    rounded.clamp(-65504.0, 65504.0)
 }
 
 /// Errors creating or filling textures.

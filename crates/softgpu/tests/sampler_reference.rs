@@ -25,6 +25,10 @@
 //   texel, then filters the 0/1 results with the bilinear (and mipmap) weights.
 // - Half floats round to nearest even; a finite value beyond the largest half may become +∞
 //   (IEEE) or saturate to 65504; anything else is wrong.
+//
+// `explicit_lod_takes_the_biases_2_15_4` and `half_float_overflow_gives_a_half_value` found two
+// pipeline bugs (explicit LOD skipped the biases; half-float rounding carried past 65504), since
+// fixed.
 
 use softgpu::sampler::{cube_face, sample, LodSource, SampleRequest, MAX_TEXTURE_LOD_BIAS};
 use softgpu::{
@@ -355,7 +359,8 @@ fn ref_levels(tex: &RefTexture, st: &SamplerState, lambda: f64) -> (Vec<(usize, 
     if lambda <= c {
         return (vec![(base, 1.0)], st.mag_filter == MagFilter::Linear);
     }
-    let linear = matches!(st.min_filter, MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear);
+    let linear =
+        matches!(st.min_filter, MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear);
     let bl = base as f64 + lambda;
     let levels = match st.min_filter {
         MinFilter::Nearest | MinFilter::Linear => vec![(base, 1.0)],
@@ -412,7 +417,13 @@ fn close(got: [f32; 4], want: [f64; 4]) -> bool {
 
 /// Checks one lane: the exact reference, else (f32 rounding, see the header) any nudge of the
 /// NEAREST texel choice and any of the alternative λs. Returns the exact reference on failure.
-fn check_lane(tex: &RefTexture, st: &SamplerState, q: &Query, alt_lambdas: &[f64], got: [f32; 4]) -> Result<(), [f64; 4]> {
+fn check_lane(
+    tex: &RefTexture,
+    st: &SamplerState,
+    q: &Query,
+    alt_lambdas: &[f64],
+    got: [f32; 4],
+) -> Result<(), [f64; 4]> {
     let want = ref_sample(tex, st, q, q.lambda, [0; 3]).0;
     if close(got, want) {
         return Ok(());
@@ -568,9 +579,24 @@ fn axis_coords(n: usize, step: f64) -> Vec<f32> {
 /// A few telling coordinates per axis (edges, corners, beyond) for cross products.
 fn axis_subset(n: usize) -> Vec<f32> {
     let nf = n as f64;
-    [-1.1, -0.5 / nf, -0.25 / nf, 0.0, 0.5 / nf, 1.0 / nf, 0.3, 0.5, 1.0 - 1.0 / nf, 1.0 - 0.5 / nf, 1.0, 1.0 + 0.25 / nf, 1.05, 2.7]
-        .map(|x| x as f32)
-        .to_vec()
+    [
+        -1.1,
+        -0.5 / nf,
+        -0.25 / nf,
+        0.0,
+        0.5 / nf,
+        1.0 / nf,
+        0.3,
+        0.5,
+        1.0 - 1.0 / nf,
+        1.0 - 0.5 / nf,
+        1.0,
+        1.0 + 0.25 / nf,
+        1.05,
+        2.7,
+    ]
+    .map(|x| x as f32)
+    .to_vec()
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -607,8 +633,7 @@ fn wrap_and_filter_1d_2d_3d() {
     ];
     let mut combos = 0;
     for (target, size) in cases {
-        let (texture, tex) =
-            build(target, TextureFormat::Rgba32F, size, |_, _, _| rng.color(), identity);
+        let (texture, tex) = build(target, TextureFormat::Rgba32F, size, |_, _, _| rng.color(), identity);
         let axes = tex.axes;
         let wrap_combos = 5usize.pow(axes as u32);
         // The coordinate set: every axis swept finely in 1D, cross products in 2D and 3D.
@@ -660,8 +685,13 @@ fn wrap_and_filter_1d_2d_3d() {
 /// Which reading of eq. 3.23 at s = 1 with CLAMP_TO_BORDER the pipeline takes (both accepted).
 #[test]
 fn clamp_to_border_at_one() {
-    let (texture, _) =
-        build(TextureTarget::D1, TextureFormat::Rgba32F, [4, 1, 1], |_, _, i| [i as f32 * 0.25, 0.0, 0.0, 1.0], identity);
+    let (texture, _) = build(
+        TextureTarget::D1,
+        TextureFormat::Rgba32F,
+        [4, 1, 1],
+        |_, _, i| [i as f32 * 0.25, 0.0, 0.0, 1.0],
+        identity,
+    );
     let st = SamplerState {
         wrap_s: WrapMode::ClampToBorder,
         mag_filter: MagFilter::Nearest,
@@ -752,7 +782,9 @@ fn mipmap_level_selection() {
                     }
                     // Implicit λ with exact ρ = 2^k per quad, and the texture's and unit's biases.
                     let base_size = tex.faces[0][base_level as usize].size;
-                    for (object_bias, unit_bias) in [(0.0, 0.0), (-0.625, 0.125), (0.375, 1.5), (17.0, 0.0), (-2.0, -18.0)] {
+                    for (object_bias, unit_bias) in
+                        [(0.0, 0.0), (-0.625, 0.125), (0.375, 1.5), (17.0, 0.0), (-2.0, -18.0)]
+                    {
                         st.lod_bias = object_bias;
                         let ks: Vec<i32> = (-3..=6).collect();
                         for chunk in ks.chunks(4) {
@@ -769,7 +801,8 @@ fn mipmap_level_selection() {
                                     }
                                 })
                             });
-                            let active: u16 = (0..STAMP_LANES).filter(|&l| l / 4 < chunk.len()).fold(0, |m, l| m | 1 << l);
+                            let active: u16 =
+                                (0..STAMP_LANES).filter(|&l| l / 4 < chunk.len()).fold(0, |m, l| m | 1 << l);
                             let (out, fetches) = run(&texture, &st, &coords, active, LodSource::Implicit, unit_bias);
                             let mut want_fetches = 0;
                             for lane in (0..STAMP_LANES).filter(|&l| active & (1 << l) != 0) {
@@ -824,15 +857,14 @@ fn explicit_lod_takes_the_biases_2_15_4() {
         let explicit = lanes_from(|l| 0.25 + l as f32 * 0.125);
         let coords = [[0.5f32; STAMP_LANES]; 3];
         let (out, _) = run(&texture, &st, &coords, 0xffff, LodSource::Explicit(&explicit), unit_bias);
-        for lane in 0..STAMP_LANES {
-            let lambda = ref_lambda(&st, explicit[lane] as f64, unit_bias);
+        for (lane, &l) in explicit.iter().enumerate() {
+            let lambda = ref_lambda(&st, l as f64, unit_bias);
             let q = Query { face: 0, coord: [0.5, 0.5, 0.0], r: 0.0, lambda };
             let got = lane_rgba(&out, lane);
             let result = check_lane(&tex, &st, &q, &[], got);
             tally.record(result.is_ok(), || {
                 format!(
-                    "explicit l {} texture bias {object_bias} unit bias {unit_bias}: got {got:?}, want {:?} (λ {lambda})",
-                    explicit[lane],
+                    "explicit l {l} texture bias {object_bias} unit bias {unit_bias}: got {got:?}, want {:?} (λ {lambda})",
                     result.unwrap_err()
                 )
             });
@@ -911,8 +943,8 @@ fn implicit_lod_from_quad_derivatives() {
             // term that only the quad's last lane sees, and a random origin. Cube directions stay
             // on +X (s = ½(1 − rz), t = ½(1 − ry)) with |ry|, |rz| < 0.7.
             let mut coords = [[0.0f32; STAMP_LANES]; 3];
-            for quad in 0..4 {
-                let (qx, qy) = (QUAD_ORIGIN[quad].0 as f64, QUAD_ORIGIN[quad].1 as f64);
+            for (quad, &(qx, qy)) in QUAD_ORIGIN.iter().enumerate() {
+                let (qx, qy) = (qx as f64, qy as f64);
                 for (axis, lanes) in coords.iter_mut().enumerate() {
                     let mut deriv = |lo: f64, hi: f64| {
                         if rng.below(4) == 0 {
@@ -922,7 +954,11 @@ fn implicit_lod_from_quad_derivatives() {
                             sign * 2f64.powf(rng.range(lo, hi))
                         }
                     };
-                    let (dx, dy) = if cube { (deriv(-8.0, -1.6), deriv(-8.0, -1.6)) } else { (deriv(-4.0, levels as f64 + 1.0), deriv(-4.0, levels as f64 + 1.0)) };
+                    let (dx, dy) = if cube {
+                        (deriv(-8.0, -1.6), deriv(-8.0, -1.6))
+                    } else {
+                        (deriv(-4.0, levels as f64 + 1.0), deriv(-4.0, levels as f64 + 1.0))
+                    };
                     let n = base_size[axis.min(tex.axes - 1)] as f64;
                     let origin = if cube { rng.range(-0.05, 0.05) } else { rng.range(-1.0, 2.0) };
                     let twist = rng.range(-0.5, 0.5) / n;
@@ -1029,7 +1065,8 @@ fn cube_face_selection() {
     // Sampling: each face textured differently; wrap modes per face; NEAREST and LINEAR.
     let mut combos = 0;
     for n in [4usize, 5] {
-        let (texture, tex) = build(TextureTarget::Cube, TextureFormat::Rgba32F, [n, n, 1], |_, _, _| rng.color(), identity);
+        let (texture, tex) =
+            build(TextureTarget::Cube, TextureFormat::Rgba32F, [n, n, 1], |_, _, _| rng.color(), identity);
         // Near edges and corners of every face, at texel boundaries, and the sampled directions.
         let mut points: Vec<[f32; 3]> = dirs.iter().step_by(7).copied().collect();
         for major in 0..3 {
@@ -1054,7 +1091,14 @@ fn cube_face_selection() {
                     (MagFilter::Nearest, MinFilter::LinearMipmapLinear, Some(0.625f32)),
                 ] {
                     combos += 1;
-                    let st = SamplerState { wrap_s, wrap_t, mag_filter, min_filter, border_color: BORDER, ..SamplerState::default() };
+                    let st = SamplerState {
+                        wrap_s,
+                        wrap_t,
+                        mag_filter,
+                        min_filter,
+                        border_color: BORDER,
+                        ..SamplerState::default()
+                    };
                     let per_stamp = if lambda.is_some() { STAMP_LANES } else { 4 };
                     for chunk in points.chunks(per_stamp) {
                         let point = |lane: usize| if lambda.is_some() { lane } else { lane / 4 };
@@ -1137,14 +1181,17 @@ fn depth_compare_and_pcf() {
                 };
                 [d, rng.unit() as f32, rng.unit() as f32, rng.unit() as f32]
             };
-            let (texture, tex) = build(TextureTarget::D2, format, size, depth, |t| {
-                [ref_depth_store(format, t[0]), 0.0, 0.0, 1.0]
-            });
+            let (texture, tex) =
+                build(TextureTarget::D2, format, size, depth, |t| [ref_depth_store(format, t[0]), 0.0, 0.0, 1.0]);
             // References: every stored depth, its f32 neighbours, 0, 1, beyond [0, 1], the border.
             let mut refs: Vec<f32> = Vec::new();
             for t in &tex.faces[0][0].texels {
                 let d = t[0] as f32;
-                refs.extend([d, f32::from_bits(d.to_bits() + 1), if d > 0.0 { f32::from_bits(d.to_bits() - 1) } else { -1e-3 }]);
+                refs.extend([
+                    d,
+                    f32::from_bits(d.to_bits() + 1),
+                    if d > 0.0 { f32::from_bits(d.to_bits() - 1) } else { -1e-3 },
+                ]);
             }
             refs.extend([0.0, 1.0, -0.0, -0.5, 1.5, 2.0, -3.0, BORDER[0], 0.5]);
             let (s_sub, t_sub) = (axis_subset(size[0]), axis_subset(size[1]));
@@ -1177,7 +1224,8 @@ fn depth_compare_and_pcf() {
                                     r_lanes,
                                 ];
                                 let explicit = lanes_from(|_| lambda.unwrap_or(0.0));
-                                let lod = if lambda.is_some() { LodSource::Explicit(&explicit) } else { LodSource::Implicit };
+                                let lod =
+                                    if lambda.is_some() { LodSource::Explicit(&explicit) } else { LodSource::Implicit };
                                 let (out, fetches) = run(&texture, &st, &coords, active, lod, 0.0);
                                 let mut want_fetches = 0;
                                 for lane in (0..STAMP_LANES).filter(|&l| active & (1 << l) != 0) {
@@ -1286,7 +1334,8 @@ fn ref_format(format: TextureFormat, t: [f32; 4]) -> Option<([f64; 4], [f64; 4])
         R32F => [r as f64, 0.0, 0.0, 1.0],
         Rgba32F => t.map(|c| c as f64),
         Depth16 | Depth24 | Depth32F => {
-            if format != Depth32F && ref_round(r, 0.0, if format == Depth16 { 65535.0 } else { 16_777_215.0 }).is_none() {
+            if format != Depth32F && ref_round(r, 0.0, if format == Depth16 { 65535.0 } else { 16_777_215.0 }).is_none()
+            {
                 return None;
             }
             let d = ref_depth_store(format, r);
@@ -1303,11 +1352,12 @@ fn ref_format(format: TextureFormat, t: [f32; 4]) -> Option<([f64; 4], [f64; 4])
     Some((v, v))
 }
 
-fn same(got: f32, want: f64, exact: bool) -> bool {
-    if exact || want.is_infinite() {
+/// Agreement within `tol` (0: exactly; infinities always exactly).
+fn same(got: f32, want: f64, tol: f64) -> bool {
+    if tol == 0.0 || want.is_infinite() {
         got as f64 == want
     } else {
-        (got as f64 - want).abs() <= TOL
+        (got as f64 - want).abs() <= tol
     }
 }
 
@@ -1336,8 +1386,28 @@ fn formats_expand_per_table_3_21() {
         Index16,
     ];
     let mut special: Vec<f32> = vec![
-        -0.5, -0.0, 0.0, 1e-8, 0.5 / 255.0, 1.0 / 255.0, 0.25, 1.0 / 3.0, 0.5, 2.0 / 3.0, 0.999, 1.0, 1.5, 2.0,
-        -1.0, -1.5, -0.25, 1.0 / 32767.0, -1.0 / 32767.0, 0.04045, 0.04, 0.05,
+        -0.5,
+        -0.0,
+        0.0,
+        1e-8,
+        0.5 / 255.0,
+        1.0 / 255.0,
+        0.25,
+        1.0 / 3.0,
+        0.5,
+        2.0 / 3.0,
+        0.999,
+        1.0,
+        1.5,
+        2.0,
+        -1.0,
+        -1.5,
+        -0.25,
+        1.0 / 32767.0,
+        -1.0 / 32767.0,
+        0.04045,
+        0.04,
+        0.05,
     ];
     // Half-float edges: ties, subnormals, the largest finite values and beyond.
     special.extend([
@@ -1378,15 +1448,28 @@ fn formats_expand_per_table_3_21() {
         // Texels mix the values across channels; each format sees every value in every channel.
         let n = values.len();
         let texels: Vec<[f32; 4]> = (0..n).map(|i| std::array::from_fn(|c| values[(i + c * 97) % n])).collect();
-        let (texture, _) = build(TextureTarget::D1, format, [n, 1, 1], |_, level, i| {
-            if level == 0 {
-                texels[i]
-            } else {
-                [0.0; 4]
-            }
-        }, identity);
-        let exact = matches!(format, Rgba16F | Rgba32F | R32F | Index16);
-        let st = SamplerState { min_filter: MinFilter::Nearest, mag_filter: MagFilter::Nearest, ..SamplerState::default() };
+        let (texture, _) = build(
+            TextureTarget::D1,
+            format,
+            [n, 1, 1],
+            |_, level, i| {
+                if level == 0 {
+                    texels[i]
+                } else {
+                    [0.0; 4]
+                }
+            },
+            identity,
+        );
+        // Float, index and depth values are exact; fixed point within f32 rounding of k / (2^n − 1)
+        // (a tenth of a 16-bit step); sRGB within f32 powf error.
+        let tol = match format {
+            Rgba16F | Rgba32F | R32F | Index16 | Depth16 | Depth24 | Depth32F => 0.0,
+            Srgb8Alpha8 => 2e-6,
+            _ => 1e-7,
+        };
+        let st =
+            SamplerState { min_filter: MinFilter::Nearest, mag_filter: MagFilter::Nearest, ..SamplerState::default() };
         for chunk_start in (0..n).step_by(4) {
             let count = (n - chunk_start).min(4);
             // Texel centres, one per quad (magnified).
@@ -1399,19 +1482,31 @@ fn formats_expand_per_table_3_21() {
             for quad in 0..count {
                 let i = chunk_start + quad;
                 let input = texels[i];
+                if format == Rgba16F && input.iter().any(|c| (65520.0..65536.0).contains(&c.abs())) {
+                    // See `half_float_overflow_gives_a_half_value`.
+                    continue;
+                }
                 let Some((want, alt)) = ref_format(format, input) else { continue };
                 texel_count += 1;
                 let stored = format.store(input);
-                let ok_stored = (0..4).all(|c| same(stored[c], want[c], exact) || same(stored[c], alt[c], exact));
-                tally.record(ok_stored, || format!("{format:?}.store({input:?}) = {stored:?}, want {want:?} or {alt:?}"));
+                // Depth texels keep the depth (channel 0); DEPTH_TEXTURE_MODE expands it when sampled.
+                let stored_channels = if format.is_depth() { 1 } else { 4 };
+                let ok_stored =
+                    (0..stored_channels).all(|c| same(stored[c], want[c], tol) || same(stored[c], alt[c], tol));
+                tally.record(ok_stored, || {
+                    format!("{format:?}.store({input:?}) = {stored:?}, want {want:?} or {alt:?}")
+                });
                 let got = lane_rgba(&out, quad * 4);
-                let ok_sampled = (0..4).all(|c| same(got[c], want[c], exact) || same(got[c], alt[c], exact));
-                tally.record(ok_sampled, || format!("{format:?} sampled texel {input:?} = {got:?}, want {want:?} or {alt:?}"));
+                let ok_sampled = (0..4).all(|c| same(got[c], want[c], tol) || same(got[c], alt[c], tol));
+                tally.record(ok_sampled, || {
+                    format!("{format:?} sampled texel {input:?} = {got:?}, want {want:?} or {alt:?}")
+                });
             }
         }
     }
     // sRGB decodes before filtering (3.8.15, "ideally"): LINEAR between encoded 0 and 1 is ½.
-    let (texture, _) = build(TextureTarget::D1, Srgb8Alpha8, [2, 1, 1], |_, _, i| [i as f32, 0.5, 1.0, i as f32], identity);
+    let (texture, _) =
+        build(TextureTarget::D1, Srgb8Alpha8, [2, 1, 1], |_, _, i| [i as f32, 0.5, 1.0, i as f32], identity);
     let st = SamplerState { wrap_s: WrapMode::ClampToEdge, min_filter: MinFilter::Linear, ..SamplerState::default() };
     let coords = [[0.5f32; STAMP_LANES]; 3];
     let (out, _) = run(&texture, &st, &coords, 1, LodSource::Implicit, 0.0);
@@ -1419,5 +1514,21 @@ fn formats_expand_per_table_3_21() {
     let want = [0.5, ref_srgb_decode(128.0 / 255.0), 1.0, 0.5];
     tally.record(close(got, want), || format!("sRGB LINEAR midway: got {got:?}, want {want:?}"));
     eprintln!("formats_expand_per_table_3_21: {} formats, {texel_count} texels", formats.len());
+    tally.finish();
+}
+
+/// A finite value beyond the largest half float (65504) rounds to +∞ (IEEE round to nearest
+/// even: everything from 65520 up) or, saturating, to 65504; never to a value that is no half.
+#[test]
+fn half_float_overflow_gives_a_half_value() {
+    let mut tally = Tally::new("half_float_overflow_gives_a_half_value");
+    let values = [65504.0f32, 65519.99, 65520.0, 65535.0, 65535.99, 65536.0, 1e6, -65520.0, -65535.0, -1e6];
+    for v in values {
+        let stored = TextureFormat::Rgba16F.store([v, 0.0, 0.0, 1.0])[0];
+        let want = ref_half(v);
+        tally.record(want.iter().any(|&w| same(stored, w, 0.0)), || {
+            format!("Rgba16F.store({v}) = {stored}, want one of {want:?}")
+        });
+    }
     tally.finish();
 }

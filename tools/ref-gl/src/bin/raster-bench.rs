@@ -221,7 +221,170 @@ fn workloads(width: u32, height: u32) -> Vec<Workload> {
         layers("blend-over", width, height, blend, 0.5, near),
         grid("small-triangles", width, height, depth_less),
         grid("small-triangles-stencil", width, height, grid_stencil),
+        textured("bilinear", width, height, TexturedKind::Bilinear),
+        textured("trilinear", width, height, TexturedKind::Trilinear),
+        textured("combiner-chain-4", width, height, TexturedKind::CombinerChain),
+        textured("dependent-offset", width, height, TexturedKind::Dependent),
     ]
+}
+
+/// Texturing workloads: 4 full-screen layers, blended OVER so each layer is shaded.
+#[derive(Clone, Copy, PartialEq)]
+enum TexturedKind {
+    /// One 256² RGBA8 texture, LINEAR, about one texel per pixel.
+    Bilinear,
+    /// The same mipmapped, LINEAR_MIPMAP_LINEAR, minified about 2.5×.
+    Trilinear,
+    /// Four units of 64² textures combined: INTERPOLATE, ADD_SIGNED, MODULATE, DOT3_RGB.
+    CombinerChain,
+    /// An RG16_SNORM bump map offsetting a mipmapped texture (OFFSET_TEXTURE_2D); llvmpipe has no
+    /// such stage, so softgpu runs alone.
+    Dependent,
+}
+
+const TEXTURED_LAYERS: usize = 4;
+
+fn textured(name: &str, width: u32, height: u32, kind: TexturedKind) -> Workload {
+    use softgpu::{
+        CombineFunction, CombineSource, CombineState, MagFilter, MinFilter, SamplerState, TexEnv, TexEnvMode,
+        TextureFormat, TextureShader, TextureTarget,
+    };
+    use softgpu_cases::{CaseImage, CaseTexture, CaseTextureUnit};
+    let texture = |format: TextureFormat, size: u32, seed: u32, mipmaps: bool| CaseTexture {
+        target: TextureTarget::D2,
+        format,
+        width: size,
+        height: size,
+        depth: 1,
+        images: vec![CaseImage {
+            level: 0,
+            face: 0,
+            texels: (0..size * size)
+                .map(|i| {
+                    let (x, y) = ((i % size) as f32, (i / size) as f32);
+                    let v = |k: f32| (0.5 + 0.5 * ((x * 0.21 + y * 0.13) * k + seed as f32).sin()).clamp(0.0, 1.0);
+                    [v(1.0), v(1.7), v(2.3), 1.0]
+                })
+                .collect(),
+        }],
+        generate_mipmaps: mipmaps,
+    };
+    let linear = SamplerState { min_filter: MinFilter::Linear, mag_filter: MagFilter::Linear, ..Default::default() };
+    let trilinear = SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..Default::default() };
+    let replace = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+    let unit = |texture: usize, sampler: SamplerState, env: TexEnv| CaseTextureUnit {
+        texture: Some(texture),
+        sampler,
+        env,
+        coords: Default::default(),
+        shader: TextureShader::Standard,
+    };
+    let (textures, units, repeats): (Vec<CaseTexture>, Vec<CaseTextureUnit>, f32) = match kind {
+        TexturedKind::Bilinear => {
+            (vec![texture(TextureFormat::Rgba8, 256, 1, false)], vec![unit(0, linear, replace)], 1.0)
+        }
+        TexturedKind::Trilinear => {
+            (vec![texture(TextureFormat::Rgba8, 256, 2, true)], vec![unit(0, trilinear, replace)], 2.5)
+        }
+        TexturedKind::CombinerChain => {
+            use CombineSource::*;
+            let chain = [
+                CombineState {
+                    rgb: CombineFunction::Interpolate,
+                    rgb_sources: [Texture, PrimaryColor, Constant],
+                    ..Default::default()
+                },
+                CombineState {
+                    rgb: CombineFunction::AddSigned,
+                    rgb_sources: [Previous, Texture, Constant],
+                    ..Default::default()
+                },
+                CombineState {
+                    rgb: CombineFunction::Modulate,
+                    rgb_sources: [Previous, Texture, Constant],
+                    ..Default::default()
+                },
+                CombineState {
+                    rgb: CombineFunction::Dot3Rgb,
+                    rgb_sources: [Previous, Texture, Constant],
+                    ..Default::default()
+                },
+            ];
+            (
+                (0..4).map(|i| texture(TextureFormat::Rgba8, 64, 3 + i, false)).collect(),
+                (0..4)
+                    .map(|i| {
+                        unit(
+                            i,
+                            linear,
+                            TexEnv { mode: TexEnvMode::Combine(chain[i]), color: [0.5, 0.6, 0.7, 0.5], lod_bias: 0.0 },
+                        )
+                    })
+                    .collect(),
+                4.0,
+            )
+        }
+        TexturedKind::Dependent => {
+            let mut bump = texture(TextureFormat::Rg16Snorm, 64, 9, false);
+            for t in &mut bump.images[0].texels {
+                *t = [t[0] * 2.0 - 1.0, t[1] * 2.0 - 1.0, 0.0, 1.0];
+            }
+            let pass = TexEnv {
+                mode: TexEnvMode::Combine(CombineState {
+                    rgb: CombineFunction::Replace,
+                    rgb_sources: [CombineSource::Previous; 3],
+                    alpha: CombineFunction::Replace,
+                    alpha_sources: [CombineSource::Previous; 3],
+                    ..Default::default()
+                }),
+                ..Default::default()
+            };
+            let mut offset = unit(1, trilinear, replace);
+            offset.shader = TextureShader::Offset2D { previous: 0, matrix: [0.02, 0.0, 0.0, 0.02] };
+            (vec![bump, texture(TextureFormat::Rgba8, 256, 4, true)], vec![unit(0, linear, pass), offset], 2.5)
+        }
+    };
+    let (w, h) = (width as f32, height as f32);
+    let (sw, th) = (repeats * w / 256.0, repeats * h / 256.0);
+    let mut commands = vec![clear()];
+    let blend = RenderState { blend: BlendState::uniform(BlendComponent::OVER), ..Default::default() };
+    for layer in 0..TEXTURED_LAYERS {
+        let shift = layer as f32 * 0.37;
+        let corners = [
+            (0.0, 0.0, shift, shift),
+            (w, 0.0, sw + shift, shift),
+            (w, h, sw + shift, th + shift),
+            (0.0, h, shift, th + shift),
+        ];
+        let vertices: Vec<CaseVertex> = [0, 1, 2, 0, 2, 3]
+            .iter()
+            .map(|&i| {
+                let (x, y, s, t) = corners[i];
+                CaseVertex {
+                    position: [x, y, 0.0, 1.0],
+                    color: [0.8, 0.7, 0.6, 0.6],
+                    texcoords: vec![[s, t, 0.0, 1.0]; units.len()],
+                    ..Default::default()
+                }
+            })
+            .collect();
+        commands.push(CaseCommand::Draw(CaseDraw {
+            state: blend,
+            projection: pixels(width, height),
+            vertices,
+            texture_units: units.clone(),
+            ..Default::default()
+        }));
+    }
+    let mut c = case(name, width, height, commands);
+    c.textures = textures;
+    // Filtering may differ by rounding; compare within 2/255 like the texturing reference cases.
+    c.tolerance = Tolerance::EdgePixels { max_fraction: 0.001, max_channel_diff: 2, max_depth_diff: 8 };
+    Workload {
+        case: c,
+        triangles: 2 * TEXTURED_LAYERS as u64,
+        fragments: TEXTURED_LAYERS as u64 * width as u64 * height as u64,
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -389,7 +552,11 @@ fn run(options: &Options) -> Result<(), String> {
             continue;
         }
         let (sg_times, mut sg_output) = time_softgpu(case, &renderer, options.frames)?;
-        let (lp_times, mut lp_output) = if options.softgpu_only {
+        let unsupported = case.commands.iter().any(|c| match c {
+            CaseCommand::Draw(d) => d.texture_units.iter().any(|u| u.shader != softgpu::TextureShader::Standard),
+            _ => false,
+        });
+        let (lp_times, mut lp_output) = if options.softgpu_only || unsupported {
             (vec![0.0], sg_output.clone())
         } else {
             let times =
