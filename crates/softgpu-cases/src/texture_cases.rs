@@ -825,3 +825,42 @@ pub fn dependent_cases() -> Vec<Case> {
     cases.push(case("dependent", "normal-index", vec![index, table], draw(units, quad(2, [0.0, 1.0], [0.0, 1.0]))));
     cases
 }
+
+/// Inputs for register-combiner demonstrations: unit 0 a bumpy normal map (unsigned, n = 2c − 1)
+/// with alpha stripes, unit 1 a colour texture; `count` identical cases, one per configuration.
+pub fn combiner_input_cases(names: &[&str]) -> Vec<Case> {
+    let normals = CaseTexture {
+        target: TextureTarget::D2,
+        format: TextureFormat::Rgba8,
+        width: 32,
+        height: 32,
+        depth: 1,
+        images: vec![CaseImage {
+            level: 0,
+            face: 0,
+            texels: (0..32 * 32)
+                .map(|i| {
+                    let (x, y) = ((i % 32) as f32 / 32.0, (i / 32) as f32 / 32.0);
+                    let (hx, hy) = ((x * 12.0).cos() * 0.5, (y * 9.0).sin() * 0.5);
+                    let n = Vec3::new(-hx, -hy, 1.0).normalize();
+                    let stripe = if ((x * 8.0) as u32 + (y * 8.0) as u32) % 2 == 0 { 0.25 } else { 0.75 };
+                    [(n.x + 1.0) / 2.0, (n.y + 1.0) / 2.0, (n.z + 1.0) / 2.0, stripe]
+                })
+                .collect(),
+        }],
+        generate_mipmaps: false,
+    };
+    let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+    names
+        .iter()
+        .map(|name| {
+            let units = vec![unit(0, linear(), env), unit(1, linear(), env)];
+            case(
+                "combiners",
+                name,
+                vec![normals.clone(), texture_2d(TextureFormat::Rgba8, 8, 8, 70, false)],
+                draw(units, quad(2, [0.0, 1.0], [0.0, 1.0])),
+            )
+        })
+        .collect()
+}

@@ -78,6 +78,14 @@ pub const BUILTINS: &[BuiltinInfo] = &[
         size: (576, 108),
     },
     BuiltinInfo {
+        name: "register-combiners",
+        description: "NV_register_combiners over a bumpy normal map and a colour texture: DOT3 diffuse \
+            (N·L) and specular (N·H)^8 by repeated squaring, each in f32 and in the 9-bit fixed point of \
+            2001 hardware (look for the banding), a mux on SPARE0's alpha stripes, a signed difference, \
+            half-bias mapping with output bias and scale, and the final combiner's lerp.",
+        size: (512, 264),
+    },
+    BuiltinInfo {
         name: "stencil-ops",
         description: "The stencil stage: every function and every operation in each of its three \
             slots over columns of stored values 0, 1, 5, 255, 200, 4, 254, 128, with the bottom half failing \
@@ -107,6 +115,7 @@ pub fn builtin(name: &str, size: Option<(u32, u32)>) -> Option<Scene> {
         "projective" => Some(grid(&["projective/", "texgen/"], 4, textured())),
         "dependent-offset" => Some(grid(&["dependent/"], 6, softgpu_cases::texture_cases::dependent_cases())),
         "stencil-ops" => Some(grid(&["stencil/"], 7, softgpu_cases::generate::all_cases())),
+        "register-combiners" => Some(crate::combiners::register_combiners_scene(info.name, info.description, w, h)),
         _ => None,
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod builtin;
 mod case_grid;
+mod combiners;
 pub mod font;
 pub mod image;
 pub mod mesh;

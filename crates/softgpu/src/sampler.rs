@@ -118,6 +118,8 @@ pub struct SamplerState {
     pub depth_mode: DepthTextureMode,
     /// TEXTURE_MAX_ANISOTROPY_EXT, 1 to 16 (1: isotropic).
     pub max_anisotropy: f32,
+    /// ARB_seamless_cube_map: LINEAR filtering of cube maps reads across face edges.
+    pub seamless_cube: bool,
 }
 
 impl Default for SamplerState {
@@ -137,6 +139,7 @@ impl Default for SamplerState {
             compare: None,
             depth_mode: DepthTextureMode::Luminance,
             max_anisotropy: 1.0,
+            seamless_cube: false,
         }
     }
 }
@@ -297,11 +300,18 @@ fn fetch(level: &Level, i: i32, j: i32, k: i32, border: &[f32; 4]) -> [f32; 4] {
 }
 
 /// What one lane's lookup computes before filtering.
+#[derive(Clone, Copy)]
 struct LaneLookup {
     face: usize,
     coords: [f32; 3],
     lambda: f32,
+    /// Anisotropic probes (1: isotropic) and the major axis of the footprint in coordinates.
+    probes: u32,
+    axis: [f32; 3],
 }
+
+/// The largest TEXTURE_MAX_ANISOTROPY_EXT (MAX_TEXTURE_MAX_ANISOTROPY_EXT).
+pub const MAX_ANISOTROPY: f32 = 16.0;
 
 /// Samples `texture` over a stamp; returns RGBA per lane and adds the texels read to `fetches`.
 pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest<'_>, fetches: &mut u64) -> [Lanes; 4] {
@@ -323,9 +333,9 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
         let c = [coords[0][lane], coords[1][lane], coords[2][lane]];
         if target == TextureTarget::Cube {
             let (face, s, t) = cube_face(c);
-            LaneLookup { face, coords: [s, t, 0.0], lambda: 0.0 }
+            LaneLookup { face, coords: [s, t, 0.0], lambda: 0.0, probes: 1, axis: [0.0; 3] }
         } else {
-            LaneLookup { face: 0, coords: c, lambda: 0.0 }
+            LaneLookup { face: 0, coords: c, lambda: 0.0, probes: 1, axis: [0.0; 3] }
         }
     });
 
@@ -343,8 +353,11 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
             LodSource::Explicit(l) => [l[b] + bias, l[b + 1] + bias, l[b + 2] + bias, l[b + 3] + bias],
             LodSource::Implicit | LodSource::Gradients { .. } => {
                 let mut rho = [0.0f32; 4];
+                let max_aniso = sampler.max_anisotropy.clamp(1.0, MAX_ANISOTROPY);
                 for (k, r) in rho.iter_mut().enumerate() {
                     let (mut x2, mut y2) = (0.0f32, 0.0f32);
+                    let mut ddx_c = [0.0f32; 3];
+                    let mut ddy_c = [0.0f32; 3];
                     for axis in 0..used_axes {
                         let (dx, dy) = match request.lod {
                             LodSource::Gradients { ddx, ddy } => (ddx[axis][b + k], ddy[axis][b + k]),
@@ -353,10 +366,28 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
                                 (c(b + 1) - c(b), c(b + 2) - c(b))
                             }
                         };
+                        ddx_c[axis] = dx;
+                        ddy_c[axis] = dy;
                         x2 += (dx * dims[axis]).powi(2);
                         y2 += (dy * dims[axis]).powi(2);
                     }
-                    *r = x2.sqrt().max(y2.sqrt());
+                    let (px, py) = (x2.sqrt(), y2.sqrt());
+                    *r = px.max(py);
+                    if max_aniso > 1.0 {
+                        // EXT_texture_filter_anisotropic: N probes along the major axis at
+                        // λ' = log2(Pmax / N).
+                        let (pmax, pmin) = (px.max(py), px.min(py));
+                        let n = if pmin > 0.0 { (pmax / pmin).ceil().min(max_aniso).max(1.0) } else { max_aniso };
+                        let n = if n.is_finite() { n } else { 1.0 };
+                        *r = pmax / n;
+                        let axis = if px > py { ddx_c } else { ddy_c };
+                        for lane in [b, b + 1, b + 2, b + 3] {
+                            if matches!(request.lod, LodSource::Implicit) || lane == b + k {
+                                lookups[lane].probes = n as u32;
+                                lookups[lane].axis = axis;
+                            }
+                        }
+                    }
                 }
                 // Implicit LOD is one value per quad; gradients give one per lane.
                 let per_quad = matches!(request.lod, LodSource::Implicit);
@@ -387,48 +418,91 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
         if request.lanes & (1 << lane) == 0 {
             continue;
         }
-        let lambda = look.lambda;
-        let color = if lambda <= c {
-            filter_level(texture, sampler, look, base, sampler.mag_filter == MagFilter::Linear, coords, lane, fetches)
-        } else {
-            let linear = matches!(
-                sampler.min_filter,
-                MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear
-            );
-            match sampler.min_filter {
-                MinFilter::Nearest | MinFilter::Linear => {
-                    filter_level(texture, sampler, look, base, linear, coords, lane, fetches)
+        let color = if look.probes > 1 {
+            // TauAniso = 1/N Σ Tau(coords + axis·(i/(N+1) − ½)), i = 1..N.
+            let n = look.probes;
+            let mut sum = [0.0f32; 4];
+            for i in 1..=n {
+                let f = i as f32 / (n + 1) as f32 - 0.5;
+                let mut probe = *look;
+                for a in 0..3 {
+                    probe.coords[a] += look.axis[a] * f;
                 }
-                MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
-                    // Eq. 3.27: d = base if λ ≤ ½, else ⌈base + λ + ½⌉ − 1, at most q.
-                    let level = if lambda <= 0.5 {
-                        base
-                    } else {
-                        let dl = (base as f32 + lambda + 0.5).ceil() - 1.0;
-                        (dl.min(q as f32) as u32).max(base)
-                    };
-                    filter_level(texture, sampler, look, level, linear, coords, lane, fetches)
-                }
-                MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {
-                    let bl = base as f32 + lambda;
-                    if bl >= q as f32 {
-                        filter_level(texture, sampler, look, q, linear, coords, lane, fetches)
-                    } else {
-                        let d1 = bl.floor().max(base as f32) as u32;
-                        let d2 = (d1 + 1).min(q);
-                        let f = bl - bl.floor();
-                        let t1 = filter_level(texture, sampler, look, d1, linear, coords, lane, fetches);
-                        let t2 = filter_level(texture, sampler, look, d2, linear, coords, lane, fetches);
-                        std::array::from_fn(|ch| (1.0 - f) * t1[ch] + f * t2[ch])
-                    }
+                let t = sample_lane(texture, sampler, &probe, base, q, c, coords, lane, fetches);
+                for ch in 0..4 {
+                    sum[ch] += t[ch];
                 }
             }
+            sum.map(|v| v / n as f32)
+        } else {
+            sample_lane(texture, sampler, look, base, q, c, coords, lane, fetches)
         };
         for ch in 0..4 {
             out[ch][lane] = color[ch];
         }
     }
     out
+}
+
+/// Magnification or minification with mipmap selection (3.8.8–3.8.9) for one lane's lookup.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn sample_lane(
+    texture: &Texture,
+    sampler: &SamplerState,
+    look: &LaneLookup,
+    base: u32,
+    q: u32,
+    c: f32,
+    coords: &[Lanes; 3],
+    lane: usize,
+    fetches: &mut u64,
+) -> [f32; 4] {
+    let lambda = look.lambda;
+    if lambda <= c {
+        return filter_level(
+            texture,
+            sampler,
+            look,
+            base,
+            sampler.mag_filter == MagFilter::Linear,
+            coords,
+            lane,
+            fetches,
+        );
+    }
+    let linear = matches!(
+        sampler.min_filter,
+        MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear
+    );
+    match sampler.min_filter {
+        MinFilter::Nearest | MinFilter::Linear => {
+            filter_level(texture, sampler, look, base, linear, coords, lane, fetches)
+        }
+        MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
+            // Eq. 3.27: d = base if λ ≤ ½, else ⌈base + λ + ½⌉ − 1, at most q.
+            let level = if lambda <= 0.5 {
+                base
+            } else {
+                let dl = (base as f32 + lambda + 0.5).ceil() - 1.0;
+                (dl.min(q as f32) as u32).max(base)
+            };
+            filter_level(texture, sampler, look, level, linear, coords, lane, fetches)
+        }
+        MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {
+            let bl = base as f32 + lambda;
+            if bl >= q as f32 {
+                filter_level(texture, sampler, look, q, linear, coords, lane, fetches)
+            } else {
+                let d1 = bl.floor().max(base as f32) as u32;
+                let d2 = (d1 + 1).min(q);
+                let f = bl - bl.floor();
+                let t1 = filter_level(texture, sampler, look, d1, linear, coords, lane, fetches);
+                let t2 = filter_level(texture, sampler, look, d2, linear, coords, lane, fetches);
+                std::array::from_fn(|ch| (1.0 - f) * t1[ch] + f * t2[ch])
+            }
+        }
+    }
 }
 
 /// Filters one level for one lane: NEAREST or LINEAR, with depth comparison and the depth mode.
@@ -462,8 +536,7 @@ fn filter_level(
     let border = &sampler.border_color;
     // Depth comparison: each texel's depth against the reference, then the results filtered.
     let reference = coords[2][lane].clamp(0.0, 1.0);
-    let texel = |i: i32, j: i32, k: i32| -> [f32; 4] {
-        let t = fetch(level, i, j, k, border);
+    let texel_value = |t: [f32; 4]| -> [f32; 4] {
         if texture.format().is_depth() {
             let dval = match sampler.compare {
                 Some(f) => {
@@ -484,6 +557,10 @@ fn filter_level(
             t
         }
     };
+    let texel = |i: i32, j: i32, k: i32| -> [f32; 4] { texel_value(fetch(level, i, j, k, border)) };
+    if target == TextureTarget::Cube && sampler.seamless_cube {
+        return seamless_cube_filter(texture, level_index, look, linear, fetches, &texel_value);
+    }
     if !linear {
         *fetches += 1;
         return texel(ts.i0, tt.i0, tr.i0);
@@ -507,9 +584,87 @@ fn filter_level(
     }
 }
 
+/// The direction through face coordinates (s, t) ∈ [0, 1] of `face` (Table 3.19 inverted).
+fn cube_direction(face: usize, s: f32, t: f32) -> [f32; 3] {
+    let (sc, tc) = (2.0 * s - 1.0, 2.0 * t - 1.0);
+    match face {
+        0 => [1.0, -tc, -sc],
+        1 => [-1.0, -tc, sc],
+        2 => [sc, 1.0, tc],
+        3 => [sc, -1.0, -tc],
+        4 => [sc, -tc, 1.0],
+        _ => [-sc, -tc, -1.0],
+    }
+}
+
+/// ARB_seamless_cube_map filtering of one level: NEAREST clamps to the face's edge; LINEAR takes
+/// texels beyond a face edge from the neighbouring face (re-projecting the texel centre's
+/// direction), and at a corner, where one of the four texels does not exist, uses the average of
+/// the other three.
+fn seamless_cube_filter(
+    texture: &Texture,
+    level_index: u32,
+    look: &LaneLookup,
+    linear: bool,
+    fetches: &mut u64,
+    value: &dyn Fn([f32; 4]) -> [f32; 4],
+) -> [f32; 4] {
+    let level = texture.level(look.face, level_index);
+    let n = level.width as i32;
+    let size = n as f32;
+    let (s, t) = (look.coords[0].clamp(0.0, 1.0), look.coords[1].clamp(0.0, 1.0));
+    if !linear {
+        *fetches += 1;
+        let i = ((s * size).floor() as i32).clamp(0, n - 1);
+        let j = ((t * size).floor() as i32).clamp(0, n - 1);
+        return value(level.texel(i as u32, j as u32, 0));
+    }
+    let (u, v) = (s * size - 0.5, t * size - 0.5);
+    let (i0, j0) = (u.floor() as i32, v.floor() as i32);
+    let (a, b) = (u - u.floor(), v - v.floor());
+    let tap = |i: i32, j: i32| -> Option<[f32; 4]> {
+        let inside_i = (0..n).contains(&i);
+        let inside_j = (0..n).contains(&j);
+        if inside_i && inside_j {
+            return Some(value(level.texel(i as u32, j as u32, 0)));
+        }
+        if !inside_i && !inside_j {
+            return None; // beyond a corner: no such texel
+        }
+        let dir = cube_direction(look.face, (i as f32 + 0.5) / size, (j as f32 + 0.5) / size);
+        let (face, s2, t2) = cube_face(dir);
+        let other = texture.level(face, level_index);
+        let i2 = ((s2 * size).floor() as i32).clamp(0, n - 1);
+        let j2 = ((t2 * size).floor() as i32).clamp(0, n - 1);
+        Some(value(other.texel(i2 as u32, j2 as u32, 0)))
+    };
+    let mut taps = [tap(i0, j0), tap(i0 + 1, j0), tap(i0, j0 + 1), tap(i0 + 1, j0 + 1)];
+    *fetches += 4;
+    if let Some(missing) = taps.iter().position(Option::is_none) {
+        let present: Vec<[f32; 4]> = taps.iter().flatten().copied().collect();
+        let avg = std::array::from_fn(|ch| present.iter().map(|p| p[ch]).sum::<f32>() / present.len().max(1) as f32);
+        taps[missing] = Some(avg);
+    }
+    let [t00, t10, t01, t11] = taps.map(|t| t.unwrap_or([0.0; 4]));
+    std::array::from_fn(|ch| {
+        (1.0 - a) * (1.0 - b) * t00[ch] + a * (1.0 - b) * t10[ch] + (1.0 - a) * b * t01[ch] + a * b * t11[ch]
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cube_directions_invert_the_face_table() {
+        for face in 0..6 {
+            for (s, t) in [(0.5, 0.5), (0.1, 0.8), (0.9, 0.3)] {
+                let (f, s2, t2) = cube_face(cube_direction(face, s, t));
+                assert_eq!(f, face);
+                assert!((s2 - s).abs() < 1e-6 && (t2 - t).abs() < 1e-6, "{face} {s} {t}: {s2} {t2}");
+            }
+        }
+    }
 
     #[test]
     fn wrap_modes_follow_3_8_7() {
