@@ -843,7 +843,7 @@ pub fn combiner_input_cases(names: &[&str]) -> Vec<Case> {
                     let (x, y) = ((i % 32) as f32 / 32.0, (i / 32) as f32 / 32.0);
                     let (hx, hy) = ((x * 12.0).cos() * 0.5, (y * 9.0).sin() * 0.5);
                     let n = Vec3::new(-hx, -hy, 1.0).normalize();
-                    let stripe = if ((x * 8.0) as u32 + (y * 8.0) as u32) % 2 == 0 { 0.25 } else { 0.75 };
+                    let stripe = if ((x * 8.0) as u32 + (y * 8.0) as u32).is_multiple_of(2) { 0.25 } else { 0.75 };
                     [(n.x + 1.0) / 2.0, (n.y + 1.0) / 2.0, (n.z + 1.0) / 2.0, stripe]
                 })
                 .collect(),
