@@ -66,8 +66,8 @@ fn anisotropic_probes_average_along_the_major_axis() {
     let aniso = SamplerState { min_filter: MinFilter::LinearMipmapLinear, max_anisotropy: 8.0, ..Default::default() };
     let mut fetches = 0;
     let out = sample(&texture, &aniso, &request, &mut fetches);
-    for lane in 0..STAMP_LANES {
-        assert!((out[0][lane] - 0.5).abs() < 0.07, "lane {lane}: {}", out[0][lane]);
+    for (lane, red) in out[0].iter().enumerate() {
+        assert!((red - 0.5).abs() < 0.07, "lane {lane}: {red}");
     }
 }
 
