@@ -261,7 +261,10 @@ fn taps(mode: WrapMode, s: f32, size: u32, linear: bool) -> Taps {
         WrapMode::ClampToBorder => s.clamp(-0.5 / n, 1.0 + 0.5 / n) * n,
     };
     let size = size as i32;
+    let power_of_two = size & (size - 1) == 0;
     let wrap_index = |i: i32| match mode {
+        // For power-of-two sizes the two's-complement mask is the Euclidean remainder.
+        WrapMode::Repeat if power_of_two => i & (size - 1),
         WrapMode::Repeat => i.rem_euclid(size),
         WrapMode::MirroredRepeat | WrapMode::ClampToEdge => i.clamp(0, size - 1),
         WrapMode::Clamp | WrapMode::ClampToBorder => i,
@@ -560,6 +563,29 @@ fn filter_level(
     let texel = |i: i32, j: i32, k: i32| -> [f32; 4] { texel_value(fetch(level, i, j, k, border)) };
     if target == TextureTarget::Cube && sampler.seamless_cube {
         return seamless_cube_filter(texture, level_index, look, linear, fetches, &texel_value);
+    }
+    // Fast path: a colour 2D image whose wrap modes keep every tap inside it reads texels
+    // directly (no border test, no depth handling). Same arithmetic as the general path.
+    let in_range = |m: WrapMode| matches!(m, WrapMode::Repeat | WrapMode::MirroredRepeat | WrapMode::ClampToEdge);
+    if matches!(target, TextureTarget::D2 | TextureTarget::Cube)
+        && !texture.format().is_depth()
+        && in_range(wrap_s)
+        && in_range(wrap_t)
+    {
+        let w = level.width as usize;
+        let at = |i: i32, j: i32| level.texels[j as usize * w + i as usize];
+        if !linear {
+            *fetches += 1;
+            return at(ts.i0, tt.i0);
+        }
+        *fetches += 4;
+        let (t00, t10, t01, t11) = (at(ts.i0, tt.i0), at(ts.i1, tt.i0), at(ts.i0, tt.i1), at(ts.i1, tt.i1));
+        let (a, b) = (ts.alpha, tt.alpha);
+        return std::array::from_fn(|c| {
+            let bottom = (1.0 - a) * t00[c] + a * t10[c];
+            let top = (1.0 - a) * t01[c] + a * t11[c];
+            (1.0 - b) * bottom + b * top
+        });
     }
     if !linear {
         *fetches += 1;
