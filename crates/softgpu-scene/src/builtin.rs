@@ -89,7 +89,8 @@ pub const BUILTINS: &[BuiltinInfo] = &[
         name: "stencil-ops",
         description: "The stencil stage: every function and every operation in each of its three \
             slots over columns of stored values 0, 1, 5, 255, 200, 4, 254, 128, with the bottom half failing \
-            the depth test; orange where the fragment passed.",
+            the depth test; each cell shows the resulting stencil values as colours (black = 0, one hue \
+            per value).",
         size: (672, 432),
     },
 ];
@@ -114,7 +115,13 @@ pub fn builtin(name: &str, size: Option<(u32, u32)>) -> Option<Scene> {
         "cube-faces" => Some(grid(&["cube/"], 4, textured())),
         "projective" => Some(grid(&["projective/", "texgen/"], 4, textured())),
         "dependent-offset" => Some(grid(&["dependent/"], 6, softgpu_cases::texture_cases::dependent_cases())),
-        "stencil-ops" => Some(grid(&["stencil/"], 7, softgpu_cases::generate::all_cases())),
+        "stencil-ops" => {
+            let cases: Vec<_> =
+                softgpu_cases::generate::all_cases().into_iter().filter(|c| c.name.starts_with("stencil/")).collect();
+            let rows = (cases.len() as u32).div_ceil(7).max(1);
+            let cell = (w / 7).min((h / rows).saturating_sub(12)).max(8);
+            Some(crate::case_grid::case_grid_with(info.name, info.description, &cases, 7, cell, true))
+        }
         "register-combiners" => Some(crate::combiners::register_combiners_scene(info.name, info.description, w, h)),
         _ => None,
     }

@@ -18,6 +18,19 @@ const LABEL: u32 = 12;
 /// The cases' own framebuffers must be square; each case's clears become scissored clears of its
 /// cell and its draws get the cell as viewport and scissor.
 pub fn case_grid(name: &str, description: &str, cases: &[Case], columns: u32, cell: u32) -> Scene {
+    case_grid_with(name, description, cases, columns, cell, false)
+}
+
+/// [`case_grid`], optionally showing each cell's stencil values as colours afterwards (one
+/// stencil-EQUAL quad per value 0..=255, hue by value, black for 0).
+pub fn case_grid_with(
+    name: &str,
+    description: &str,
+    cases: &[Case],
+    columns: u32,
+    cell: u32,
+    show_stencil: bool,
+) -> Scene {
     let rows = (cases.len() as u32).div_ceil(columns).max(1);
     let (width, height) = (columns * cell, rows * (cell + LABEL));
     let mut scene = Scene {
@@ -131,6 +144,25 @@ pub fn case_grid(name: &str, description: &str, cases: &[Case], columns: u32, ce
                 }
             }
         }
+        if show_stencil {
+            let (x0, y0, x1, y1) = (x as f32, y as f32, (x + cell as i32) as f32, (y + cell as i32) as f32);
+            for value in 0..=255u32 {
+                let color = if value == 0 { [0.0, 0.0, 0.0, 1.0] } else { hue(value) };
+                scene
+                    .meshes
+                    .push(crate::mesh::quad([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]], [color; 4]));
+                let state = RenderState {
+                    scissor: Some(cell_rect),
+                    stencil: softgpu::StencilState::both(softgpu::StencilFaceState {
+                        compare: softgpu::CompareFunction::Equal,
+                        reference: value,
+                        ..Default::default()
+                    }),
+                    ..Default::default()
+                };
+                scene.steps.push(Step::Draw { mesh: scene.meshes.len() - 1, program: 0, state, texturing: None });
+            }
+        }
         // The label: the case name without its mechanism, shrunk to fit the cell.
         let label = case.name.split_once('/').map_or(case.name.as_str(), |(_, n)| n);
         let mut text = label.to_string();
@@ -153,6 +185,21 @@ pub fn case_grid(name: &str, description: &str, cases: &[Case], columns: u32, ce
         ..Default::default()
     }));
     scene
+}
+
+/// A bright colour for a stencil value: hue around the wheel by value.
+fn hue(value: u32) -> [f32; 4] {
+    let h = (value as f32 * 0.618_034).fract() * 6.0;
+    let x = 1.0 - (h % 2.0 - 1.0).abs();
+    let (r, g, b) = match h as u32 {
+        0 => (1.0, x, 0.0),
+        1 => (x, 1.0, 0.0),
+        2 => (0.0, 1.0, x),
+        3 => (0.0, x, 1.0),
+        4 => (x, 0.0, 1.0),
+        _ => (1.0, 0.0, x),
+    };
+    [0.2 + 0.8 * r, 0.2 + 0.8 * g, 0.2 + 0.8 * b, 1.0]
 }
 
 fn intersect(a: Rect, b: Rect) -> Rect {

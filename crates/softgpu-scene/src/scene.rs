@@ -126,6 +126,7 @@ impl Scene {
                         .collect(),
                     precision: t.precision,
                     register_combiners: t.register_combiners.clone(),
+                    ..Default::default()
                 }),
                 _ => None,
             })
