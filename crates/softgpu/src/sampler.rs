@@ -237,9 +237,24 @@ struct Taps {
     alpha: f32,
 }
 
+/// ⌊x⌋ for the coordinate range of texturing (|x| < 2^31, NaN → 0), without a libm call: the
+/// baseline x86-64 target has no `roundss`, so `f32::floor` is a function call.
+#[inline(always)]
+fn floor_fast(x: f32) -> f32 {
+    if !(x.abs() < 2_147_483_520.0) {
+        return if x.is_nan() { 0.0 } else { x.floor() };
+    }
+    let t = x as i32 as f32;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
 #[inline(always)]
 fn mirror(f: f32) -> f32 {
-    let fl = f.floor();
+    let fl = floor_fast(f);
     let frac = f - fl;
     if (fl as i64).rem_euclid(2) == 0 {
         frac
@@ -249,12 +264,12 @@ fn mirror(f: f32) -> f32 {
 }
 
 /// Applies a wrap mode to coordinate `s` for a level of `size` texels (3.8.7, 3.8.8).
-#[inline]
+#[inline(always)]
 fn taps(mode: WrapMode, s: f32, size: u32, linear: bool) -> Taps {
     let n = size as f32;
     let s = if s.is_finite() { s } else { 0.0 };
     let u = match mode {
-        WrapMode::Repeat => (s - s.floor()) * n,
+        WrapMode::Repeat => (s - floor_fast(s)) * n,
         WrapMode::MirroredRepeat => mirror(s) * n,
         WrapMode::Clamp => s.clamp(0.0, 1.0) * n,
         WrapMode::ClampToEdge => s.clamp(0.0, 1.0) * n,
@@ -275,12 +290,12 @@ fn taps(mode: WrapMode, s: f32, size: u32, linear: bool) -> Taps {
             WrapMode::ClampToEdge | WrapMode::MirroredRepeat => u.clamp(0.5, n - 0.5),
             _ => u,
         } - 0.5;
-        let i0 = uu.floor();
+        let i0 = floor_fast(uu);
         let alpha = uu - i0;
         let i0 = i0 as i32;
         Taps { i0: wrap_index(i0), i1: wrap_index(i0 + 1), alpha }
     } else {
-        let i = (u.floor() as i32).min(match mode {
+        let i = (floor_fast(u) as i32).min(match mode {
             // s = 1 selects the last texel (i = size − 1 when u = size), except under
             // CLAMP_TO_BORDER, where u = size reads the border as GL 3.2+ and Mesa do (GL 2.1's
             // eq. 3.23 can be read either way).
@@ -680,6 +695,14 @@ fn seamless_cube_filter(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_floor_matches_floor() {
+        for x in [-3.5f32, -3.0, -0.5, -1e-7, 0.0, 1e-7, 0.5, 2.0, 2.99999, 1e9, -1e9, 3e9, f32::NAN, f32::INFINITY] {
+            let expected = if x.is_nan() { 0.0 } else { x.floor() };
+            assert_eq!(floor_fast(x), expected, "{x}");
+        }
+    }
 
     #[test]
     fn cube_directions_invert_the_face_table() {
