@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 use softgpu::{
-    ClearCommand, FramebufferDescriptor, LightingState, RenderState, SamplerState, TexCoordUnit, TexEnv, TextureFormat,
-    TextureShader, TextureTarget, Topology,
+    ClearCommand, FogState, FramebufferDescriptor, LightingState, RenderState, SamplerState, TexCoordUnit, TexEnv,
+    TextureFormat, TextureShader, TextureTarget, Topology,
 };
 
 /// One reference case.
@@ -144,6 +144,12 @@ pub struct CaseDraw {
     /// Texture units 0.. (empty: texturing off).
     #[serde(default)]
     pub texture_units: Vec<CaseTextureUnit>,
+    /// GL_COLOR_SUM (3.9). GL also sums whenever lighting is on.
+    #[serde(default)]
+    pub color_sum: bool,
+    /// GL_FOG with its state (3.10), if enabled.
+    #[serde(default)]
+    pub fog: Option<FogState>,
 }
 
 /// One vertex of a case draw.
@@ -160,10 +166,21 @@ pub struct CaseVertex {
     /// Texture coordinates per unit (glMultiTexCoord4f); missing units get (0, 0, 0, 1).
     #[serde(default)]
     pub texcoords: Vec<[f32; 4]>,
+    /// Secondary colour (glSecondaryColor3f: GL takes RGB; the alpha is unused), default GL's
+    /// initial (0, 0, 0, 1).
+    #[serde(default = "default_secondary_color")]
+    pub secondary_color: [f32; 4],
+    /// Fog coordinate (glFogCoordf), default 0.
+    #[serde(default)]
+    pub fog_coordinate: f32,
 }
 
 fn default_normal() -> [f32; 3] {
     [0.0, 0.0, 1.0]
+}
+
+fn default_secondary_color() -> [f32; 4] {
+    softgpu::vertex::DEFAULT_SECONDARY_COLOR
 }
 
 /// What a case produced: the buffers, read back in GL row order (row 0 at the bottom), and the
@@ -189,7 +206,14 @@ pub struct CaseOutput {
 
 impl Default for CaseVertex {
     fn default() -> Self {
-        CaseVertex { position: [0.0, 0.0, 0.0, 1.0], color: [1.0; 4], normal: default_normal(), texcoords: Vec::new() }
+        CaseVertex {
+            position: [0.0, 0.0, 0.0, 1.0],
+            color: [1.0; 4],
+            normal: default_normal(),
+            texcoords: Vec::new(),
+            secondary_color: default_secondary_color(),
+            fog_coordinate: 0.0,
+        }
     }
 }
 
@@ -208,6 +232,8 @@ impl Default for CaseDraw {
             vertices: Vec::new(),
             indices: None,
             texture_units: Vec::new(),
+            color_sum: false,
+            fog: None,
         }
     }
 }

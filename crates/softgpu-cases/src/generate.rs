@@ -65,6 +65,7 @@ fn draw(state: RenderState, projection: [f32; 16], vertices: Vec<CaseVertex>) ->
         vertices,
         indices: None,
         texture_units: Vec::new(),
+        ..Default::default()
     })
 }
 
@@ -133,6 +134,7 @@ fn coverage_cases() -> Vec<Case> {
                 vertices: verts,
                 indices,
                 texture_units: Vec::new(),
+                ..Default::default()
             }));
             cases.push(case(name, "coverage", fb, Tolerance::Exact, commands));
         };
@@ -298,6 +300,7 @@ fn coverage_cases() -> Vec<Case> {
                 vertices: strip_fan,
                 indices: None,
                 texture_units: Vec::new(),
+                ..Default::default()
             }),
         ],
     ));
@@ -330,6 +333,7 @@ fn pdraw(
         vertices,
         indices: None,
         texture_units: Vec::new(),
+        ..Default::default()
     })
 }
 
@@ -1043,6 +1047,7 @@ fn lighting_cases() -> Vec<Case> {
                     vertices: verts.clone(),
                     indices: Some(indices.clone()),
                     texture_units: Vec::new(),
+                    ..Default::default()
                 }),
             ],
         ));
@@ -1067,6 +1072,7 @@ fn lighting_cases() -> Vec<Case> {
                 vertices: verts,
                 indices: Some(indices),
                 texture_units: Vec::new(),
+                ..Default::default()
             }),
         ],
     ));

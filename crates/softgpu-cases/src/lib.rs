@@ -2,6 +2,7 @@
 //! real OpenGL (tools/ref-gl), and compared.
 pub mod case;
 pub use case::*;
+pub mod fog_cases;
 pub mod generate;
 pub mod run;
 pub use run::{compare, output_of, run_softgpu, Comparison, SoftgpuInputs};

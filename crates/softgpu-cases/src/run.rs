@@ -48,6 +48,8 @@ impl SoftgpuInputs {
                 let mut a = VertexAttributes::from_positions(d.vertices.iter().map(|v| v.position).collect());
                 a.colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.color).collect());
                 a.normals = Attribute::PerVertex(d.vertices.iter().map(|v| v.normal).collect());
+                a.secondary_colors = Attribute::PerVertex(d.vertices.iter().map(|v| v.secondary_color).collect());
+                a.fog_coordinates = Attribute::PerVertex(d.vertices.iter().map(|v| v.fog_coordinate).collect());
                 a.texcoords = (0..d.texture_units.len())
                     .map(|unit| {
                         Attribute::PerVertex(
@@ -64,7 +66,10 @@ impl SoftgpuInputs {
         Ok(SoftgpuInputs { programs, arrays, textures })
     }
 
-    /// The fixed-function texture stages of each draw (`None` for untextured draws).
+    /// The fixed-function texture stages of each draw (`None` for draws without texturing, colour
+    /// sum or fog, which take the plain colour stage). GL sums the colours whenever lighting is
+    /// on (3.9); only separate specular makes the lit secondary colour non-zero, so the sum is
+    /// enabled for that or for COLOR_SUM.
     pub fn stages<'a>(&'a self, case: &Case) -> Vec<Option<TextureStages<'a>>> {
         case.commands
             .iter()
@@ -73,7 +78,8 @@ impl SoftgpuInputs {
                 _ => None,
             })
             .map(|d| {
-                (!d.texture_units.is_empty()).then(|| TextureStages {
+                let color_sum = d.color_sum || (d.lighting.enabled && d.lighting.separate_specular);
+                (!d.texture_units.is_empty() || color_sum || d.fog.is_some()).then(|| TextureStages {
                     units: d
                         .texture_units
                         .iter()
@@ -88,6 +94,8 @@ impl SoftgpuInputs {
                         .collect(),
                     precision: Default::default(),
                     register_combiners: None,
+                    color_sum,
+                    fog: d.fog,
                 })
             })
             .collect()

@@ -141,6 +141,7 @@ pub fn texture_cases() -> Vec<Case> {
     cases.extend(projective_and_texgen_cases());
     cases.extend(depth_compare_cases());
     cases.extend(multitexture_cases());
+    cases.extend(crate::fog_cases::fog_cases());
     cases
 }
 

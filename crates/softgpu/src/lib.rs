@@ -18,6 +18,7 @@ pub mod color;
 pub mod command;
 pub mod depth;
 pub mod error;
+pub mod fog;
 pub mod fragment;
 pub mod lighting;
 pub mod raster;
@@ -36,6 +37,7 @@ pub mod vertex;
 
 pub use command::{ClearCommand, Command, Draw, FragmentStage, Topology};
 pub use error::{RenderError, TargetError};
+pub use fog::{FogCoordinate, FogMode, FogState};
 pub use fragment::{FragmentOutput, FragmentProgram, FragmentStamp, Lanes, STAMP_LANES};
 pub use lighting::{ColorMaterial, ColorMaterialMode, Face, Light, LightingState, Material};
 pub use renderer::Renderer;

@@ -138,6 +138,9 @@ pub struct LightingState {
     pub local_viewer: bool,
     /// GL_LIGHT_MODEL_TWO_SIDE: back faces lit with the back material and the negated normal.
     pub two_sided: bool,
+    /// GL_LIGHT_MODEL_COLOR_CONTROL = SEPARATE_SPECULAR_COLOR: the specular terms go to the
+    /// secondary colour instead of the primary (SINGLE_COLOR when false, GL's initial value).
+    pub separate_specular: bool,
     /// GL_NORMALIZE: normalize eye-space normals before lighting.
     pub normalize: bool,
     /// The front material.
@@ -156,6 +159,7 @@ impl Default for LightingState {
             model_ambient: [0.2, 0.2, 0.2, 1.0],
             local_viewer: false,
             two_sided: false,
+            separate_specular: false,
             normalize: false,
             front: Material::default(),
             back: Material::default(),
@@ -167,22 +171,31 @@ impl Default for LightingState {
 /// The lit colours of one vertex, each clamped to [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LitColors {
-    /// Colour for front-facing polygons.
+    /// Primary colour for front-facing polygons.
     pub front: [f32; 4],
-    /// Colour for back-facing polygons (meaningful when two-sided lighting is on).
+    /// Primary colour for back-facing polygons (meaningful when two-sided lighting is on).
     pub back: [f32; 4],
+    /// Secondary colour for front-facing polygons: the specular terms with
+    /// [`LightingState::separate_specular`], else (0, 0, 0, 1); its alpha is always 1.
+    pub front_secondary: [f32; 4],
+    /// Secondary colour for back-facing polygons.
+    pub back_secondary: [f32; 4],
 }
 
 /// Lights one vertex: `eye` is its eye-space position, `normal` its eye-space normal (normalized
 /// here if `state.normalize`), `color` the vertex's current colour (used by colour material).
 ///
-/// This is the RGBA, `SINGLE_COLOR` lighting equation of the GL 2.1 specification, section
-/// 2.14.1, evaluated in `f32`:
+/// This is the RGBA lighting equation of the GL 2.1 specification, section 2.14.1, evaluated in
+/// `f32`. With `SINGLE_COLOR`:
 ///
 /// ```text
-/// c = e_cm + a_cm * a_cs
+/// c_pri = e_cm + a_cm * a_cs
 ///   + Σ_i att_i spot_i [ a_cm * a_cli + (n ⊙ VP_pli) d_cm * d_cli + f_i (n ⊙ ĥ_i)^s_rm s_cm * s_cli ]
+/// c_sec = (0, 0, 0, 1)
 /// ```
+///
+/// With `SEPARATE_SPECULAR_COLOR` ([`LightingState::separate_specular`]) the specular summands
+/// `att_i spot_i f_i (n ⊙ ĥ_i)^s_rm s_cm * s_cli` form `c_sec` (alpha 1) and leave `c_pri`.
 ///
 /// with `x ⊙ y = max(x · y, 0)`, `f_i = 1` exactly when `n ⊙ VP_pli ≠ 0`, `ĥ_i` the normalized
 /// `VP_pli + VP_e` (local viewer) or `VP_pli + (0, 0, 1)` (infinite viewer), the attenuation
@@ -192,16 +205,18 @@ pub struct LitColors {
 /// material and `-n`; otherwise it equals the front colour. Colour material substitutes `color`
 /// for the selected property of the selected face(s) (2.14.3).
 ///
-/// With `state.enabled` false the result is the current colour, clamped (2.14.1, 2.14.6).
+/// With `state.enabled` false the primary result is the current colour, clamped (2.14.1, 2.14.6),
+/// and the secondary (0, 0, 0, 1): the caller assigns the current secondary colour instead.
 ///
 /// Degenerate input (a zero normal or spot direction, a vertex at a local light, a light at the
 /// eye with a local viewer, zero attenuation factors, an eye `w` of 0) gives finite colours: zero
 /// vectors stay zero instead of normalizing to NaN, an infinite attenuation saturates to
 /// `f32::MAX`, and any NaN left clamps to 0.
 pub fn light_vertex(state: &LightingState, eye: Vec4, normal: Vec3, color: [f32; 4]) -> LitColors {
+    const NO_SECONDARY: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
     if !state.enabled {
         let c = clamp_color(color);
-        return LitColors { front: c, back: c };
+        return LitColors { front: c, back: c, front_secondary: NO_SECONDARY, back_secondary: NO_SECONDARY };
     }
 
     let n = if state.normalize { unit(normal).0 } else { normal };
@@ -216,8 +231,11 @@ pub fn light_vertex(state: &LightingState, eye: Vec4, normal: Vec3, color: [f32;
     // (0, 0, ∞) (equation 2.3).
     let vp_e = if state.local_viewer { unit(-v).0 } else { Vec3::Z };
 
+    let separate = state.separate_specular;
     let mut front = scene_color(&front_material, state.model_ambient);
     let mut back = if two_sided { scene_color(&back_material, state.model_ambient) } else { front };
+    let mut front_specular = Vec3::ZERO;
+    let mut back_specular = Vec3::ZERO;
 
     for light in state.lights.iter().filter(|light| light.enabled) {
         let geometry = LightGeometry::new(light, v, vp_e);
@@ -225,15 +243,26 @@ pub fn light_vertex(state: &LightingState, eye: Vec4, normal: Vec3, color: [f32;
             // att · spot = 0: the whole i-th term vanishes (and 0 · ∞ must not make a NaN).
             continue;
         }
-        front += light_term(light, &geometry, n, &front_material);
+        let add = |primary: &mut Vec3, secondary: &mut Vec3, n: Vec3, m: &Material| {
+            let (ambient_diffuse, specular) = light_term(light, &geometry, n, m);
+            if separate {
+                *primary += geometry.scale * ambient_diffuse;
+                *secondary += geometry.scale * specular;
+            } else {
+                *primary += geometry.scale * (ambient_diffuse + specular);
+            }
+        };
+        add(&mut front, &mut front_specular, n, &front_material);
         if two_sided {
-            back += light_term(light, &geometry, -n, &back_material);
+            add(&mut back, &mut back_specular, -n, &back_material);
         }
     }
 
     let front = clamp_color(front.extend(front_material.diffuse[3]).to_array());
     let back = if two_sided { clamp_color(back.extend(back_material.diffuse[3]).to_array()) } else { front };
-    LitColors { front, back }
+    let front_secondary = clamp_color(front_specular.extend(1.0).to_array());
+    let back_secondary = if two_sided { clamp_color(back_specular.extend(1.0).to_array()) } else { front_secondary };
+    LitColors { front, back, front_secondary, back_secondary }
 }
 
 /// The per-light quantities that do not depend on the normal or the material, shared by the front
@@ -267,16 +296,19 @@ impl LightGeometry {
     }
 }
 
-/// The i-th summand of the lighting equation for normal `n` and material `m`, RGB only.
-fn light_term(light: &Light, geometry: &LightGeometry, n: Vec3, m: &Material) -> Vec3 {
+/// The i-th summand of the lighting equation for normal `n` and material `m`, RGB only and
+/// before the factor att_i · spot_i: the ambient and diffuse part, and the specular part.
+fn light_term(light: &Light, geometry: &LightGeometry, n: Vec3, m: &Material) -> (Vec3, Vec3) {
     let n_dot_vp = n.dot(geometry.vp);
-    let mut term = rgb(m.ambient) * rgb(light.ambient) + n_dot_vp.max(0.0) * (rgb(m.diffuse) * rgb(light.diffuse));
+    let term = rgb(m.ambient) * rgb(light.ambient) + n_dot_vp.max(0.0) * (rgb(m.diffuse) * rgb(light.diffuse));
     // f_i = 1 iff n ⊙ VP_pli ≠ 0, i.e. n · VP_pli > 0 (equation 2.2).
-    if n_dot_vp > 0.0 {
+    let specular = if n_dot_vp > 0.0 {
         let n_dot_h = n.dot(geometry.h).max(0.0);
-        term += n_dot_h.powf(m.shininess) * (rgb(m.specular) * rgb(light.specular));
-    }
-    geometry.scale * term
+        n_dot_h.powf(m.shininess) * (rgb(m.specular) * rgb(light.specular))
+    } else {
+        Vec3::ZERO
+    };
+    (term, specular)
 }
 
 /// e_cm + a_cm * a_cs, the part of the colour that does not depend on the lights.
@@ -974,6 +1006,72 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn single_colour_secondary_is_black_with_alpha_one() {
+        // 2.14.1: with SINGLE_COLOR, c_sec = (0, 0, 0, 1) whatever the lights; with lighting
+        // disabled the secondary is the caller's (reported as (0, 0, 0, 1) here).
+        let m = Material { specular: WHITE, shininess: 2.0, ..black_material(0.5) };
+        let s = state(m, vec![specular_light([0.0, 0.6, 0.8, 0.0])]);
+        let lit = light_vertex(&s, ORIGIN, Vec3::Z, WHITE);
+        assert_color(lit.front, [0.9, 0.9, 0.9, 0.5]);
+        assert_eq!(lit.front_secondary, [0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(lit.back_secondary, [0.0, 0.0, 0.0, 1.0]);
+        let off = light_vertex(&LightingState::default(), ORIGIN, Vec3::Z, WHITE);
+        assert_eq!(off.front_secondary, [0.0, 0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn separate_specular_moves_the_specular_terms_to_the_secondary_colour() {
+        // Light at (0, 0.6, 0.8, 0) with diffuse 0.5 and specular (1, 0.5, 0.25); material
+        // diffuse 1 (alpha 0.5), specular 1, shininess 2, n = (0, 0, 1): n · VP = 0.8 and, as in
+        // the infinite-viewer test, (n · ĥ)² = 0.9. SINGLE_COLOR: 0.4 + 0.9 · s_cl in the primary;
+        // SEPARATE_SPECULAR_COLOR: 0.4 in the primary and 0.9 · s_cl, alpha 1, in the secondary.
+        let l = Light { diffuse: [0.5, 0.5, 0.5, 1.0], specular: [1.0, 0.5, 0.25, 1.0], ..light([0.0, 0.6, 0.8, 0.0]) };
+        let m = Material { diffuse: [1.0, 1.0, 1.0, 0.5], specular: WHITE, shininess: 2.0, ..black_material(0.5) };
+        let single = state(m, vec![l]);
+        let lit = light_vertex(&single, ORIGIN, Vec3::Z, WHITE);
+        assert_color(lit.front, [1.0, 0.85, 0.625, 0.5]);
+        let separate = LightingState { separate_specular: true, ..single };
+        let lit = light_vertex(&separate, ORIGIN, Vec3::Z, WHITE);
+        assert_color(lit.front, [0.4, 0.4, 0.4, 0.5]);
+        assert_color(lit.front_secondary, [0.9, 0.45, 0.225, 1.0]);
+        // One-sided: the back colours are the front ones.
+        assert_eq!(lit.back, lit.front);
+        assert_eq!(lit.back_secondary, lit.front_secondary);
+    }
+
+    #[test]
+    fn separate_specular_two_sided_and_attenuated() {
+        // n = (0, 0, -1) faces away from the light at (0, 0.6, 0.8, 0): the front has f = 0 (no
+        // specular); the back (normal (0, 0, 1), back material) gets (n · ĥ)⁴ s_cm = 0.81 · s_cm.
+        let m = Material { specular: WHITE, shininess: 4.0, ..black_material(1.0) };
+        let back = Material { specular: [0.5, 0.25, 1.0, 1.0], shininess: 4.0, ..black_material(0.5) };
+        let s = LightingState {
+            two_sided: true,
+            separate_specular: true,
+            back,
+            ..state(m, vec![specular_light([0.0, 0.6, 0.8, 0.0])])
+        };
+        let lit = light_vertex(&s, ORIGIN, -Vec3::Z, WHITE);
+        assert_color(lit.front, [0.0, 0.0, 0.0, 1.0]);
+        assert_color(lit.back, [0.0, 0.0, 0.0, 0.5]);
+        assert_color(lit.front_secondary, [0.0, 0.0, 0.0, 1.0]);
+        assert_color(lit.back_secondary, [0.405, 0.2025, 0.81, 1.0]);
+        // A local light at distance 2 with k2 = 1: att = 1/4 scales the secondary too, and the
+        // sum saturates at 1 per channel.
+        let l = Light {
+            specular: [8.0, 2.0, 1.0, 1.0],
+            quadratic_attenuation: 1.0,
+            constant_attenuation: 0.0,
+            ..light([0.0, 0.0, 2.0, 1.0])
+        };
+        let m = Material { specular: WHITE, ..black_material(1.0) };
+        let s = LightingState { separate_specular: true, ..state(m, vec![l]) };
+        let lit = light_vertex(&s, ORIGIN, Vec3::Z, WHITE);
+        assert_color(lit.front, [0.0, 0.0, 0.0, 1.0]);
+        assert_color(lit.front_secondary, [1.0, 0.5, 0.25, 1.0]);
     }
 
     #[test]

@@ -241,8 +241,11 @@ struct Taps {
 /// baseline x86-64 target has no `roundss`, so `f32::floor` is a function call.
 #[inline(always)]
 fn floor_fast(x: f32) -> f32 {
-    if !(x.abs() < 2_147_483_520.0) {
-        return if x.is_nan() { 0.0 } else { x.floor() };
+    if x.is_nan() {
+        return 0.0;
+    }
+    if x.abs() >= 2_147_483_520.0 {
+        return x.floor();
     }
     let t = x as i32 as f32;
     if t > x {

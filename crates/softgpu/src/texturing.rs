@@ -1,7 +1,15 @@
 //! The fixed-function fragment stage with texturing (3.8, 3.9): each enabled texture unit samples
 //! its texture at its projected coordinates and applies its environment to the previous unit's
-//! result, in unit order; then the colour sum adds the secondary colour.
+//! result, in unit order; then the colour sum adds the secondary colour (3.9) and fog blends in
+//! the fog colour (3.10, [`crate::fog`]).
+//!
+//! The stage reads the varyings [`crate::FixedFunction`] writes (see [`crate::VaryingLayout`]):
+//! the primary colour at 0..4, the secondary colour at [`SECONDARY_COLOR_VARYINGS`]..+4, unit i's
+//! coordinates at [`TEXCOORD_VARYINGS`] + 4·i and the fog inputs at [`fog_varyings`]`(units)`,
+//! where `units` is `units.len()` of the stage: a vertex stage feeding fog must write as many
+//! units as the fragment stage has (disabled units included).
 
+use crate::fog::{apply_fog, fog_factor, FogCoordinate, FogState};
 use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{is_complete, sample, LodSource, SampleRequest, SamplerState};
 use crate::texenv::{apply, EnvInputs, StampColor, TexEnv};
@@ -10,8 +18,18 @@ use crate::texture::{BaseFormat, Texture};
 /// Texture units of the fixed-function pipeline (GL_MAX_TEXTURE_UNITS is at least 8).
 pub const MAX_TEXTURE_UNITS: usize = 8;
 /// The varying where unit 0's (s, t, r, q) starts; unit i's follows at 4·i. Varyings 0..4 are the
-/// front colour, 4..8 the back colour (two-sided lighting).
+/// primary colour, 4..8 the secondary colour.
 pub const TEXCOORD_VARYINGS: usize = 8;
+/// The varying where the secondary colour (RGBA; the alpha is unused) starts.
+pub const SECONDARY_COLOR_VARYINGS: usize = 4;
+/// Varyings of the fog inputs: the eye z (the FRAGMENT_DEPTH source takes its absolute value),
+/// then the fog coordinate attribute (the FOG_COORD source).
+pub const FOG_VARYINGS: usize = 2;
+
+/// The first fog input varying when `units` texture units precede it.
+pub const fn fog_varyings(units: usize) -> usize {
+    TEXCOORD_VARYINGS + 4 * units
+}
 
 /// One enabled texture unit: a texture, how it is sampled, and its environment.
 #[derive(Clone, Copy, Debug)]
@@ -74,7 +92,8 @@ pub enum EnvPrecision {
     Unorm8,
 }
 
-/// The fixed-function fragment stage: the units in order (`None`: disabled).
+/// The fixed-function fragment stage: the units in order (`None`: disabled), then colour sum and
+/// fog. With no units it is GL's untextured fragment stage (colour sum and fog only).
 #[derive(Clone, Debug, Default)]
 pub struct TextureStages<'a> {
     /// Units 0.., at most [`MAX_TEXTURE_UNITS`].
@@ -82,8 +101,15 @@ pub struct TextureStages<'a> {
     /// Combiner arithmetic.
     pub precision: EnvPrecision,
     /// GL_REGISTER_COMBINERS_NV: when set, the register combiners replace the texture
-    /// environments (which are then ignored) and combine the units' texels.
+    /// environments (which are then ignored), the colour sum and fog, and combine the units'
+    /// texels with the primary and secondary colours and the fog colour and factor.
     pub register_combiners: Option<RegisterCombiners>,
+    /// GL_COLOR_SUM (3.9): the secondary RGB is added to the textured colour, clamped to [0, 1].
+    /// GL applies the colour sum whenever fixed-function lighting is on, whatever COLOR_SUM says:
+    /// set this for lit draws whose secondary colour may be non-zero (separate specular).
+    pub color_sum: bool,
+    /// GL_FOG (3.10), if enabled.
+    pub fog: Option<FogState>,
 }
 
 /// Register combiners enabled on a texture stage, with their arithmetic.
@@ -96,12 +122,30 @@ pub struct RegisterCombiners {
 }
 
 impl TextureStages<'_> {
-    /// Varyings the stage reads: the colours and the coordinates of every unit.
+    /// Varyings the stage reads: the primary colour, the coordinates of every unit, the
+    /// secondary colour when the colour sum or the register combiners read it, and the fog inputs
+    /// of the fog source.
     pub fn varyings_read(&self) -> usize {
-        if self.units.is_empty() {
-            4
-        } else {
-            TEXCOORD_VARYINGS + 4 * self.units.len()
+        let mut n = if self.units.is_empty() { 4 } else { TEXCOORD_VARYINGS + 4 * self.units.len() };
+        if self.color_sum || self.register_combiners.is_some() {
+            n = n.max(SECONDARY_COLOR_VARYINGS + 4);
+        }
+        if let Some(fog) = &self.fog {
+            let read = match fog.coordinate {
+                FogCoordinate::FragmentDepth => 1,
+                FogCoordinate::Attribute => 2,
+            };
+            n = n.max(fog_varyings(self.units.len()) + read);
+        }
+        n
+    }
+
+    /// The fog coordinate c of each lane, for `fog`.
+    fn fog_coordinates(&self, fog: &FogState, varyings: &[Lanes]) -> Lanes {
+        let base = fog_varyings(self.units.len());
+        match fog.coordinate {
+            FogCoordinate::FragmentDepth => varyings[base].map(f32::abs),
+            FogCoordinate::Attribute => varyings[base + 1],
         }
     }
 }
@@ -219,13 +263,39 @@ pub fn shade(
     if let Some(rc) = &stages.register_combiners {
         let zero = [[0.0f32; STAMP_LANES]; 4];
         let textures: Vec<StampColor> = texels.iter().map(|t| t.unwrap_or(zero)).collect();
-        let inputs = crate::register_combiners::CombinerInputs {
-            primary: &primary,
-            secondary: &zero,
-            fog: [0.0, 0.0, 0.0, 1.0],
-            textures: &textures,
+        let secondary = secondary_color(varyings);
+        let Some(fog) = &stages.fog else {
+            // The FOG register: the fog colour (GL's initial (0, 0, 0) when fog is off) with
+            // alpha 1 (NV_register_combiners, "the alpha component ... is one").
+            let inputs = crate::register_combiners::CombinerInputs {
+                primary: &primary,
+                secondary: &secondary,
+                fog: [0.0, 0.0, 0.0, 1.0],
+                textures: &textures,
+            };
+            return crate::register_combiners::evaluate(&rc.state, &inputs, rc.precision);
         };
-        return crate::register_combiners::evaluate(&rc.state, &inputs, rc.precision);
+        // With fog, the FOG register's alpha is each fragment's fog factor, while the combiners
+        // take one fog value per stamp: evaluate per lane (this state is rare).
+        let c = stages.fog_coordinates(fog, varyings);
+        let mut out = zero;
+        for lane in 0..STAMP_LANES {
+            if lanes & (1 << lane) == 0 {
+                continue;
+            }
+            let [r, g, b, _] = fog.color;
+            let inputs = crate::register_combiners::CombinerInputs {
+                primary: &primary,
+                secondary: &secondary,
+                fog: [r, g, b, fog_factor(fog.mode, c[lane])],
+                textures: &textures,
+            };
+            let result = crate::register_combiners::evaluate(&rc.state, &inputs, rc.precision);
+            for (o, r) in out.iter_mut().zip(&result) {
+                o[lane] = r[lane];
+            }
+        }
+        return out;
     }
     let mut previous = primary;
     for (i, unit) in stages.units.iter().enumerate().take(MAX_TEXTURE_UNITS) {
@@ -246,5 +316,135 @@ pub fn shade(
         }
         previous = result;
     }
+    if stages.color_sum {
+        // 3.9: RGB summed and clamped to [0, 1]; alpha from the primary.
+        let secondary = secondary_color(varyings);
+        for (channel, s) in previous.iter_mut().zip(&secondary).take(3) {
+            for (c, s) in channel.iter_mut().zip(s) {
+                let sum = *c + s;
+                // Written out rather than `clamp`, which keeps NaN.
+                *c = if sum > 0.0 { sum.min(1.0) } else { 0.0 };
+            }
+        }
+    }
+    if let Some(fog) = &stages.fog {
+        let c = stages.fog_coordinates(fog, varyings);
+        apply_fog(fog, &c, &mut previous);
+    }
     previous
+}
+
+/// The interpolated secondary colour.
+fn secondary_color(varyings: &[Lanes]) -> StampColor {
+    std::array::from_fn(|k| varyings[SECONDARY_COLOR_VARYINGS + k])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fog::FogMode;
+
+    /// Varyings with the given primary, secondary colour and fog inputs in every lane.
+    fn varyings(stages: &TextureStages<'_>, primary: [f32; 4], secondary: [f32; 4], fog: [f32; 2]) -> Vec<Lanes> {
+        let mut v = vec![[0.0; STAMP_LANES]; stages.varyings_read()];
+        for k in 0..4 {
+            v[k] = [primary[k]; STAMP_LANES];
+            if let Some(s) = v.get_mut(SECONDARY_COLOR_VARYINGS + k) {
+                *s = [secondary[k]; STAMP_LANES];
+            }
+        }
+        let base = fog_varyings(stages.units.len());
+        for (k, value) in fog.iter().enumerate() {
+            if let Some(f) = v.get_mut(base + k) {
+                *f = [*value; STAMP_LANES];
+            }
+        }
+        v
+    }
+
+    fn run(stages: &TextureStages<'_>, varyings: &[Lanes]) -> [f32; 4] {
+        let color = shade(stages, varyings, u16::MAX, &mut [], &mut 0);
+        std::array::from_fn(|k| color[k][0])
+    }
+
+    fn close(a: [f32; 4], b: [f32; 4]) -> bool {
+        a.iter().zip(b).all(|(a, b)| (a - b).abs() <= 1e-6)
+    }
+
+    #[test]
+    fn varyings_read_covers_what_the_stage_uses() {
+        let mut stages = TextureStages::default();
+        assert_eq!(stages.varyings_read(), 4);
+        stages.color_sum = true;
+        assert_eq!(stages.varyings_read(), 8);
+        stages.fog = Some(FogState::default());
+        assert_eq!(stages.varyings_read(), fog_varyings(0) + 1);
+        stages.fog = Some(FogState { coordinate: FogCoordinate::Attribute, ..Default::default() });
+        assert_eq!(stages.varyings_read(), fog_varyings(0) + 2);
+        stages.units = vec![None, None];
+        assert_eq!(stages.varyings_read(), fog_varyings(2) + 2);
+        stages.fog = None;
+        assert_eq!(stages.varyings_read(), TEXCOORD_VARYINGS + 8);
+    }
+
+    #[test]
+    fn colour_sum_adds_the_secondary_rgb_clamped_and_keeps_the_primary_alpha() {
+        let stages = TextureStages { color_sum: true, ..Default::default() };
+        let v = varyings(&stages, [0.25, 0.5, 0.75, 0.4], [0.5, 0.75, 0.125, 0.9], [0.0; 2]);
+        assert!(close(run(&stages, &v), [0.75, 1.0, 0.875, 0.4]));
+        // Without COLOR_SUM the secondary colour is ignored.
+        let off = TextureStages::default();
+        assert!(close(run(&off, &v[..4]), [0.25, 0.5, 0.75, 0.4]));
+    }
+
+    #[test]
+    fn fog_follows_the_colour_sum_and_leaves_alpha() {
+        // LINEAR 0..8 at |z_e| = 2: f = 0.75; C = 0.75·(clamped sum) + 0.25·C_f.
+        let fog = FogState {
+            mode: FogMode::Linear { start: 0.0, end: 8.0 },
+            color: [1.0, 0.0, 0.5, 0.0],
+            coordinate: FogCoordinate::FragmentDepth,
+        };
+        let stages = TextureStages { color_sum: true, fog: Some(fog), ..Default::default() };
+        let v = varyings(&stages, [0.25, 0.5, 0.75, 0.4], [0.5, 0.75, 0.125, 0.9], [-2.0, 100.0]);
+        let expect = [0.75 * 0.75 + 0.25, 0.75, 0.75 * 0.875 + 0.125, 0.4];
+        assert!(close(run(&stages, &v), expect), "{:?}", run(&stages, &v));
+        // The FOG_COORD source reads the attribute as given: c = 6, f = 0.25.
+        let stages =
+            TextureStages { fog: Some(FogState { coordinate: FogCoordinate::Attribute, ..fog }), ..Default::default() };
+        let v = varyings(&stages, [0.25, 0.5, 0.75, 0.4], [0.0; 4], [-2.0, 6.0]);
+        let expect = [0.25 * 0.25 + 0.75, 0.25 * 0.5, 0.25 * 0.75 + 0.375, 0.4];
+        assert!(close(run(&stages, &v), expect), "{:?}", run(&stages, &v));
+    }
+
+    #[test]
+    fn default_register_combiners_are_the_colour_sum_and_fog_per_lane() {
+        // NV_register_combiners' initial state computes GL's colour sum and fog; the FOG
+        // register's alpha is each lane's own fog factor.
+        let fog = FogState {
+            mode: FogMode::Exp { density: 0.5 },
+            color: [0.2, 0.9, 0.4, 1.0],
+            coordinate: FogCoordinate::FragmentDepth,
+        };
+        let combiners = RegisterCombiners {
+            state: Default::default(),
+            precision: crate::register_combiners::CombinerPrecision::Float,
+        };
+        let fixed = TextureStages { color_sum: true, fog: Some(fog), ..Default::default() };
+        let combined = TextureStages { register_combiners: Some(combiners), fog: Some(fog), ..Default::default() };
+        assert_eq!(fixed.varyings_read(), combined.varyings_read());
+        let mut v = varyings(&fixed, [0.25, 0.5, 0.75, 0.4], [0.5, 0.75, 0.125, 0.9], [0.0; 2]);
+        for (lane, z) in v[fog_varyings(0)].iter_mut().enumerate() {
+            *z = -0.25 * lane as f32;
+        }
+        let a = shade(&fixed, &v, u16::MAX, &mut [], &mut 0);
+        let b = shade(&combined, &v, u16::MAX, &mut [], &mut 0);
+        for lane in 0..STAMP_LANES {
+            for k in 0..4 {
+                assert!((a[k][lane] - b[k][lane]).abs() <= 1e-6, "lane {lane}: {} vs {}", a[k][lane], b[k][lane]);
+            }
+        }
+        // Lanes 0 and 15 really are fogged differently.
+        assert!((a[0][0] - a[0][15]).abs() > 0.1);
+    }
 }

@@ -5,8 +5,9 @@ use glam::{Mat4, Vec3, Vec4};
 
 use crate::lighting::{light_vertex, LightingState};
 
-/// Most varying floats a vertex may carry to the rasterizer.
-pub const MAX_VARYINGS: usize = 48;
+/// Most varying floats a vertex may carry to the rasterizer: exactly the fixed-function layout
+/// with [`crate::texturing::MAX_TEXTURE_UNITS`] units, fog inputs and two-sided lighting.
+pub const MAX_VARYINGS: usize = 50;
 /// Most user clip planes / clip distances (GL_MAX_CLIP_PLANES is at least 6).
 pub const MAX_CLIP_PLANES: usize = 8;
 
@@ -54,23 +55,47 @@ pub struct VertexAttributes {
     /// Texture coordinate sets (s, t, r, q), one per texture unit; used by vertex programs and,
     /// from step 2 on, by the fixed-function texture stage.
     pub texcoords: Vec<Attribute<[f32; 4]>>,
+    /// Secondary colours (glSecondaryColor); GL's current secondary colour defaults to
+    /// (0, 0, 0, 1). Only RGB reaches the colour sum.
+    #[cfg_attr(feature = "serde", serde(default = "default_secondary_colors"))]
+    pub secondary_colors: Attribute<[f32; 4]>,
+    /// Fog coordinates (glFogCoord), read by fog with the FOG_COORD source; GL's current fog
+    /// coordinate defaults to 0.
+    #[cfg_attr(feature = "serde", serde(default = "default_fog_coordinates"))]
+    pub fog_coordinates: Attribute<f32>,
+}
+
+/// GL's initial current secondary colour (2.7).
+pub const DEFAULT_SECONDARY_COLOR: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
+
+#[cfg(feature = "serde")]
+fn default_secondary_colors() -> Attribute<[f32; 4]> {
+    Attribute::Constant(DEFAULT_SECONDARY_COLOR)
+}
+
+#[cfg(feature = "serde")]
+fn default_fog_coordinates() -> Attribute<f32> {
+    Attribute::Constant(0.0)
 }
 
 impl VertexAttributes {
-    /// Positions with GL's current colour and normal.
+    /// Positions with GL's current colour, normal, secondary colour and fog coordinate.
     pub fn from_positions(positions: Vec<[f32; 4]>) -> Self {
         VertexAttributes {
             positions,
             colors: Attribute::Constant([1.0; 4]),
             normals: Attribute::Constant([0.0, 0.0, 1.0]),
             texcoords: Vec::new(),
+            secondary_colors: Attribute::Constant(DEFAULT_SECONDARY_COLOR),
+            fog_coordinates: Attribute::Constant(0.0),
         }
     }
 
     /// Number of vertices: the shortest per-vertex array.
     pub fn len(&self) -> usize {
         let mut n = self.positions.len();
-        for len in [self.colors.len(), self.normals.len()].into_iter().flatten() {
+        let lengths = [self.colors.len(), self.normals.len(), self.secondary_colors.len(), self.fog_coordinates.len()];
+        for len in lengths.into_iter().flatten() {
             n = n.min(len);
         }
         for t in &self.texcoords {
@@ -88,6 +113,13 @@ impl VertexAttributes {
 }
 
 /// How the varyings of a vertex program are laid out, for the stages that treat colours specially.
+///
+/// [`FixedFunction`] writes, with `u` texture units ([`crate::texturing`] reads the same
+/// places): the primary colour at 0..4 and the secondary colour at 4..8 (the 8 colour
+/// components, so flat shading and the back-colour swap treat both colours), unit i's (s, t, r, q)
+/// at [`crate::texturing::TEXCOORD_VARYINGS`] + 4·i, the fog inputs at
+/// [`crate::texturing::fog_varyings`]`(u)` (eye z, then the fog coordinate attribute), and, with
+/// two-sided lighting, the back primary and secondary colours in the 8 varyings after those.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct VaryingLayout {
     /// Number of varying floats used (at most [`MAX_VARYINGS`]).
@@ -164,7 +196,9 @@ impl Default for TexCoordUnit {
     }
 }
 
-/// GL's fixed-function vertex stage: modelview, projection, lighting and user clip planes.
+/// GL's fixed-function vertex stage: modelview, projection, lighting (primary and secondary
+/// colours), user clip planes, texture coordinates and the fog inputs. See [`VaryingLayout`] for
+/// where it writes them.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -205,17 +239,11 @@ impl FixedFunction {
 impl VertexProgram for FixedFunction {
     fn layout(&self) -> VaryingLayout {
         let two_sided = self.lighting.enabled && self.lighting.two_sided;
-        let units = self.texture_units.len().min(crate::texturing::MAX_TEXTURE_UNITS);
+        let back = self.back_colors();
         VaryingLayout {
-            count: if units > 0 {
-                crate::texturing::TEXCOORD_VARYINGS + 4 * units
-            } else if two_sided {
-                8
-            } else {
-                4
-            },
-            color_components: 4,
-            back_colors: two_sided.then_some(4),
+            count: if two_sided { back + COLOR_COMPONENTS } else { back },
+            color_components: COLOR_COMPONENTS,
+            back_colors: two_sided.then_some(back),
             clip_distances: self.clip_planes.len().min(MAX_CLIP_PLANES),
         }
     }
@@ -225,20 +253,33 @@ impl VertexProgram for FixedFunction {
         let eye = self.eye_from_object * object;
         out.clip = (self.clip_from_eye * eye).to_array();
         let color = attributes.colors.get(index);
+        const SECONDARY: usize = crate::texturing::SECONDARY_COLOR_VARYINGS;
         if self.lighting.enabled {
             let normal = Vec3::from_array(attributes.normals.get(index));
             let eye_normal = normal_matrix(self.eye_from_object) * normal;
             let lit = light_vertex(&self.lighting, eye, eye_normal, color);
             out.varyings[0..4].copy_from_slice(&lit.front);
+            out.varyings[SECONDARY..SECONDARY + 4].copy_from_slice(&lit.front_secondary);
             if self.lighting.two_sided {
-                out.varyings[4..8].copy_from_slice(&lit.back);
+                let b = self.back_colors();
+                out.varyings[b..b + 4].copy_from_slice(&lit.back);
+                out.varyings[b + SECONDARY..b + SECONDARY + 4].copy_from_slice(&lit.back_secondary);
             }
         } else {
-            // GL clamps the current colour to [0, 1] (2.14.6 with lighting off).
+            // GL clamps the current colours to [0, 1] (2.14.6 with lighting off).
+            let secondary = attributes.secondary_colors.get(index);
             for (o, c) in out.varyings[0..4].iter_mut().zip(color) {
                 *o = c.clamp(0.0, 1.0);
             }
+            for (o, c) in out.varyings[SECONDARY..SECONDARY + 4].iter_mut().zip(secondary) {
+                *o = c.clamp(0.0, 1.0);
+            }
         }
+        // The fog inputs: eye z (|z_e| is taken per fragment; Mesa too uses the eye z of the
+        // un-divided eye position) and the fog coordinate attribute.
+        let fog = crate::texturing::fog_varyings(self.units());
+        out.varyings[fog] = eye.z;
+        out.varyings[fog + 1] = attributes.fog_coordinates.get(index);
         for (distance, plane) in out.clip_distances.iter_mut().zip(&self.clip_planes) {
             *distance = Vec4::from_array(*plane).dot(eye);
         }
@@ -248,7 +289,20 @@ impl VertexProgram for FixedFunction {
     }
 }
 
+/// Colour components of the fixed-function layout: primary then secondary RGBA.
+const COLOR_COMPONENTS: usize = 8;
+
 impl FixedFunction {
+    /// Texture units written.
+    fn units(&self) -> usize {
+        self.texture_units.len().min(crate::texturing::MAX_TEXTURE_UNITS)
+    }
+
+    /// Where the back colours (primary, then secondary) start: after the fog inputs.
+    fn back_colors(&self) -> usize {
+        crate::texturing::fog_varyings(self.units()) + crate::texturing::FOG_VARYINGS
+    }
+
     fn texture_coordinates(
         &self,
         attributes: &VertexAttributes,
@@ -303,4 +357,87 @@ impl FixedFunction {
 /// of the modelview (2.11.3).
 pub fn normal_matrix(eye_from_object: Mat4) -> glam::Mat3 {
     glam::Mat3::from_mat4(eye_from_object).inverse().transpose()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lighting::{Light, Material};
+    use crate::texturing::{fog_varyings, SECONDARY_COLOR_VARYINGS, TEXCOORD_VARYINGS};
+
+    fn shade(program: &FixedFunction, attributes: &VertexAttributes) -> ShadedVertex {
+        let mut out = ShadedVertex::default();
+        program.shade(attributes, 0, &mut out);
+        out
+    }
+
+    #[test]
+    fn layout_puts_both_colours_first_then_coordinates_fog_and_back_colours() {
+        let plain = FixedFunction::default();
+        assert_eq!(
+            plain.layout(),
+            VaryingLayout { count: 10, color_components: 8, back_colors: None, clip_distances: 0 }
+        );
+        let units = FixedFunction { texture_units: vec![TexCoordUnit::default(); 2], ..Default::default() };
+        assert_eq!(fog_varyings(2), TEXCOORD_VARYINGS + 8);
+        assert_eq!(units.layout().count, fog_varyings(2) + 2);
+        let mut two_sided = units.clone();
+        two_sided.lighting.enabled = true;
+        two_sided.lighting.two_sided = true;
+        let layout = two_sided.layout();
+        assert_eq!(layout.back_colors, Some(fog_varyings(2) + 2));
+        assert_eq!(layout.count, fog_varyings(2) + 2 + 8);
+        // Every unit with two-sided lighting still fits.
+        two_sided.texture_units = vec![TexCoordUnit::default(); crate::texturing::MAX_TEXTURE_UNITS];
+        assert_eq!(two_sided.layout().count, MAX_VARYINGS);
+    }
+
+    #[test]
+    fn unlit_vertices_carry_the_clamped_secondary_colour_eye_z_and_fog_coordinate() {
+        let program = FixedFunction::new(Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0)), Mat4::IDENTITY);
+        let mut attributes = VertexAttributes::from_positions(vec![[1.0, 2.0, 0.5, 1.0]]);
+        attributes.secondary_colors = Attribute::PerVertex(vec![[1.5, -0.25, 0.5, 0.0]]);
+        attributes.fog_coordinates = Attribute::PerVertex(vec![-3.0]);
+        let out = shade(&program, &attributes);
+        assert_eq!(out.varyings[..4], [1.0; 4]);
+        assert_eq!(out.varyings[SECONDARY_COLOR_VARYINGS..SECONDARY_COLOR_VARYINGS + 4], [1.0, 0.0, 0.5, 0.0]);
+        let fog = fog_varyings(0);
+        assert_eq!(out.varyings[fog..fog + 2], [-4.5, -3.0]);
+        // GL's current secondary colour and fog coordinate.
+        let out = shade(&program, &VertexAttributes::from_positions(vec![[0.0, 0.0, 0.0, 1.0]]));
+        assert_eq!(out.varyings[SECONDARY_COLOR_VARYINGS..SECONDARY_COLOR_VARYINGS + 4], [0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(out.varyings[fog + 1], 0.0);
+    }
+
+    #[test]
+    fn separate_specular_goes_to_the_secondary_varyings_front_and_back() {
+        // A white specular-only light along +z, shininess 0: the specular term is 1 on whichever
+        // side faces the light.
+        let light = Light { enabled: true, specular: [1.0; 4], position: [0.0, 0.0, 1.0, 0.0], ..Default::default() };
+        let material = Material { specular: [0.5, 0.25, 1.0, 1.0], ..Default::default() };
+        let lighting = crate::LightingState {
+            enabled: true,
+            lights: vec![light],
+            separate_specular: true,
+            two_sided: true,
+            model_ambient: [0.0, 0.0, 0.0, 1.0],
+            front: Material { ambient: [0.0; 4], ..material },
+            back: Material { ambient: [0.0; 4], specular: [0.25, 0.5, 0.75, 1.0], ..material },
+            ..Default::default()
+        };
+        let program = FixedFunction { lighting, ..Default::default() };
+        let mut attributes = VertexAttributes::from_positions(vec![[0.0, 0.0, 0.0, 1.0]]);
+        // The secondary colour attribute is ignored when lit.
+        attributes.secondary_colors = Attribute::Constant([1.0; 4]);
+        let back = program.layout().back_colors.unwrap();
+        let out = shade(&program, &attributes);
+        assert_eq!(out.varyings[SECONDARY_COLOR_VARYINGS..SECONDARY_COLOR_VARYINGS + 4], [0.5, 0.25, 1.0, 1.0]);
+        assert_eq!(out.varyings[back + 4..back + 8], [0.0, 0.0, 0.0, 1.0]);
+        attributes.normals = Attribute::Constant([0.0, 0.0, -1.0]);
+        let out = shade(&program, &attributes);
+        assert_eq!(out.varyings[SECONDARY_COLOR_VARYINGS..SECONDARY_COLOR_VARYINGS + 4], [0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(out.varyings[back + 4..back + 8], [0.25, 0.5, 0.75, 1.0]);
+        // The primary colours hold no specular.
+        assert_eq!(out.varyings[back..back + 3], [0.0; 3]);
+    }
 }

@@ -120,6 +120,7 @@ fn a_fragment_program_samples_like_the_fixed_stage_and_discards() {
         })],
         precision: EnvPrecision::Float,
         register_combiners: None,
+        ..Default::default()
     };
     let (fixed, fixed_stats) = render(FragmentStage::Textured(&stages), &attributes);
     let program = SampleAndDiscard { texture: &texture, sampler };
@@ -177,6 +178,7 @@ fn offset_2d_reads_at_s_plus_matrix_times_ds_dt() {
         ],
         precision: EnvPrecision::Float,
         register_combiners: None,
+        ..Default::default()
     };
     let (image, stats) = render(FragmentStage::Textured(&stages), &quad(0.0));
     let mut checked = 0;
@@ -272,6 +274,7 @@ fn reflect_cube_reads_at_the_reflected_eye_vector() {
         ],
         precision: EnvPrecision::Float,
         register_combiners: None,
+        ..Default::default()
     };
     // Unit 1's (s, t, r) is the eye vector: (x/N, y/N, 0.7).
     let (image, _) = render(FragmentStage::Textured(&stages), &quad(0.7));
@@ -327,6 +330,7 @@ fn normal_index_maps_look_up_a_table() {
         ],
         precision: EnvPrecision::Float,
         register_combiners: None,
+        ..Default::default()
     };
     let (image, _) = render(FragmentStage::Textured(&stages), &quad(0.0));
     for y in 0..N {
@@ -370,6 +374,7 @@ fn unorm8_precision_bands_where_float_does_not() {
             units: vec![unit(halve), unit(double), unit(halve), unit(double)],
             precision,
             register_combiners: None,
+            ..Default::default()
         };
         let mut program = ortho();
         program.texture_units = vec![TexCoordUnit::default(); 4];

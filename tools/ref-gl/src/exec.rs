@@ -1,13 +1,14 @@
 //! Executing a case through GL: the framebuffer object, the commands (state, texture units (see
-//! `textures`), transform, lighting, geometry, occlusion queries per pass) and the readback.
+//! `textures`), colour sum and fog, transform, lighting, geometry, occlusion queries per pass) and
+//! the readback.
 
 use std::ffi::c_void;
 use std::mem::{offset_of, size_of};
 
 use softgpu::{
     BlendEquation, BlendFactor, ClearCommand, ColorFormat, ColorMask, ColorMaterialMode, CompareFunction, CullMode,
-    DepthFormat, Face, FramebufferDescriptor, FrontFace, Light, Material, Rect, RenderState, ShadeModel,
-    StencilOperation, Topology, MAX_TARGET_SIZE,
+    DepthFormat, Face, FogCoordinate, FogMode, FramebufferDescriptor, FrontFace, Light, Material, Rect, RenderState,
+    ShadeModel, StencilOperation, Topology, MAX_TARGET_SIZE,
 };
 use softgpu_cases::{Case, CaseCommand, CaseDraw, CaseOutput};
 
@@ -79,6 +80,13 @@ pub(crate) fn validate(gl: &Gl, case: &Case, limits: Limits) -> Result<(), RefGl
             return Err(RefGlError::Unsupported(format!(
                 "command {index} (draw): polygon offset clamp without glPolygonOffsetClampEXT"
             )));
+        }
+        if let Some(fog) = &draw.fog {
+            if let FogMode::Exp { density } | FogMode::Exp2 { density } = fog.mode {
+                if density < 0.0 || density.is_nan() {
+                    return Err(invalid(format!("fog density {density} (GL: INVALID_VALUE below 0)")));
+                }
+            }
         }
         if let Some(indices) = &draw.indices {
             if let Some(&bad) = indices.iter().find(|&&i| i as usize >= draw.vertices.len()) {
@@ -260,12 +268,38 @@ pub(crate) struct Vertex {
     normal: [f32; 3],
 }
 
+/// The secondary colour and fog coordinate of one vertex, in their own array: given only to draws
+/// that read them (colour sum or fog), so other draws fetch what they did before.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Extra {
+    /// glSecondaryColorPointer takes 3 components (alpha is 1).
+    secondary: [f32; 3],
+    fog: f32,
+}
+
+const EXTRA_STRIDE: GLsizei = size_of::<Extra>() as GLsizei;
+
 const STRIDE: GLsizei = size_of::<Vertex>() as GLsizei;
 /// Bytes of one texture coordinate set (s, t, r, q).
 const TEXCOORD_SIZE: usize = size_of::<[f32; 4]>();
 
 fn vertices(draw: &CaseDraw) -> Vec<Vertex> {
     draw.vertices.iter().map(|v| Vertex { position: v.position, color: v.color, normal: v.normal }).collect()
+}
+
+/// The secondary colours and fog coordinates of `draw`, when the colour sum or fog may read them.
+/// (Other draws leave the arrays disabled; GL's current values are then unused.)
+fn extras(draw: &CaseDraw) -> Option<Vec<Extra>> {
+    (draw.color_sum || draw.fog.is_some()).then(|| {
+        draw.vertices
+            .iter()
+            .map(|v| {
+                let [r, g, b, _] = v.secondary_color;
+                Extra { secondary: [r, g, b], fog: v.fog_coordinate }
+            })
+            .collect()
+    })
 }
 
 /// The texture coordinates of every unit of `draw`, interleaved per vertex (vertex-major, one
@@ -288,6 +322,8 @@ pub(crate) enum Geometry {
         texcoords: Vec<[f32; 4]>,
         /// Texture units of the draw.
         units: usize,
+        /// Secondary colours and fog coordinates, if the draw reads them.
+        extras: Option<Vec<Extra>>,
         /// glDrawElements indices.
         indices: Option<Vec<u32>>,
     },
@@ -299,6 +335,8 @@ pub(crate) enum Geometry {
         texcoord_buffer: Option<GLuint>,
         /// Texture units of the draw.
         units: usize,
+        /// GL_ARRAY_BUFFER with the secondary colours and fog coordinates, if the draw reads them.
+        extra_buffer: Option<GLuint>,
         /// GL_ELEMENT_ARRAY_BUFFER, when the draw is indexed.
         index_buffer: Option<GLuint>,
         /// Vertices (glDrawArrays) or indices (glDrawElements) drawn.
@@ -313,6 +351,7 @@ pub(crate) fn client_geometry(case: &Case) -> Vec<Geometry> {
             vertices: vertices(draw),
             texcoords: texcoords(draw),
             units: draw.texture_units.len(),
+            extras: extras(draw),
             indices: draw.indices.clone(),
         })
         .collect()
@@ -340,12 +379,14 @@ pub(crate) fn upload_geometry(gl: &Gl, case: &Case) -> Result<Vec<Geometry>, Ref
                 let coords = texcoords(draw);
                 upload(gl::ARRAY_BUFFER, coords.len() * TEXCOORD_SIZE, coords.as_ptr().cast())
             });
+            let extra_buffer = extras(draw)
+                .map(|extras| upload(gl::ARRAY_BUFFER, extras.len() * size_of::<Extra>(), extras.as_ptr().cast()));
             let index_buffer = draw
                 .indices
                 .as_ref()
                 .map(|indices| upload(gl::ELEMENT_ARRAY_BUFFER, indices.len() * 4, indices.as_ptr().cast()));
             let count = draw.indices.as_ref().map_or(draw.vertices.len(), Vec::len) as GLsizei;
-            Geometry::Buffers { vertex_buffer, texcoord_buffer, units, index_buffer, count }
+            Geometry::Buffers { vertex_buffer, texcoord_buffer, units, extra_buffer, index_buffer, count }
         })
         .collect();
     match check(gl, || "buffer upload".into()) {
@@ -360,12 +401,15 @@ pub(crate) fn upload_geometry(gl: &Gl, case: &Case) -> Result<Vec<Geometry>, Ref
 /// Deletes the buffer objects of [`upload_geometry`].
 pub(crate) fn release_geometry(gl: &Gl, geometry: &[Geometry]) {
     for g in geometry {
-        if let Geometry::Buffers { vertex_buffer, texcoord_buffer, index_buffer, .. } = g {
+        if let Geometry::Buffers { vertex_buffer, texcoord_buffer, extra_buffer, index_buffer, .. } = g {
             // SAFETY: the context is current; the names were generated by it.
             unsafe {
                 gl.delete_buffers(1, vertex_buffer);
                 if let Some(texcoord_buffer) = texcoord_buffer {
                     gl.delete_buffers(1, texcoord_buffer);
+                }
+                if let Some(extra_buffer) = extra_buffer {
+                    gl.delete_buffers(1, extra_buffer);
                 }
                 if let Some(index_buffer) = index_buffer {
                     gl.delete_buffers(1, index_buffer);
@@ -531,6 +575,7 @@ fn apply_draw(
     apply_state(gl, &draw.state, desc)?;
     check(gl, || format!("{}: state", during()))?;
     textures::apply_units(gl, draw, textures, limits, during)?;
+    apply_color_sum_and_fog(gl, draw);
     apply_transform_and_lighting(gl, draw);
     submit(gl, draw.topology, geometry, limits.units);
     Ok(())
@@ -618,6 +663,38 @@ fn apply_state(gl: &Gl, state: &RenderState, desc: &FramebufferDescriptor) -> Re
     Ok(())
 }
 
+/// GL_COLOR_SUM (3.9) and GL_FOG with its equation, colour and coordinate source (3.10).
+fn apply_color_sum_and_fog(gl: &Gl, draw: &CaseDraw) {
+    // SAFETY: the context is current; the colour pointer is to a live local array.
+    unsafe {
+        set_enabled(gl, gl::COLOR_SUM, draw.color_sum);
+        set_enabled(gl, gl::FOG, draw.fog.is_some());
+        if let Some(fog) = &draw.fog {
+            match fog.mode {
+                FogMode::Linear { start, end } => {
+                    gl.fogi(gl::FOG_MODE, gl::LINEAR as GLint);
+                    gl.fogf(gl::FOG_START, start);
+                    gl.fogf(gl::FOG_END, end);
+                }
+                FogMode::Exp { density } => {
+                    gl.fogi(gl::FOG_MODE, gl::EXP as GLint);
+                    gl.fogf(gl::FOG_DENSITY, density);
+                }
+                FogMode::Exp2 { density } => {
+                    gl.fogi(gl::FOG_MODE, gl::EXP2 as GLint);
+                    gl.fogf(gl::FOG_DENSITY, density);
+                }
+            }
+            gl.fogfv(gl::FOG_COLOR, fog.color.as_ptr());
+            let source = match fog.coordinate {
+                FogCoordinate::FragmentDepth => gl::FRAGMENT_DEPTH,
+                FogCoordinate::Attribute => gl::FOG_COORD,
+            };
+            gl.fogi(gl::FOG_COORD_SRC, source as GLint);
+        }
+    }
+}
+
 /// Lights and clip planes under an identity modelview (they are given in eye space), then the
 /// draw's matrices.
 fn apply_transform_and_lighting(gl: &Gl, draw: &CaseDraw) {
@@ -643,6 +720,8 @@ fn apply_transform_and_lighting(gl: &Gl, draw: &CaseDraw) {
         gl.light_modelfv(gl::LIGHT_MODEL_AMBIENT, lighting.model_ambient.as_ptr());
         gl.light_modeli(gl::LIGHT_MODEL_LOCAL_VIEWER, GLint::from(lighting.local_viewer));
         gl.light_modeli(gl::LIGHT_MODEL_TWO_SIDE, GLint::from(lighting.two_sided));
+        let color_control = if lighting.separate_specular { gl::SEPARATE_SPECULAR_COLOR } else { gl::SINGLE_COLOR };
+        gl.light_modeli(gl::LIGHT_MODEL_COLOR_CONTROL, color_control as GLint);
         set_enabled(gl, gl::NORMALIZE, lighting.normalize);
         set_material(gl, gl::FRONT, &lighting.front);
         set_material(gl, gl::BACK, &lighting.back);
@@ -720,6 +799,25 @@ unsafe fn texcoord_arrays(gl: &Gl, base: *const u8, units: usize, gl_units: usiz
     gl.client_active_texture(gl::TEXTURE0);
 }
 
+/// Points the secondary colour and fog coordinate arrays at `base` (an [`Extra`] per vertex, an
+/// offset into the bound GL_ARRAY_BUFFER when one is bound), or disables them.
+unsafe fn extra_arrays(gl: &Gl, base: Option<*const u8>) {
+    match base {
+        Some(base) => {
+            gl.enable_client_state(gl::SECONDARY_COLOR_ARRAY);
+            gl.enable_client_state(gl::FOG_COORD_ARRAY);
+            let secondary = base.wrapping_add(offset_of!(Extra, secondary));
+            let fog = base.wrapping_add(offset_of!(Extra, fog));
+            gl.secondary_color_pointer(3, gl::FLOAT, EXTRA_STRIDE, secondary.cast());
+            gl.fog_coord_pointer(gl::FLOAT, EXTRA_STRIDE, fog.cast());
+        }
+        None => {
+            gl.disable_client_state(gl::SECONDARY_COLOR_ARRAY);
+            gl.disable_client_state(gl::FOG_COORD_ARRAY);
+        }
+    }
+}
+
 fn submit(gl: &Gl, topology: Topology, geometry: &Geometry, gl_units: usize) {
     let mode = match topology {
         Topology::TriangleList => gl::TRIANGLES,
@@ -733,7 +831,7 @@ fn submit(gl: &Gl, topology: Topology, geometry: &Geometry, gl_units: usize) {
     // were validated against the vertex count; buffer offsets lie within the uploaded data.
     unsafe {
         match geometry {
-            Geometry::Client { vertices, texcoords, units, indices } => {
+            Geometry::Client { vertices, texcoords, units, extras, indices } => {
                 let count = indices.as_ref().map_or(vertices.len(), Vec::len);
                 if count == 0 || vertices.is_empty() {
                     return;
@@ -745,6 +843,7 @@ fn submit(gl: &Gl, topology: Topology, geometry: &Geometry, gl_units: usize) {
                 gl.vertex_pointer(4, gl::FLOAT, STRIDE, base.add(position).cast());
                 gl.color_pointer(4, gl::FLOAT, STRIDE, base.add(color).cast());
                 gl.normal_pointer(gl::FLOAT, STRIDE, base.add(normal).cast());
+                extra_arrays(gl, extras.as_ref().map(|e| e.as_ptr().cast()));
                 match indices {
                     None => gl.draw_arrays(mode, 0, count as GLsizei),
                     Some(indices) => {
@@ -752,7 +851,7 @@ fn submit(gl: &Gl, topology: Topology, geometry: &Geometry, gl_units: usize) {
                     }
                 }
             }
-            &Geometry::Buffers { vertex_buffer, texcoord_buffer, units, index_buffer, count } => {
+            &Geometry::Buffers { vertex_buffer, texcoord_buffer, units, extra_buffer, index_buffer, count } => {
                 if count == 0 {
                     return;
                 }
@@ -763,6 +862,11 @@ fn submit(gl: &Gl, topology: Topology, geometry: &Geometry, gl_units: usize) {
                 gl.vertex_pointer(4, gl::FLOAT, STRIDE, position as *const c_void);
                 gl.color_pointer(4, gl::FLOAT, STRIDE, color as *const c_void);
                 gl.normal_pointer(gl::FLOAT, STRIDE, normal as *const c_void);
+                if let Some(extra_buffer) = extra_buffer {
+                    gl.bind_buffer(gl::ARRAY_BUFFER, extra_buffer);
+                }
+                extra_arrays(gl, extra_buffer.map(|_| std::ptr::null()));
+                gl.bind_buffer(gl::ARRAY_BUFFER, vertex_buffer);
                 match index_buffer {
                     None => {
                         gl.bind_buffer(gl::ELEMENT_ARRAY_BUFFER, 0);

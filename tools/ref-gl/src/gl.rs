@@ -151,6 +151,16 @@ gl_api! {
         pointer: *const c_void,
     );
     "glNormalPointer" fn normal_pointer(ty: GLenum, stride: GLsizei, pointer: *const c_void);
+    "glSecondaryColorPointer" fn secondary_color_pointer(
+        size: GLint,
+        ty: GLenum,
+        stride: GLsizei,
+        pointer: *const c_void,
+    );
+    "glFogCoordPointer" fn fog_coord_pointer(ty: GLenum, stride: GLsizei, pointer: *const c_void);
+    "glFogi" fn fogi(name: GLenum, param: GLint);
+    "glFogf" fn fogf(name: GLenum, param: GLfloat);
+    "glFogfv" fn fogfv(name: GLenum, params: *const GLfloat);
     "glDrawArrays" fn draw_arrays(mode: GLenum, first: GLint, count: GLsizei);
     "glDrawElements" fn draw_elements(
         mode: GLenum,
@@ -422,6 +432,25 @@ pub const AMBIENT_AND_DIFFUSE: GLenum = 0x1602;
 pub const LIGHT_MODEL_LOCAL_VIEWER: GLenum = 0x0B51;
 pub const LIGHT_MODEL_TWO_SIDE: GLenum = 0x0B52;
 pub const LIGHT_MODEL_AMBIENT: GLenum = 0x0B53;
+pub const LIGHT_MODEL_COLOR_CONTROL: GLenum = 0x81F8;
+pub const SINGLE_COLOR: GLenum = 0x81F9;
+pub const SEPARATE_SPECULAR_COLOR: GLenum = 0x81FA;
+
+// Colour sum and fog.
+pub const COLOR_SUM: GLenum = 0x8458;
+pub const SECONDARY_COLOR_ARRAY: GLenum = 0x845E;
+pub const FOG: GLenum = 0x0B60;
+pub const FOG_DENSITY: GLenum = 0x0B62;
+pub const FOG_START: GLenum = 0x0B63;
+pub const FOG_END: GLenum = 0x0B64;
+pub const FOG_MODE: GLenum = 0x0B65;
+pub const FOG_COLOR: GLenum = 0x0B66;
+pub const EXP: GLenum = 0x0800;
+pub const EXP2: GLenum = 0x0801;
+pub const FOG_COORD_SRC: GLenum = 0x8450;
+pub const FOG_COORD: GLenum = 0x8451;
+pub const FRAGMENT_DEPTH: GLenum = 0x8452;
+pub const FOG_COORD_ARRAY: GLenum = 0x8457;
 
 // Matrices.
 pub const MODELVIEW: GLenum = 0x1700;

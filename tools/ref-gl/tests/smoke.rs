@@ -39,6 +39,7 @@ fn triangles(size: f32, points: &[[f32; 2]], color: [f32; 4]) -> CaseDraw {
             .collect(),
         indices: None,
         texture_units: Vec::new(),
+        ..Default::default()
     }
 }
 

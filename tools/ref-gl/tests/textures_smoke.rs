@@ -95,6 +95,7 @@ fn quad(
                 color,
                 normal,
                 texcoords: vec![tex(u, v)],
+                ..Default::default()
             })
             .collect(),
         texture_units: units,

@@ -127,6 +127,7 @@ fn draw(
         vertices,
         indices,
         texture_units: Vec::new(),
+        ..Default::default()
     })
 }
 
