@@ -477,6 +477,23 @@ fn cube_cases() -> Vec<Case> {
             nearest(),
             Mat4::IDENTITY,
         ),
+        (
+            "seamless-linear",
+            [None; 4],
+            SamplerState {
+                wrap_s: WrapMode::ClampToEdge,
+                wrap_t: WrapMode::ClampToEdge,
+                seamless_cube: true,
+                ..linear()
+            },
+            Mat4::IDENTITY,
+        ),
+        (
+            "seamless-linear-rotated",
+            [None; 4],
+            SamplerState { seamless_cube: true, ..linear() },
+            Mat4::from_rotation_y(0.6) * Mat4::from_rotation_x(0.5),
+        ),
     ] {
         let env = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
         let mut u = unit(0, sampler, env);

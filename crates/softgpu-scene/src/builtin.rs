@@ -62,8 +62,9 @@ pub const BUILTINS: &[BuiltinInfo] = &[
     BuiltinInfo {
         name: "cube-faces",
         description: "Cube maps on a sphere: given directions (NEAREST, LINEAR), NORMAL_MAP and \
-            REFLECTION_MAP texture generation; each face has its own hue.",
-        size: (384, 108),
+            REFLECTION_MAP texture generation, and seamless LINEAR filtering (ARB_seamless_cube_map) that blends \
+            across face edges; each face has its own hue.",
+        size: (384, 216),
     },
     BuiltinInfo {
         name: "projective",

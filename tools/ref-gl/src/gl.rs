@@ -553,6 +553,8 @@ pub const TEXTURE_COMPARE_FUNC: GLenum = 0x884D;
 pub const COMPARE_R_TO_TEXTURE: GLenum = 0x884E;
 pub const DEPTH_TEXTURE_MODE: GLenum = 0x884B;
 pub const TEXTURE_MAX_ANISOTROPY_EXT: GLenum = 0x84FE;
+/// ARB_seamless_cube_map.
+pub const TEXTURE_CUBE_MAP_SEAMLESS: GLenum = 0x884F;
 pub const REPEAT: GLenum = 0x2901;
 pub const CLAMP: GLenum = 0x2900;
 pub const CLAMP_TO_EDGE: GLenum = 0x812F;

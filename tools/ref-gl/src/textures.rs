@@ -373,6 +373,13 @@ pub(crate) fn apply_units(
         // EYE_PLANE is transformed by the inverse modelview when set: set it under the identity.
         gl.matrix_mode(gl::MODELVIEW);
         gl.load_identity();
+        // ARB_seamless_cube_map is one global enable in GL; softgpu keeps it per sampler, so a draw
+        // enables it when any of its units asks.
+        if draw.texture_units.iter().any(|u| u.sampler.seamless_cube) {
+            gl.enable(gl::TEXTURE_CUBE_MAP_SEAMLESS);
+        } else {
+            gl.disable(gl::TEXTURE_CUBE_MAP_SEAMLESS);
+        }
         for i in 0..limits.units {
             gl.active_texture(gl::TEXTURE0 + i as GLenum);
             let unit = draw.texture_units.get(i);
