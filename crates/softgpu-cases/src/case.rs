@@ -115,6 +115,28 @@ pub enum CaseCommand {
     Clear(ClearCommand),
     /// A draw with fixed-function transform and lighting.
     Draw(CaseDraw),
+    /// glCopyTexSubImage2D from the colour buffer (depth buffer for depth textures) into a
+    /// texture level (cube: one face).
+    CopyTexSubImage(CaseCopy),
+}
+
+/// The arguments of glCopyTexSubImage2D.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseCopy {
+    /// Index into [`Case::textures`] (a 2D or cube texture).
+    pub texture: usize,
+    /// Mipmap level.
+    pub level: u32,
+    /// Cube face 0..6 (+X −X +Y −Y +Z −Z); 0 for 2D.
+    #[serde(default)]
+    pub face: u32,
+    /// Destination texel column.
+    pub xoffset: u32,
+    /// Destination texel row.
+    pub yoffset: u32,
+    /// Source rectangle in window coordinates (lower-left origin).
+    pub rect: softgpu::Rect,
 }
 
 /// A draw through the fixed-function vertex stage and the fixed colour fragment stage.

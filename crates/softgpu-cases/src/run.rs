@@ -102,31 +102,46 @@ impl SoftgpuInputs {
     }
 
     /// The pipeline commands of `case` (the case these inputs were built from), with the stages
-    /// from [`Self::stages`].
+    /// from [`Self::stages`]. Texture copies are not pipeline commands and are left out.
     pub fn commands<'a>(&'a self, case: &'a Case, stages: &'a [Option<TextureStages<'a>>]) -> Vec<Command<'a>> {
+        self.commands_in(case, stages, 0..case.commands.len())
+    }
+
+    /// [`Self::commands`] for the case commands in `range` only.
+    pub fn commands_in<'a>(
+        &'a self,
+        case: &'a Case,
+        stages: &'a [Option<TextureStages<'a>>],
+        range: std::ops::Range<usize>,
+    ) -> Vec<Command<'a>> {
         let mut draw_index = 0;
-        case.commands
-            .iter()
-            .map(|command| match command {
-                CaseCommand::Pass { name } => Command::Pass(name),
-                CaseCommand::Clear(c) => Command::Clear(*c),
+        let mut out = Vec::new();
+        for (index, command) in case.commands.iter().enumerate() {
+            let inside = range.contains(&index);
+            match command {
+                CaseCommand::Pass { name } if inside => out.push(Command::Pass(name)),
+                CaseCommand::Clear(c) if inside => out.push(Command::Clear(*c)),
                 CaseCommand::Draw(d) => {
                     let i = draw_index;
                     draw_index += 1;
-                    Command::Draw(Draw {
-                        state: d.state,
-                        vertex_program: &self.programs[i],
-                        fragment: match &stages[i] {
-                            Some(s) => FragmentStage::Textured(s),
-                            None => FragmentStage::Color,
-                        },
-                        attributes: &self.arrays[i],
-                        topology: d.topology,
-                        indices: d.indices.as_deref(),
-                    })
+                    if inside {
+                        out.push(Command::Draw(Draw {
+                            state: d.state,
+                            vertex_program: &self.programs[i],
+                            fragment: match &stages[i] {
+                                Some(s) => FragmentStage::Textured(s),
+                                None => FragmentStage::Color,
+                            },
+                            attributes: &self.arrays[i],
+                            topology: d.topology,
+                            indices: d.indices.as_deref(),
+                        }));
+                    }
                 }
-            })
-            .collect()
+                _ => {}
+            }
+        }
+        out
     }
 }
 
@@ -150,14 +165,51 @@ pub fn output_of(target: &Framebuffer, stats: &FrameStats) -> CaseOutput {
     }
 }
 
-/// Runs `case` through softgpu with `renderer`.
+/// Runs `case` through softgpu with `renderer`. A texture copy splits the frame: the commands
+/// before it are rendered, the texture is updated from the target, and rendering goes on with
+/// the new texel values (passes continue across the split).
 pub fn run_softgpu(case: &Case, renderer: &Renderer) -> Result<CaseOutput, String> {
     let mut target = Framebuffer::new(case.framebuffer).map_err(|e| format!("{}: {e}", case.name))?;
-    let inputs = SoftgpuInputs::new(case)?;
-    let stages = inputs.stages(case);
-    let stats =
-        renderer.render(&mut target, &inputs.commands(case, &stages)).map_err(|e| format!("{}: {e}", case.name))?;
-    Ok(output_of(&target, &stats))
+    let mut inputs = SoftgpuInputs::new(case)?;
+    let n = case.commands.len();
+    let mut samples: Vec<u64> = Vec::new();
+    let mut start = 0;
+    let mut last_stats: Option<FrameStats>;
+    loop {
+        let end = case.commands[start..]
+            .iter()
+            .position(|c| matches!(c, CaseCommand::CopyTexSubImage(_)))
+            .map_or(n, |p| start + p);
+        {
+            let stages = inputs.stages(case);
+            let commands = inputs.commands_in(case, &stages, start..end);
+            let stats = renderer.render(&mut target, &commands).map_err(|e| format!("{}: {e}", case.name))?;
+            let continues = start > 0 && !matches!(case.commands.get(start), Some(CaseCommand::Pass { .. }));
+            for (k, pass) in stats.passes.iter().enumerate() {
+                match samples.last_mut() {
+                    Some(last) if k == 0 && continues => *last += pass.fragments_passed,
+                    _ => samples.push(pass.fragments_passed),
+                }
+            }
+            last_stats = Some(stats);
+        }
+        if end == n {
+            break;
+        }
+        if let CaseCommand::CopyTexSubImage(copy) = &case.commands[end] {
+            let texture = inputs
+                .textures
+                .get_mut(copy.texture)
+                .ok_or_else(|| format!("{}: copy into texture {} which does not exist", case.name, copy.texture))?;
+            texture
+                .copy_from_framebuffer(copy.face, copy.level, copy.xoffset, copy.yoffset, &target, copy.rect)
+                .map_err(|e| format!("{}: command {end}: {e}", case.name))?;
+        }
+        start = end + 1;
+    }
+    let mut output = output_of(&target, &last_stats.unwrap_or_default());
+    output.samples_passed = samples;
+    Ok(output)
 }
 
 /// The outcome of comparing two outputs of one case.

@@ -141,6 +141,7 @@ pub fn texture_cases() -> Vec<Case> {
     cases.extend(projective_and_texgen_cases());
     cases.extend(depth_compare_cases());
     cases.extend(multitexture_cases());
+    cases.extend(copy_cases());
     cases.extend(crate::fog_cases::fog_cases());
     cases
 }
@@ -881,4 +882,146 @@ pub fn combiner_input_cases(names: &[&str]) -> Vec<Case> {
             )
         })
         .collect()
+}
+
+/// CopyTexSubImage: the framebuffer copied into 2D levels, a depth texture and a cube face, then
+/// sampled by a later draw.
+fn copy_cases() -> Vec<Case> {
+    use crate::case::CaseCopy;
+    use softgpu::Rect;
+    let blank = |format: TextureFormat, target: TextureTarget, size: u32, levels: bool| CaseTexture {
+        target,
+        format,
+        width: size,
+        height: size,
+        depth: 1,
+        images: if target == TextureTarget::Cube {
+            (0..6).map(|face| CaseImage { level: 0, face, texels: pattern(size, size, 80 + face) }).collect()
+        } else {
+            let mut images = vec![CaseImage { level: 0, face: 0, texels: pattern(size, size, 81) }];
+            if levels {
+                let mut l = 1;
+                while (size >> l) > 0 {
+                    let n = size >> l;
+                    images.push(CaseImage { level: l, face: 0, texels: pattern(n, n, 82 + l) });
+                    l += 1;
+                }
+            }
+            images
+        },
+        generate_mipmaps: false,
+    };
+    // A picture to copy: three overlapping flat triangles over the cleared background, at depths.
+    let picture = || {
+        let tri = |pts: [(f32, f32); 3], z: f32, c: [f32; 4]| -> Vec<CaseVertex> {
+            pts.iter().map(|&(x, y)| CaseVertex { position: [x, y, z, 1.0], color: c, ..Default::default() }).collect()
+        };
+        let mut v = tri([(4.0, 4.0), (60.0, 10.0), (20.0, 58.0)], 0.5, [0.9, 0.2, 0.1, 1.0]);
+        v.extend(tri([(10.0, 50.0), (40.0, 2.0), (62.0, 62.0)], 0.0, [0.1, 0.8, 0.3, 0.5]));
+        v.extend(tri([(30.0, 30.0), (63.0, 20.0), (50.0, 63.0)], -0.5, [0.2, 0.3, 0.9, 0.8]));
+        CaseCommand::Draw(CaseDraw { state: depth_tested(), projection: pixels(), vertices: v, ..Default::default() })
+    };
+    let clear = || {
+        CaseCommand::Clear(ClearCommand { color: Some([0.1, 0.1, 0.1, 1.0]), depth: Some(1.0), ..Default::default() })
+    };
+    let show = |sampler: SamplerState, env_bias: f32| {
+        CaseCommand::Draw(draw(
+            vec![unit(0, sampler, TexEnv { mode: TexEnvMode::Replace, lod_bias: env_bias, ..Default::default() })],
+            quad(1, [0.0, 1.0], [0.0, 1.0]),
+        ))
+    };
+    let copy = |texture, level, face, xoffset, yoffset, rect| {
+        CaseCommand::CopyTexSubImage(CaseCopy { texture, level, face, xoffset, yoffset, rect })
+    };
+    let make = |name: &str, textures: Vec<CaseTexture>, commands: Vec<CaseCommand>| Case {
+        name: format!("copy/{name}"),
+        mechanism: "copy".into(),
+        framebuffer: fb(),
+        tolerance: TEXTURE_TOLERANCE,
+        textures,
+        commands,
+    };
+    let mut cases = vec![
+        make(
+            "color-2d",
+            vec![blank(TextureFormat::Rgba8, TextureTarget::D2, 32, false)],
+            vec![clear(), picture(), copy(0, 0, 0, 0, 0, Rect::new(8, 8, 32, 32)), clear(), show(nearest(), 0.0)],
+        ),
+        make(
+            "color-offset-partial",
+            vec![blank(TextureFormat::Rgba8, TextureTarget::D2, 32, false)],
+            vec![clear(), picture(), copy(0, 0, 0, 8, 4, Rect::new(20, 24, 16, 20)), clear(), show(nearest(), 0.0)],
+        ),
+        make(
+            "color-level-1",
+            vec![blank(TextureFormat::Rgba8, TextureTarget::D2, 32, true)],
+            vec![
+                clear(),
+                picture(),
+                copy(0, 1, 0, 0, 0, Rect::new(16, 16, 16, 16)),
+                clear(),
+                show(
+                    SamplerState {
+                        min_filter: MinFilter::NearestMipmapNearest,
+                        mag_filter: MagFilter::Nearest,
+                        min_lod: 1.0,
+                        ..Default::default()
+                    },
+                    0.0,
+                ),
+            ],
+        ),
+    ];
+    // Depth: the picture's depths copied into a depth texture, then compared with r rising
+    // across the quad (a projected-shadow test in miniature).
+    let mut depth_show = draw(
+        vec![unit(
+            0,
+            SamplerState { compare: Some(CompareFunction::LessEqual), ..nearest() },
+            TexEnv { mode: TexEnvMode::Replace, ..Default::default() },
+        )],
+        quad(1, [0.0, 1.0], [0.0, 1.0]),
+    );
+    for v in &mut depth_show.vertices {
+        let tc = v.texcoords[0];
+        v.texcoords[0] = [tc[0], tc[1], 0.2 + 0.5 * tc[0], 1.0];
+    }
+    cases.push(make(
+        "depth",
+        vec![CaseTexture {
+            images: vec![CaseImage { level: 0, face: 0, texels: vec![[1.0, 0.0, 0.0, 1.0]; 64 * 64] }],
+            ..blank(TextureFormat::Depth24, TextureTarget::D2, 64, false)
+        }],
+        vec![clear(), picture(), copy(0, 0, 0, 0, 0, Rect::new(0, 0, 64, 64)), clear(), CaseCommand::Draw(depth_show)],
+    ));
+    // One cube face replaced by a copy, seen through NORMAL_MAP texgen on a sphere.
+    let projection = Mat4::perspective_rh_gl(40f32.to_radians(), 1.0, 1.0, 10.0).to_cols_array();
+    let (vertices, indices) = sphere(24);
+    let mut u = unit(0, nearest(), TexEnv { mode: TexEnvMode::Replace, ..Default::default() });
+    u.coords.texgen = [Some(TexGen::NormalMap), Some(TexGen::NormalMap), Some(TexGen::NormalMap), None];
+    let mv = (Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0))
+        * Mat4::from_rotation_x(0.6)
+        * Mat4::from_translation(Vec3::new(0.0, 0.0, 3.0)))
+    .to_cols_array();
+    let sphere_draw = CaseDraw {
+        state: depth_tested(),
+        projection,
+        modelview: mv,
+        vertices,
+        indices: Some(indices),
+        texture_units: vec![u],
+        ..Default::default()
+    };
+    cases.push(make(
+        "cube-face",
+        vec![blank(TextureFormat::Rgba8, TextureTarget::Cube, 16, false)],
+        vec![
+            clear(),
+            picture(),
+            copy(0, 0, 2, 0, 0, Rect::new(20, 20, 16, 16)),
+            clear(),
+            CaseCommand::Draw(sphere_draw),
+        ],
+    ));
+    cases
 }

@@ -67,7 +67,7 @@ pub fn case_grid_with(
         scene.steps.push(Step::Pass(case.name.clone()));
         for command in &case.commands {
             match command {
-                CaseCommand::Pass { .. } => {}
+                CaseCommand::Pass { .. } | CaseCommand::CopyTexSubImage(_) => {}
                 CaseCommand::Clear(c) => {
                     scene.steps.push(Step::Clear(ClearCommand { scissor: Some(cell_rect), ..*c }));
                 }

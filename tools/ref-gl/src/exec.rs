@@ -495,6 +495,7 @@ pub(crate) fn execute(
             CaseCommand::Pass { .. } => "pass",
             CaseCommand::Clear(_) => "clear",
             CaseCommand::Draw(_) => "draw",
+            CaseCommand::CopyTexSubImage(_) => "copy",
         };
         let starts_pass = matches!(command, CaseCommand::Pass { .. }) || passes == 0;
         if starts_pass {
@@ -508,6 +509,7 @@ pub(crate) fn execute(
         }
         let outcome = match command {
             CaseCommand::Pass { .. } => Ok(()),
+            CaseCommand::CopyTexSubImage(copy) => textures.copy_sub_image(gl, copy),
             CaseCommand::Clear(clear) => {
                 apply_clear(gl, clear);
                 Ok(())

@@ -213,6 +213,16 @@ gl_api! {
     "glGenTextures" fn gen_textures(n: GLsizei, textures: *mut GLuint);
     "glDeleteTextures" fn delete_textures(n: GLsizei, textures: *const GLuint);
     "glBindTexture" fn bind_texture(target: GLenum, texture: GLuint);
+    "glCopyTexSubImage2D" fn copy_tex_sub_image_2d(
+        target: GLenum,
+        level: GLint,
+        xoffset: GLint,
+        yoffset: GLint,
+        x: GLint,
+        y: GLint,
+        width: GLsizei,
+        height: GLsizei,
+    );
     "glTexImage1D" fn tex_image_1d(
         target: GLenum,
         level: GLint,

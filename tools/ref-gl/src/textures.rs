@@ -242,6 +242,31 @@ pub(crate) struct Textures {
 }
 
 impl Textures {
+    /// glCopyTexSubImage2D of `copy` from the bound framebuffer into its texture (unit 0).
+    pub(crate) fn copy_sub_image(&self, gl: &Gl, copy: &softgpu_cases::CaseCopy) -> Result<(), RefGlError> {
+        let (Some(&name), Some(&target)) = (self.names.get(copy.texture), self.targets.get(copy.texture)) else {
+            return Err(RefGlError::InvalidCase(format!("copy into texture {} which does not exist", copy.texture)));
+        };
+        let face_target =
+            if target == gl::TEXTURE_CUBE_MAP { gl::TEXTURE_CUBE_MAP_POSITIVE_X + copy.face } else { target };
+        // SAFETY: the context is current and the texture name is live.
+        unsafe {
+            gl.active_texture(gl::TEXTURE0);
+            gl.bind_texture(target, name);
+            gl.copy_tex_sub_image_2d(
+                face_target,
+                copy.level as GLint,
+                copy.xoffset as GLint,
+                copy.yoffset as GLint,
+                copy.rect.x,
+                copy.rect.y,
+                copy.rect.width as GLsizei,
+                copy.rect.height as GLsizei,
+            );
+        }
+        Ok(())
+    }
+
     /// Creates and fills every texture of `case` (validated by [`validate`]).
     pub(crate) fn create(gl: &Gl, case: &Case) -> Result<Textures, RefGlError> {
         let mut textures = Textures::default();

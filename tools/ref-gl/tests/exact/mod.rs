@@ -90,7 +90,7 @@ pub fn pixel(case: &Case, px: i64, py: i64) -> ([u64; 4], u64) {
     let (cx, cy) = (px * 256 + 128, py * 256 + 128);
     for command in &case.commands {
         match command {
-            CaseCommand::Pass { .. } => {}
+            CaseCommand::Pass { .. } | CaseCommand::CopyTexSubImage(_) => {}
             CaseCommand::Clear(c) => {
                 if let Some(v) = c.color {
                     color = v.map(to_unorm);
