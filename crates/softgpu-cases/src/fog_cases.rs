@@ -8,32 +8,14 @@
 
 use glam::{Mat4, Vec3};
 use softgpu::{
-    BlendFactor, ClearCommand, ColorFormat, CullMode, FogCoordinate, FogMode, FogState, FramebufferDescriptor, Light,
-    LightingState, MagFilter, Material, MinFilter, RenderState, SamplerState, ShadeModel, TexCoordUnit, TexEnv,
-    TexEnvMode, TextureFormat, TextureTarget, WrapMode,
+    BlendFactor, ClearCommand, CullMode, FogCoordinate, FogMode, FogState, Light, LightingState, MagFilter, Material,
+    MinFilter, RenderState, SamplerState, ShadeModel, TexCoordUnit, TexEnv, TexEnvMode, TextureFormat, TextureTarget,
+    WrapMode,
 };
 
-use crate::case::{Case, CaseCommand, CaseDraw, CaseImage, CaseTexture, CaseTextureUnit, CaseVertex, Tolerance};
+use crate::case::{Case, CaseCommand, CaseDraw, CaseImage, CaseTexture, CaseTextureUnit, CaseVertex};
 
-/// As the texturing cases: 2/255 per channel; edge pixels may differ (0.1 %).
-const TOLERANCE: Tolerance = Tolerance::EdgePixels { max_fraction: 0.001, max_channel_diff: 2, max_depth_diff: 8 };
-
-const SIZE: u32 = 64;
-
-fn fb() -> FramebufferDescriptor {
-    FramebufferDescriptor {
-        width: SIZE,
-        height: SIZE,
-        color: Some(ColorFormat::Rgba8),
-        depth: Some(softgpu::DepthFormat::D24),
-        stencil_bits: 0,
-    }
-}
-
-/// Object units = window pixels.
-fn pixels() -> [f32; 16] {
-    Mat4::orthographic_rh_gl(0.0, SIZE as f32, 0.0, SIZE as f32, -1.0, 1.0).to_cols_array()
-}
+use crate::texture_cases::{fb, pixels, SIZE, TEXTURE_TOLERANCE as TOLERANCE};
 
 /// 60° vertical field of view, near 0.5, far 50.
 fn perspective() -> [f32; 16] {

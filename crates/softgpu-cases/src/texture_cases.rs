@@ -13,12 +13,14 @@ use softgpu::{
 use crate::case::{Case, CaseCommand, CaseDraw, CaseImage, CaseTexture, CaseTextureUnit, CaseVertex, Tolerance};
 
 /// Filtering and combiner cases allow 2/255 per channel; edge pixels may differ (0.1 %).
-const TEXTURE_TOLERANCE: Tolerance =
+pub(crate) const TEXTURE_TOLERANCE: Tolerance =
     Tolerance::EdgePixels { max_fraction: 0.001, max_channel_diff: 2, max_depth_diff: 8 };
 
-const SIZE: u32 = 64;
+/// Width and height of the texturing cases' targets.
+pub(crate) const SIZE: u32 = 64;
 
-fn fb() -> FramebufferDescriptor {
+/// RGBA8 with 24-bit depth, [`SIZE`] square.
+pub(crate) fn fb() -> FramebufferDescriptor {
     FramebufferDescriptor {
         width: SIZE,
         height: SIZE,
@@ -28,7 +30,8 @@ fn fb() -> FramebufferDescriptor {
     }
 }
 
-fn pixels() -> [f32; 16] {
+/// Object units = window pixels.
+pub(crate) fn pixels() -> [f32; 16] {
     Mat4::orthographic_rh_gl(0.0, SIZE as f32, 0.0, SIZE as f32, -1.0, 1.0).to_cols_array()
 }
 
