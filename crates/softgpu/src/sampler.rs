@@ -586,6 +586,7 @@ fn filter_level(
     // directly (no border test, no depth handling). Same arithmetic as the general path.
     let in_range = |m: WrapMode| matches!(m, WrapMode::Repeat | WrapMode::MirroredRepeat | WrapMode::ClampToEdge);
     if matches!(target, TextureTarget::D2 | TextureTarget::Cube)
+        && !level.is_render_target()
         && !texture.format().is_depth()
         && in_range(wrap_s)
         && in_range(wrap_t)

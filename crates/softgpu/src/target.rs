@@ -59,6 +59,13 @@ pub struct Surface<T> {
     data: Vec<T>,
 }
 
+impl<T: Copy + PartialEq> PartialEq for Surface<T> {
+    fn eq(&self, other: &Self) -> bool {
+        // Equal sizes give equal layouts, so the storage compares directly.
+        self.width == other.width && self.height == other.height && self.data == other.data
+    }
+}
+
 impl<T: Copy> Surface<T> {
     /// A surface of `width × height` filled with `value`. Sizes are checked by the caller.
     fn new(width: u32, height: u32, value: T) -> Self {

@@ -153,6 +153,31 @@ impl TextureFormat {
     }
 }
 
+fn take_target(target: crate::target::Framebuffer, depth: bool) -> Result<(TextureFormat, TargetTexels), TextureError> {
+    use crate::target::{ColorBuffer, DepthBuffer};
+    let missing = TextureError::InvalidSize {
+        target: TextureTarget::D2,
+        width: target.width(),
+        height: target.height(),
+        depth: 1,
+        max: MAX_TEXTURE_SIZE,
+        extra: " (the framebuffer has no such buffer)",
+    };
+    if depth {
+        match target.depth {
+            Some(DepthBuffer::D24(s)) => Ok((TextureFormat::Depth24, TargetTexels::D24(s))),
+            Some(DepthBuffer::D32F(s)) => Ok((TextureFormat::Depth32F, TargetTexels::D32F(s))),
+            None => Err(missing),
+        }
+    } else {
+        match target.color {
+            Some(ColorBuffer::Rgba8(s)) => Ok((TextureFormat::Rgba8, TargetTexels::Rgba8(s))),
+            Some(ColorBuffer::Rgba32F(s)) => Ok((TextureFormat::Rgba32F, TargetTexels::Rgba32F(s))),
+            None => Err(missing),
+        }
+    }
+}
+
 /// The sRGB decoding of EXT_texture_sRGB.
 pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
@@ -229,15 +254,61 @@ pub struct Level {
     pub height: u32,
     /// Depth in texels (1 except 3D).
     pub depth: u32,
-    /// Stored texels.
+    /// Stored texels (unused while the level is a render target's surface).
     pub texels: Vec<[f32; 4]>,
+    /// A render target's surface this level reads in place (render to texture, no copy).
+    pub(crate) target: Option<TargetTexels>,
+}
+
+/// A render target's buffer used as a texture level, read in its tiled layout.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum TargetTexels {
+    /// An RGBA8 colour buffer: texels k / 255.
+    Rgba8(crate::target::Surface<[u8; 4]>),
+    /// An RGBA32F colour buffer.
+    Rgba32F(crate::target::Surface<[f32; 4]>),
+    /// A 24-bit depth buffer: texels k / (2^24 − 1) in red.
+    D24(crate::target::Surface<u32>),
+    /// A float depth buffer.
+    D32F(crate::target::Surface<f32>),
+}
+
+impl TargetTexels {
+    #[inline(always)]
+    fn texel(&self, i: u32, j: u32) -> [f32; 4] {
+        match self {
+            TargetTexels::Rgba8(s) => s.get(i, j).map(|c| c as f32 / 255.0),
+            TargetTexels::Rgba32F(s) => s.get(i, j),
+            TargetTexels::D24(s) => [s.get(i, j) as f32 / 16_777_215.0, 0.0, 0.0, 1.0],
+            TargetTexels::D32F(s) => [s.get(i, j), 0.0, 0.0, 1.0],
+        }
+    }
 }
 
 impl Level {
     /// The texel at (i, j, k), which must be inside the level.
     #[inline(always)]
     pub fn texel(&self, i: u32, j: u32, k: u32) -> [f32; 4] {
+        if let Some(target) = &self.target {
+            return target.texel(i, j);
+        }
         self.texels[((k * self.height + j) * self.width + i) as usize]
+    }
+
+    /// True when the level reads a render target's surface in place.
+    pub fn is_render_target(&self) -> bool {
+        self.target.is_some()
+    }
+
+    /// Turns a render-target level into ordinary texels (before it is written by an upload or
+    /// a copy).
+    fn materialize(&mut self, format: TextureFormat) {
+        if let Some(target) = self.target.take() {
+            self.texels = (0..self.height)
+                .flat_map(|j| (0..self.width).map(move |i| (i, j)))
+                .map(|(i, j)| format.store(target.texel(i, j)))
+                .collect();
+        }
     }
 }
 
@@ -289,7 +360,7 @@ impl Texture {
         let chain = (0..levels)
             .map(|l| {
                 let (w, h, d) = ((width >> l).max(1), (height >> l).max(1), (depth >> l).max(1));
-                Level { width: w, height: h, depth: d, texels: vec![[0.0; 4]; (w * h * d) as usize] }
+                Level { width: w, height: h, depth: d, texels: vec![[0.0; 4]; (w * h * d) as usize], target: None }
             })
             .collect::<Vec<_>>();
         Ok(Texture {
@@ -355,6 +426,7 @@ impl Texture {
             });
         };
         let l = &mut chain[level as usize];
+        l.materialize(format);
         if texels.len() != l.texels.len() {
             return Err(TextureError::WrongLength { level, face, got: texels.len(), expected: l.texels.len() });
         }
@@ -374,6 +446,55 @@ impl Texture {
     /// [`Self::upload_face`] for face 0.
     pub fn upload(&mut self, _face: u32, level: u32, texels: &[[f32; 4]]) -> Result<(), TextureError> {
         self.upload_face(0, level, texels)
+    }
+
+    /// Render to texture: the colour buffer (or, with `depth`, the depth buffer) of a rendered
+    /// framebuffer becomes level 0 of a 2D texture, read in place in its tiled layout — no copy.
+    /// RGBA8 becomes TextureFormat::Rgba8, RGBA32F Rgba32F, D24 Depth24, D32F Depth32F. Levels
+    /// above 0 are undefined until uploaded or generated.
+    pub fn from_render_target(target: crate::target::Framebuffer, depth: bool) -> Result<Self, TextureError> {
+        let (w, h) = (target.width(), target.height());
+        let (format, storage) = take_target(target, depth)?;
+        let mut texture = Texture::new(TextureTarget::D2, format, w, h, 1)?;
+        let level = &mut texture.faces[0][0];
+        level.texels = Vec::new();
+        level.target = Some(storage);
+        texture.defined[0][0] = true;
+        Ok(texture)
+    }
+
+    /// Render to one cube face: `target`'s colour (or depth) buffer becomes level 0 of `face`, read
+    /// in place. The target must be square, of the cube's size, and of the texture's format.
+    pub fn set_face_from_render_target(
+        &mut self,
+        face: u32,
+        target: crate::target::Framebuffer,
+        depth: bool,
+    ) -> Result<(), TextureError> {
+        let (w, h) = (target.width(), target.height());
+        let expected = (self.faces[0][0].width, self.faces[0][0].height);
+        let bad = |extra| TextureError::InvalidSize {
+            target: self.target,
+            width: w,
+            height: h,
+            depth: 1,
+            max: expected.0,
+            extra,
+        };
+        if (w, h) != expected {
+            return Err(bad(" (the render target must match the texture level)"));
+        }
+        let (format, storage) = take_target(target, depth)?;
+        if format != self.format {
+            return Err(bad(" (the render target's format differs from the texture's)"));
+        }
+        let Some(chain) = self.faces.get_mut(face as usize) else {
+            return Err(bad(" (no such face)"));
+        };
+        chain[0].texels = Vec::new();
+        chain[0].target = Some(storage);
+        self.defined[face as usize][0] = true;
+        Ok(())
     }
 
     /// glCopyTexSubImage: copies the `width × height` rectangle of `source`'s colour buffer at
@@ -408,6 +529,7 @@ impl Texture {
             });
         };
         let l = &mut chain[level as usize];
+        l.materialize(format);
         if xoffset.saturating_add(rect.width) > l.width || yoffset.saturating_add(rect.height) > l.height {
             return Err(TextureError::InvalidSize {
                 target,
@@ -455,6 +577,11 @@ impl Texture {
             face.fill(true);
         }
         let format = self.format;
+        for chain in &mut self.faces {
+            for level in chain.iter_mut().skip(1) {
+                level.materialize(format);
+            }
+        }
         for chain in &mut self.faces {
             for level in 1..chain.len() {
                 let (above, below) = chain.split_at_mut(level);

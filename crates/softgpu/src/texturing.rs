@@ -231,11 +231,11 @@ pub fn shade(
             }
             TextureShader::IndexLookup { previous } => texels.get(previous as usize).copied().flatten().map(|p| {
                 let table = unit.texture.level(0, 0);
-                let count = table.texels.len().max(1);
+                let count = (table.width * table.height).max(1) as usize;
                 let mut out = [[0.0f32; STAMP_LANES]; 4];
                 for lane in 0..STAMP_LANES {
                     let index = (p[0][lane].max(0.0) as usize).min(count - 1);
-                    let t = table.texels[index];
+                    let t = table.texel(index as u32 % table.width, index as u32 / table.width, 0);
                     for c in 0..4 {
                         out[c][lane] = t[c];
                     }

@@ -456,3 +456,93 @@ fn copy_tex_sub_image_reads_the_framebuffer_in_gl_orientation() {
     assert!((depth.level(0, 0).texel(5, 5, 0)[0] - 0.25).abs() < 1e-6);
     assert!(color.copy_from_framebuffer(0, 0, 2, 2, &fb, Rect::new(0, 0, 4, 4)).is_err());
 }
+
+/// Render to texture: a rendered framebuffer's colour and depth buffers become textures read in
+/// place, and sample exactly like the same pixels copied with CopyTexSubImage.
+#[test]
+fn render_to_texture_reads_the_target_in_place() {
+    let render = || {
+        let mut fb = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(16, 16)).unwrap();
+        let program =
+            FixedFunction::new(glam::Mat4::IDENTITY, glam::Mat4::orthographic_rh_gl(0.0, 16.0, 0.0, 16.0, -1.0, 1.0));
+        let mut a = VertexAttributes::from_positions(vec![
+            [1.0, 1.0, 0.5, 1.0],
+            [15.0, 3.0, -0.25, 1.0],
+            [6.0, 14.0, 0.0, 1.0],
+        ]);
+        a.colors = Attribute::PerVertex(vec![[1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 0.5], [0.0, 0.0, 1.0, 0.25]]);
+        let mut state = RenderState::default();
+        state.depth.test_enabled = true;
+        Renderer::new(1)
+            .unwrap()
+            .render(
+                &mut fb,
+                &[
+                    Command::Clear(ClearCommand::all([0.2, 0.3, 0.4, 1.0], 1.0, 0)),
+                    Command::Draw(Draw {
+                        state,
+                        vertex_program: &program,
+                        fragment: FragmentStage::Color,
+                        attributes: &a,
+                        topology: Topology::TriangleList,
+                        indices: None,
+                    }),
+                ],
+            )
+            .unwrap();
+        fb
+    };
+    let fb = render();
+    let mut copied = Texture::new(TextureTarget::D2, TextureFormat::Rgba8, 16, 16, 1).unwrap();
+    copied.upload(0, 0, &vec![[0.0; 4]; 256]).unwrap();
+    copied.copy_from_framebuffer(0, 0, 0, 0, &fb, Rect::new(0, 0, 16, 16)).unwrap();
+    let mut copied_depth = Texture::new(TextureTarget::D2, TextureFormat::Depth24, 16, 16, 1).unwrap();
+    copied_depth.upload(0, 0, &vec![[0.0; 4]; 256]).unwrap();
+    copied_depth.copy_from_framebuffer(0, 0, 0, 0, &fb, Rect::new(0, 0, 16, 16)).unwrap();
+    let in_place = Texture::from_render_target(fb.clone(), false).unwrap();
+    let in_place_depth = Texture::from_render_target(fb, true).unwrap();
+    assert!(in_place.level(0, 0).is_render_target() && in_place_depth.level(0, 0).is_render_target());
+    assert_eq!((in_place.format(), in_place_depth.format()), (TextureFormat::Rgba8, TextureFormat::Depth24));
+    for j in 0..16 {
+        for i in 0..16 {
+            assert_eq!(in_place.level(0, 0).texel(i, j, 0), copied.level(0, 0).texel(i, j, 0), "({i},{j})");
+            assert_eq!(
+                in_place_depth.level(0, 0).texel(i, j, 0)[0],
+                copied_depth.level(0, 0).texel(i, j, 0)[0],
+                "depth ({i},{j})"
+            );
+        }
+    }
+    // Sampled through the pipeline, with LINEAR and depth comparison, both give the same image.
+    let sample_with = |texture: &Texture, sampler: SamplerState| {
+        let stages = TextureStages {
+            units: vec![Some(TextureUnit {
+                texture,
+                sampler,
+                env: TexEnv { mode: TexEnvMode::Replace, ..Default::default() },
+                shader: TextureShader::Standard,
+            })],
+            ..Default::default()
+        };
+        render_image(FragmentStage::Textured(&stages), &quad(0.4))
+    };
+    let linear = SamplerState { min_filter: MinFilter::Linear, ..Default::default() };
+    assert_eq!(sample_with(&in_place, linear), sample_with(&copied, linear));
+    let shadow = SamplerState { compare: Some(CompareFunction::LessEqual), ..linear };
+    assert_eq!(sample_with(&in_place_depth, shadow), sample_with(&copied_depth, shadow));
+    // Writing into a render-target level turns it into ordinary texels first.
+    let mut written = in_place.clone();
+    written.upload(0, 0, &vec![[0.5; 4]; 256]).unwrap();
+    assert!(!written.level(0, 0).is_render_target());
+    // One cube face from a render target of the right size and format.
+    let mut cube = Texture::new(TextureTarget::Cube, TextureFormat::Rgba8, 16, 16, 1).unwrap();
+    cube.set_face_from_render_target(3, render(), false).unwrap();
+    assert_eq!(cube.level(3, 0).texel(5, 5, 0), copied.level(0, 0).texel(5, 5, 0));
+    assert!(cube
+        .set_face_from_render_target(2, Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(8, 8)).unwrap(), false)
+        .is_err());
+}
+
+fn render_image(fragment: FragmentStage<'_>, attributes: &VertexAttributes) -> Vec<[f32; 4]> {
+    render(fragment, attributes).0
+}
