@@ -1028,3 +1028,76 @@ fn copy_cases() -> Vec<Case> {
     ));
     cases
 }
+
+/// The combine state space: every function × every argument slot it reads × every source
+/// (including the crossbar) × every operand, RGB and alpha, with the other arguments fixed.
+pub fn combine_space_cases() -> Vec<Case> {
+    use CombineFunction::*;
+    use CombineSource::*;
+    let sources = [Texture, TextureUnit(1), Constant, PrimaryColor, Previous];
+    let source_name = |s: CombineSource| match s {
+        Texture => "texture".to_string(),
+        TextureUnit(n) => format!("texture{n}"),
+        Constant => "constant".into(),
+        PrimaryColor => "primary".into(),
+        Previous => "previous".into(),
+    };
+    let args = |f: CombineFunction| match f {
+        Replace => 1,
+        Interpolate => 3,
+        _ => 2,
+    };
+    let pass_through = TexEnv {
+        mode: TexEnvMode::Combine(CombineState {
+            rgb: Replace,
+            rgb_sources: [Previous; 3],
+            alpha: Replace,
+            alpha_sources: [Previous; 3],
+            ..Default::default()
+        }),
+        ..Default::default()
+    };
+    let textures =
+        vec![texture_2d(TextureFormat::Rgba8, 8, 8, 90, false), texture_2d(TextureFormat::Rgba8, 8, 8, 91, false)];
+    let build = |name: String, combine: CombineState| {
+        let env = TexEnv { mode: TexEnvMode::Combine(combine), color: [0.3, 0.8, 0.45, 0.35], lod_bias: 0.0 };
+        let units = vec![unit(0, nearest(), env), unit(1, nearest(), pass_through)];
+        case("combine_space", &name, textures.clone(), draw(units, quad(2, [0.0, 1.0], [0.0, 1.0])))
+    };
+    let mut cases = Vec::new();
+    for function in [Replace, Modulate, Add, AddSigned, Interpolate, Subtract, Dot3Rgb, Dot3Rgba] {
+        for slot in 0..args(function) {
+            for source in sources {
+                for operand in [
+                    RgbOperand::SrcColor,
+                    RgbOperand::OneMinusSrcColor,
+                    RgbOperand::SrcAlpha,
+                    RgbOperand::OneMinusSrcAlpha,
+                ] {
+                    let mut combine = CombineState { rgb: function, ..Default::default() };
+                    combine.rgb_sources = [Texture, Previous, Constant];
+                    combine.rgb_sources[slot] = source;
+                    combine.rgb_operands[slot] = operand;
+                    let name = format!("rgb-{function:?}-arg{slot}-{}-{operand:?}", source_name(source)).to_lowercase();
+                    cases.push(build(name, combine));
+                }
+            }
+        }
+    }
+    for function in [Replace, Modulate, Add, AddSigned, Interpolate, Subtract] {
+        for slot in 0..args(function) {
+            for source in sources {
+                for operand in [AlphaOperand::SrcAlpha, AlphaOperand::OneMinusSrcAlpha] {
+                    let mut combine = CombineState { alpha: function, ..Default::default() };
+                    combine.alpha_sources = [Texture, Previous, Constant];
+                    combine.alpha_sources[slot] = source;
+                    combine.alpha_operands[slot] = operand;
+                    let name =
+                        format!("alpha-{function:?}-arg{slot}-{}-{operand:?}", source_name(source)).to_lowercase();
+                    cases.push(build(name, combine));
+                }
+            }
+        }
+    }
+    cases
+}

@@ -66,6 +66,11 @@ fn every_texturing_case_matches_mesa_within_tolerance() {
     check_cases(softgpu_cases::texture_cases::texture_cases(), 120);
 }
 
+#[test]
+fn the_combine_state_space_matches_mesa() {
+    check_cases(softgpu_cases::texture_cases::combine_space_cases(), 400);
+}
+
 fn check_cases(cases: Vec<Case>, minimum: usize) {
     let known = known_differences();
     let renderer = Renderer::new(2).unwrap();
