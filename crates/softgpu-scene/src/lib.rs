@@ -5,8 +5,10 @@ pub mod builtin;
 mod case_grid;
 mod combiners;
 pub mod font;
+pub mod gltf_import;
 pub mod image;
 pub mod mesh;
+pub mod mesh_tools;
 mod scene;
 
 pub use scene::{Mesh, Scene, SceneError, SceneTextureUnit, SceneTexturing, Step};

@@ -1,0 +1,1 @@
+//! Mesh tools: procedural meshes, welding, MikkTSpace tangents, edge adjacency and silhouettes.
