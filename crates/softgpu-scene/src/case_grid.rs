@@ -118,23 +118,31 @@ pub fn case_grid_with(
                             )
                         })
                         .collect();
+                    attributes.secondary_colors =
+                        Attribute::PerVertex(d.vertices.iter().map(|v| v.secondary_color).collect());
+                    attributes.fog_coordinates =
+                        Attribute::PerVertex(d.vertices.iter().map(|v| v.fog_coordinate).collect());
                     scene.meshes.push(Mesh { attributes, indices: d.indices.clone(), topology: d.topology });
-                    let texturing = (!d.texture_units.is_empty()).then(|| SceneTexturing {
-                        units: d
-                            .texture_units
-                            .iter()
-                            .map(|u| {
-                                u.texture.map(|t| SceneTextureUnit {
-                                    texture: texture_base + t,
-                                    sampler: u.sampler,
-                                    env: u.env,
-                                    shader: u.shader,
+                    let color_sum = d.color_sum || (d.lighting.enabled && d.lighting.separate_specular);
+                    let texturing =
+                        (!d.texture_units.is_empty() || color_sum || d.fog.is_some()).then(|| SceneTexturing {
+                            units: d
+                                .texture_units
+                                .iter()
+                                .map(|u| {
+                                    u.texture.map(|t| SceneTextureUnit {
+                                        texture: texture_base + t,
+                                        sampler: u.sampler,
+                                        env: u.env,
+                                        shader: u.shader,
+                                    })
                                 })
-                            })
-                            .collect(),
-                        precision: Default::default(),
-                        register_combiners: None,
-                    });
+                                .collect(),
+                            precision: Default::default(),
+                            register_combiners: None,
+                            color_sum,
+                            fog: d.fog,
+                        });
                     scene.steps.push(Step::Draw {
                         mesh: scene.meshes.len() - 1,
                         program: scene.programs.len() - 1,

@@ -61,6 +61,10 @@ pub struct SceneTexturing {
     pub precision: EnvPrecision,
     /// NV_register_combiners in place of the environments.
     pub register_combiners: Option<RegisterCombiners>,
+    /// COLOR_SUM: add the secondary colour after texturing (3.9).
+    pub color_sum: bool,
+    /// Fog (3.10).
+    pub fog: Option<softgpu::fog::FogState>,
 }
 
 /// One step of a scene.
@@ -126,7 +130,8 @@ impl Scene {
                         .collect(),
                     precision: t.precision,
                     register_combiners: t.register_combiners.clone(),
-                    ..Default::default()
+                    color_sum: t.color_sum,
+                    fog: t.fog,
                 }),
                 _ => None,
             })
