@@ -292,12 +292,16 @@ pub(crate) fn shade_stamp(
         }
     }
     let vary = &planes[tri.varying_planes as usize..tri.varying_planes as usize + ctx.varyings];
+    // Bit k: varying k is the same in every lane of this stamp.
+    let mut uniform_varyings = 0u64;
     for (k, plane) in vary.iter().enumerate() {
         let out = &mut varyings[k];
         if k < ctx.flat {
             *out = [plane.c0; STAMP_LANES];
+            uniform_varyings |= 1 << k;
         } else if affine && plane.dx == 0.0 && plane.dy == 0.0 {
             *out = [plane.c0 * w[0]; STAMP_LANES];
+            uniform_varyings |= 1 << k;
         } else {
             for lane in 0..STAMP_LANES {
                 out[lane] = plane.at(rx[lane], ry[lane]) * w[lane];
@@ -368,7 +372,9 @@ pub(crate) fn shade_stamp(
         }
     }
     stats.fragments_passed += live.count_ones() as u64;
-    write_color(ctx, t, base, &output.color, live, stats);
+    // A constant colour (flat or constant planes through the plain colour stage) is converted once.
+    let uniform_color = matches!(ctx.fragment, FragmentStage::Color) && uniform_varyings & 0xf == 0xf;
+    write_color(ctx, t, base, &output.color, uniform_color, live, stats);
 }
 
 /// Lanes of a stamp for which `incoming FUNC stored` holds, with the comparison chosen once per
@@ -553,6 +559,7 @@ fn write_color(
     t: &mut TileTargets<'_>,
     base: usize,
     color: &[Lanes; 4],
+    uniform: bool,
     live: u16,
     stats: &mut PassStats,
 ) {
@@ -571,9 +578,15 @@ fn write_color(
             let out: &mut [[u8; 4]; STAMP_LANES] = (&mut px[base..base + STAMP_LANES]).try_into().unwrap();
             // Channel-major unorm8 source, converted in u32 lanes (which vectorize).
             let mut src = [[0u32; STAMP_LANES]; 4];
-            for ch in 0..4 {
-                for lane in 0..STAMP_LANES {
-                    src[ch][lane] = unorm8_bits(color[ch][lane]);
+            if uniform {
+                for ch in 0..4 {
+                    src[ch] = [unorm8_bits(color[ch][0]); STAMP_LANES];
+                }
+            } else {
+                for ch in 0..4 {
+                    for lane in 0..STAMP_LANES {
+                        src[ch][lane] = unorm8_bits(color[ch][lane]);
+                    }
                 }
             }
             let packed_src = |src: &[[u32; STAMP_LANES]; 4]| {
