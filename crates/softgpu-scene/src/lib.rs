@@ -9,6 +9,7 @@ pub mod gltf_import;
 pub mod image;
 pub mod mesh;
 pub mod mesh_tools;
+pub mod obj;
 mod scene;
 
 pub use scene::{Mesh, Scene, SceneError, SceneTextureUnit, SceneTexturing, Step};
