@@ -1,0 +1,441 @@
+//! The glTF importer against the real Khronos sample assets in `shared/assets` (beside the
+//! repository, i.e. `<repo>/../shared/assets`; else the directory in `SOFTGPU_ASSETS`). Missing
+//! assets fail the tests, they are never skipped.
+
+use std::path::PathBuf;
+
+use glam::Vec3;
+use softgpu::{TextureFormat, WrapMode};
+use softgpu_scene::gltf_import::{self, gl_texcoord, ImportError, ImportedScene};
+
+fn assets() -> PathBuf {
+    let beside = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/assets"));
+    if beside.join("Box").is_dir() {
+        return beside;
+    }
+    let env = std::env::var_os("SOFTGPU_ASSETS").map(PathBuf::from);
+    match env {
+        Some(dir) if dir.join("Box").is_dir() => dir,
+        _ => panic!(
+            "test assets not found: tried {} (shared/assets beside the repository) and SOFTGPU_ASSETS = {:?}",
+            beside.display(),
+            env
+        ),
+    }
+}
+
+fn asset(rel: &str) -> PathBuf {
+    let p = assets().join(rel);
+    assert!(p.is_file(), "asset missing: {}", p.display());
+    p
+}
+
+fn load(rel: &str) -> ImportedScene {
+    let p = asset(rel);
+    gltf_import::load(&p).unwrap_or_else(|e| panic!("{rel}: {e}"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("softgpu-gltf-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn size(scene: &ImportedScene) -> Vec3 {
+    let (lo, hi) = scene.world_bounds().expect("no geometry");
+    hi - lo
+}
+
+#[test]
+fn box_glb_and_gltf_have_the_same_geometry() {
+    let glb = load("Box/glTF-Binary/Box.glb");
+    let gltf = load("Box/glTF/Box.gltf");
+    assert_eq!(glb.meshes.len(), 1);
+    assert_eq!(gltf.meshes.len(), 1);
+    let (a, b) = (&glb.meshes[0], &gltf.meshes[0]);
+    assert_eq!(a.positions.len(), 24);
+    assert_eq!(a.indices.len(), 36);
+    assert_eq!(a.positions.len(), b.positions.len());
+    assert_eq!(a.indices, b.indices);
+    assert_eq!(a.positions, b.positions);
+    assert_eq!(a.normals, b.normals);
+    assert_eq!(glb.world_bounds(), gltf.world_bounds());
+    let (lo, hi) = a.object_bounds().unwrap();
+    assert_eq!((lo, hi), (Vec3::splat(-0.5), Vec3::splat(0.5)));
+    // The root node rotates Z-up to Y-up: world bounds are still the unit cube.
+    let (wlo, whi) = glb.world_bounds().unwrap();
+    assert!((wlo + Vec3::splat(0.5)).abs().max_element() < 1e-6 && (whi - Vec3::splat(0.5)).abs().max_element() < 1e-6);
+    assert_eq!(glb.materials.len(), 1);
+    assert!(glb.materials[0].base_color.is_none());
+    assert!(!a.flips_winding);
+}
+
+fn face_agrees_with_normals(w: &gltf_import::WorldTriangles) -> (usize, usize) {
+    let (mut agree, mut disagree) = (0, 0);
+    for t in w.indices.chunks_exact(3) {
+        let p = |i: u32| Vec3::from(w.positions[i as usize]);
+        let n = |i: u32| Vec3::from(w.normals[i as usize]);
+        let face = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+        if face.length() < 1e-9 {
+            continue;
+        }
+        if face.dot(n(t[0]) + n(t[1]) + n(t[2])) > 0.0 {
+            agree += 1;
+        } else {
+            disagree += 1;
+        }
+    }
+    (agree, disagree)
+}
+
+#[test]
+fn negative_scale_flips_winding_and_world_triangles_stay_ccw_front() {
+    for rel in ["NegativeScaleTest/glTF/NegativeScaleTest.gltf", "NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb"]
+    {
+        let scene = load(rel);
+        let flips = |node: &str| {
+            let p = scene
+                .meshes
+                .iter()
+                .find(|m| m.name.starts_with(&format!("{node}/")))
+                .unwrap_or_else(|| panic!("{rel}: no primitive of node {node}"));
+            p.flips_winding
+        };
+        // One negative scale flips; a negative child of a negative parent does not.
+        assert!(flips("NegativeScaleFront"));
+        assert!(flips("NotShinyMinus1"));
+        assert!(!flips("NotShiny1"));
+        assert!(flips("Shiny1"));
+        assert!(!flips("ShinyMinus1"));
+        assert!(flips("Dark1"));
+        assert!(!flips("DarkMinus1"));
+        assert!(!flips("PositiveScaleTest"));
+        let mut flipped = 0;
+        for m in &scene.meshes {
+            assert_eq!(m.flips_winding, m.world_from_object.determinant() < 0.0);
+            let w = m.to_world_triangles();
+            let (agree, disagree) = face_agrees_with_normals(&w);
+            assert!(agree > 0, "{rel} {}: no triangles", m.name);
+            assert_eq!(disagree, 0, "{rel} {}: {disagree} of {} triangles are CW-front", m.name, agree + disagree);
+            if m.flips_winding {
+                flipped += 1;
+                // Without the reversal, every triangle would face against its normals.
+                let unreversed = gltf_import::WorldTriangles { indices: m.indices.clone(), ..w.clone() };
+                let (a, d) = face_agrees_with_normals(&unreversed);
+                assert_eq!((a, d), (0, agree), "{rel} {}", m.name);
+                if let (Some(t0), Some(t1)) = (&m.tangents, &w.tangents) {
+                    assert!(t0.iter().zip(t1).all(|(a, b)| a[3] == -b[3]), "tangent w must flip");
+                }
+            }
+        }
+        assert!(flipped >= 4, "{rel}: {flipped} flipped primitives");
+    }
+}
+
+#[test]
+fn multi_uv_uses_both_texcoord_sets() {
+    for rel in ["MultiUVTest/glTF/MultiUVTest.gltf", "MultiUVTest/glTF-Binary/MultiUVTest.glb"] {
+        let scene = load(rel);
+        assert_eq!(scene.meshes.len(), 1);
+        let m = &scene.meshes[0];
+        let uv0 = m.texcoords0.as_ref().expect("TEXCOORD_0");
+        let uv1 = m.texcoords1.as_ref().expect("TEXCOORD_1");
+        assert_eq!(uv0.len(), m.positions.len());
+        assert_eq!(uv1.len(), m.positions.len());
+        let differing = uv0.iter().zip(uv1).filter(|(a, b)| a != b).count();
+        assert!(differing > uv0.len() / 2, "{rel}: only {differing} of {} uvs differ", uv0.len());
+        assert!(m.tangents.is_some(), "MultiUVTest supplies tangents");
+        let mat = &scene.materials[m.material.expect("material")];
+        let base = mat.base_color.as_ref().expect("base colour texture");
+        let emissive = mat.emissive.as_ref().expect("emissive texture");
+        assert_eq!(base.texcoord, 0);
+        assert_eq!(emissive.texcoord, 1);
+        assert_ne!(base.image, emissive.image);
+        for r in [base, emissive] {
+            // An empty sampler object: REPEAT and the LINEAR_MIPMAP_LINEAR / LINEAR default.
+            assert_eq!((r.sampler.wrap_s, r.sampler.wrap_t), (WrapMode::Repeat, WrapMode::Repeat));
+            assert_eq!(r.sampler.min_filter, softgpu::MinFilter::LinearMipmapLinear);
+            assert_eq!(r.sampler.mag_filter, softgpu::MagFilter::Linear);
+            let t = scene.texture(r).expect("decoded");
+            assert_eq!(t.format(), TextureFormat::Srgb8Alpha8);
+            assert!(t.levels() > 1, "default sampler is LINEAR_MIPMAP_LINEAR: mipmaps generated");
+            assert!(t.is_level_defined(t.levels() - 1));
+        }
+    }
+}
+
+#[test]
+fn texture_coordinate_origin_is_top_left_and_rows_are_flipped() {
+    let rel = "TextureCoordinateTest/glTF/TextureCoordinateTest.gltf";
+    let scene = load(rel);
+    let png = image::open(asset("TextureCoordinateTest/glTF/TextureCoordinateTemplate.png")).unwrap().into_rgba8();
+    let (w, h) = png.dimensions();
+    // The image is not symmetric top to bottom, so the flip is observable.
+    let asymmetric = (0..h / 2)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| png.get_pixel(x, y) != png.get_pixel(x, h - 1 - y))
+        .count();
+    assert!(asymmetric > 1000, "{asymmetric} pixels differ from the vertical mirror");
+    let top_right = scene.meshes.iter().find(|m| m.name.starts_with("TopRightObj/")).expect("TopRightObj");
+    let mat = &scene.materials[top_right.material.unwrap()];
+    let tex = scene.texture(mat.base_color.as_ref().unwrap()).unwrap();
+    let level = tex.level(0, 0);
+    assert_eq!((level.width, level.height), (w, h));
+    // The vertex farthest up and right in the top-right quad has a uv at the image's top right
+    // in glTF's convention: u near 1, v near 0 (v = 0 is the first image row).
+    let uvs = top_right.texcoords0.as_ref().unwrap();
+    let (i, _) = top_right
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (i, p[0] + p[1]))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    let uv = uvs[i];
+    assert!(uv[0] > 0.9 && uv[1] < 0.1, "top-right vertex uv {uv:?}");
+    let st = gl_texcoord(uv);
+    assert!(st[1] > 0.9, "flipped t {st:?}");
+    // Every texel: softgpu row j holds image row h − 1 − j, so (s, t) = (u, 1 − v) samples the
+    // image at (u, v).
+    for j in (0..h).step_by(7) {
+        for x in (0..w).step_by(5) {
+            let p = png.get_pixel(x, h - 1 - j).0;
+            let want = TextureFormat::Srgb8Alpha8.store(p.map(|c| c as f32 / 255.0));
+            assert_eq!(level.texel(x, j, 0), want, "texel ({x}, {j})");
+        }
+    }
+    // The known vertex's uv lands on the same colour in both conventions.
+    let (px, py) = (((uv[0] * w as f32) as u32).min(w - 1), ((uv[1] * h as f32) as u32).min(h - 1));
+    let (si, tj) = (((st[0] * w as f32) as u32).min(w - 1), ((st[1] * h as f32) as u32).min(h - 1));
+    let want = TextureFormat::Srgb8Alpha8.store(png.get_pixel(px, py).0.map(|c| c as f32 / 255.0));
+    assert_eq!(level.texel(si, tj, 0), want);
+}
+
+#[test]
+fn texture_settings_samplers_map_to_wrap_modes() {
+    use WrapMode::{ClampToEdge as C, MirroredRepeat as M, Repeat as R};
+    for rel in
+        ["TextureSettingsTest/glTF/TextureSettingsTest.gltf", "TextureSettingsTest/glTF-Binary/TextureSettingsTest.glb"]
+    {
+        let scene = load(rel);
+        let wraps = |name: &str| {
+            let m =
+                scene.materials.iter().find(|m| m.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name}"));
+            let s = &m.base_color.as_ref().unwrap().sampler;
+            // minFilter 9986 = NEAREST_MIPMAP_LINEAR, magFilter 9729 = LINEAR in every sampler.
+            assert_eq!(s.min_filter, softgpu::MinFilter::NearestMipmapLinear);
+            assert_eq!(s.mag_filter, softgpu::MagFilter::Linear);
+            (s.wrap_s, s.wrap_t)
+        };
+        assert_eq!(wraps("TextureMirrorMaterialT"), (R, M));
+        assert_eq!(wraps("TextureMirrorMaterialS"), (M, R));
+        assert_eq!(wraps("TextureRepeatMaterialT"), (C, R));
+        assert_eq!(wraps("TextureClampMaterialT"), (R, C));
+        assert_eq!(wraps("TextureRepeatMaterialS"), (R, C));
+        assert_eq!(wraps("TextureClampMaterialS"), (C, R));
+        assert_eq!(wraps("DoubleSidedMaterial"), (R, R));
+        let distinct: std::collections::HashSet<_> = scene
+            .materials
+            .iter()
+            .filter_map(|m| m.base_color.as_ref())
+            .map(|b| (b.sampler.wrap_s, b.sampler.wrap_t))
+            .collect();
+        assert_eq!(distinct.len(), 5, "five samplers, five wrap pairs");
+        let double: Vec<_> = scene.materials.iter().filter(|m| m.double_sided).collect();
+        assert!(!double.is_empty() && double.len() < scene.materials.len());
+    }
+}
+
+#[test]
+fn normal_tangent_mirror_supplies_both_handednesses() {
+    let scene = load("NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb");
+    let ws: Vec<f32> =
+        scene.meshes.iter().flat_map(|m| m.tangents.as_ref().expect("tangents").iter().map(|t| t[3])).collect();
+    assert!(ws.contains(&1.0), "some w = +1");
+    assert!(ws.contains(&-1.0), "some w = -1");
+    assert!(ws.iter().all(|&w| w == 1.0 || w == -1.0));
+    let normal = scene.materials.iter().find_map(|m| m.normal.as_ref()).expect("normal map");
+    assert_eq!(scene.texture(normal).unwrap().format(), TextureFormat::Rgba8);
+}
+
+#[test]
+fn normal_tangent_test_has_no_tangents() {
+    for rel in ["NormalTangentTest/glTF/NormalTangentTest.gltf", "NormalTangentTest/glTF-Binary/NormalTangentTest.glb"]
+    {
+        let scene = load(rel);
+        assert!(!scene.meshes.is_empty());
+        assert!(scene.meshes.iter().all(|m| m.tangents.is_none()), "{rel}");
+        assert!(scene.meshes.iter().all(|m| m.texcoords0.is_some()));
+        let normal = scene.materials.iter().find_map(|m| m.normal.as_ref()).expect("normal map");
+        let t = scene.texture(normal).unwrap();
+        assert_eq!((t.level(0, 0).width, t.level(0, 0).height), (2048, 2048));
+        assert_eq!(t.format(), TextureFormat::Rgba8);
+    }
+}
+
+#[test]
+fn duck_and_avocado_sizes_and_textures() {
+    for rel in ["Duck/glTF/Duck.gltf", "Duck/glTF-Binary/Duck.glb"] {
+        let duck = load(rel);
+        let s = size(&duck);
+        // The duck is about 1.3 × 1.2 × 0.9 units after its root scale of 0.01.
+        assert!(s.x > 1.0 && s.x < 2.0 && s.y > 1.0 && s.y < 2.0 && s.z > 0.5 && s.z < 1.5, "{rel}: {s}");
+        let base = duck.materials[0].base_color.as_ref().expect("DuckCM");
+        let t = duck.texture(base).unwrap();
+        assert_eq!((t.level(0, 0).width, t.level(0, 0).height), (512, 512));
+        assert_eq!(t.format(), TextureFormat::Srgb8Alpha8);
+        assert_eq!(duck.meshes[0].indices.len() % 3, 0);
+        assert_eq!(duck.cameras.len(), 1, "Duck has one perspective camera");
+        assert!(matches!(duck.cameras[0].projection, gltf_import::Projection::Perspective { .. }));
+    }
+    let avocado = load("Avocado/glTF/Avocado.gltf");
+    let s = size(&avocado);
+    assert!(s.max_element() > 0.04 && s.max_element() < 0.08, "avocado about 6 cm: {s}");
+    let m = &avocado.materials[0];
+    for (r, format) in [
+        (m.base_color.as_ref(), TextureFormat::Srgb8Alpha8),
+        (m.normal.as_ref(), TextureFormat::Rgba8),
+        (m.metallic_roughness.as_ref(), TextureFormat::Rgba8),
+    ] {
+        let t = avocado.texture(r.expect("texture")).unwrap();
+        assert_eq!((t.level(0, 0).width, t.level(0, 0).height), (2048, 2048));
+        assert_eq!(t.format(), format);
+    }
+    assert!(avocado.meshes[0].tangents.is_some());
+}
+
+fn copy_duck(name: &str) -> PathBuf {
+    let dir = temp_dir(name);
+    for f in ["Duck.gltf", "Duck0.bin", "DuckCM.png"] {
+        std::fs::copy(asset(&format!("Duck/glTF/{f}")), dir.join(f)).unwrap();
+    }
+    dir
+}
+
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+        }
+    }
+    !crc
+}
+
+fn png_chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
+    out.extend((data.len() as u32).to_be_bytes());
+    let mut body = kind.to_vec();
+    body.extend(data);
+    out.extend(&body);
+    out.extend(crc32(&body).to_be_bytes());
+}
+
+fn msg(e: &ImportError) -> String {
+    eprintln!("error as reported: {e}");
+    e.to_string()
+}
+
+#[test]
+fn truncated_glb_names_the_file() {
+    let bytes = std::fs::read(asset("Box/glTF-Binary/Box.glb")).unwrap();
+    let dir = temp_dir("truncated");
+    for len in [bytes.len() / 2, bytes.len() - 1, 30, 5] {
+        let p = dir.join(format!("Box-{len}.glb"));
+        std::fs::write(&p, &bytes[..len]).unwrap();
+        let e = gltf_import::load(&p).expect_err("truncated glb must fail");
+        assert!(matches!(e, ImportError::TruncatedGlb { .. }), "{len}: {e}");
+        assert!(msg(&e).contains(&format!("Box-{len}.glb")), "{e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn garbage_png_names_the_image() {
+    let dir = copy_duck("garbage");
+    std::fs::write(dir.join("DuckCM.png"), b"this is not a PNG at all, just bytes").unwrap();
+    let e = gltf_import::load(&dir.join("Duck.gltf")).expect_err("garbage image must fail");
+    assert!(matches!(e, ImportError::BadImage { .. }), "{e}");
+    assert!(msg(&e).contains("DuckCM.png") && msg(&e).contains("Duck.gltf"), "{e}");
+    // A JPEG behind a .png name is not the format it claims.
+    let jpeg = std::fs::read(asset("cubemap_humus_park/posx.jpg")).unwrap();
+    std::fs::write(dir.join("DuckCM.png"), &jpeg).unwrap();
+    let e = gltf_import::load(&dir.join("Duck.gltf")).expect_err("JPEG named .png must fail");
+    assert!(msg(&e).contains("DuckCM.png") && msg(&e).contains("Png"), "{e}");
+    // A real PNG whose data is cut off is also an error, not a panic.
+    let real = std::fs::read(asset("Duck/glTF/DuckCM.png")).unwrap();
+    std::fs::write(dir.join("DuckCM.png"), &real[..real.len() / 2]).unwrap();
+    let e = gltf_import::load(&dir.join("Duck.gltf")).expect_err("truncated image must fail");
+    assert!(msg(&e).contains("DuckCM.png"), "{e}");
+    // A missing image names the path tried.
+    std::fs::remove_file(dir.join("DuckCM.png")).unwrap();
+    let e = gltf_import::load(&dir.join("Duck.gltf")).expect_err("missing image must fail");
+    assert!(matches!(e, ImportError::MissingImage { .. }) && msg(&e).contains("DuckCM.png"), "{e}");
+    // A missing buffer too.
+    std::fs::remove_file(dir.join("Duck0.bin")).unwrap();
+    let e = gltf_import::load(&dir.join("Duck.gltf")).expect_err("missing buffer must fail");
+    assert!(matches!(e, ImportError::MissingBuffer { .. }) && msg(&e).contains("Duck0.bin"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn absurd_png_dimensions_are_an_error_not_an_allocation() {
+    let dir = copy_duck("huge");
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut ihdr = Vec::new();
+    ihdr.extend(100_000u32.to_be_bytes());
+    ihdr.extend(100_000u32.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]); // 8-bit RGBA: 40 GB if believed
+    png_chunk(&mut png, b"IHDR", &ihdr);
+    png_chunk(&mut png, b"IDAT", &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]);
+    png_chunk(&mut png, b"IEND", &[]);
+    std::fs::write(dir.join("DuckCM.png"), &png).unwrap();
+    let e = gltf_import::load(&dir.join("Duck.gltf")).expect_err("absurd image must fail");
+    assert!(matches!(e, ImportError::BadImage { .. }), "{e}");
+    assert!(msg(&e).contains("DuckCM.png") && msg(&e).contains("100000×100000"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+    let e = gltf_import::decode_image(&png, Some("image/png"), TextureFormat::Rgba8).unwrap_err();
+    assert!(e.contains("100000×100000"), "{e}");
+}
+
+#[test]
+fn every_sample_model_loads_with_consistent_primitives() {
+    let mut files = Vec::new();
+    for model in std::fs::read_dir(assets()).unwrap() {
+        let model = model.unwrap().path();
+        for variant in ["glTF", "glTF-Binary"] {
+            let Ok(dir) = std::fs::read_dir(model.join(variant)) else { continue };
+            for f in dir {
+                let f = f.unwrap().path();
+                if matches!(f.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
+                    files.push(f);
+                }
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() >= 20, "{} glTF files found", files.len());
+    for f in &files {
+        let scene = gltf_import::load(f).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!scene.meshes.is_empty(), "{}", f.display());
+        for m in &scene.meshes {
+            let n = m.positions.len();
+            assert!(n > 0 && m.indices.len() % 3 == 0 && !m.indices.is_empty(), "{}: {}", f.display(), m.name);
+            assert!(m.indices.iter().all(|&i| (i as usize) < n));
+            assert_eq!(m.normals.len(), n);
+            assert!(m.normals.iter().all(|v| (Vec3::from(*v).length() - 1.0).abs() < 0.02 || *v == [0.0; 3]));
+            if let Some(mat) = m.material {
+                let mat = &scene.materials[mat];
+                for r in [&mat.base_color, &mat.normal, &mat.occlusion, &mat.emissive, &mat.metallic_roughness]
+                    .into_iter()
+                    .flatten()
+                {
+                    assert!(scene.texture(r).is_some(), "{}: image {} not decoded", f.display(), r.image);
+                    let set = if r.texcoord == 0 { &m.texcoords0 } else { &m.texcoords1 };
+                    assert!(set.is_some(), "{}: {} lacks TEXCOORD_{}", f.display(), m.name, r.texcoord);
+                }
+            }
+        }
+    }
+}
