@@ -165,9 +165,12 @@ fn load_scene(name: &str, size: Option<(u32, u32)>) -> Result<Scene, UserError> 
     if !path.exists() {
         return Err(UserError(format!("{name}: no such file")));
     }
-    Err(UserError(format!(
-        "{name}: scene files are not supported yet (only builtin:NAME; scene files arrive with issue step 3)"
-    )))
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("gltf" | "glb" | "obj") => softgpu_scene::model::model_scene(path, size).map_err(UserError),
+        _ => Err(UserError(format!(
+            "{name}: scene files (.toml) are not supported yet; models (.gltf, .glb, .obj) and builtin:NAME are"
+        ))),
+    }
 }
 
 fn render_to_png(scene: &Scene, renderer: &Renderer, output: &Path) -> Result<FrameStats, UserError> {

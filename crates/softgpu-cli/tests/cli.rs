@@ -116,3 +116,27 @@ fn user_errors_exit_1_with_a_message_naming_the_value() {
     assert!(!png.exists(), "no output file after an error");
     assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "no partial files left behind");
 }
+
+/// A glTF model is framed by the automatic camera and lit by the default rig: the Duck fills the
+/// middle of the picture in its yellow, the corners keep the background.
+#[test]
+fn render_frames_a_gltf_model() {
+    let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets");
+    let assets = std::env::var("SOFTGPU_ASSETS").map(std::path::PathBuf::from).unwrap_or(assets);
+    let duck = assets.join("Duck/glTF-Binary/Duck.glb");
+    assert!(duck.exists(), "the shared assets are needed: {} (or set SOFTGPU_ASSETS)", duck.display());
+    let dir = temp_dir("model");
+    let out = dir.join("duck.png");
+    let run = softgpu(&["render", duck.to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "160x120"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let decoder = png::Decoder::new(std::fs::File::open(&out).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let px = |x: usize, y: usize| &buf[(y * info.width as usize + x) * 4..(y * info.width as usize + x) * 4 + 3];
+    let corner = px(2, 2).to_vec();
+    let centre = px(80, 60);
+    assert_ne!(centre, corner.as_slice(), "the model covers the centre");
+    assert!(centre[0] > centre[2] + 40 && centre[1] > centre[2] + 40, "duck yellow at the centre: {centre:?}");
+    assert_eq!(px(157, 2), corner.as_slice(), "corners are background");
+}

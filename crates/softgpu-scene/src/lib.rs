@@ -9,6 +9,7 @@ pub mod gltf_import;
 pub mod image;
 pub mod mesh;
 pub mod mesh_tools;
+pub mod model;
 pub mod obj;
 mod scene;
 
