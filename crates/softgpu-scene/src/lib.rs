@@ -12,5 +12,6 @@ pub mod mesh_tools;
 pub mod model;
 pub mod obj;
 mod scene;
+pub mod shadow_volume;
 
 pub use scene::{Mesh, Scene, SceneError, SceneTextureUnit, SceneTexturing, Step};
