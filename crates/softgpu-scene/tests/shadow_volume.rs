@@ -386,6 +386,10 @@ fn compare(stencil: &[u32], classes: &[Class]) -> Comparison {
         }
     }
     c.values.sort_unstable();
+    eprintln!(
+        "checked {} ground pixels, {} shadowed, {} mismatches, stencil values {:?}",
+        c.checked, c.shadowed, c.mismatches, c.values
+    );
     c
 }
 
@@ -479,11 +483,17 @@ fn zfail_for_a_directional_light_and_an_open_occluder() {
 
 #[test]
 fn final_image_ambient_everywhere_lit_outside_the_shadow() {
+    final_image(outside_camera(), "shadow_volume_zfail.png");
+    final_image(inside_camera(), "shadow_volume_zfail_inside.png");
+}
+
+/// Ambient pass with depth, z-fail volume pass, lit pass where stencil == 0; written to `file`
+/// under Cargo's test temporary directory (in the target directory).
+fn final_image(camera: Camera, file: &str) {
     let world = world();
     let volume =
         shadow_volume(&world.cube_mesh.positions, &world.cube_mesh.indices, POINT_LIGHT, OpenEdges::Error, "cube")
             .unwrap();
-    let camera = outside_camera();
     let view = camera.view();
     let eye_light = view * Vec4::from(POINT_LIGHT);
     let material = |rgb: [f32; 3]| Material {
@@ -534,7 +544,7 @@ fn final_image_ambient_everywhere_lit_outside_the_shadow() {
     let mut target = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(W, H)).unwrap();
     Renderer::new(2).unwrap().render(&mut target, &commands).unwrap();
     let rgba = target.read_rgba8_top_down().unwrap();
-    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("shadow_volume_zfail.png");
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(file);
     softgpu_scene::image::write_png_rgba8(&path, W, H, &rgba).unwrap();
 
     // Shadowed ground is ambient only, lit ground brighter (rows of `rgba` are top-down).
