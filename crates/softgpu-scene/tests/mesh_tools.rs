@@ -360,3 +360,77 @@ fn to_mesh_layout() {
     assert_eq!(mesh.attributes.texcoords[1].get(3), [0.0, 0.0, 1.0, -1.0]);
     assert_eq!(plane(1.0, 1.0, 1).to_mesh().attributes.texcoords.len(), 1);
 }
+
+#[test]
+fn teapot_counts_normals_winding_and_bounds() {
+    for (size, n) in [(2.0f32, 8u32), (1.0, 3), (10.0, 1)] {
+        let mesh = teapot(size, n);
+        let name = format!("teapot({size}, {n})");
+        assert_eq!(mesh.triangle_count(), (32 * n * n * 2) as usize, "{name}");
+        assert_eq!(mesh.positions.len(), (32 * (n + 1) * (n + 1)) as usize, "{name}");
+        assert_unit_normals(&name, &mesh);
+        mesh.normals.iter().chain(mesh.positions.iter()).for_each(|p| assert!(p.iter().all(|c| c.is_finite())));
+        // Area-weighted face normal · vertex normals: positive for (nearly) every triangle.
+        let (mut agree, mut total, mut degenerate) = (0, 0, 0);
+        for t in mesh.indices.chunks(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| v(mesh.positions[i as usize]));
+            let face = (b - a).cross(c - a);
+            if face.length() <= 1e-7 * size * size {
+                degenerate += 1;
+                continue;
+            }
+            total += 1;
+            if t.iter().all(|&i| face.dot(v(mesh.normals[i as usize])) > 0.0) {
+                agree += 1;
+            }
+        }
+        // Only the knob top and bottom centre collapse: 8 patches × n triangles at most.
+        // (At n = 1 the spout tip's two patches are flat quads along a line as well.)
+        let allowed = 8 * n as usize + if n == 1 { 4 } else { 0 };
+        assert!(degenerate <= allowed, "{name}: {degenerate} degenerate triangles");
+        if n > 1 {
+            assert!(agree as f32 > 0.99 * total as f32, "{name}: only {agree} of {total} triangles agree");
+        }
+        let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        for p in &mesh.positions {
+            lo = lo.min(v(*p));
+            hi = hi.max(v(*p));
+        }
+        let eps = 1e-5 * size;
+        assert!(lo.y.abs() <= eps, "{name}: bottom at {}", lo.y);
+        assert!(((hi - lo).max_element() - size).abs() <= eps, "{name}: extent {}", hi - lo);
+        assert!((lo.x + hi.x).abs() <= eps && (lo.z + hi.z).abs() <= eps, "{name}: not centred: {lo} {hi}");
+        // The spout and handle run along x: the longest side; the pot is taller than half its length.
+        assert!((hi.x - lo.x - size).abs() <= eps && hi.y > 0.4 * size && hi.z - lo.z > 0.55 * size, "{name}");
+        for t in &mesh.texcoords {
+            assert!(t.iter().all(|c| (0.0..=1.0).contains(c)));
+        }
+    }
+    // The poles: patches 20..24 (lid) and 28..32 (bottom) collapse their first row (v = 0) to one
+    // point on the body's axis; its normals are +y at the knob top, -y at the bottom centre.
+    let n = 6u32;
+    let mesh = teapot(1.0, n);
+    let per_patch = ((n + 1) * (n + 1)) as usize;
+    let axis = v(mesh.positions[20 * per_patch]);
+    let top = mesh.positions.iter().map(|p| p[1]).fold(0.0f32, f32::max);
+    assert!(axis.y == top && axis.z.abs() < 1e-6 && axis.x.abs() < 0.05, "knob top at {axis}");
+    for (patches, y, ny) in [(20..24, axis.y, 1.0f32), (28..32, 0.0, -1.0)] {
+        for patch in patches {
+            for j in 0..=n as usize {
+                let k = patch * per_patch + j;
+                let (p, nrm) = (v(mesh.positions[k]), v(mesh.normals[k]));
+                assert!((p - Vec3::new(axis.x, y, 0.0)).length() < 1e-5, "patch {patch} pole at {p}");
+                assert!(nrm.y * ny > 0.9999, "patch {patch} pole normal {nrm}");
+            }
+        }
+    }
+}
+
+#[test]
+fn teapot_tangents_are_right_handed() {
+    let mut mesh = teapot(1.0, 4);
+    generate_tangents(&mut mesh).unwrap();
+    let tangents = mesh.tangents.as_ref().unwrap();
+    let plus = tangents.iter().filter(|t| t[3] == 1.0).count();
+    assert!(plus as f32 > 0.95 * tangents.len() as f32, "{plus} of {} tangents have w = +1", tangents.len());
+}
