@@ -16,6 +16,9 @@
 //! * **Samplers.** glTF REPEAT / CLAMP_TO_EDGE / MIRRORED_REPEAT map to the softgpu wrap modes of
 //!   the same name; an absent filter is LINEAR_MIPMAP_LINEAR (min) / LINEAR (mag). Mipmaps are
 //!   generated for an image when any sampler using it has a mipmap filter.
+//! * **Tangents.** A primitive with TEXCOORD_0 but no TANGENT gets MikkTSpace tangents (on
+//!   the flat normals if NORMAL is absent too), flagged by
+//!   [`ImportedPrimitive::tangents_generated`]; supplied tangents are kept as they are.
 //! * **Not handled:** KHR_texture_transform, morph targets and skins (ignored), instancing,
 //!   16-bit channels (reduced to 8 bits), primitives of points and lines (an error).
 //! * **Winding.** glTF front faces are counter-clockwise. A node whose world matrix has a
@@ -123,8 +126,15 @@ pub struct ImportedPrimitive {
     pub positions: Vec<[f32; 3]>,
     /// Supplied normals, or flat face normals (then the vertices are unwelded per triangle).
     pub normals: Vec<[f32; 3]>,
-    /// Supplied tangents (xyz, w = bitangent sign); `None` when absent (generate MikkTSpace).
+    /// Tangents (xyz, w = bitangent sign): the file's TANGENT untouched, or, when it has none but
+    /// has TEXCOORD_0, MikkTSpace tangents (see [`Self::tangents_generated`]); `None` without
+    /// TEXCOORD_0.
     pub tangents: Option<Vec<[f32; 4]>>,
+    /// `tangents` were generated here with MikkTSpace (the file has no TANGENT). They are
+    /// computed on softgpu's texcoords (u, 1 − v) (see [`gl_texcoord`]), as glTF prescribes: the
+    /// tangent points along +∂P/∂u and the bitangent `w · (N × T)` along −∂P/∂v, i.e. up the image,
+    /// the +Y of glTF's normal maps.
+    pub tangents_generated: bool,
     /// TEXCOORD_0 as in the file (u, v), top-left origin; see [`gl_texcoord`].
     pub texcoords0: Option<Vec<[f32; 2]>>,
     /// TEXCOORD_1 as in the file.
@@ -808,6 +818,7 @@ fn convert_primitive(
         indices: Vec::new(),
         material: primitive.material().index(),
         flips_winding: world.determinant() < 0.0,
+        tangents_generated: false,
     };
     match normals {
         Some(normals) => {
@@ -816,7 +827,34 @@ fn convert_primitive(
         }
         None => flat_normals(&mut prim, &indices),
     }
+    generate_missing_tangents(&mut prim);
     Ok(prim)
+}
+
+/// Fills in MikkTSpace tangents for a primitive with normals and TEXCOORD_0 but no TANGENT (the
+/// glTF spec's recommendation), on the texcoords (u, 1 − v). Degenerate triangles are left to
+/// MikkTSpace (it skips them); vertices it never reaches keep the tangent (1, 0, 0, 1). Where
+/// MikkTSpace gives up, `tangents` stays `None` (the import does not fail for it).
+fn generate_missing_tangents(prim: &mut ImportedPrimitive) {
+    let Some(uv) = prim.texcoords0.as_ref() else { return };
+    if prim.tangents.is_some() || prim.indices.is_empty() {
+        return;
+    }
+    let mut mesh = crate::mesh_tools::TriangleMesh {
+        positions: std::mem::take(&mut prim.positions),
+        normals: std::mem::take(&mut prim.normals),
+        texcoords: uv.iter().map(|&t| gl_texcoord(t)).collect(),
+        tangents: None,
+        indices: std::mem::take(&mut prim.indices),
+    };
+    let generated = crate::mesh_tools::generate_tangents(&mut mesh).is_ok();
+    prim.positions = mesh.positions;
+    prim.normals = mesh.normals;
+    prim.indices = mesh.indices;
+    if generated {
+        prim.tangents = mesh.tangents;
+        prim.tangents_generated = true;
+    }
 }
 
 /// Unwelds the vertices per triangle and gives each its face normal (glTF: flat normals when

@@ -145,7 +145,7 @@ fn multi_uv_uses_both_texcoord_sets() {
         assert_eq!(uv1.len(), m.positions.len());
         let differing = uv0.iter().zip(uv1).filter(|(a, b)| a != b).count();
         assert!(differing > uv0.len() / 2, "{rel}: only {differing} of {} uvs differ", uv0.len());
-        assert!(m.tangents.is_some(), "MultiUVTest supplies tangents");
+        assert!(m.tangents.is_some() && !m.tangents_generated, "MultiUVTest supplies tangents");
         let mat = &scene.materials[m.material.expect("material")];
         let base = mat.base_color.as_ref().expect("base colour texture");
         let emissive = mat.emissive.as_ref().expect("emissive texture");
@@ -249,24 +249,86 @@ fn texture_settings_samplers_map_to_wrap_modes() {
 
 #[test]
 fn normal_tangent_mirror_supplies_both_handednesses() {
-    let scene = load("NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb");
+    let rel = "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb";
+    let scene = load(rel);
     let ws: Vec<f32> =
         scene.meshes.iter().flat_map(|m| m.tangents.as_ref().expect("tangents").iter().map(|t| t[3])).collect();
     assert!(ws.contains(&1.0), "some w = +1");
     assert!(ws.contains(&-1.0), "some w = -1");
     assert!(ws.iter().all(|&w| w == 1.0 || w == -1.0));
+    assert!(scene.meshes.iter().all(|m| !m.tangents_generated), "supplied tangents are not regenerated");
+    // Bit-identical to the file's TANGENT accessors, read independently with the gltf crate.
+    let (document, buffers, _) = gltf::import(asset(rel)).unwrap();
+    let mut checked = 0;
+    for mesh in document.meshes() {
+        for primitive in mesh.primitives() {
+            let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
+            let file: Vec<[f32; 4]> = reader.read_tangents().expect("TANGENT").collect();
+            let suffix = format!("/{}#{}", mesh.name().unwrap_or("mesh"), primitive.index());
+            for m in scene.meshes.iter().filter(|m| m.name.ends_with(&suffix)) {
+                assert_eq!(m.tangents.as_ref(), Some(&file), "{}", m.name);
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0 && checked == scene.meshes.len(), "{checked} of {} primitives compared", scene.meshes.len());
     let normal = scene.materials.iter().find_map(|m| m.normal.as_ref()).expect("normal map");
     assert_eq!(scene.texture(normal).unwrap().format(), TextureFormat::Rgba8);
 }
 
+/// dP/du and dP/dv of a triangle from its glTF (u, v); `None` when its uv area vanishes.
+fn uv_gradients(p: [Vec3; 3], uv: [[f32; 2]; 3]) -> Option<(Vec3, Vec3)> {
+    let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+    let (du1, dv1, du2, dv2) = (uv[1][0] - uv[0][0], uv[1][1] - uv[0][1], uv[2][0] - uv[0][0], uv[2][1] - uv[0][1]);
+    let det = du1 * dv2 - du2 * dv1;
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    Some(((e1 * dv2 - e2 * dv1) / det, (e2 * du1 - e1 * du2) / det))
+}
+
+/// Checks generated tangents: one per vertex, unit, orthogonal to the normals, w = ±1, and per
+/// triangle corner T along +dP/du and the bitangent w·(N × T) along −dP/dv (up the image) for
+/// at least `fraction` of the corners.
+fn check_generated_tangents(what: &str, m: &gltf_import::ImportedPrimitive, fraction: f32) {
+    assert!(m.tangents_generated, "{what}: tangents_generated");
+    let tangents = m.tangents.as_ref().expect("generated tangents");
+    assert_eq!(tangents.len(), m.positions.len(), "{what}");
+    for (t, n) in tangents.iter().zip(&m.normals) {
+        let (xyz, n) = (Vec3::new(t[0], t[1], t[2]), Vec3::from(*n));
+        assert!((xyz.length() - 1.0).abs() < 1e-3, "{what}: |T| = {}", xyz.length());
+        assert!(xyz.dot(n).abs() < 1e-3, "{what}: T · N = {}", xyz.dot(n));
+        assert!(t[3] == 1.0 || t[3] == -1.0, "{what}: w = {}", t[3]);
+    }
+    let uv = m.texcoords0.as_ref().expect("TEXCOORD_0");
+    let (mut along_u, mut up, mut corners) = (0, 0, 0);
+    for tri in m.indices.chunks_exact(3) {
+        let p = [0, 1, 2].map(|k| Vec3::from(m.positions[tri[k] as usize]));
+        let Some((dpdu, dpdv)) = uv_gradients(p, [0, 1, 2].map(|k| uv[tri[k] as usize])) else { continue };
+        for &i in tri {
+            let t = tangents[i as usize];
+            let (xyz, n) = (Vec3::new(t[0], t[1], t[2]), Vec3::from(m.normals[i as usize]));
+            corners += 1;
+            along_u += usize::from(xyz.dot(dpdu) > 0.0);
+            up += usize::from((n.cross(xyz) * t[3]).dot(dpdv) < 0.0);
+        }
+    }
+    assert!(corners > 0, "{what}: no triangles with uv area");
+    assert!(along_u as f32 >= fraction * corners as f32, "{what}: T along +dP/du at {along_u} of {corners} corners");
+    assert!(up as f32 >= fraction * corners as f32, "{what}: B along -dP/dv at {up} of {corners} corners");
+}
+
 #[test]
-fn normal_tangent_test_has_no_tangents() {
+fn normal_tangent_test_gets_mikktspace_tangents() {
     for rel in ["NormalTangentTest/glTF/NormalTangentTest.gltf", "NormalTangentTest/glTF-Binary/NormalTangentTest.glb"]
     {
         let scene = load(rel);
         assert!(!scene.meshes.is_empty());
-        assert!(scene.meshes.iter().all(|m| m.tangents.is_none()), "{rel}");
         assert!(scene.meshes.iter().all(|m| m.texcoords0.is_some()));
+        for m in &scene.meshes {
+            // The file has no TANGENT: every tangent comes from MikkTSpace.
+            check_generated_tangents(&format!("{rel} {}", m.name), m, 0.98);
+        }
         let normal = scene.materials.iter().find_map(|m| m.normal.as_ref()).expect("normal map");
         let t = scene.texture(normal).unwrap();
         assert_eq!((t.level(0, 0).width, t.level(0, 0).height), (2048, 2048));
@@ -274,10 +336,74 @@ fn normal_tangent_test_has_no_tangents() {
     }
 }
 
+fn base64(bytes: &[u8]) -> String {
+    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for c in bytes.chunks(3) {
+        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            out.push(if k <= c.len() { A[(n >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
+        }
+    }
+    out
+}
+
+/// A unit quad in z = 0 (normal +z, CCW from +z) with TEXCOORD_0 and no TANGENT; `mirror_u`
+/// runs u along −x instead of +x. v runs down the image: v = 0 at the top (y = 1).
+fn quad_gltf(mirror_u: bool) -> String {
+    let positions: [[f32; 3]; 4] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+    let u = |x: f32| if mirror_u { 1.0 - x } else { x };
+    let uvs: Vec<[f32; 2]> = positions.iter().map(|p| [u(p[0]), 1.0 - p[1]]).collect();
+    let mut bytes: Vec<u8> = positions.iter().flatten().flat_map(|f| f.to_le_bytes()).collect();
+    bytes.extend([[0.0f32, 0.0, 1.0]; 4].iter().flatten().flat_map(|f| f.to_le_bytes()));
+    bytes.extend(uvs.iter().flatten().flat_map(|f| f.to_le_bytes()));
+    bytes.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2}},"indices":3}}]}}],
+        "accessors":[
+          {{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},
+          {{"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"}},
+          {{"bufferView":2,"componentType":5126,"count":4,"type":"VEC2"}},
+          {{"bufferView":3,"componentType":5123,"count":6,"type":"SCALAR"}}],
+        "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":48}},{{"buffer":0,"byteOffset":48,"byteLength":48}},
+          {{"buffer":0,"byteOffset":96,"byteLength":32}},{{"buffer":0,"byteOffset":128,"byteLength":12}}],
+        "buffers":[{{"byteLength":140,"uri":"data:application/octet-stream;base64,{}"}}]}}"#,
+        base64(&bytes)
+    )
+}
+
+#[test]
+fn generated_tangents_on_a_quad_point_along_plus_u() {
+    for mirror_u in [false, true] {
+        let doc = quad_gltf(mirror_u);
+        let scene = gltf_import::load_from_bytes(std::path::Path::new("quad.gltf"), doc.as_bytes()).unwrap();
+        let m = &scene.meshes[0];
+        check_generated_tangents(&format!("quad mirror_u = {mirror_u}"), m, 1.0);
+        let (t, uv) = (m.tangents.as_ref().unwrap(), m.texcoords0.as_ref().unwrap());
+        for tri in m.indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (i0, i1) = (tri[k] as usize, tri[(k + 1) % 3] as usize);
+                let edge = Vec3::from(m.positions[i1]) - Vec3::from(m.positions[i0]);
+                let du = uv[i1][0] - uv[i0][0];
+                let dot = Vec3::new(t[i0][0], t[i0][1], t[i0][2]).dot(edge);
+                assert!(du == 0.0 || dot.signum() == du.signum(), "T · (P1 - P0) = {dot}, u1 - u0 = {du}");
+            }
+        }
+        // T = ±x, and the bitangent w·(N × T) = +y (up the image) in both cases: w flips with u.
+        let expected = if mirror_u { [-1.0, 0.0, 0.0, -1.0] } else { [1.0, 0.0, 0.0, 1.0] };
+        for tangent in t {
+            assert!(tangent.iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-5), "{tangent:?} vs {expected:?}");
+        }
+    }
+}
+
 #[test]
 fn duck_and_avocado_sizes_and_textures() {
     for rel in ["Duck/glTF/Duck.gltf", "Duck/glTF-Binary/Duck.glb"] {
         let duck = load(rel);
+        // The Duck has NORMAL and TEXCOORD_0 but no TANGENT: MikkTSpace fills them in.
+        check_generated_tangents(rel, &duck.meshes[0], 0.95);
         let s = size(&duck);
         // The duck is about 1.3 × 1.2 × 0.9 units after its root scale of 0.01.
         assert!(s.x > 1.0 && s.x < 2.0 && s.y > 1.0 && s.y < 2.0 && s.z > 0.5 && s.z < 1.5, "{rel}: {s}");
@@ -302,7 +428,7 @@ fn duck_and_avocado_sizes_and_textures() {
         assert_eq!((t.level(0, 0).width, t.level(0, 0).height), (2048, 2048));
         assert_eq!(t.format(), format);
     }
-    assert!(avocado.meshes[0].tangents.is_some());
+    assert!(avocado.meshes[0].tangents.is_some() && !avocado.meshes[0].tangents_generated, "Avocado supplies them");
 }
 
 fn copy_duck(name: &str) -> PathBuf {
