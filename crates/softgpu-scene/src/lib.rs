@@ -4,13 +4,16 @@
 pub mod builtin;
 mod case_grid;
 mod combiners;
+pub mod environment;
 pub mod font;
 pub mod gltf_import;
 pub mod image;
+pub mod image_io;
 pub mod mesh;
 pub mod mesh_tools;
 pub mod model;
 pub mod obj;
+pub mod procedural;
 mod scene;
 pub mod shadow_volume;
 
