@@ -7,6 +7,8 @@ use clap::{Parser, Subcommand};
 use softgpu::{FrameStats, PassStats, Renderer};
 use softgpu_scene::builtin::{builtin, BUILTINS};
 use softgpu_scene::image::write_png_rgba8;
+use softgpu_scene::image_io::write_exr_rgba32f;
+use softgpu_scene::scene_file::{SceneDocument, MAX_FRAMES};
 use softgpu_scene::Scene;
 
 #[derive(Parser)]
@@ -18,13 +20,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Commands {
-    /// Renders a scene to a PNG file.
+    /// Renders a scene to a PNG or EXR file, or an animation to numbered files.
     Render {
-        /// A scene: builtin:NAME.
+        /// A scene: a scene file (.toml), a model (.gltf, .glb, .obj) or builtin:NAME.
         scene: String,
-        /// Output file (.png).
+        /// Output file (.png, or .exr for float targets); with --frames a pattern such as
+        /// DIR/NAME_%04d.png.
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
+        /// Render an animation of N frames (frame k replaces %0Nd in the output name).
+        #[arg(long)]
+        frames: Option<u32>,
         /// Size as WxH (default: the scene's own size).
         #[arg(long)]
         size: Option<String>,
@@ -48,12 +54,12 @@ enum Commands {
     },
     /// Describes a scene.
     Info {
-        /// A scene: builtin:NAME.
+        /// A scene: a scene file (.toml), a model (.gltf, .glb, .obj) or builtin:NAME.
         scene: String,
     },
     /// Renders a scene once and prints its pipeline statistics.
     Stats {
-        /// A scene: builtin:NAME.
+        /// A scene: a scene file (.toml), a model (.gltf, .glb, .obj) or builtin:NAME.
         scene: String,
         /// Print one JSON object instead of a table.
         #[arg(long)]
@@ -89,10 +95,16 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), UserError> {
     match cli.command {
-        Commands::Render { scene, output, size, threads } => {
-            let scene = load_scene(&scene, parse_size(size.as_deref())?)?;
+        Commands::Render { scene, output, frames, size, threads } => {
+            let source = SceneSource::open(&scene)?;
+            let size = parse_size(size.as_deref())?;
             let renderer = renderer(threads)?;
-            render_to_png(&scene, &renderer, &output)?;
+            match frames {
+                None => {
+                    render_to_file(&source.frame(size, 0)?, &renderer, &output)?;
+                }
+                Some(frames) => render_animation(&source, size, frames, &renderer, &output)?,
+            }
             Ok(())
         }
         Commands::List => {
@@ -154,37 +166,131 @@ fn parse_size(size: Option<&str>) -> Result<Option<(u32, u32)>, UserError> {
     Ok(Some((w, h)))
 }
 
-fn load_scene(name: &str, size: Option<(u32, u32)>) -> Result<Scene, UserError> {
-    if let Some(builtin_name) = name.strip_prefix("builtin:") {
-        return builtin(builtin_name, size).ok_or_else(|| {
-            let names: Vec<&str> = BUILTINS.iter().map(|b| b.name).collect();
-            UserError(format!("unknown built-in scene '{builtin_name}'; known: {}", names.join(", ")))
-        });
+/// Where a scene comes from: built-ins and models are one fixed scene; scene files build each
+/// frame of their animation.
+enum SceneSource {
+    Builtin(String),
+    Model(PathBuf),
+    File(Box<SceneDocument>),
+}
+
+impl SceneSource {
+    fn open(name: &str) -> Result<Self, UserError> {
+        if let Some(builtin_name) = name.strip_prefix("builtin:") {
+            if builtin(builtin_name, Some((1, 1))).is_none() {
+                let names: Vec<&str> = BUILTINS.iter().map(|b| b.name).collect();
+                return Err(UserError(format!("unknown built-in scene '{builtin_name}'; known: {}", names.join(", "))));
+            }
+            return Ok(SceneSource::Builtin(builtin_name.to_string()));
+        }
+        let path = Path::new(name);
+        if !path.exists() {
+            return Err(UserError(format!("{name}: no such file")));
+        }
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("gltf" | "glb" | "obj") => Ok(SceneSource::Model(path.to_path_buf())),
+            Some("toml") => Ok(SceneSource::File(Box::new(SceneDocument::load(path)?))),
+            _ => Err(UserError(format!(
+                "{name}: unknown scene type (expected a scene file .toml, a model .gltf/.glb/.obj, or builtin:NAME)"
+            ))),
+        }
     }
-    let path = Path::new(name);
-    if !path.exists() {
-        return Err(UserError(format!("{name}: no such file")));
-    }
-    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-        Some("gltf" | "glb" | "obj") => softgpu_scene::model::model_scene(path, size).map_err(UserError),
-        _ => Err(UserError(format!(
-            "{name}: scene files (.toml) are not supported yet; models (.gltf, .glb, .obj) and builtin:NAME are"
-        ))),
+
+    /// Frame `frame` at `size` (default: the scene's own).
+    fn frame(&self, size: Option<(u32, u32)>, frame: u32) -> Result<Scene, UserError> {
+        match self {
+            SceneSource::Builtin(name) => Ok(builtin(name, size).expect("checked when opened")),
+            SceneSource::Model(path) => softgpu_scene::model::model_scene(path, size).map_err(UserError),
+            SceneSource::File(document) => Ok(document.scene(size, frame)?),
+        }
     }
 }
 
-fn render_to_png(scene: &Scene, renderer: &Renderer, output: &Path) -> Result<FrameStats, UserError> {
-    match output.extension().and_then(|e| e.to_str()) {
-        Some(ext) if ext.eq_ignore_ascii_case("png") => {}
-        _ => return Err(UserError(format!("{}: output must be a .png file", output.display()))),
+fn load_scene(name: &str, size: Option<(u32, u32)>) -> Result<Scene, UserError> {
+    SceneSource::open(name)?.frame(size, 0)
+}
+
+/// The output formats.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum OutputFormat {
+    Png,
+    Exr,
+}
+
+fn output_format(output: &Path) -> Result<OutputFormat, UserError> {
+    match output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("png") => Ok(OutputFormat::Png),
+        Some("exr") => Ok(OutputFormat::Exr),
+        _ => Err(UserError(format!("{}: output must be a .png or .exr file", output.display()))),
+    }
+}
+
+fn render_to_file(scene: &Scene, renderer: &Renderer, output: &Path) -> Result<FrameStats, UserError> {
+    let format = output_format(output)?;
+    if let Some(parent) = output.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| UserError(format!("{}: cannot create: {e}", parent.display())))?;
     }
     let (target, stats) = scene.render(renderer)?;
-    let pixels = target
-        .read_rgba8_top_down()
-        .ok_or_else(|| UserError(format!("scene '{}' has no colour buffer to write", scene.name)))?;
-    write_png_rgba8(output, target.width(), target.height(), &pixels)
-        .map_err(|e| UserError(format!("{}: cannot write: {e}", output.display())))?;
+    let no_color = || UserError(format!("scene '{}' has no colour buffer to write", scene.name));
+    let written = match format {
+        OutputFormat::Png => {
+            let pixels = target.read_rgba8_top_down().ok_or_else(no_color)?;
+            write_png_rgba8(output, target.width(), target.height(), &pixels)
+        }
+        OutputFormat::Exr => {
+            let bottom_up = target.read_rgba_f32_bottom_up().ok_or_else(no_color)?;
+            let top_down: Vec<[f32; 4]> = bottom_up.chunks(target.width() as usize).rev().flatten().copied().collect();
+            write_exr_rgba32f(output, target.width(), target.height(), &top_down)
+        }
+    };
+    written.map_err(|e| UserError(format!("{}: cannot write: {e}", output.display())))?;
     Ok(stats)
+}
+
+/// The file name of frame `frame` of `pattern`: its `%0Nd` (or `%d`) replaced by the number.
+fn frame_path(pattern: &Path, frame: u32) -> Result<PathBuf, UserError> {
+    let text = pattern.to_string_lossy();
+    let bad = || {
+        UserError(format!(
+            "{}: with --frames the output needs a frame-number pattern such as NAME_%04d.png",
+            pattern.display()
+        ))
+    };
+    let start = text.find('%').ok_or_else(bad)?;
+    let rest = &text[start + 1..];
+    let end = rest.find('d').ok_or_else(bad)?;
+    let spec = &rest[..end];
+    let width: usize = if spec.is_empty() { 0 } else { spec.trim_start_matches('0').parse().map_err(|_| bad())? };
+    if width > 12 || rest[end + 1..].contains('%') {
+        return Err(bad());
+    }
+    Ok(PathBuf::from(format!("{}{:0width$}{}", &text[..start], frame, &rest[end + 1..])))
+}
+
+fn render_animation(
+    source: &SceneSource,
+    size: Option<(u32, u32)>,
+    frames: u32,
+    renderer: &Renderer,
+    output: &Path,
+) -> Result<(), UserError> {
+    if frames == 0 || frames > MAX_FRAMES {
+        return Err(UserError(format!("--frames must be 1..={MAX_FRAMES} (got {frames})")));
+    }
+    output_format(output)?;
+    frame_path(output, 0)?;
+    let progress = indicatif::ProgressBar::new(frames as u64);
+    progress.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, {eta} left")
+            .expect("a valid template"),
+    );
+    for frame in 0..frames {
+        let scene = source.frame(size, frame)?;
+        render_to_file(&scene, renderer, &frame_path(output, frame)?)?;
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    Ok(())
 }
 
 fn gallery(out: &Path, size: Option<(u32, u32)>, threads: Option<usize>) -> Result<(), UserError> {
@@ -193,7 +299,7 @@ fn gallery(out: &Path, size: Option<(u32, u32)>, threads: Option<usize>) -> Resu
     let mut rows = String::new();
     for b in BUILTINS {
         let scene = builtin(b.name, size).expect("listed built-ins exist");
-        let stats = render_to_png(&scene, &renderer, &out.join(format!("{}.png", b.name)))?;
+        let stats = render_to_file(&scene, &renderer, &out.join(format!("{}.png", b.name)))?;
         let total = stats.total();
         eprintln!("{}: {} ms", b.name, format_ms(stats.wall_ms));
         rows.push_str(&format!(

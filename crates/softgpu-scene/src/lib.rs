@@ -15,6 +15,7 @@ pub mod model;
 pub mod obj;
 pub mod procedural;
 mod scene;
+pub mod scene_file;
 pub mod shadow_volume;
 
-pub use scene::{Mesh, Scene, SceneError, SceneTextureUnit, SceneTexturing, Step};
+pub use scene::{Mesh, OffscreenPass, Scene, SceneError, SceneTextureUnit, SceneTexturing, Step};

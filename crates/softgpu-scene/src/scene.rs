@@ -18,6 +18,14 @@ pub enum SceneError {
         /// Why.
         source: TargetError,
     },
+    /// A texture could not take an offscreen image.
+    #[error("scene '{scene}': {message}")]
+    Texture {
+        /// The scene.
+        scene: String,
+        /// Why.
+        message: String,
+    },
     /// The renderer rejected the work.
     #[error("scene '{scene}': {source}")]
     Render {
@@ -86,6 +94,24 @@ pub enum Step {
         /// Texturing; `None` draws the interpolated colour.
         texturing: Option<SceneTexturing>,
     },
+    /// Renders `steps` into a framebuffer of its own and makes the result texture `texture`'s face
+    /// `face` (render to texture: dynamic environments, shadow maps). Later steps sample it.
+    Offscreen(OffscreenPass),
+}
+
+/// Steps rendered into their own target, whose colour (or depth) buffer becomes a texture image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OffscreenPass {
+    /// The target's formats and size (the size of the texture's base level).
+    pub framebuffer: FramebufferDescriptor,
+    /// What to draw (no nested offscreen passes).
+    pub steps: Vec<Step>,
+    /// Index into [`Scene::textures`] of the texture that receives the image.
+    pub texture: usize,
+    /// Cube face 0..6 (+X, −X, +Y, −Y, +Z, −Z), or 0 for a 2D texture.
+    pub face: u32,
+    /// Take the depth buffer instead of the colour buffer.
+    pub depth: bool,
 }
 
 /// A renderable scene.
@@ -110,45 +136,26 @@ pub struct Scene {
 impl Scene {
     /// The texture stages of each step (`None` for steps without texturing).
     pub fn stages(&self) -> Vec<Option<TextureStages<'_>>> {
-        self.steps
-            .iter()
-            .map(|step| match step {
-                Step::Draw { texturing: Some(t), .. } => Some(TextureStages {
-                    units: t
-                        .units
-                        .iter()
-                        .map(|u| {
-                            u.and_then(|u| {
-                                self.textures.get(u.texture).map(|texture| TextureUnit {
-                                    texture,
-                                    sampler: u.sampler,
-                                    env: u.env,
-                                    shader: u.shader,
-                                })
-                            })
-                        })
-                        .collect(),
-                    precision: t.precision,
-                    register_combiners: t.register_combiners.clone(),
-                    color_sum: t.color_sum,
-                    fog: t.fog,
-                }),
-                _ => None,
-            })
-            .collect()
+        stages_for(&self.steps, &self.textures)
     }
 
     /// The pipeline commands of the scene, borrowing its data and the stages of [`Self::stages`].
+    /// Offscreen passes are not among them ([`Self::render`] runs those).
     pub fn commands<'a>(&'a self, stages: &'a [Option<TextureStages<'a>>]) -> Vec<Command<'a>> {
-        self.steps
+        self.commands_for(&self.steps, stages)
+    }
+
+    fn commands_for<'a>(&'a self, steps: &'a [Step], stages: &'a [Option<TextureStages<'a>>]) -> Vec<Command<'a>> {
+        steps
             .iter()
             .zip(stages)
-            .map(|(step, stage)| match step {
-                Step::Pass(name) => Command::Pass(name),
-                Step::Clear(clear) => Command::Clear(*clear),
+            .filter_map(|(step, stage)| match step {
+                Step::Offscreen(_) => None,
+                Step::Pass(name) => Some(Command::Pass(name)),
+                Step::Clear(clear) => Some(Command::Clear(*clear)),
                 Step::Draw { mesh, program, state, .. } => {
                     let mesh = &self.meshes[*mesh];
-                    Command::Draw(Draw {
+                    Some(Command::Draw(Draw {
                         state: *state,
                         vertex_program: &self.programs[*program],
                         fragment: match stage {
@@ -158,19 +165,100 @@ impl Scene {
                         attributes: &mesh.attributes,
                         topology: mesh.topology,
                         indices: mesh.indices.as_deref(),
-                    })
+                    }))
                 }
             })
             .collect()
     }
 
-    /// Renders the scene once into a new framebuffer.
+    /// Renders the scene once into a new framebuffer. Offscreen passes render into their own
+    /// targets in step order; the textures they fill are this frame's copies, so the scene itself
+    /// is never changed.
     pub fn render(&self, renderer: &Renderer) -> Result<(Framebuffer, FrameStats), SceneError> {
-        let mut target = Framebuffer::new(self.framebuffer)
-            .map_err(|source| SceneError::Target { scene: self.name.clone(), source })?;
-        let stats = renderer
-            .render(&mut target, &self.commands(&self.stages()))
-            .map_err(|source| SceneError::Render { scene: self.name.clone(), source })?;
-        Ok((target, stats))
+        let target_error = |source| SceneError::Target { scene: self.name.clone(), source };
+        let mut target = Framebuffer::new(self.framebuffer).map_err(target_error)?;
+        if !self.steps.iter().any(|s| matches!(s, Step::Offscreen(_))) {
+            let stats = self.render_steps(renderer, &mut target, &self.steps, &self.textures)?;
+            return Ok((target, stats));
+        }
+        let mut textures = self.textures.clone();
+        let mut total: Option<FrameStats> = None;
+        let mut pending: Vec<Step> = Vec::new();
+        let merge = |total: &mut Option<FrameStats>, stats: FrameStats| match total {
+            None => *total = Some(stats),
+            Some(t) => {
+                t.passes.extend(stats.passes);
+                for (a, b) in t.tiles_per_worker.iter_mut().zip(&stats.tiles_per_worker) {
+                    *a += b;
+                }
+                t.wall_ms += stats.wall_ms;
+            }
+        };
+        for step in &self.steps {
+            let Step::Offscreen(pass) = step else {
+                pending.push(step.clone());
+                continue;
+            };
+            if !pending.is_empty() {
+                merge(&mut total, self.render_steps(renderer, &mut target, &pending, &textures)?);
+                pending.clear();
+            }
+            let mut offscreen = Framebuffer::new(pass.framebuffer).map_err(target_error)?;
+            merge(&mut total, self.render_steps(renderer, &mut offscreen, &pass.steps, &textures)?);
+            let texture = textures.get_mut(pass.texture).ok_or_else(|| SceneError::Texture {
+                scene: self.name.clone(),
+                message: format!("offscreen pass names texture {} of {}", pass.texture, self.textures.len()),
+            })?;
+            texture
+                .set_face_from_render_target(pass.face, offscreen, pass.depth)
+                .map_err(|e| SceneError::Texture { scene: self.name.clone(), message: e.to_string() })?;
+        }
+        if !pending.is_empty() || total.is_none() {
+            merge(&mut total, self.render_steps(renderer, &mut target, &pending, &textures)?);
+        }
+        Ok((target, total.expect("at least one render")))
     }
+
+    fn render_steps(
+        &self,
+        renderer: &Renderer,
+        target: &mut Framebuffer,
+        steps: &[Step],
+        textures: &[Texture],
+    ) -> Result<FrameStats, SceneError> {
+        let stages = stages_for(steps, textures);
+        renderer
+            .render(target, &self.commands_for(steps, &stages))
+            .map_err(|source| SceneError::Render { scene: self.name.clone(), source })
+    }
+}
+
+/// The texture stages of each step (`None` for steps without texturing), reading `textures`.
+fn stages_for<'a>(steps: &[Step], textures: &'a [Texture]) -> Vec<Option<TextureStages<'a>>> {
+    steps
+        .iter()
+        .map(|step| match step {
+            Step::Draw { texturing: Some(t), .. } => Some(TextureStages {
+                units: t
+                    .units
+                    .iter()
+                    .map(|u| {
+                        u.and_then(|u| {
+                            textures.get(u.texture).map(|texture| TextureUnit {
+                                texture,
+                                sampler: u.sampler,
+                                env: u.env,
+                                shader: u.shader,
+                            })
+                        })
+                    })
+                    .collect(),
+                precision: t.precision,
+                register_combiners: t.register_combiners.clone(),
+                color_sum: t.color_sum,
+                fog: t.fog,
+            }),
+            _ => None,
+        })
+        .collect()
 }

@@ -226,6 +226,23 @@ pub fn cube_face(r: [f32; 3]) -> (usize, f32, f32) {
     (face, 0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0))
 }
 
+/// The coordinates (s, t) of direction `r` projected on cube face `face` (Table 3.19's sc, tc and
+/// ma of that face), or `None` when `r` points away from it. For λ across a face edge: a quad's
+/// differences are taken on one face, as the direction varies smoothly while the face does not.
+#[inline]
+fn cube_coords_on_face(face: usize, r: [f32; 3]) -> Option<(f32, f32)> {
+    let [rx, ry, rz] = r;
+    let (sc, tc, ma) = match face {
+        0 => (-rz, -ry, rx),
+        1 => (rz, -ry, -rx),
+        2 => (rx, rz, ry),
+        3 => (rx, -rz, -ry),
+        4 => (rx, -ry, rz),
+        _ => (-rx, -ry, -rz),
+    };
+    (ma > 0.0).then(|| (0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)))
+}
+
 /// Texel coordinates and weights along one axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Taps {
@@ -382,6 +399,21 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
                     for axis in 0..used_axes {
                         let (dx, dy) = match request.lod {
                             LodSource::Gradients { ddx, ddy } => (ddx[axis][b + k], ddy[axis][b + k]),
+                            _ if target == TextureTarget::Cube => {
+                                // Differences on the reference pixel's face, so a quad that
+                                // straddles a face edge does not see the jump between faces.
+                                let on_face = |lane: usize| {
+                                    let dir = [coords[0][lane], coords[1][lane], coords[2][lane]];
+                                    let own = (lookups[lane].coords[0], lookups[lane].coords[1]);
+                                    let (s, t) = cube_coords_on_face(lookups[b].face, dir).unwrap_or(own);
+                                    if axis == 0 {
+                                        s
+                                    } else {
+                                        t
+                                    }
+                                };
+                                (on_face(b + 1) - on_face(b), on_face(b + 2) - on_face(b))
+                            }
                             _ => {
                                 let c = |lane: usize| lookups[lane].coords[axis];
                                 (c(b + 1) - c(b), c(b + 2) - c(b))
@@ -735,6 +767,17 @@ mod tests {
         assert_eq!((t.i0, t.i1, t.alpha), (0, 1, 0.0));
         let t = taps(WrapMode::Repeat, 0.0, 4, true);
         assert_eq!((t.i0, t.i1, t.alpha), (3, 0, 0.5));
+    }
+
+    #[test]
+    fn projection_on_a_face_agrees_with_face_selection() {
+        for r in
+            [[1.0, 0.3, -0.2], [-1.0, 0.1, 0.5], [0.2, 1.0, 0.3], [0.1, -1.0, -0.4], [0.3, 0.2, 1.0], [-0.4, 0.1, -1.0]]
+        {
+            let (face, s, t) = cube_face(r);
+            assert_eq!(cube_coords_on_face(face, r), Some((s, t)));
+            assert_eq!(cube_coords_on_face(face ^ 1, r), None);
+        }
     }
 
     #[test]

@@ -120,6 +120,7 @@ impl StencilOperation {
 plain_data! {
     /// The stencil state of one face (4.1.5): `glStencilFuncSeparate`, `glStencilOpSeparate`,
     /// `glStencilMaskSeparate`.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct StencilFaceState {
         /// The test: `(reference & read_mask) compare (stored & read_mask)`.
         pub compare: CompareFunction,
@@ -156,6 +157,7 @@ plain_data! {
     /// The stencil stage: enable plus separate front and back state (GL 2.0 separate stencil,
     /// EXT_stencil_two_side). Back-facing polygons use `back`.
     #[derive(Default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct StencilState {
         /// GL_STENCIL_TEST.
         pub enabled: bool,
@@ -175,6 +177,7 @@ impl StencilState {
 
 plain_data! {
     /// The depth test (4.1.6).
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct DepthState {
         /// GL_DEPTH_TEST.
         pub test_enabled: bool,
@@ -292,6 +295,7 @@ impl BlendEquation {
 
 plain_data! {
     /// One half of the blend state: the RGB or the alpha equation with its factors.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct BlendComponent {
         /// Factor applied to the source (incoming fragment).
         pub src_factor: BlendFactor,
@@ -326,6 +330,7 @@ impl Default for BlendComponent {
 plain_data! {
     /// Blending (4.1.8) with separate RGB and alpha (glBlendFuncSeparate, glBlendEquationSeparate).
     #[derive(Default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct BlendState {
         /// GL_BLEND.
         pub enabled: bool,
@@ -347,6 +352,7 @@ impl BlendState {
 
 plain_data! {
     /// glColorMask: which channels may be written.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct ColorMask {
         /// Red.
         pub r: bool,
@@ -386,6 +392,7 @@ impl Default for ColorMask {
 
 plain_data! {
     /// The alpha test (4.1.4): `alpha compare reference`, reference clamped to [0, 1].
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct AlphaTestState {
         /// GL_ALPHA_TEST.
         pub enabled: bool,
@@ -446,6 +453,7 @@ plain_data! {
     /// Polygon offset (3.5.5): `o = m·factor + r·units`, limited by `clamp` when it is not 0
     /// (EXT_polygon_offset_clamp).
     #[derive(Default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct PolygonOffsetState {
         /// GL_POLYGON_OFFSET_FILL.
         pub enabled: bool,
@@ -507,6 +515,7 @@ impl Viewport {
 
 plain_data! {
     /// Everything the pipeline needs to rasterize and resolve a draw, besides its programs.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub struct RenderState {
         /// Viewport and depth range; `None` means the whole target.
         pub viewport: Option<Viewport>,

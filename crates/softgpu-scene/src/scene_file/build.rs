@@ -1,0 +1,736 @@
+//! Builds one frame of a checked scene file into a [`Scene`]: the techniques' passes, or the file's
+//! explicit passes, over the public pipeline API.
+
+use std::collections::HashMap;
+
+use glam::{Mat3, Mat4, Vec3, Vec4};
+use softgpu::texenv::{AlphaOperand, CombineFunction, CombineSource, CombineState, RgbOperand};
+use softgpu::{
+    Attribute, BlendComponent, BlendEquation, BlendFactor, BlendState, ClearCommand, ColorFormat, CompareFunction,
+    CullMode, DepthFormat, DepthState, FixedFunction, FramebufferDescriptor, Light, LightingState, MagFilter, Material,
+    MinFilter, RegisterCombiners, RenderState, SamplerState, StencilFaceState, StencilState, TexCoordUnit, TexEnv,
+    TexEnvMode, TexGen, TextureShader, Topology, VertexAttributes, WrapMode,
+};
+
+use super::resources::{ObjectResource, PartMaterial, Resources};
+use super::schema::*;
+use super::{SceneFileError, Source};
+use crate::shadow_volume::{self, OpenEdges};
+use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Step};
+
+/// The view and projection of one rendering.
+#[derive(Clone, Copy)]
+struct View {
+    eye_from_world: Mat4,
+    clip_from_eye: Mat4,
+}
+
+impl View {
+    fn world_from_eye_rotation(&self) -> Mat4 {
+        Mat4::from_mat3(Mat3::from_mat4(self.eye_from_world).transpose())
+    }
+}
+
+/// A perspective projection in GL's clip conventions; `far = ∞` gives the infinite form, whose
+/// far plane keeps points at infinity (w = 0) that shadow volumes extrude to.
+fn perspective(fov_y_degrees: f32, aspect: f32, near: f32, far: f32) -> Mat4 {
+    let fov = fov_y_degrees.to_radians();
+    if far.is_infinite() {
+        let f = 1.0 / (fov / 2.0).tan();
+        Mat4::from_cols(
+            Vec4::new(f / aspect, 0.0, 0.0, 0.0),
+            Vec4::new(0.0, f, 0.0, 0.0),
+            Vec4::new(0.0, 0.0, -1.0, -1.0),
+            Vec4::new(0.0, 0.0, -2.0 * near, 0.0),
+        )
+    } else {
+        Mat4::perspective_rh_gl(fov, aspect, near, far)
+    }
+}
+
+/// How a part is shaded by the techniques.
+struct Shading {
+    material: Material,
+    /// Lighting from the scene's lights (false: the colour is the material's emission only).
+    lit: bool,
+    texture: Option<(usize, SamplerState)>,
+    reflectivity: Option<f32>,
+    two_sided: bool,
+}
+
+fn trilinear_repeat() -> SamplerState {
+    SamplerState { min_filter: MinFilter::LinearMipmapLinear, mag_filter: MagFilter::Linear, ..Default::default() }
+}
+
+fn rgba(c: [f32; 3], scale: f32) -> [f32; 4] {
+    [c[0] * scale, c[1] * scale, c[2] * scale, 1.0]
+}
+
+struct Builder<'a> {
+    source: &'a Source,
+    file: &'a SceneFile,
+    res: &'a Resources,
+    frame: u32,
+    scene: Scene,
+    /// Mesh index of (object, part, texcoord sets per unit).
+    mesh_cache: HashMap<(usize, usize, Vec<u32>), usize>,
+    /// World-space lights: (homogeneous position, the GL light with world-space vectors).
+    lights: Vec<(Vec4, Light)>,
+}
+
+/// Builds frame `frame` of `file`.
+pub(crate) fn build(
+    source: &Source,
+    file: &SceneFile,
+    res: &Resources,
+    name: String,
+    size: Option<(u32, u32)>,
+    frame: u32,
+) -> Result<Scene, SceneFileError> {
+    let [fw, fh] = *file.output.size.get_ref();
+    let (width, height) = size.unwrap_or((fw, fh));
+    let framebuffer = FramebufferDescriptor {
+        width,
+        height,
+        color: Some(match file.output.color {
+            ColorFormatDef::Rgba8 => ColorFormat::Rgba8,
+            ColorFormatDef::Rgba32f => ColorFormat::Rgba32F,
+        }),
+        depth: match file.output.depth {
+            DepthFormatDef::D24 => Some(DepthFormat::D24),
+            DepthFormatDef::D32f => Some(DepthFormat::D32F),
+            DepthFormatDef::None => None,
+        },
+        stencil_bits: *file.output.stencil.get_ref(),
+    };
+    let mut b = Builder {
+        source,
+        file,
+        res,
+        frame,
+        scene: Scene {
+            name,
+            description: file.description.clone(),
+            framebuffer,
+            meshes: Vec::new(),
+            programs: Vec::new(),
+            textures: res.textures.clone(),
+            steps: Vec::new(),
+        },
+        mesh_cache: HashMap::new(),
+        lights: file.lights.iter().map(|l| world_light(l.get_ref())).collect(),
+    };
+    let volume_lights: Vec<usize> = file
+        .lights
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.get_ref().shadow.as_ref().map(|s| *s.get_ref()) == Some(ShadowDef::Volume))
+        .map(|(i, _)| i)
+        .collect();
+    let camera = &file.camera;
+    let infinite = !volume_lights.is_empty() && file.passes.is_empty();
+    let far = if infinite { f32::INFINITY } else { *camera.far.get_ref() };
+    let view = View {
+        eye_from_world: camera_view(camera, frame),
+        clip_from_eye: perspective(*camera.fov_y.get_ref(), width as f32 / height as f32, *camera.near.get_ref(), far),
+    };
+    if let Some(env) = res.environment {
+        if let Some(dynamic) = env.dynamic {
+            b.dynamic_environment(env.texture, dynamic)?;
+        }
+    }
+    let clear = Step::Clear(ClearCommand {
+        color: Some(file.output.background),
+        depth: Some(1.0),
+        stencil: Some(0),
+        ..Default::default()
+    });
+    if !file.passes.is_empty() {
+        b.scene.steps.push(Step::Pass("clear".into()));
+        b.scene.steps.push(clear);
+        for pass in &file.passes {
+            b.explicit_pass(pass.get_ref(), &view)?;
+        }
+        return Ok(b.scene);
+    }
+    let all_lights: Vec<usize> = (0..b.lights.len()).collect();
+    let unshadowed: Vec<usize> = all_lights.iter().copied().filter(|i| !volume_lights.contains(i)).collect();
+    b.scene.steps.push(Step::Pass(if volume_lights.is_empty() { "main" } else { "ambient" }.into()));
+    b.scene.steps.push(clear);
+    b.background(&view);
+    let objects: Vec<usize> = (0..res.objects.len()).collect();
+    b.technique_draws(&objects, &view, &unshadowed, true, None, false)?;
+    for &light in &volume_lights {
+        let light_name = file.lights[light].get_ref().name.clone().unwrap_or_else(|| format!("lights[{light}]"));
+        b.scene.steps.push(Step::Pass(format!("shadow volumes: {light_name}")));
+        b.scene.steps.push(Step::Clear(ClearCommand { stencil: Some(0), ..Default::default() }));
+        b.volume_draws(&objects, &view, light, shadow_volume::zfail_stencil_state())?;
+        b.scene.steps.push(Step::Pass(format!("light: {light_name}")));
+        let lit = RenderState {
+            depth: DepthState { test_enabled: true, compare: CompareFunction::Equal, write_enabled: false },
+            stencil: stencil_equal_zero(),
+            blend: additive(),
+            ..Default::default()
+        };
+        b.technique_draws(&objects, &view, &[light], false, Some(lit), false)?;
+    }
+    Ok(b.scene)
+}
+
+fn stencil_equal_zero() -> StencilState {
+    let face = StencilFaceState { compare: CompareFunction::Equal, reference: 0, ..Default::default() };
+    StencilState { enabled: true, front: face, back: face }
+}
+
+fn additive() -> BlendState {
+    let one =
+        BlendComponent { src_factor: BlendFactor::One, dst_factor: BlendFactor::One, equation: BlendEquation::Add };
+    BlendState { enabled: true, color: one, alpha: one, constant: [0.0; 4] }
+}
+
+fn camera_view(camera: &Camera, frame: u32) -> Mat4 {
+    let target = Vec3::from(*camera.target.get_ref());
+    let up = Vec3::from(*camera.up.get_ref()).normalize();
+    let angle = (camera.orbit.get_ref() * frame as f32).to_radians();
+    let position = target + Mat3::from_axis_angle(up, angle) * (Vec3::from(*camera.position.get_ref()) - target);
+    Mat4::look_at_rh(position, target, up)
+}
+
+fn world_light(l: &LightDef) -> (Vec4, Light) {
+    let color = rgba(l.color, l.intensity);
+    let position = match l.kind {
+        LightKind::Directional => {
+            let d = Vec3::from(*l.direction.as_ref().expect("checked").get_ref()).normalize();
+            (-d).extend(0.0)
+        }
+        _ => Vec3::from(*l.position.as_ref().expect("checked").get_ref()).extend(1.0),
+    };
+    let attenuation = l.attenuation.as_ref().map_or([1.0, 0.0, 0.0], |a| *a.get_ref());
+    let (spot_direction, spot_cutoff, spot_exponent) = match l.kind {
+        LightKind::Spot => (
+            Vec3::from(*l.direction.as_ref().expect("checked").get_ref()).normalize().to_array(),
+            l.spot_cutoff.as_ref().map_or(30.0, |c| *c.get_ref()),
+            l.spot_exponent.as_ref().map_or(0.0, |e| *e.get_ref()),
+        ),
+        _ => ([0.0, 0.0, -1.0], 180.0, 0.0),
+    };
+    let light = Light {
+        enabled: true,
+        ambient: [l.ambient[0], l.ambient[1], l.ambient[2], 1.0],
+        diffuse: color,
+        specular: color,
+        position: position.to_array(),
+        spot_direction,
+        spot_exponent,
+        spot_cutoff,
+        constant_attenuation: attenuation[0],
+        linear_attenuation: attenuation[1],
+        quadratic_attenuation: attenuation[2],
+    };
+    (position, light)
+}
+
+impl Builder<'_> {
+    fn world_from_object(&self, object: usize) -> Mat4 {
+        let o = self.file.objects[object].get_ref();
+        let v = |s: &Option<toml::Spanned<[f32; 3]>>| s.as_ref().map_or(Vec3::ZERO, |s| Vec3::from(*s.get_ref()));
+        let rotate = v(&o.rotate) + v(&o.spin) * self.frame as f32;
+        let scale = match o.scale.as_ref().map(|s| *s.get_ref()) {
+            None => Vec3::ONE,
+            Some(ScaleDef::Uniform(s)) => Vec3::splat(s),
+            Some(ScaleDef::Axes(a)) => Vec3::from(a),
+        };
+        let r = Mat4::from_rotation_z(rotate.z.to_radians())
+            * Mat4::from_rotation_y(rotate.y.to_radians())
+            * Mat4::from_rotation_x(rotate.x.to_radians());
+        Mat4::from_translation(v(&o.translate)) * r * Mat4::from_scale(scale)
+    }
+
+    /// The GL lights `indices` as specified under the view (eye-space vectors).
+    fn eye_lights(&self, indices: &[usize], view: &View) -> Vec<Light> {
+        indices
+            .iter()
+            .map(|&i| {
+                let (_, mut light) = self.lights[i];
+                light.position = (view.eye_from_world * Vec4::from(light.position)).to_array();
+                light.spot_direction =
+                    view.eye_from_world.transform_vector3(Vec3::from(light.spot_direction)).to_array();
+                light
+            })
+            .collect()
+    }
+
+    fn shading(&self, material: &PartMaterial) -> Shading {
+        let named = match material {
+            PartMaterial::Named(n) => self.file.materials.get(n).map(|m| m.get_ref()),
+            _ => None,
+        };
+        let texture_of = |t: &Option<TextureUse>| {
+            t.as_ref().and_then(|t| {
+                let index = *self.res.texture_index.get(t.name.get_ref())?;
+                Some((index, t.sampler.unwrap_or_else(trilinear_repeat)))
+            })
+        };
+        match (named, material) {
+            (Some(MaterialDef::Unlit(u)), _) => Shading {
+                material: Material {
+                    ambient: [0.0, 0.0, 0.0, 1.0],
+                    diffuse: [0.0, 0.0, 0.0, u.color[3]],
+                    specular: [0.0, 0.0, 0.0, 1.0],
+                    emission: u.color,
+                    shininess: 0.0,
+                },
+                lit: false,
+                texture: texture_of(&u.texture),
+                reflectivity: None,
+                two_sided: false,
+            },
+            (Some(MaterialDef::Lit(l)), _) => Shading {
+                material: Material {
+                    ambient: l.ambient,
+                    diffuse: l.diffuse,
+                    specular: l.specular,
+                    emission: l.emission,
+                    shininess: l.shininess.as_ref().map_or(0.0, |s| *s.get_ref()),
+                },
+                lit: true,
+                texture: texture_of(&l.texture),
+                reflectivity: None,
+                two_sided: l.two_sided,
+            },
+            (Some(MaterialDef::Reflect(r)), _) => Shading {
+                material: Material {
+                    ambient: r.base,
+                    diffuse: r.base,
+                    specular: [0.0, 0.0, 0.0, 1.0],
+                    emission: [0.0, 0.0, 0.0, 1.0],
+                    shininess: 0.0,
+                },
+                lit: true,
+                texture: None,
+                reflectivity: Some(*r.reflectivity.get_ref()),
+                two_sided: false,
+            },
+            (None, PartMaterial::Model { color, texture, double_sided }) => Shading {
+                material: Material { ambient: *color, diffuse: *color, ..Material::default() },
+                lit: true,
+                texture: *texture,
+                reflectivity: None,
+                two_sided: *double_sided,
+            },
+            (None, _) => Shading {
+                material: Material { ambient: [1.0; 4], diffuse: [0.8, 0.8, 0.8, 1.0], ..Material::default() },
+                lit: true,
+                texture: None,
+                reflectivity: None,
+                two_sided: false,
+            },
+        }
+    }
+
+    /// The mesh of `object`'s `part` whose texture coordinate set k is the part's set `sets[k]`
+    /// (0: texcoords, 1: tangents).
+    fn mesh(&mut self, object: usize, part: usize, sets: &[u32]) -> usize {
+        let key = (object, part, sets.to_vec());
+        if let Some(&i) = self.mesh_cache.get(&key) {
+            return i;
+        }
+        let mut mesh = self.res.objects[object].parts[part].mesh.to_mesh();
+        if sets != [0] && !sets.is_empty() {
+            let original = std::mem::take(&mut mesh.attributes.texcoords);
+            let set = |s: u32| original.get(s as usize).cloned().unwrap_or(Attribute::Constant([0.0, 0.0, 0.0, 1.0]));
+            mesh.attributes.texcoords = sets.iter().map(|&s| set(s)).collect();
+        }
+        self.scene.meshes.push(mesh);
+        self.mesh_cache.insert(key, self.scene.meshes.len() - 1);
+        self.scene.meshes.len() - 1
+    }
+
+    fn program(&mut self, program: FixedFunction) -> usize {
+        self.scene.programs.push(program);
+        self.scene.programs.len() - 1
+    }
+
+    fn lighting(&self, shading: &Shading, lights: Vec<Light>, ambient: bool) -> LightingState {
+        let mut material = shading.material;
+        if !ambient {
+            material.ambient = [0.0, 0.0, 0.0, 1.0];
+            material.emission = [0.0, 0.0, 0.0, 1.0];
+        }
+        LightingState {
+            enabled: true,
+            lights: if shading.lit { lights } else { Vec::new() },
+            model_ambient: if ambient && shading.lit { [0.2, 0.2, 0.2, 1.0] } else { [0.0, 0.0, 0.0, 1.0] },
+            two_sided: shading.two_sided,
+            separate_specular: shading.texture.is_some(),
+            normalize: true,
+            front: material,
+            back: material,
+            ..LightingState::default()
+        }
+    }
+
+    /// The techniques' draws of `objects`: lit by `lights`, with or without ambient and emitted
+    /// light, under `state` (default: depth-tested opaque). `offscreen` leaves out reflective
+    /// objects (a dynamic environment does not see them).
+    fn technique_draws(
+        &mut self,
+        objects: &[usize],
+        view: &View,
+        lights: &[usize],
+        ambient: bool,
+        state: Option<RenderState>,
+        offscreen: bool,
+    ) -> Result<(), SceneFileError> {
+        let steps = self.technique_steps(objects, view, lights, ambient, state, offscreen)?;
+        self.scene.steps.extend(steps);
+        Ok(())
+    }
+
+    fn technique_steps(
+        &mut self,
+        objects: &[usize],
+        view: &View,
+        lights: &[usize],
+        ambient: bool,
+        state: Option<RenderState>,
+        offscreen: bool,
+    ) -> Result<Vec<Step>, SceneFileError> {
+        let eye_lights = self.eye_lights(lights, view);
+        let mut steps = Vec::new();
+        for &object in objects {
+            let world = self.world_from_object(object);
+            let parts = self.res.objects[object].parts.len();
+            for part in 0..parts {
+                let shading = self.shading(&self.res.objects[object].parts[part].material);
+                if offscreen && shading.reflectivity.is_some() {
+                    continue;
+                }
+                if !ambient && !shading.lit {
+                    continue; // unlit colour was drawn whole in the first pass
+                }
+                let mut shading = shading;
+                let mut units = Vec::new();
+                let mut texture_units = Vec::new();
+                if let (Some(r), true) = (shading.reflectivity, ambient) {
+                    let env = self.res.environment.expect("checked: reflect needs an environment");
+                    let reflect = Some(TexGen::ReflectionMap);
+                    texture_units.push(TexCoordUnit {
+                        texgen: [reflect, reflect, reflect, None],
+                        matrix: view.world_from_eye_rotation(),
+                    });
+                    units.push(Some(SceneTextureUnit {
+                        texture: env.texture,
+                        sampler: self.environment_sampler(),
+                        env: interpolate_by(r),
+                        shader: TextureShader::Standard,
+                    }));
+                } else if let Some(r) = shading.reflectivity {
+                    let scale = 1.0 - r;
+                    shading.material.diffuse = shading.material.diffuse.map(|c| c * scale);
+                } else if let Some((texture, sampler)) = shading.texture {
+                    texture_units.push(TexCoordUnit::default());
+                    units.push(Some(SceneTextureUnit {
+                        texture,
+                        sampler,
+                        env: TexEnv { mode: TexEnvMode::Modulate, ..Default::default() },
+                        shader: TextureShader::Standard,
+                    }));
+                }
+                let mesh = self.mesh(object, part, &[0]);
+                let color_sum = shading.texture.is_some() && shading.lit;
+                let program = self.program(FixedFunction {
+                    eye_from_object: view.eye_from_world * world,
+                    clip_from_eye: view.clip_from_eye,
+                    lighting: self.lighting(&shading, eye_lights.clone(), ambient),
+                    clip_planes: Vec::new(),
+                    texture_units,
+                });
+                let state = state.unwrap_or(RenderState {
+                    depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
+                    ..Default::default()
+                });
+                let state =
+                    RenderState { cull: if shading.two_sided { CullMode::None } else { CullMode::Back }, ..state };
+                let texturing =
+                    (!units.is_empty() || color_sum).then(|| SceneTexturing { units, color_sum, ..Default::default() });
+                steps.push(Step::Draw { mesh, program, state, texturing });
+            }
+        }
+        Ok(steps)
+    }
+
+    fn environment_sampler(&self) -> SamplerState {
+        let dynamic = self.res.environment.is_some_and(|e| e.dynamic.is_some());
+        SamplerState {
+            wrap_s: WrapMode::ClampToEdge,
+            wrap_t: WrapMode::ClampToEdge,
+            wrap_r: WrapMode::ClampToEdge,
+            min_filter: if dynamic { MinFilter::Linear } else { MinFilter::LinearMipmapLinear },
+            mag_filter: MagFilter::Linear,
+            seamless_cube: true,
+            ..Default::default()
+        }
+    }
+
+    /// The environment behind everything: a full-screen quad whose texture coordinates are the
+    /// world-space view directions of its corners (exact under interpolation: they are linear
+    /// in window position up to scale, and a cube lookup ignores scale).
+    fn background(&mut self, view: &View) {
+        let Some(env) = self.res.environment.filter(|e| e.background) else {
+            return;
+        };
+        let quad = full_screen_quad(view, [1.0; 4], 1.0);
+        self.scene.meshes.push(quad);
+        let mesh = self.scene.meshes.len() - 1;
+        let program =
+            self.program(FixedFunction { texture_units: vec![TexCoordUnit::default(); 2], ..Default::default() });
+        let sampler = self.environment_sampler();
+        self.scene.steps.push(Step::Draw {
+            mesh,
+            program,
+            state: RenderState::default(),
+            texturing: Some(SceneTexturing {
+                units: vec![
+                    None,
+                    Some(SceneTextureUnit {
+                        texture: env.texture,
+                        sampler,
+                        env: TexEnv { mode: TexEnvMode::Replace, ..Default::default() },
+                        shader: TextureShader::Standard,
+                    }),
+                ],
+                ..Default::default()
+            }),
+        });
+    }
+
+    /// Six offscreen passes rendering the non-reflective objects from `dynamic.position` into the
+    /// environment cube, each face with GL's cube orientation (Table 3.19).
+    fn dynamic_environment(&mut self, texture: usize, dynamic: DynamicEnvironment) -> Result<(), SceneFileError> {
+        let eye = Vec3::from(dynamic.position);
+        let faces = [
+            (Vec3::X, Vec3::NEG_Y),
+            (Vec3::NEG_X, Vec3::NEG_Y),
+            (Vec3::Y, Vec3::Z),
+            (Vec3::NEG_Y, Vec3::NEG_Z),
+            (Vec3::Z, Vec3::NEG_Y),
+            (Vec3::NEG_Z, Vec3::NEG_Y),
+        ];
+        let objects: Vec<usize> = (0..self.res.objects.len()).collect();
+        let lights: Vec<usize> = (0..self.lights.len()).collect();
+        for (face, (forward, up)) in faces.into_iter().enumerate() {
+            let view = View {
+                eye_from_world: Mat4::look_at_rh(eye, eye + forward, up),
+                clip_from_eye: perspective(
+                    90.0,
+                    1.0,
+                    *self.file.camera.near.get_ref(),
+                    *self.file.camera.far.get_ref(),
+                ),
+            };
+            let mut steps = vec![
+                Step::Pass(format!("environment face {face}")),
+                Step::Clear(ClearCommand {
+                    color: Some(self.file.output.background),
+                    depth: Some(1.0),
+                    ..Default::default()
+                }),
+            ];
+            steps.extend(self.technique_steps(&objects, &view, &lights, true, None, true)?);
+            self.scene.steps.push(Step::Offscreen(OffscreenPass {
+                framebuffer: FramebufferDescriptor {
+                    width: dynamic.size,
+                    height: dynamic.size,
+                    color: Some(ColorFormat::Rgba8),
+                    depth: Some(DepthFormat::D24),
+                    stencil_bits: 0,
+                },
+                steps,
+                texture,
+                face: face as u32,
+                depth: false,
+            }));
+        }
+        Ok(())
+    }
+
+    /// The shadow volumes of the casters among `objects` for light `light`, drawn under `state`.
+    fn volume_draws(
+        &mut self,
+        objects: &[usize],
+        view: &View,
+        light: usize,
+        state: RenderState,
+    ) -> Result<(), SceneFileError> {
+        let (light_world, _) = self.lights[light];
+        for &object in objects {
+            let ObjectResource { caster: Some((positions, indices)), name, .. } = &self.res.objects[object] else {
+                continue;
+            };
+            let world = self.world_from_object(object);
+            let light_object = world.inverse() * light_world;
+            let open = match self.file.objects[object].get_ref().open_edges {
+                OpenEdgesDef::Error => OpenEdges::Error,
+                OpenEdgesDef::Silhouette => OpenEdges::Silhouette,
+            };
+            let volume = shadow_volume::shadow_volume(positions, indices, light_object.to_array(), open, name)
+                .map_err(|e| self.source.error(self.file.objects[object].span(), e.to_string()))?;
+            self.scene.meshes.push(volume.mesh);
+            let mesh = self.scene.meshes.len() - 1;
+            let program = self.program(FixedFunction {
+                eye_from_object: view.eye_from_world * world,
+                clip_from_eye: view.clip_from_eye,
+                ..Default::default()
+            });
+            self.scene.steps.push(Step::Draw { mesh, program, state, texturing: None });
+        }
+        Ok(())
+    }
+
+    fn explicit_pass(&mut self, pass: &PassDef, view: &View) -> Result<(), SceneFileError> {
+        self.scene.steps.push(Step::Pass(pass.name.clone()));
+        if let Some(clear) = pass.clear {
+            self.scene.steps.push(Step::Clear(clear));
+        }
+        let light_index = |name: &str| self.file.lights.iter().position(|l| l.get_ref().name.as_deref() == Some(name));
+        let lights: Vec<usize> = match &pass.lights {
+            None => (0..self.lights.len()).collect(),
+            Some(names) => names.iter().filter_map(|n| light_index(n.get_ref())).collect(),
+        };
+        let objects: Vec<usize> = match &pass.objects {
+            None => (0..self.res.objects.len()).collect(),
+            Some(names) => names.iter().filter_map(|n| self.res.object(n.get_ref())).collect(),
+        };
+        let mut units = Vec::new();
+        let mut texture_units = Vec::new();
+        let sets: Vec<u32> = pass.units.iter().map(|u| u.coords).collect();
+        for unit in &pass.units {
+            let name = unit.texture.get_ref();
+            let texture = if name == "environment" {
+                self.res.environment.expect("checked").texture
+            } else {
+                self.res.texture_index[name]
+            };
+            let matrix = match &unit.matrix {
+                None => Mat4::IDENTITY,
+                Some(TextureMatrixDef::Named(_)) => view.world_from_eye_rotation(),
+                Some(TextureMatrixDef::Matrix(m)) => Mat4::from_cols_array(m),
+            };
+            let g = &unit.texgen;
+            texture_units.push(TexCoordUnit { texgen: [g.s, g.t, g.r, g.q], matrix });
+            units.push(Some(SceneTextureUnit { texture, sampler: unit.sampler, env: unit.env, shader: unit.shader }));
+        }
+        let texturing =
+            (!units.is_empty() || pass.color_sum || pass.fog.is_some() || pass.register_combiners.is_some()).then(
+                || SceneTexturing {
+                    units,
+                    precision: pass.precision,
+                    register_combiners: pass
+                        .register_combiners
+                        .clone()
+                        .map(|state| RegisterCombiners { state, precision: pass.combiner_precision.into() }),
+                    color_sum: pass.color_sum,
+                    fog: pass.fog,
+                },
+            );
+        match pass.draw {
+            PassGeometry::ShadowVolumes => {
+                let light = light_index(pass.light.as_ref().expect("checked").get_ref()).expect("checked");
+                self.volume_draws(&objects, view, light, pass.state)?;
+            }
+            PassGeometry::FullScreen => {
+                let mut quad = full_screen_quad(view, pass.color.unwrap_or([1.0; 4]), 0.0);
+                if !sets.is_empty() {
+                    let original = std::mem::take(&mut quad.attributes.texcoords);
+                    quad.attributes.texcoords = sets.iter().map(|&s| original[s as usize].clone()).collect();
+                }
+                self.scene.meshes.push(quad);
+                let mesh = self.scene.meshes.len() - 1;
+                let program = self.program(FixedFunction { texture_units, ..Default::default() });
+                self.scene.steps.push(Step::Draw { mesh, program, state: pass.state, texturing });
+            }
+            PassGeometry::Objects => {
+                let eye_lights = self.eye_lights(&lights, view);
+                for object in objects {
+                    let world = self.world_from_object(object);
+                    for part in 0..self.res.objects[object].parts.len() {
+                        let mut shading = self.shading(&self.res.objects[object].parts[part].material);
+                        if let Some(color) = pass.color {
+                            shading.lit = false;
+                            shading.material = Material {
+                                ambient: [0.0, 0.0, 0.0, 1.0],
+                                diffuse: [0.0, 0.0, 0.0, color[3]],
+                                specular: [0.0, 0.0, 0.0, 1.0],
+                                emission: color,
+                                shininess: 0.0,
+                            };
+                        }
+                        shading.texture = None; // explicit passes name their textures
+                        let mesh = self.mesh(object, part, if sets.is_empty() { &[0] } else { &sets });
+                        let mut lighting = self.lighting(&shading, eye_lights.clone(), pass.ambient);
+                        lighting.separate_specular = pass.color_sum;
+                        let program = self.program(FixedFunction {
+                            eye_from_object: view.eye_from_world * world,
+                            clip_from_eye: view.clip_from_eye,
+                            lighting,
+                            clip_planes: Vec::new(),
+                            texture_units: texture_units.clone(),
+                        });
+                        self.scene.steps.push(Step::Draw {
+                            mesh,
+                            program,
+                            state: pass.state,
+                            texturing: texturing.clone(),
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// INTERPOLATE between the texture and the incoming colour by `r`: r·texture + (1 − r)·colour.
+fn interpolate_by(r: f32) -> TexEnv {
+    TexEnv {
+        mode: TexEnvMode::Combine(CombineState {
+            rgb: CombineFunction::Interpolate,
+            alpha: CombineFunction::Replace,
+            rgb_sources: [CombineSource::Texture, CombineSource::Previous, CombineSource::Constant],
+            rgb_operands: [RgbOperand::SrcColor, RgbOperand::SrcColor, RgbOperand::SrcColor],
+            alpha_sources: [CombineSource::Previous, CombineSource::Previous, CombineSource::Previous],
+            alpha_operands: [AlphaOperand::SrcAlpha; 3],
+            rgb_scale: 1.0,
+            alpha_scale: 1.0,
+        }),
+        color: [r, r, r, r],
+        lod_bias: 0.0,
+    }
+}
+
+/// A quad covering the viewport at window depth `z` (NDC), colour `color`, texture coordinate
+/// set 0 its (0..1)² position and set 1 the world-space view direction of each corner.
+fn full_screen_quad(view: &View, color: [f32; 4], z: f32) -> Mesh {
+    let corners = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
+    let clip_to_eye = view.clip_from_eye.inverse();
+    let world_from_eye = view.world_from_eye_rotation();
+    let directions: Vec<[f32; 4]> = corners
+        .iter()
+        .map(|&[x, y]| {
+            let eye = clip_to_eye * Vec4::new(x, y, 1.0, 1.0);
+            let direction = Vec3::new(eye.x, eye.y, eye.z) / if eye.w.abs() > 1e-20 { eye.w } else { 1.0 };
+            let d = world_from_eye.transform_vector3(direction);
+            let d = if d.is_finite() && d.length() > 0.0 { d.normalize() } else { Vec3::NEG_Z };
+            [d.x, d.y, d.z, 1.0]
+        })
+        .collect();
+    let mut attributes =
+        VertexAttributes::from_positions(corners.iter().map(|&[x, y]| [x, y, z, 1.0]).collect::<Vec<_>>());
+    attributes.colors = Attribute::Constant(color);
+    attributes.texcoords = vec![
+        Attribute::PerVertex(corners.iter().map(|&[x, y]| [(x + 1.0) / 2.0, (y + 1.0) / 2.0, 0.0, 1.0]).collect()),
+        Attribute::PerVertex(directions),
+    ];
+    Mesh { attributes, indices: Some(vec![0, 1, 2, 0, 2, 3]), topology: Topology::TriangleList }
+}

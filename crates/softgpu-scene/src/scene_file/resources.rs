@@ -1,0 +1,718 @@
+//! What a scene file refers to, checked and loaded once: textures, the environment, object meshes.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+use softgpu::{SamplerState, Texture, TextureFormat, TextureTarget};
+use toml::Spanned;
+
+use super::schema::*;
+use super::{SceneFileError, Source};
+use crate::environment;
+use crate::image_io::{self, ImageOptions};
+use crate::mesh_tools::{self, TriangleMesh};
+use crate::procedural;
+
+/// The most segments a procedural mesh may ask for per direction.
+pub const MAX_SEGMENTS: u32 = 2048;
+
+/// The material of one part of an object.
+#[derive(Clone, Debug)]
+pub enum PartMaterial {
+    /// A material of the file, by name.
+    Named(String),
+    /// A model's own base colour and texture (index into [`Resources::textures`]), lit.
+    Model {
+        /// Base colour factor.
+        color: [f32; 4],
+        /// Base colour texture and its sampler.
+        texture: Option<(usize, SamplerState)>,
+        /// Drawn without culling.
+        double_sided: bool,
+    },
+    /// No material given: white, lit.
+    Default,
+}
+
+/// One mesh of an object with its material.
+#[derive(Clone, Debug)]
+pub struct Part {
+    /// Geometry in object space.
+    pub mesh: TriangleMesh,
+    /// How it is shaded.
+    pub material: PartMaterial,
+}
+
+/// An object's loaded geometry.
+#[derive(Clone, Debug)]
+pub struct ObjectResource {
+    /// Name for errors and passes.
+    pub name: String,
+    /// Its parts.
+    pub parts: Vec<Part>,
+    /// Welded positions and triangles of all parts, when it casts volume shadows.
+    pub caster: Option<(Vec<[f32; 3]>, Vec<u32>)>,
+}
+
+/// The environment cube map.
+#[derive(Clone, Copy, Debug)]
+pub struct EnvironmentResource {
+    /// Index into [`Resources::textures`].
+    pub texture: usize,
+    /// Rendered in the scene from this point into `size`² faces.
+    pub dynamic: Option<DynamicEnvironment>,
+    /// Drawn behind the objects.
+    pub background: bool,
+}
+
+/// Everything a scene file refers to, loaded.
+#[derive(Clone, Debug, Default)]
+pub struct Resources {
+    /// Textures: the file's named textures, then model textures, then the environment.
+    pub textures: Vec<Texture>,
+    /// Index of each named texture.
+    pub texture_index: BTreeMap<String, usize>,
+    /// The environment.
+    pub environment: Option<EnvironmentResource>,
+    /// One per `[[objects]]`, in order.
+    pub objects: Vec<ObjectResource>,
+}
+
+fn finite(source: &Source, v: &Spanned<impl AsRef<[f32]>>, what: &str) -> Result<(), SceneFileError> {
+    if v.get_ref().as_ref().iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(source.error(v.span(), format!("{what} must be finite, got `{}`", source.quote(v.span()))))
+    }
+}
+
+fn unused<T>(source: &Source, v: &Option<Spanned<T>>, key: &str, kind: &str) -> Result<(), SceneFileError> {
+    match v {
+        Some(v) => Err(source.error(v.span(), format!("`{key}` is not used by a {kind} light"))),
+        None => Ok(()),
+    }
+}
+
+fn size_ok(source: &Source, span: Range<usize>, size: u32, what: &str) -> Result<(), SceneFileError> {
+    if size == 0 || size > softgpu::MAX_TARGET_SIZE {
+        return Err(
+            source.error(span, format!("{what} {size} is out of range: it must be 1..={}", softgpu::MAX_TARGET_SIZE))
+        );
+    }
+    Ok(())
+}
+
+impl Resources {
+    /// Checks `file` and loads everything it refers to.
+    pub(crate) fn load(source: &Source, file: &SceneFile) -> Result<Self, SceneFileError> {
+        check_output(source, &file.output)?;
+        check_camera(source, &file.camera)?;
+        check_lights(source, file)?;
+        let mut resources = Resources::default();
+        for (name, def) in &file.textures {
+            let texture = load_texture(source, name, def)?;
+            resources.texture_index.insert(name.clone(), resources.textures.len());
+            resources.textures.push(texture);
+        }
+        check_materials(source, file, &resources)?;
+        let casts_volumes =
+            file.lights.iter().any(|l| l.get_ref().shadow.as_ref().map(|s| *s.get_ref()) == Some(ShadowDef::Volume));
+        for (i, object) in file.objects.iter().enumerate() {
+            let resource = load_object(source, file, &mut resources, i, object, casts_volumes)?;
+            resources.objects.push(resource);
+        }
+        if let Some(env) = &file.environment {
+            let texture = load_environment(source, env)?;
+            resources.environment = Some(EnvironmentResource {
+                texture: resources.textures.len(),
+                dynamic: env.get_ref().dynamic,
+                background: env.get_ref().background,
+            });
+            resources.textures.push(texture);
+        }
+        check_passes(source, file, &resources)?;
+        Ok(resources)
+    }
+
+    /// The index of the object named `name`.
+    pub fn object(&self, name: &str) -> Option<usize> {
+        self.objects.iter().position(|o| o.name == name)
+    }
+}
+
+fn check_output(source: &Source, output: &Output) -> Result<(), SceneFileError> {
+    let [w, h] = *output.size.get_ref();
+    size_ok(source, output.size.span(), w, "output width")?;
+    size_ok(source, output.size.span(), h, "output height")?;
+    if *output.stencil.get_ref() > 32 {
+        return Err(source
+            .error(output.stencil.span(), format!("stencil must have 0..=32 bits, got {}", output.stencil.get_ref())));
+    }
+    if !output.background.iter().all(|c| c.is_finite()) {
+        return Err(source.error(0..0, "output background must be finite"));
+    }
+    Ok(())
+}
+
+fn check_camera(source: &Source, camera: &Camera) -> Result<(), SceneFileError> {
+    finite(source, &camera.position, "camera position")?;
+    finite(source, &camera.target, "camera target")?;
+    finite(source, &camera.up, "camera up")?;
+    let fov = *camera.fov_y.get_ref();
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(source.error(camera.fov_y.span(), format!("fov_y must be between 0 and 180 degrees, got {fov}")));
+    }
+    let (near, far) = (*camera.near.get_ref(), *camera.far.get_ref());
+    if !(near > 0.0 && near.is_finite()) {
+        return Err(source.error(camera.near.span(), format!("near must be positive and finite, got {near}")));
+    }
+    if far.is_nan() || far <= near {
+        return Err(source.error(camera.far.span(), format!("far must be greater than near ({near}), got {far}")));
+    }
+    if !camera.orbit.get_ref().is_finite() {
+        return Err(source.error(camera.orbit.span(), "orbit must be finite"));
+    }
+    let forward = glam::Vec3::from(*camera.target.get_ref()) - glam::Vec3::from(*camera.position.get_ref());
+    let up = glam::Vec3::from(*camera.up.get_ref());
+    if forward.length() < 1e-6 || forward.cross(up).length() < 1e-6 * forward.length() * up.length().max(1e-30) {
+        return Err(source.error(
+            camera.target.span().start.min(camera.up.span().start)..camera.up.span().end.max(camera.target.span().end),
+            "the camera needs a target away from its position and an up direction not along the view",
+        ));
+    }
+    Ok(())
+}
+
+fn check_lights(source: &Source, file: &SceneFile) -> Result<(), SceneFileError> {
+    if file.lights.len() > 8 {
+        return Err(
+            source.error(file.lights[8].span(), format!("at most 8 lights (GL_MAX_LIGHTS), got {}", file.lights.len()))
+        );
+    }
+    for light in &file.lights {
+        let l = light.get_ref();
+        let kind = match l.kind {
+            LightKind::Point => "point",
+            LightKind::Spot => "spot",
+            LightKind::Directional => "directional",
+        };
+        let require = |v: &Option<Spanned<[f32; 3]>>, key: &str| match v {
+            Some(v) => finite(source, v, key),
+            None => Err(source.error(light.span(), format!("a {kind} light needs `{key}`"))),
+        };
+        match l.kind {
+            LightKind::Point => {
+                require(&l.position, "position")?;
+                unused(source, &l.direction, "direction", kind)?;
+                unused(source, &l.spot_cutoff, "spot_cutoff", kind)?;
+                unused(source, &l.spot_exponent, "spot_exponent", kind)?;
+            }
+            LightKind::Spot => {
+                require(&l.position, "position")?;
+                require(&l.direction, "direction")?;
+            }
+            LightKind::Directional => {
+                require(&l.direction, "direction")?;
+                unused(source, &l.position, "position", kind)?;
+                unused(source, &l.attenuation, "attenuation", kind)?;
+                unused(source, &l.spot_cutoff, "spot_cutoff", kind)?;
+                unused(source, &l.spot_exponent, "spot_exponent", kind)?;
+            }
+        }
+        if let Some(d) = &l.direction {
+            if glam::Vec3::from(*d.get_ref()).length() < 1e-12 {
+                return Err(source.error(d.span(), "direction must not be zero"));
+            }
+        }
+        if let Some(a) = &l.attenuation {
+            finite(source, a, "attenuation")?;
+            if a.get_ref().iter().any(|&x| x < 0.0) || a.get_ref().iter().all(|&x| x == 0.0) {
+                return Err(source.error(a.span(), "attenuation factors must be non-negative and not all zero"));
+            }
+        }
+        if let Some(c) = &l.spot_cutoff {
+            if !(0.0..=90.0).contains(c.get_ref()) {
+                return Err(source.error(c.span(), format!("spot_cutoff must be 0..=90 degrees, got {}", c.get_ref())));
+            }
+        }
+        if let Some(e) = &l.spot_exponent {
+            if !(0.0..=128.0).contains(e.get_ref()) {
+                return Err(source.error(e.span(), format!("spot_exponent must be 0..=128, got {}", e.get_ref())));
+            }
+        }
+        if !(l.color.iter().chain(&l.ambient).all(|c| c.is_finite()) && l.intensity.is_finite()) {
+            return Err(source.error(light.span(), "light colours and intensity must be finite"));
+        }
+        if let Some(shadow) = &l.shadow {
+            match shadow.get_ref() {
+                ShadowDef::Map => {
+                    return Err(source.error(
+                        shadow.span(),
+                        "shadow = \"map\" is not available yet (shadow maps arrive with step 5); use \"volume\" or \"none\"",
+                    ))
+                }
+                ShadowDef::Volume if *file.output.stencil.get_ref() == 0 => {
+                    return Err(source.error(
+                        shadow.span(),
+                        "volume shadows need a stencil buffer, but [output] has stencil = 0",
+                    ))
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}
+
+fn load_texture(source: &Source, name: &str, def: &Spanned<TextureDef>) -> Result<Texture, SceneFileError> {
+    let d = def.get_ref();
+    let sources =
+        [d.file.is_some(), d.checker.is_some(), d.bricks.is_some(), d.noise.is_some(), d.bricks_height.is_some()];
+    if sources.iter().filter(|&&s| s).count() != 1 {
+        return Err(source.error(
+            def.span(),
+            format!("texture '{name}' needs exactly one of `file`, `checker`, `bricks`, `noise`, `bricks_height`"),
+        ));
+    }
+    let procedural_error = |e: procedural::ProceduralError| source.error(def.span(), format!("texture '{name}': {e}"));
+    let check_size = |size: u32| {
+        if size == 0 || size > softgpu::texture::MAX_TEXTURE_SIZE {
+            Err(source.error(
+                def.span(),
+                format!("texture '{name}': size {size} is out of range 1..={}", softgpu::texture::MAX_TEXTURE_SIZE),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let texture = if let Some(file) = &d.file {
+        let path = source.resolve(file.get_ref());
+        image_io::load_texture(&path, ImageOptions { srgb: d.srgb, mipmaps: d.mipmaps, flip_rows: true })
+            .map_err(|e| source.error(file.span(), e.to_string()))?
+    } else if let Some(c) = d.checker {
+        check_size(c.size)?;
+        procedural::checker(c.size, c.squares, c.colors[0], c.colors[1]).map_err(procedural_error)?
+    } else if let Some(b) = d.bricks {
+        check_size(b.size)?;
+        procedural::bricks(b.size, b.rows, b.columns, b.mortar, b.color, b.mortar_color).map_err(procedural_error)?
+    } else if let Some(b) = d.bricks_height {
+        check_size(b.size)?;
+        procedural::bricks_height(b.size, b.rows, b.columns, b.mortar, b.mortar / 2.0).map_err(procedural_error)?
+    } else if let Some(n) = d.noise {
+        check_size(n.size)?;
+        procedural::noise_height(n.size, n.octaves, n.seed, n.frequency).map_err(procedural_error)?
+    } else {
+        unreachable!("exactly one source was checked")
+    };
+    match &d.normal_map {
+        Some(strength) if !strength.get_ref().is_finite() => {
+            Err(source
+                .error(strength.span(), format!("normal_map strength must be finite, got {}", strength.get_ref())))
+        }
+        Some(strength) => procedural::normal_map_from_height(&texture, *strength.get_ref()).map_err(procedural_error),
+        None => Ok(texture),
+    }
+}
+
+fn load_environment(source: &Source, env: &Spanned<EnvironmentDef>) -> Result<Texture, SceneFileError> {
+    let e = env.get_ref();
+    let count = [e.faces.is_some(), e.cross.is_some(), e.equirect.is_some(), e.dynamic.is_some()];
+    if count.iter().filter(|&&s| s).count() != 1 {
+        return Err(
+            source.error(env.span(), "[environment] needs exactly one of `faces`, `cross`, `equirect`, `dynamic`")
+        );
+    }
+    let options = ImageOptions { srgb: e.srgb, mipmaps: true, flip_rows: false };
+    if !(e.exposure.is_finite() && e.exposure >= 0.0) {
+        return Err(source.error(env.span(), format!("exposure must be finite and non-negative, got {}", e.exposure)));
+    }
+    let texture = if let Some(faces) = &e.faces {
+        if faces.get_ref().len() != 6 {
+            return Err(source.error(
+                faces.span(),
+                format!("`faces` needs six images (+X, -X, +Y, -Y, +Z, -Z), got {}", faces.get_ref().len()),
+            ));
+        }
+        let paths: Vec<_> = faces.get_ref().iter().map(|f| source.resolve(f.get_ref())).collect();
+        let refs: [&std::path::Path; 6] = std::array::from_fn(|i| paths[i].as_path());
+        environment::cube_from_faces(refs, options).map_err(|err| {
+            let span = faces
+                .get_ref()
+                .iter()
+                .zip(&paths)
+                .find(|(_, p)| err.to_string().contains(&p.display().to_string()))
+                .map_or(faces.span(), |(f, _)| f.span());
+            source.error(span, err.to_string())
+        })?
+    } else if let Some(cross) = &e.cross {
+        environment::cube_from_cross(&source.resolve(cross.get_ref()), options)
+            .map_err(|err| source.error(cross.span(), err.to_string()))?
+    } else if let Some(equirect) = &e.equirect {
+        size_ok(source, env.span(), e.face_size, "face_size")?;
+        environment::cube_from_equirect(&source.resolve(equirect.get_ref()), e.face_size, options)
+            .map_err(|err| source.error(equirect.span(), err.to_string()))?
+    } else {
+        let d = e.dynamic.expect("the one source");
+        size_ok(source, env.span(), d.size, "dynamic environment size")?;
+        if !d.position.iter().all(|c| c.is_finite()) {
+            return Err(source.error(env.span(), "the dynamic environment's position must be finite"));
+        }
+        return Texture::new(TextureTarget::Cube, TextureFormat::Rgba8, d.size, d.size, 1)
+            .map_err(|err| source.error(env.span(), err.to_string()));
+    };
+    let float = texture.format() == TextureFormat::Rgba32F;
+    let tone_map = e.tone_map.unwrap_or(float);
+    if e.exposure == 1.0 && !tone_map {
+        return Ok(texture);
+    }
+    display_mapped(&texture, e.exposure, tone_map).map_err(|err| source.error(env.span(), err))
+}
+
+/// The cube with every texel scaled by `exposure` and, with `tone_map`, mapped by c / (1 + c), as
+/// RGBA8 with mipmaps: an HDR environment shown on an 8-bit target.
+fn display_mapped(cube: &Texture, exposure: f32, tone_map: bool) -> Result<Texture, String> {
+    let size = cube.level(0, 0).width;
+    let mut out = Texture::new(TextureTarget::Cube, TextureFormat::Rgba8, size, size, 1).map_err(|e| e.to_string())?;
+    for face in 0..6 {
+        let level = cube.level(face, 0);
+        let texels: Vec<[f32; 4]> = (0..size * size)
+            .map(|i| {
+                let t = level.texel(i % size, i / size, 0);
+                let map = |c: f32| {
+                    let c = (c * exposure).max(0.0);
+                    if tone_map {
+                        c / (1.0 + c)
+                    } else {
+                        c
+                    }
+                };
+                [map(t[0]), map(t[1]), map(t[2]), t[3]]
+            })
+            .collect();
+        out.upload_face(face as u32, 0, &texels).map_err(|e| e.to_string())?;
+    }
+    out.generate_mipmaps(false);
+    Ok(out)
+}
+
+fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> Result<(), SceneFileError> {
+    let texture = |t: &Option<TextureUse>| match t {
+        Some(t) if !resources.texture_index.contains_key(t.name.get_ref()) => Err(source.error(
+            t.name.span(),
+            format!("no texture named '{}' (known: {})", t.name.get_ref(), names(resources.texture_index.keys())),
+        )),
+        _ => Ok(()),
+    };
+    for (name, def) in &file.materials {
+        match def.get_ref() {
+            MaterialDef::Unlit(u) => texture(&u.texture)?,
+            MaterialDef::Lit(l) => {
+                texture(&l.texture)?;
+                if let Some(s) = &l.shininess {
+                    if !(0.0..=128.0).contains(s.get_ref()) {
+                        return Err(source.error(s.span(), format!("shininess must be 0..=128, got {}", s.get_ref())));
+                    }
+                }
+            }
+            MaterialDef::Reflect(r) => {
+                if file.environment.is_none() {
+                    return Err(source.error(
+                        def.span(),
+                        format!("material '{name}' reflects the environment, but the scene has no [environment]"),
+                    ));
+                }
+                if !(0.0..=1.0).contains(r.reflectivity.get_ref()) {
+                    return Err(source.error(
+                        r.reflectivity.span(),
+                        format!("reflectivity must be 0..=1, got {}", r.reflectivity.get_ref()),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn names<'a>(it: impl Iterator<Item = &'a String>) -> String {
+    let v: Vec<&str> = it.map(String::as_str).collect();
+    if v.is_empty() {
+        "none".to_string()
+    } else {
+        v.join(", ")
+    }
+}
+
+fn segments(source: &Source, span: Range<usize>, what: &str, n: u32, min: u32) -> Result<(), SceneFileError> {
+    if n < min || n > MAX_SEGMENTS {
+        return Err(source.error(span, format!("{what} must be {min}..={MAX_SEGMENTS}, got {n}")));
+    }
+    Ok(())
+}
+
+fn positive(source: &Source, span: Range<usize>, what: &str, v: f32) -> Result<(), SceneFileError> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(source.error(span, format!("{what} must be positive and finite, got {v}")));
+    }
+    Ok(())
+}
+
+fn load_object(
+    source: &Source,
+    file: &SceneFile,
+    resources: &mut Resources,
+    index: usize,
+    object: &Spanned<ObjectDef>,
+    casts_volumes: bool,
+) -> Result<ObjectResource, SceneFileError> {
+    let o = object.get_ref();
+    let name = o.name.clone().unwrap_or_else(|| format!("objects[{index}]"));
+    for (v, what) in [(&o.translate, "translate"), (&o.rotate, "rotate"), (&o.spin, "spin")] {
+        if let Some(v) = v {
+            finite(source, v, what)?;
+        }
+    }
+    if let Some(scale) = &o.scale {
+        let axes = match *scale.get_ref() {
+            ScaleDef::Uniform(s) => [s; 3],
+            ScaleDef::Axes(a) => a,
+        };
+        if !axes.iter().all(|s| s.is_finite() && *s != 0.0) {
+            return Err(source.error(
+                scale.span(),
+                format!("scale must be finite and non-zero, got `{}`", source.quote(scale.span())),
+            ));
+        }
+    }
+    if let Some(m) = &o.material {
+        if !file.materials.contains_key(m.get_ref()) {
+            return Err(source.error(
+                m.span(),
+                format!("no material named '{}' (known: {})", m.get_ref(), names(file.materials.keys())),
+            ));
+        }
+    }
+    let material = o.material.as_ref().map_or(PartMaterial::Default, |m| PartMaterial::Named(m.get_ref().clone()));
+    let span = object.span();
+    let procedural = |mesh: TriangleMesh| vec![Part { mesh, material: material.clone() }];
+    let parts = match &o.mesh {
+        MeshDef::Plane(p) => {
+            positive(source, span.clone(), "plane size", p.size[0].min(p.size[1]))?;
+            segments(source, span.clone(), "plane segments", p.segments, 1)?;
+            procedural(mesh_tools::plane(p.size[0], p.size[1], p.segments))
+        }
+        MeshDef::Cube(c) => {
+            positive(source, span.clone(), "cube size", c.size)?;
+            procedural(mesh_tools::cube(c.size))
+        }
+        MeshDef::Sphere(s) => {
+            positive(source, span.clone(), "sphere radius", s.radius)?;
+            segments(source, span.clone(), "sphere slices", s.slices, 3)?;
+            segments(source, span.clone(), "sphere stacks", s.stacks, 2)?;
+            procedural(mesh_tools::uv_sphere(s.radius, s.slices, s.stacks))
+        }
+        MeshDef::Torus(t) => {
+            positive(source, span.clone(), "torus major_radius", t.major_radius)?;
+            positive(source, span.clone(), "torus minor_radius", t.minor_radius)?;
+            segments(source, span.clone(), "torus segments", t.segments, 3)?;
+            segments(source, span.clone(), "torus tube_segments", t.tube_segments, 3)?;
+            procedural(mesh_tools::torus_seamed(t.major_radius, t.minor_radius, t.segments, t.tube_segments, 1.0, 1.0))
+        }
+        MeshDef::Cylinder(c) => {
+            positive(source, span.clone(), "cylinder radius", c.radius)?;
+            positive(source, span.clone(), "cylinder height", c.height)?;
+            segments(source, span.clone(), "cylinder segments", c.segments, 3)?;
+            procedural(mesh_tools::cylinder(c.radius, c.height, c.segments))
+        }
+        MeshDef::Teapot(t) => {
+            positive(source, span.clone(), "teapot size", t.size)?;
+            segments(source, span.clone(), "teapot subdivisions", t.subdivisions, 1)?;
+            procedural(mesh_tools::teapot(t.size, t.subdivisions))
+        }
+        MeshDef::File(f) => load_model(source, resources, f, &o.material)?,
+    };
+    let volume_caster = casts_volumes && o.cast_shadows;
+    let caster = if volume_caster {
+        let mut all = TriangleMesh::default();
+        for p in &parts {
+            let base = all.positions.len() as u32;
+            all.positions.extend(&p.mesh.positions);
+            all.indices.extend(p.mesh.indices.iter().map(|i| i + base));
+        }
+        let (positions, indices) = mesh_tools::weld_positions(&all);
+        if o.open_edges == OpenEdgesDef::Error {
+            let adjacency = mesh_tools::build_adjacency(&positions, &indices)
+                .map_err(|e| source.error(span.clone(), format!("object '{name}': {e}")))?;
+            adjacency.require_closed(&name).map_err(|e| {
+                source.error(
+                    span.clone(),
+                    format!(
+                        "{e}; it casts a volume shadow, which needs a closed mesh \
+                         (set `open_edges = \"silhouette\"` to count open edges as silhouettes, or `cast_shadows = false`)"
+                    ),
+                )
+            })?;
+        }
+        Some((positions, indices))
+    } else {
+        None
+    };
+    Ok(ObjectResource { name, parts, caster })
+}
+
+fn load_model(
+    source: &Source,
+    resources: &mut Resources,
+    file: &Spanned<String>,
+    material: &Option<Spanned<String>>,
+) -> Result<Vec<Part>, SceneFileError> {
+    let path = source.resolve(file.get_ref());
+    let at = |message: String| source.error(file.span(), message);
+    if !path.exists() {
+        return Err(at(format!("model file '{}' not found (tried {})", file.get_ref(), path.display())));
+    }
+    let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let named = material.as_ref().map(|m| PartMaterial::Named(m.get_ref().clone()));
+    match extension.as_str() {
+        "gltf" | "glb" => {
+            let scene = crate::gltf_import::load(&path).map_err(|e| at(e.to_string()))?;
+            let mut image_texture: BTreeMap<usize, usize> = BTreeMap::new();
+            let mut parts = Vec::new();
+            for p in &scene.meshes {
+                let world = p.to_world_triangles();
+                let m = p.material.and_then(|m| scene.materials.get(m));
+                let part_material = match &named {
+                    Some(n) => n.clone(),
+                    None => {
+                        let texture = m.and_then(|m| m.base_color.as_ref()).filter(|r| r.texcoord == 0).and_then(|r| {
+                            let texture = scene.texture(r)?;
+                            let index = *image_texture.entry(r.image).or_insert_with(|| {
+                                resources.textures.push(crate::model::display_referred(texture));
+                                resources.textures.len() - 1
+                            });
+                            Some((index, r.sampler))
+                        });
+                        PartMaterial::Model {
+                            color: m.map_or([1.0; 4], |m| m.base_color_factor),
+                            texture,
+                            double_sided: m.is_some_and(|m| m.double_sided),
+                        }
+                    }
+                };
+                let texcoords = p
+                    .texcoords0
+                    .as_ref()
+                    .map(|t| t.iter().map(|&uv| crate::gltf_import::gl_texcoord(uv)).collect())
+                    .unwrap_or_default();
+                let mesh = TriangleMesh {
+                    positions: world.positions,
+                    normals: world.normals,
+                    texcoords,
+                    tangents: world.tangents,
+                    indices: world.indices,
+                };
+                parts.push(Part { mesh, material: part_material });
+            }
+            Ok(parts)
+        }
+        "obj" => {
+            let obj = crate::obj::load(&path).map_err(|e| at(e.to_string()))?;
+            let mut mesh = TriangleMesh {
+                positions: obj.positions,
+                normals: obj.normals.unwrap_or_default(),
+                texcoords: obj.texcoords.unwrap_or_default(),
+                tangents: None,
+                indices: obj.indices,
+            };
+            if mesh.normals.is_empty() {
+                mesh.normals = crate::model::flat_normals(&mesh.positions, &mesh.indices);
+            }
+            Ok(vec![Part { mesh, material: named.unwrap_or(PartMaterial::Default) }])
+        }
+        other => {
+            Err(at(format!("'{}': unknown model format '.{other}' (expected .gltf, .glb or .obj)", file.get_ref())))
+        }
+    }
+}
+
+fn check_passes(source: &Source, file: &SceneFile, resources: &Resources) -> Result<(), SceneFileError> {
+    let light_names: Vec<String> = file.lights.iter().filter_map(|l| l.get_ref().name.clone()).collect();
+    for pass in &file.passes {
+        let p = pass.get_ref();
+        for o in p.objects.iter().flatten() {
+            if resources.object(o.get_ref()).is_none() {
+                let known = names(resources.objects.iter().map(|o| &o.name));
+                return Err(source.error(o.span(), format!("no object named '{}' (known: {known})", o.get_ref())));
+            }
+        }
+        for l in p.lights.iter().flatten().chain(&p.light) {
+            if !light_names.contains(l.get_ref()) {
+                return Err(source.error(
+                    l.span(),
+                    format!("no light named '{}' (known: {})", l.get_ref(), names(light_names.iter())),
+                ));
+            }
+        }
+        if p.draw == PassGeometry::ShadowVolumes {
+            match &p.light {
+                None => {
+                    return Err(source
+                        .error(pass.span(), format!("pass '{}' draws shadow volumes but names no `light`", p.name)))
+                }
+                Some(_) if !resources.objects.iter().any(|o| o.caster.is_some()) => {
+                    return Err(source.error(
+                        pass.span(),
+                        format!("pass '{}' draws shadow volumes, but no light has shadow = \"volume\"", p.name),
+                    ))
+                }
+                _ => {}
+            }
+        }
+        if p.units.len() > softgpu::MAX_TEXTURE_UNITS {
+            return Err(source.error(
+                pass.span(),
+                format!(
+                    "pass '{}' uses {} texture units; at most {}",
+                    p.name,
+                    p.units.len(),
+                    softgpu::MAX_TEXTURE_UNITS
+                ),
+            ));
+        }
+        for unit in &p.units {
+            let t = unit.texture.get_ref();
+            let known =
+                t == "environment" && resources.environment.is_some() || resources.texture_index.contains_key(t);
+            if !known {
+                let mut all: Vec<String> = resources.texture_index.keys().cloned().collect();
+                if resources.environment.is_some() {
+                    all.push("environment".into());
+                }
+                return Err(
+                    source.error(unit.texture.span(), format!("no texture named '{t}' (known: {})", names(all.iter())))
+                );
+            }
+            if unit.coords > 1 {
+                return Err(source.error(
+                    unit.texture.span(),
+                    format!(
+                        "coords must be 0 (the mesh's texture coordinates) or 1 (its tangents), got {}",
+                        unit.coords
+                    ),
+                ));
+            }
+            match &unit.matrix {
+                Some(TextureMatrixDef::Named(n)) if n != "world_from_eye" => {
+                    return Err(source.error(
+                        unit.texture.span(),
+                        format!("unknown texture matrix '{n}': give 16 numbers or \"world_from_eye\""),
+                    ));
+                }
+                Some(TextureMatrixDef::Matrix(m)) if !m.iter().all(|x| x.is_finite()) => {
+                    return Err(source.error(unit.texture.span(), "the texture matrix must be finite"));
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}

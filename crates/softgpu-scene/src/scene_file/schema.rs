@@ -1,0 +1,733 @@
+//! The TOML scene format as serde types: what a file may say, with every key checked.
+//!
+//! Every table denies unknown keys, so a misspelt or unused parameter is an error with its
+//! position. Values that later checks may reject (file names, references, sizes, transforms) are
+//! kept [`Spanned`] so those errors can point at them too. The format is documented in
+//! `docs/scene-format.md`.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+use softgpu::fog::FogState;
+use softgpu::register_combiners::{CombinerPrecision, RegisterCombinerState};
+use softgpu::{ClearCommand, EnvPrecision, RenderState, SamplerState, TexEnv, TexGen, TextureShader};
+use toml::Spanned;
+
+/// A whole scene file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Scene name (default: the file stem).
+    pub name: Option<String>,
+    /// What the scene shows.
+    #[serde(default)]
+    pub description: String,
+    /// The render target.
+    #[serde(default)]
+    pub output: Output,
+    /// The camera.
+    #[serde(default)]
+    pub camera: Camera,
+    /// Lights, at most 8.
+    #[serde(default)]
+    pub lights: Vec<Spanned<LightDef>>,
+    /// Textures by name.
+    #[serde(default)]
+    pub textures: BTreeMap<String, Spanned<TextureDef>>,
+    /// Materials by name.
+    #[serde(default)]
+    pub materials: BTreeMap<String, Spanned<MaterialDef>>,
+    /// The environment cube map.
+    pub environment: Option<Spanned<EnvironmentDef>>,
+    /// The objects.
+    #[serde(default)]
+    pub objects: Vec<Spanned<ObjectDef>>,
+    /// Explicit passes; when present they replace the passes the materials' techniques make.
+    #[serde(default)]
+    pub passes: Vec<Spanned<PassDef>>,
+}
+
+/// Colour formats of the output.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ColorFormatDef {
+    /// 8-bit unsigned normalized RGBA.
+    Rgba8,
+    /// 32-bit float RGBA (write it as EXR).
+    Rgba32f,
+}
+
+/// Depth formats of the output.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DepthFormatDef {
+    /// 24-bit fixed point.
+    D24,
+    /// 32-bit float.
+    D32f,
+    /// No depth buffer.
+    None,
+}
+
+/// `[output]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Width and height in pixels.
+    pub size: Spanned<[u32; 2]>,
+    /// Colour buffer format.
+    pub color: ColorFormatDef,
+    /// Depth buffer format.
+    pub depth: DepthFormatDef,
+    /// Stencil bits (0..=32; shadow volumes need at least 1).
+    pub stencil: Spanned<u32>,
+    /// The clear colour.
+    pub background: [f32; 4],
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            size: Spanned::new(0..0, [640, 360]),
+            color: ColorFormatDef::Rgba8,
+            depth: DepthFormatDef::D24,
+            stencil: Spanned::new(0..0, 8),
+            background: [0.0, 0.0, 0.0, 1.0],
+        }
+    }
+}
+
+/// `[camera]`: a perspective camera looking from `position` at `target`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Camera {
+    /// Eye position (world).
+    pub position: Spanned<[f32; 3]>,
+    /// Point looked at.
+    pub target: Spanned<[f32; 3]>,
+    /// Up direction.
+    pub up: Spanned<[f32; 3]>,
+    /// Vertical field of view in degrees (0 < fov_y < 180).
+    pub fov_y: Spanned<f32>,
+    /// Near plane distance (> 0).
+    pub near: Spanned<f32>,
+    /// Far plane distance (> near; `inf` puts it at infinity).
+    pub far: Spanned<f32>,
+    /// Animation: degrees per frame the camera orbits the target about `up`.
+    pub orbit: Spanned<f32>,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        let v = |v| Spanned::new(0..0, v);
+        let f = |f| Spanned::new(0..0, f);
+        Camera {
+            position: v([0.0, 1.5, 5.0]),
+            target: v([0.0, 0.0, 0.0]),
+            up: v([0.0, 1.0, 0.0]),
+            fov_y: f(45.0),
+            near: f(0.1),
+            far: f(100.0),
+            orbit: f(0.0),
+        }
+    }
+}
+
+/// Kinds of light.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum LightKind {
+    /// A point light at `position`.
+    Point,
+    /// A spot light at `position` shining along `direction`.
+    Spot,
+    /// A light at infinity shining along `direction`.
+    Directional,
+}
+
+/// Shadow techniques of a light.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShadowDef {
+    /// No shadows.
+    #[default]
+    None,
+    /// Stencil shadow volumes (z-fail, infinite extrusion) of every object with `cast_shadows`.
+    Volume,
+    /// Shadow maps (step 5, not yet available).
+    Map,
+}
+
+/// `[[lights]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightDef {
+    /// A name for passes to refer to.
+    pub name: Option<String>,
+    /// The kind.
+    #[serde(rename = "type")]
+    pub kind: LightKind,
+    /// Position (point and spot lights).
+    pub position: Option<Spanned<[f32; 3]>>,
+    /// Direction the light travels (directional and spot lights).
+    pub direction: Option<Spanned<[f32; 3]>>,
+    /// Diffuse and specular colour.
+    #[serde(default = "white3")]
+    pub color: [f32; 3],
+    /// Multiplies `color`.
+    #[serde(default = "one")]
+    pub intensity: f32,
+    /// The light's ambient colour.
+    #[serde(default)]
+    pub ambient: [f32; 3],
+    /// Constant, linear and quadratic attenuation (point and spot lights).
+    pub attenuation: Option<Spanned<[f32; 3]>>,
+    /// Spot cone half-angle in degrees, 0..=90 (spot lights).
+    pub spot_cutoff: Option<Spanned<f32>>,
+    /// Spot exponent, 0..=128 (spot lights).
+    pub spot_exponent: Option<Spanned<f32>>,
+    /// The shadow technique.
+    pub shadow: Option<Spanned<ShadowDef>>,
+}
+
+fn white3() -> [f32; 3] {
+    [1.0; 3]
+}
+fn white4() -> [f32; 4] {
+    [1.0; 4]
+}
+fn one() -> f32 {
+    1.0
+}
+fn yes() -> bool {
+    true
+}
+
+/// `[textures.NAME]`: exactly one source (`file`, `checker`, `bricks`, `noise`, `bricks_height`)
+/// plus how to store it.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureDef {
+    /// An image file (PNG, JPEG, HDR, EXR), relative to the scene file.
+    pub file: Option<Spanned<String>>,
+    /// A checkerboard.
+    pub checker: Option<Checker>,
+    /// A brick wall.
+    pub bricks: Option<Bricks>,
+    /// A fractal noise height field.
+    pub noise: Option<Noise>,
+    /// A brick height field (1 on bricks, 0 in mortar).
+    pub bricks_height: Option<Bricks>,
+    /// Turn the (height field) source into a tangent-space normal map of this strength.
+    pub normal_map: Option<Spanned<f32>>,
+    /// The file's colours are sRGB-encoded (decoded before filtering).
+    #[serde(default)]
+    pub srgb: bool,
+    /// Build the mipmap chain.
+    #[serde(default = "yes")]
+    pub mipmaps: bool,
+}
+
+/// `checker = { ... }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Checker {
+    /// Side in texels.
+    pub size: u32,
+    /// Squares per side.
+    pub squares: u32,
+    /// The two colours.
+    #[serde(default = "checker_colors")]
+    pub colors: [[f32; 4]; 2],
+}
+
+fn checker_colors() -> [[f32; 4]; 2] {
+    [[0.9, 0.9, 0.9, 1.0], [0.2, 0.2, 0.2, 1.0]]
+}
+
+/// `bricks = { ... }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bricks {
+    /// Side in texels.
+    pub size: u32,
+    /// Brick rows.
+    #[serde(default = "eight")]
+    pub rows: u32,
+    /// Bricks per row.
+    #[serde(default = "four")]
+    pub columns: u32,
+    /// Mortar width as a fraction of a brick's height.
+    #[serde(default = "mortar")]
+    pub mortar: f32,
+    /// Brick colour.
+    #[serde(default = "brick_color")]
+    pub color: [f32; 4],
+    /// Mortar colour.
+    #[serde(default = "mortar_color")]
+    pub mortar_color: [f32; 4],
+}
+
+fn eight() -> u32 {
+    8
+}
+fn four() -> u32 {
+    4
+}
+fn mortar() -> f32 {
+    0.1
+}
+fn brick_color() -> [f32; 4] {
+    [0.62, 0.25, 0.16, 1.0]
+}
+fn mortar_color() -> [f32; 4] {
+    [0.78, 0.76, 0.7, 1.0]
+}
+
+/// `noise = { ... }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Noise {
+    /// Side in texels.
+    pub size: u32,
+    /// Octaves summed.
+    #[serde(default = "four")]
+    pub octaves: u32,
+    /// Seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// Base frequency in cycles per texture.
+    #[serde(default = "four_f")]
+    pub frequency: f32,
+}
+
+fn four_f() -> f32 {
+    4.0
+}
+
+/// `[environment]`: exactly one source.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentDef {
+    /// Six face images in GL order +X, −X, +Y, −Y, +Z, −Z.
+    pub faces: Option<Spanned<Vec<Spanned<String>>>>,
+    /// One image holding the six faces as a horizontal (4×3) or vertical (3×4) cross.
+    pub cross: Option<Spanned<String>>,
+    /// An equirectangular (latitude–longitude) image, typically HDR.
+    pub equirect: Option<Spanned<String>>,
+    /// Rendered in the scene: the objects seen from `position` into a cube of `size`².
+    pub dynamic: Option<DynamicEnvironment>,
+    /// Face size of the cube made from `equirect`.
+    #[serde(default = "face_size")]
+    pub face_size: u32,
+    /// Draw the environment behind the objects.
+    #[serde(default = "yes")]
+    pub background: bool,
+    /// The images' colours are sRGB-encoded.
+    #[serde(default)]
+    pub srgb: bool,
+    /// Scale of the environment's colours (HDR images: before tone mapping).
+    #[serde(default = "one")]
+    pub exposure: f32,
+    /// Tone map float images with Reinhard's c / (1 + c) (default true for float images).
+    pub tone_map: Option<bool>,
+}
+
+fn face_size() -> u32 {
+    256
+}
+
+/// `dynamic = { ... }`.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicEnvironment {
+    /// The cube's centre (world).
+    pub position: [f32; 3],
+    /// Face size in pixels.
+    #[serde(default = "dynamic_size")]
+    pub size: u32,
+}
+
+fn dynamic_size() -> u32 {
+    128
+}
+
+/// A texture as a material uses it.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureUse {
+    /// The texture's name.
+    pub name: Spanned<String>,
+    /// How it is sampled (default: trilinear, repeat).
+    pub sampler: Option<SamplerState>,
+}
+
+/// `[materials.NAME]`: exactly one technique key with its parameters.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum MaterialDef {
+    /// The interpolated colour, optionally MODULATEd by a texture; no lighting.
+    Unlit(Unlit),
+    /// GL per-vertex lighting (2.14.1) with the scene's lights, optionally textured.
+    Lit(Lit),
+    /// A lit base blended with the environment cube map read along the reflection vector
+    /// (REFLECTION_MAP texture generation).
+    Reflect(Reflect),
+}
+
+/// `unlit = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Unlit {
+    /// The colour.
+    #[serde(default = "white4")]
+    pub color: [f32; 4],
+    /// A texture, MODULATEd.
+    pub texture: Option<TextureUse>,
+}
+
+/// `lit = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lit {
+    /// GL_AMBIENT.
+    #[serde(default = "gl_ambient")]
+    pub ambient: [f32; 4],
+    /// GL_DIFFUSE.
+    #[serde(default = "gl_diffuse")]
+    pub diffuse: [f32; 4],
+    /// GL_SPECULAR.
+    #[serde(default = "gl_specular")]
+    pub specular: [f32; 4],
+    /// GL_EMISSION.
+    #[serde(default = "gl_specular")]
+    pub emission: [f32; 4],
+    /// GL_SHININESS, 0..=128.
+    pub shininess: Option<Spanned<f32>>,
+    /// A texture, MODULATEd; the specular term is added after it (separate specular colour).
+    pub texture: Option<TextureUse>,
+    /// Light back faces with the negated normal (two-sided lighting; no culling).
+    #[serde(default)]
+    pub two_sided: bool,
+}
+
+fn gl_ambient() -> [f32; 4] {
+    [0.2, 0.2, 0.2, 1.0]
+}
+fn gl_diffuse() -> [f32; 4] {
+    [0.8, 0.8, 0.8, 1.0]
+}
+fn gl_specular() -> [f32; 4] {
+    [0.0, 0.0, 0.0, 1.0]
+}
+
+/// `reflect = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reflect {
+    /// The lit base colour (diffuse).
+    #[serde(default = "gl_diffuse")]
+    pub base: [f32; 4],
+    /// Fraction of the environment in the result, 0..=1.
+    #[serde(default = "one_spanned")]
+    pub reflectivity: Spanned<f32>,
+}
+
+fn one_spanned() -> Spanned<f32> {
+    Spanned::new(0..0, 1.0)
+}
+
+/// How open edges of a shadow-casting mesh are treated.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum OpenEdgesDef {
+    /// A caster must be closed.
+    #[default]
+    Error,
+    /// Open edges always count as silhouette edges (the fallback for open meshes).
+    Silhouette,
+}
+
+/// `[[objects]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectDef {
+    /// Name (passes and errors refer to it).
+    pub name: Option<String>,
+    /// The geometry: one key naming a procedural mesh or a model file.
+    pub mesh: MeshDef,
+    /// The material's name (default: a white `lit` material, or a model's own base colour).
+    pub material: Option<Spanned<String>>,
+    /// Translation.
+    pub translate: Option<Spanned<[f32; 3]>>,
+    /// Rotation in degrees about x, then y, then z.
+    pub rotate: Option<Spanned<[f32; 3]>>,
+    /// Scale: one number or three.
+    pub scale: Option<Spanned<ScaleDef>>,
+    /// Animation: degrees per frame added to `rotate`.
+    pub spin: Option<Spanned<[f32; 3]>>,
+    /// Casts stencil shadow volumes for lights with `shadow = "volume"`.
+    #[serde(default = "yes")]
+    pub cast_shadows: bool,
+    /// Open edges of a shadow-casting mesh.
+    #[serde(default)]
+    pub open_edges: OpenEdgesDef,
+}
+
+/// A uniform or per-axis scale.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum ScaleDef {
+    /// The same on every axis.
+    Uniform(f32),
+    /// Per axis.
+    Axes([f32; 3]),
+}
+
+/// `mesh = { KIND = { ... } }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum MeshDef {
+    /// A plane at y = 0 facing +y.
+    Plane(PlaneMesh),
+    /// A cube centred on the origin.
+    Cube(CubeMesh),
+    /// A UV sphere.
+    Sphere(SphereMesh),
+    /// A torus about the y axis.
+    Torus(TorusMesh),
+    /// A capped cylinder along y.
+    Cylinder(CylinderMesh),
+    /// The Utah teapot.
+    Teapot(TeapotMesh),
+    /// A model file: glTF 2.0 (.gltf, .glb) or Wavefront OBJ, relative to the scene file.
+    File(Spanned<String>),
+}
+
+/// `plane = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneMesh {
+    /// Width (x) and depth (z).
+    #[serde(default = "plane_size")]
+    pub size: [f32; 2],
+    /// Grid cells per side.
+    #[serde(default = "ten")]
+    pub segments: u32,
+}
+
+fn plane_size() -> [f32; 2] {
+    [10.0, 10.0]
+}
+fn ten() -> u32 {
+    10
+}
+
+/// `cube = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CubeMesh {
+    /// Edge length.
+    #[serde(default = "one")]
+    pub size: f32,
+}
+
+/// `sphere = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereMesh {
+    /// Radius.
+    #[serde(default = "one")]
+    pub radius: f32,
+    /// Slices around y.
+    #[serde(default = "forty_eight")]
+    pub slices: u32,
+    /// Stacks from pole to pole.
+    #[serde(default = "twenty_four")]
+    pub stacks: u32,
+}
+
+fn forty_eight() -> u32 {
+    48
+}
+fn twenty_four() -> u32 {
+    24
+}
+
+/// `torus = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorusMesh {
+    /// Distance from the centre to the tube's centre.
+    #[serde(default = "one")]
+    pub major_radius: f32,
+    /// Tube radius.
+    #[serde(default = "third")]
+    pub minor_radius: f32,
+    /// Segments around the ring.
+    #[serde(default = "forty_eight")]
+    pub segments: u32,
+    /// Segments around the tube.
+    #[serde(default = "twenty_four")]
+    pub tube_segments: u32,
+}
+
+fn third() -> f32 {
+    0.35
+}
+
+/// `cylinder = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderMesh {
+    /// Radius.
+    #[serde(default = "half")]
+    pub radius: f32,
+    /// Height along y (centred on the origin).
+    #[serde(default = "one")]
+    pub height: f32,
+    /// Segments around y.
+    #[serde(default = "forty_eight")]
+    pub segments: u32,
+}
+
+fn half() -> f32 {
+    0.5
+}
+
+/// `teapot = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TeapotMesh {
+    /// Overall size.
+    #[serde(default = "one")]
+    pub size: f32,
+    /// Subdivisions of each Bézier patch per side.
+    #[serde(default = "ten")]
+    pub subdivisions: u32,
+}
+
+/// What a pass draws.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PassGeometry {
+    /// The objects.
+    #[default]
+    Objects,
+    /// The shadow volumes of the objects for the pass's `light`.
+    ShadowVolumes,
+    /// A full-screen quad (texcoords 0..1; with the environment, its view directions).
+    FullScreen,
+}
+
+/// `[[passes]]`: one pass of an explicit multipass effect, with its full pipeline state.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PassDef {
+    /// Name (statistics report it).
+    pub name: String,
+    /// A clear at the start of the pass (every field of `ClearCommand`).
+    pub clear: Option<ClearCommand>,
+    /// What is drawn.
+    #[serde(default)]
+    pub draw: PassGeometry,
+    /// The objects drawn (default: all).
+    pub objects: Option<Vec<Spanned<String>>>,
+    /// The lights enabled, by name (default: all); `[]` turns lighting off.
+    pub lights: Option<Vec<Spanned<String>>>,
+    /// Include ambient and emitted light (turn off for additive per-light passes).
+    #[serde(default = "yes")]
+    pub ambient: bool,
+    /// The vertex colour when lighting is off (default: the material's colour).
+    pub color: Option<[f32; 4]>,
+    /// The light whose shadow volumes `draw = "shadow_volumes"` draws.
+    pub light: Option<Spanned<String>>,
+    /// The pipeline state (every field of `RenderState`; GL's initial values where omitted).
+    #[serde(default)]
+    pub state: RenderState,
+    /// Texture units 0.. in order.
+    #[serde(default)]
+    pub units: Vec<UnitDef>,
+    /// Combiner arithmetic.
+    #[serde(default)]
+    pub precision: EnvPrecision,
+    /// COLOR_SUM: add the secondary colour after texturing.
+    #[serde(default)]
+    pub color_sum: bool,
+    /// Fog.
+    pub fog: Option<FogState>,
+    /// NV_register_combiners in place of the texture environments.
+    pub register_combiners: Option<RegisterCombinerState>,
+    /// Register combiner arithmetic.
+    #[serde(default)]
+    pub combiner_precision: CombinerPrecisionDef,
+}
+
+/// Register combiner arithmetic in a file.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CombinerPrecisionDef {
+    /// f32.
+    #[default]
+    Float,
+    /// 9-bit signed fixed point, as 2001 hardware.
+    Fixed9,
+}
+
+impl From<CombinerPrecisionDef> for CombinerPrecision {
+    fn from(p: CombinerPrecisionDef) -> Self {
+        match p {
+            CombinerPrecisionDef::Float => CombinerPrecision::Float,
+            CombinerPrecisionDef::Fixed9 => CombinerPrecision::Fixed9,
+        }
+    }
+}
+
+/// Where a unit's texture coordinates come from.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TexGenDef {
+    /// s.
+    pub s: Option<TexGen>,
+    /// t.
+    pub t: Option<TexGen>,
+    /// r.
+    pub r: Option<TexGen>,
+    /// q.
+    pub q: Option<TexGen>,
+}
+
+/// The texture matrix of a unit.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum TextureMatrixDef {
+    /// A named matrix: "world_from_eye" (undo the view rotation, for world-space cube maps).
+    Named(String),
+    /// Sixteen numbers, column-major.
+    Matrix([f32; 16]),
+}
+
+/// `[[passes.units]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UnitDef {
+    /// A texture name, or "environment" for the environment cube map.
+    pub texture: Spanned<String>,
+    /// Sampling state.
+    #[serde(default)]
+    pub sampler: SamplerState,
+    /// The texture environment.
+    #[serde(default)]
+    pub env: TexEnv,
+    /// The coordinate source (dependent texturing).
+    #[serde(default)]
+    pub shader: TextureShader,
+    /// Texture coordinate generation per coordinate.
+    #[serde(default)]
+    pub texgen: TexGenDef,
+    /// The texture matrix.
+    pub matrix: Option<TextureMatrixDef>,
+    /// The mesh's texture coordinate set read when not generated (0: the mesh's UVs, 1: tangents).
+    #[serde(default)]
+    pub coords: u32,
+}
