@@ -227,9 +227,6 @@ fn output_format(output: &Path) -> Result<OutputFormat, UserError> {
 
 fn render_to_file(scene: &Scene, renderer: &Renderer, output: &Path) -> Result<FrameStats, UserError> {
     let format = output_format(output)?;
-    if let Some(parent) = output.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|e| UserError(format!("{}: cannot create: {e}", parent.display())))?;
-    }
     let (target, stats) = scene.render(renderer)?;
     let no_color = || UserError(format!("scene '{}' has no colour buffer to write", scene.name));
     let written = match format {
@@ -278,7 +275,10 @@ fn render_animation(
         return Err(UserError(format!("--frames must be 1..={MAX_FRAMES} (got {frames})")));
     }
     output_format(output)?;
-    frame_path(output, 0)?;
+    let first = frame_path(output, 0)?;
+    if let Some(parent) = first.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| UserError(format!("{}: cannot create: {e}", parent.display())))?;
+    }
     let progress = indicatif::ProgressBar::new(frames as u64);
     progress.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, {eta} left")
