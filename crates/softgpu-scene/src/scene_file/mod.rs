@@ -66,6 +66,17 @@ impl Source {
         SceneFileError { path: self.path.clone(), line, column, message }
     }
 
+    /// `span` widened to the whole word it starts when it covers at most one character (the
+    /// parser points at the first character of an unexpected token).
+    pub fn token(&self, span: Range<usize>) -> Range<usize> {
+        let Some(rest) = self.text.get(span.start..).filter(|_| span.len() <= 1) else {
+            return span;
+        };
+        let word = |c: char| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | '+');
+        let len = rest.char_indices().find(|&(_, c)| !word(c)).map_or(rest.len(), |(i, _)| i);
+        span.start..span.start + len.max(span.len())
+    }
+
     /// The text of `span`, for quoting a bad value.
     pub fn quote(&self, span: Range<usize>) -> &str {
         self.text.get(span).unwrap_or("").trim()
@@ -110,18 +121,14 @@ impl SceneDocument {
         let source = Source { path: path.to_path_buf(), text: text.to_string() };
         let file: schema::SceneFile = toml::from_str(text).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
-            let message = e.message().trim_end().to_string();
-            let quoted = source.quote(span.clone());
+            let message = e.message().trim_end().lines().map(str::trim).collect::<Vec<_>>().join(": ");
+            let quoted = source.quote(source.token(span.clone()));
             let message = if !quoted.is_empty() && quoted.len() <= 80 && !message.contains(quoted) {
                 format!("{message} (at `{quoted}`)")
             } else {
                 message
             };
-            let mut err = source.error(span.clone(), message);
-            if err.line == 0 && span.start == 0 && span.end == 0 {
-                err = source.error(0..1, err.message);
-            }
-            err
+            source.error(span, message)
         })?;
         let resources = Resources::load(&source, &file)?;
         Ok(SceneDocument { source, file, resources })
