@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use softgpu::{FrameStats, PassStats, Renderer};
-use softgpu_scene::builtin::{builtin, BUILTINS};
+use softgpu_scene::builtin::{builtin, builtins};
 use softgpu_scene::image::write_png_rgba8;
 use softgpu_scene::image_io::write_exr_rgba32f;
 use softgpu_scene::scene_file::{SceneDocument, MAX_FRAMES};
@@ -108,7 +108,7 @@ fn run(cli: Cli) -> Result<(), UserError> {
             Ok(())
         }
         Commands::List => {
-            for b in BUILTINS {
+            for b in builtins() {
                 println!("{}\t{}", b.name, b.description);
             }
             Ok(())
@@ -178,7 +178,7 @@ impl SceneSource {
     fn open(name: &str) -> Result<Self, UserError> {
         if let Some(builtin_name) = name.strip_prefix("builtin:") {
             if builtin(builtin_name, Some((1, 1))).is_none() {
-                let names: Vec<&str> = BUILTINS.iter().map(|b| b.name).collect();
+                let names: Vec<&str> = builtins().iter().map(|b| b.name).collect();
                 return Err(UserError(format!("unknown built-in scene '{builtin_name}'; known: {}", names.join(", "))));
             }
             return Ok(SceneSource::Builtin(builtin_name.to_string()));
@@ -297,7 +297,7 @@ fn gallery(out: &Path, size: Option<(u32, u32)>, threads: Option<usize>) -> Resu
     std::fs::create_dir_all(out).map_err(|e| UserError(format!("{}: cannot create: {e}", out.display())))?;
     let renderer = renderer(threads)?;
     let mut rows = String::new();
-    for b in BUILTINS {
+    for b in builtins() {
         let scene = builtin(b.name, size).expect("listed built-ins exist");
         let stats = render_to_file(&scene, &renderer, &out.join(format!("{}.png", b.name)))?;
         let total = stats.total();

@@ -22,8 +22,17 @@ pub struct BuiltinInfo {
     pub size: (u32, u32),
 }
 
-/// Every built-in scene.
-pub const BUILTINS: &[BuiltinInfo] = &[
+/// Every built-in scene, in gallery order: the step 1–2 scenes, then each family's.
+pub fn builtins() -> Vec<BuiltinInfo> {
+    let mut all = CORE.to_vec();
+    for (infos, _) in crate::builtins::FAMILIES {
+        all.extend_from_slice(infos);
+    }
+    all
+}
+
+/// The step 1–2 scenes.
+const CORE: &[BuiltinInfo] = &[
     BuiltinInfo {
         name: "raster-smoke",
         description: "Clipping, depth, stencil and blending on simple geometry: a flat-shaded checker \
@@ -98,7 +107,13 @@ pub const BUILTINS: &[BuiltinInfo] = &[
 
 /// Builds the built-in scene `name` at `size` (its default size when `None`).
 pub fn builtin(name: &str, size: Option<(u32, u32)>) -> Option<Scene> {
-    let info = BUILTINS.iter().find(|b| b.name == name)?;
+    for (infos, build) in crate::builtins::FAMILIES {
+        if let Some(info) = infos.iter().find(|b| b.name == name) {
+            let (w, h) = size.unwrap_or(info.size);
+            return build(name, w, h);
+        }
+    }
+    let info = CORE.iter().find(|b| b.name == name)?;
     let (w, h) = size.unwrap_or(info.size);
     let grid = |prefixes: &[&str], columns: u32, cases: Vec<softgpu_cases::Case>| {
         let selected: Vec<_> = cases.into_iter().filter(|c| prefixes.iter().any(|p| c.name.starts_with(p))).collect();

@@ -2,6 +2,7 @@
 //! scenes, procedural meshes and PNG output live here; the pipeline knows none of them.
 
 pub mod builtin;
+pub mod builtins;
 mod case_grid;
 mod combiners;
 pub mod environment;

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use softgpu::Renderer;
-use softgpu_scene::builtin::{builtin, BUILTINS};
+use softgpu_scene::builtin::{builtin, builtins};
 use softgpu_scene::image::{read_png_rgba8, write_png_rgba8};
 use softgpu_scene::scene_file::SceneDocument;
 use softgpu_scene::Scene;
@@ -45,7 +45,7 @@ fn check_golden(name: &str, scene: &Scene, renderer: &Renderer) -> Option<String
 #[test]
 fn builtin_scenes_match_their_golden_images() {
     let renderer = Renderer::new(2).unwrap();
-    let failures: Vec<String> = BUILTINS
+    let failures: Vec<String> = builtins()
         .iter()
         .filter_map(|info| check_golden(info.name, &builtin(info.name, None).unwrap(), &renderer))
         .collect();

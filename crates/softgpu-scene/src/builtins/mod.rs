@@ -1,0 +1,19 @@
+//! Built-in scene families beyond the step 1-2 mechanism scenes; each family lists its scenes
+//! and builds them by name.
+
+pub mod bump;
+pub mod bump_variants;
+pub mod environment;
+
+use crate::builtin::BuiltinInfo;
+use crate::Scene;
+
+/// A family: its scenes and the function that builds them.
+pub(crate) type Family = (&'static [BuiltinInfo], fn(&str, u32, u32) -> Option<Scene>);
+
+/// Every family, in gallery order.
+pub(crate) const FAMILIES: &[Family] = &[
+    (bump::INFOS, bump::scene),
+    (bump_variants::INFOS, bump_variants::scene),
+    (environment::INFOS, environment::scene),
+];

@@ -1,0 +1,1 @@
+//! Filtering bump maps: averaged normals, a variance-preserving (Toksvig) method, and a supersampled ground truth.

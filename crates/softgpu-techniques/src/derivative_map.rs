@@ -1,0 +1,1 @@
+//! Derivative (HILO) bump maps with the height scale factor.

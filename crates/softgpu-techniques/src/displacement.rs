@@ -1,0 +1,1 @@
+//! True displacement P' = P + h N against bump mapping of the same height field, and bump distortion under scale and stretched parametrization.
