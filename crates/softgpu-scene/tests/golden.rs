@@ -1,6 +1,6 @@
 //! Golden images of the built-in scenes at their own sizes (raster-smoke 320x180; the mechanism
 //! grids at the size that keeps their labels readable) and of the example scene files
-//! (examples/scenes, 320x180). `SOFTGPU_BLESS=1` rewrites them; on a mismatch the actual image and
+//! (examples/scenes, 320x180). `SOFTGPU_BLESS=1` rewrites them (`SOFTGPU_BLESS=a,b` only those); on a mismatch the actual image and
 //! a diff image are written to target/golden/.
 
 use std::path::PathBuf;
@@ -16,7 +16,8 @@ fn check_golden(name: &str, scene: &Scene, renderer: &Renderer) -> Option<String
     let golden_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     let out_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/golden");
     std::fs::create_dir_all(&out_dir).unwrap();
-    let bless = std::env::var("SOFTGPU_BLESS").is_ok_and(|v| v == "1");
+    // SOFTGPU_BLESS=1 blesses every image; SOFTGPU_BLESS=name,name only those.
+    let bless = std::env::var("SOFTGPU_BLESS").is_ok_and(|v| v == "1" || v.split(',').any(|n| n == name));
     let (w, h) = (scene.framebuffer.width, scene.framebuffer.height);
     let (target, _) = scene.render(renderer).unwrap();
     let actual = target.read_rgba8_top_down().unwrap();
