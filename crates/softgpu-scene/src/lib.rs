@@ -19,4 +19,4 @@ mod scene;
 pub mod scene_file;
 pub mod shadow_volume;
 
-pub use scene::{Mesh, OffscreenPass, Scene, SceneError, SceneTextureUnit, SceneTexturing, Step};
+pub use scene::{Mesh, OffscreenPass, Scene, SceneError, SceneTextureUnit, SceneTexturing, Shared, Step};

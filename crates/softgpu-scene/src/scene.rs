@@ -5,6 +5,9 @@ use softgpu::{
     FramebufferDescriptor, RegisterCombiners, RenderError, RenderState, Renderer, SamplerState, TargetError, TexEnv,
     Texture, TextureShader, TextureStages, TextureUnit, Topology, VertexAttributes,
 };
+use std::sync::Arc;
+
+use softgpu::{FragmentProgram, VertexProgram};
 use thiserror::Error;
 
 /// Errors rendering a scene.
@@ -94,9 +97,48 @@ pub enum Step {
         /// Texturing; `None` draws the interpolated colour.
         texturing: Option<SceneTexturing>,
     },
+    /// Draws mesh `mesh` with Rust programs (a [`FixedFunction`] is a vertex program too).
+    ProgramDraw {
+        /// Index into [`Scene::meshes`].
+        mesh: usize,
+        /// The vertex stage.
+        vertex: Shared<dyn VertexProgram + Send>,
+        /// The fragment stage.
+        fragment: Shared<dyn FragmentProgram + Send>,
+        /// Raster and fragment state.
+        state: RenderState,
+    },
     /// Renders `steps` into a framebuffer of its own and makes the result texture `texture`'s face
     /// `face` (render to texture: dynamic environments, shadow maps). Later steps sample it.
     Offscreen(OffscreenPass),
+}
+
+/// A program shared by the steps that use it; equal when it is the same program.
+pub struct Shared<T: ?Sized>(pub Arc<T>);
+
+impl<T: ?Sized> Clone for Shared<T> {
+    fn clone(&self) -> Self {
+        Shared(Arc::clone(&self.0))
+    }
+}
+
+impl<T: ?Sized> Shared<T> {
+    /// Wraps a program.
+    pub fn new(program: Arc<T>) -> Self {
+        Shared(program)
+    }
+}
+
+impl<T: ?Sized> PartialEq for Shared<T> {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl<T: ?Sized> std::fmt::Debug for Shared<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("<program>")
+    }
 }
 
 /// Steps rendered into their own target, whose colour (or depth) buffer becomes a texture image.
@@ -151,6 +193,17 @@ impl Scene {
             .zip(stages)
             .filter_map(|(step, stage)| match step {
                 Step::Offscreen(_) => None,
+                Step::ProgramDraw { mesh, vertex, fragment, state } => {
+                    let mesh = &self.meshes[*mesh];
+                    Some(Command::Draw(Draw {
+                        state: *state,
+                        vertex_program: &*vertex.0,
+                        fragment: FragmentStage::Program(&*fragment.0),
+                        attributes: &mesh.attributes,
+                        topology: mesh.topology,
+                        indices: mesh.indices.as_deref(),
+                    }))
+                }
                 Step::Pass(name) => Some(Command::Pass(name)),
                 Step::Clear(clear) => Some(Command::Clear(*clear)),
                 Step::Draw { mesh, program, state, .. } => {
