@@ -119,14 +119,17 @@ fn run(cli: Cli) -> Result<(), UserError> {
             println!("name: {}", scene.name);
             println!("size: {}x{}", scene.framebuffer.width, scene.framebuffer.height);
             println!("description: {}", scene.description);
-            let passes: Vec<&str> = scene
-                .steps
-                .iter()
-                .filter_map(|s| match s {
-                    softgpu_scene::Step::Pass(n) => Some(n.as_str()),
-                    _ => None,
-                })
-                .collect();
+            let mut passes: Vec<String> = Vec::new();
+            for step in &scene.steps {
+                match step {
+                    softgpu_scene::Step::Pass(n) => passes.push(n.clone()),
+                    softgpu_scene::Step::Offscreen(o) => passes.extend(o.steps.iter().filter_map(|s| match s {
+                        softgpu_scene::Step::Pass(n) => Some(format!("{n} (offscreen)")),
+                        _ => None,
+                    })),
+                    _ => {}
+                }
+            }
             println!("passes: {}", passes.join(", "));
             Ok(())
         }
@@ -284,8 +287,16 @@ fn render_animation(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, {eta} left")
             .expect("a valid template"),
     );
+    // Built-ins and models do not move: build them once.
+    let still = match source {
+        SceneSource::File(_) => None,
+        _ => Some(source.frame(size, 0)?),
+    };
     for frame in 0..frames {
-        let scene = source.frame(size, frame)?;
+        let scene = match &still {
+            Some(scene) => std::borrow::Cow::Borrowed(scene),
+            None => std::borrow::Cow::Owned(source.frame(size, frame)?),
+        };
         render_to_file(&scene, renderer, &frame_path(output, frame)?)?;
         progress.inc(1);
     }
