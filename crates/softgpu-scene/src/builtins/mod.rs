@@ -1,6 +1,7 @@
 //! Built-in scene families beyond the step 1-2 mechanism scenes; each family lists its scenes
 //! and builds them by name.
 
+pub mod bench;
 pub mod bump;
 pub mod bump_variants;
 pub mod environment;
