@@ -17,4 +17,5 @@ pub(crate) const FAMILIES: &[Family] = &[
     (bump::INFOS, bump::scene),
     (bump_variants::INFOS, bump_variants::scene),
     (environment::INFOS, environment::scene),
+    (bench::INFOS, bench::scene),
 ];
