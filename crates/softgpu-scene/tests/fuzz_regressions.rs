@@ -66,3 +66,58 @@ fn gltf_import_seed_corpus() {
         gltf_import(&std::fs::read(&file).expect("seed"));
     }
 }
+
+/// The error of parsing `text` as a scene file (it must not parse).
+fn scene_error(text: &str) -> String {
+    match SceneDocument::parse(text, Path::new("/nonexistent/fuzz/scene.toml")) {
+        Ok(_) => panic!("expected an error for:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Found by probing the fuzz targets: sizes within the per-side limits that would still have
+/// allocated gigabytes or built hundreds of millions of triangles are errors now, each naming
+/// the value and the limit, before anything is allocated.
+#[test]
+fn absurd_procedural_sizes_are_errors_before_allocation() {
+    for (text, expected) in [
+        ("[textures.t]\nchecker = { size = 16384, squares = 2 }\n", "size 16384 is out of range 1..=4096"),
+        ("[textures.t]\nnoise = { size = 16384 }\n", "size 16384 is out of range 1..=4096"),
+        (
+            "[environment]\ndynamic = { position = [0.0, 0.0, 0.0], size = 16384 }\n",
+            "dynamic environment size 16384 is out of range 1..=1024",
+        ),
+        (
+            "[environment]\ndynamic = { position = [0.0, 0.0, 0.0], size = 2048 }\n",
+            "dynamic environment size 2048 is out of range 1..=1024",
+        ),
+        ("[[objects]]\nmesh.teapot = { subdivisions = 2048 }\n", "268435456 triangles"),
+        ("[[objects]]\nmesh.plane = { segments = 2048 }\n", "8388608 triangles"),
+        ("[[objects]]\nmesh.sphere = { slices = 2048, stacks = 2048 }\n", "8388608 triangles"),
+    ] {
+        let message = scene_error(text);
+        assert!(message.contains(expected), "{text}: {message}");
+        assert!(message.starts_with("/nonexistent/fuzz/scene.toml:1:1: "), "{message}");
+    }
+}
+
+/// Found by probing the glTF target: a percent sign followed by a multi-byte character in a URI
+/// panicked by slicing the string inside the character; now the URI is decoded byte-wise and the
+/// missing file is an error naming it.
+#[test]
+fn percent_before_a_multibyte_character_in_a_uri_is_not_a_panic() {
+    for text in [
+        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"%aé","byteLength":1}]}"#,
+        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"data:,%aé","byteLength":1}]}"#,
+        r#"{"asset":{"version":"2.0"},"images":[{"uri":"%é%"}]}"#,
+    ] {
+        gltf_import(text.as_bytes());
+    }
+    let err = gltf_import::load_from_bytes(
+        Path::new("/nonexistent/fuzz/model.gltf"),
+        r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"%aé","byteLength":1}]}"#.as_bytes(),
+    )
+    .err()
+    .expect("the buffer does not exist");
+    assert!(err.to_string().contains("%aé"), "{err}");
+}

@@ -16,6 +16,16 @@ use crate::procedural;
 /// The most segments a procedural mesh may ask for per direction.
 pub const MAX_SEGMENTS: u32 = 2048;
 
+/// The most triangles one procedural mesh may have.
+pub const MAX_MESH_TRIANGLES: u64 = 1 << 21;
+
+/// The most texels (of the base level) a scene's texture may have: textures are stored as RGBA
+/// f32, so 4096² texels take 256 MiB before mipmaps.
+pub const MAX_TEXELS: u64 = 4096 * 4096;
+
+/// The largest face of a cube environment made or rendered by a scene.
+pub const MAX_CUBE_FACE: u32 = 1024;
+
 /// The material of one part of an object.
 #[derive(Clone, Debug)]
 pub enum PartMaterial {
@@ -275,18 +285,17 @@ fn load_texture(source: &Source, name: &str, def: &Spanned<TextureDef>) -> Resul
         ));
     }
     let procedural_error = |e: procedural::ProceduralError| source.error(def.span(), format!("texture '{name}': {e}"));
+    let max_side = (MAX_TEXELS as f64).sqrt() as u32;
     let check_size = |size: u32| {
-        if size == 0 || size > softgpu::texture::MAX_TEXTURE_SIZE {
-            Err(source.error(
-                def.span(),
-                format!("texture '{name}': size {size} is out of range 1..={}", softgpu::texture::MAX_TEXTURE_SIZE),
-            ))
+        if size == 0 || size > max_side {
+            Err(source.error(def.span(), format!("texture '{name}': size {size} is out of range 1..={max_side}")))
         } else {
             Ok(())
         }
     };
     let texture = if let Some(file) = &d.file {
         let path = source.resolve(file.get_ref());
+        check_image_texels(source, file.span(), &path)?;
         image_io::load_texture(&path, ImageOptions { srgb: d.srgb, mipmaps: d.mipmaps, flip_rows: true })
             .map_err(|e| source.error(file.span(), e.to_string()))?
     } else if let Some(c) = d.checker {
@@ -314,6 +323,24 @@ fn load_texture(source: &Source, name: &str, def: &Spanned<TextureDef>) -> Resul
     }
 }
 
+/// An error if the image at `path` (read from its header only) has more than [`MAX_TEXELS`].
+fn check_image_texels(source: &Source, span: Range<usize>, path: &std::path::Path) -> Result<(), SceneFileError> {
+    let Ok((w, h)) = image::ImageReader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .map_err(|_| ())
+        .and_then(|r| r.into_dimensions().map_err(|_| ()))
+    else {
+        return Ok(()); // unreadable: the loader reports why
+    };
+    if w as u64 * h as u64 > MAX_TEXELS {
+        return Err(source.error(
+            span,
+            format!("{}: {w}x{h} is more than the {MAX_TEXELS} texels a scene texture may have", path.display()),
+        ));
+    }
+    Ok(())
+}
+
 fn load_environment(source: &Source, env: &Spanned<EnvironmentDef>) -> Result<Texture, SceneFileError> {
     let e = env.get_ref();
     let count = [e.faces.is_some(), e.cross.is_some(), e.equirect.is_some(), e.dynamic.is_some()];
@@ -326,6 +353,13 @@ fn load_environment(source: &Source, env: &Spanned<EnvironmentDef>) -> Result<Te
     if !(e.exposure.is_finite() && e.exposure >= 0.0) {
         return Err(source.error(env.span(), format!("exposure must be finite and non-negative, got {}", e.exposure)));
     }
+    let cube_face = |size: u32, what: &str| {
+        if size == 0 || size > MAX_CUBE_FACE {
+            Err(source.error(env.span(), format!("{what} {size} is out of range 1..={MAX_CUBE_FACE}")))
+        } else {
+            Ok(())
+        }
+    };
     let texture = if let Some(faces) = &e.faces {
         if faces.get_ref().len() != 6 {
             return Err(source.error(
@@ -334,6 +368,9 @@ fn load_environment(source: &Source, env: &Spanned<EnvironmentDef>) -> Result<Te
             ));
         }
         let paths: Vec<_> = faces.get_ref().iter().map(|f| source.resolve(f.get_ref())).collect();
+        for (face, path) in faces.get_ref().iter().zip(&paths) {
+            check_image_texels(source, face.span(), path)?;
+        }
         let refs: [&std::path::Path; 6] = std::array::from_fn(|i| paths[i].as_path());
         environment::cube_from_faces(refs, options).map_err(|err| {
             let span = faces
@@ -345,15 +382,17 @@ fn load_environment(source: &Source, env: &Spanned<EnvironmentDef>) -> Result<Te
             source.error(span, err.to_string())
         })?
     } else if let Some(cross) = &e.cross {
+        check_image_texels(source, cross.span(), &source.resolve(cross.get_ref()))?;
         environment::cube_from_cross(&source.resolve(cross.get_ref()), options)
             .map_err(|err| source.error(cross.span(), err.to_string()))?
     } else if let Some(equirect) = &e.equirect {
-        size_ok(source, env.span(), e.face_size, "face_size")?;
+        cube_face(e.face_size, "face_size")?;
+        check_image_texels(source, equirect.span(), &source.resolve(equirect.get_ref()))?;
         environment::cube_from_equirect(&source.resolve(equirect.get_ref()), e.face_size, options)
             .map_err(|err| source.error(equirect.span(), err.to_string()))?
     } else {
         let d = e.dynamic.expect("the one source");
-        size_ok(source, env.span(), d.size, "dynamic environment size")?;
+        cube_face(d.size, "dynamic environment size")?;
         if !d.position.iter().all(|c| c.is_finite()) {
             return Err(source.error(env.span(), "the dynamic environment's position must be finite"));
         }
@@ -493,6 +532,24 @@ fn load_object(
     }
     let material = o.material.as_ref().map_or(PartMaterial::Default, |m| PartMaterial::Named(m.get_ref().clone()));
     let span = object.span();
+    let n = |v: u32| v as u64;
+    let triangles = match &o.mesh {
+        MeshDef::Plane(p) => 2 * n(p.segments).pow(2),
+        MeshDef::Cube(_) => 12,
+        MeshDef::Sphere(s) => 2 * n(s.slices) * n(s.stacks),
+        MeshDef::Torus(t) => 2 * n(t.segments) * n(t.tube_segments),
+        MeshDef::Cylinder(c) => 4 * n(c.segments),
+        MeshDef::Teapot(t) => 64 * n(t.subdivisions).pow(2),
+        MeshDef::File(_) => 0,
+    };
+    if triangles > MAX_MESH_TRIANGLES {
+        return Err(source.error(
+            span.clone(),
+            format!(
+                "object '{name}' would have {triangles} triangles; a procedural mesh may have at most {MAX_MESH_TRIANGLES}"
+            ),
+        ));
+    }
     let procedural = |mesh: TriangleMesh| vec![Part { mesh, material: material.clone() }];
     let parts = match &o.mesh {
         MeshDef::Plane(p) => {
