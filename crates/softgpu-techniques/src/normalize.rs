@@ -111,6 +111,7 @@ impl Normalizer {
 
     /// Normalizes the vectors `v` (x, y, z per lane) of a stamp in place; lanes outside `lanes`
     /// are computed too (helper lanes). Returns the texels read.
+    #[allow(clippy::needless_range_loop)] // a lane indexes three parallel arrays
     pub fn normalize_lanes(&self, v: &mut [Lanes; 3], lanes: u16) -> u64 {
         match self.method {
             Normalization::Exact => {
