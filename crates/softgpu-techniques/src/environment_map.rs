@@ -370,9 +370,9 @@ pub(crate) fn shade_environment(
     let request = SampleRequest { coords, lanes, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
     let mut fetches = 0;
     let env = sample(cube, sampler, &request, &mut fetches);
-    for c in 0..3 {
-        for lane in 0..STAMP_LANES {
-            out.color[c][lane] = reflectivity * env[c][lane] + (1.0 - reflectivity) * base[c];
+    for (c, channel) in env.iter().enumerate().take(3) {
+        for (o, e) in out.color[c].iter_mut().zip(channel) {
+            *o = reflectivity * e + (1.0 - reflectivity) * base[c];
         }
     }
     out.color[3] = [1.0; STAMP_LANES];
