@@ -113,11 +113,11 @@ fn percent_before_a_multibyte_character_in_a_uri_is_not_a_panic() {
     ] {
         gltf_import(text.as_bytes());
     }
-    let err = gltf_import::load_from_bytes(
+    let Err(err) = gltf_import::load_from_bytes(
         Path::new("/nonexistent/fuzz/model.gltf"),
         r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"%aé","byteLength":1}]}"#.as_bytes(),
-    )
-    .err()
-    .expect("the buffer does not exist");
+    ) else {
+        panic!("the buffer does not exist");
+    };
     assert!(err.to_string().contains("%aé"), "{err}");
 }
