@@ -285,6 +285,45 @@ gl_api! {
         ty: GLenum,
         pixels: *mut c_void,
     );
+
+    // GLSL and buffer updates (the benchmark scenes, bench_scenes.rs).
+    "glBufferSubData" fn buffer_sub_data(
+        target: GLenum,
+        offset: isize,
+        size: GLsizeiptr,
+        data: *const c_void,
+    );
+    "glCreateShader" fn create_shader(ty: GLenum) -> GLuint;
+    "glShaderSource" fn shader_source(
+        shader: GLuint,
+        count: GLsizei,
+        strings: *const *const std::ffi::c_char,
+        lengths: *const GLint,
+    );
+    "glCompileShader" fn compile_shader(shader: GLuint);
+    "glGetShaderiv" fn get_shaderiv(shader: GLuint, name: GLenum, params: *mut GLint);
+    "glGetShaderInfoLog" fn get_shader_info_log(
+        shader: GLuint,
+        max_length: GLsizei,
+        length: *mut GLsizei,
+        log: *mut std::ffi::c_char,
+    );
+    "glDeleteShader" fn delete_shader(shader: GLuint);
+    "glCreateProgram" fn create_program() -> GLuint;
+    "glAttachShader" fn attach_shader(program: GLuint, shader: GLuint);
+    "glLinkProgram" fn link_program(program: GLuint);
+    "glGetProgramiv" fn get_programiv(program: GLuint, name: GLenum, params: *mut GLint);
+    "glGetProgramInfoLog" fn get_program_info_log(
+        program: GLuint,
+        max_length: GLsizei,
+        length: *mut GLsizei,
+        log: *mut std::ffi::c_char,
+    );
+    "glUseProgram" fn use_program(program: GLuint);
+    "glDeleteProgram" fn delete_program(program: GLuint);
+    "glGetUniformLocation" fn get_uniform_location(program: GLuint, name: *const std::ffi::c_char) -> GLint;
+    "glUniform1i" fn uniform_1i(location: GLint, v0: GLint);
+    "glUniform3f" fn uniform_3f(location: GLint, v0: GLfloat, v1: GLfloat, v2: GLfloat);
 }
 
 impl Gl {
@@ -614,3 +653,14 @@ pub const SPHERE_MAP: GLenum = 0x2402;
 pub const NORMAL_MAP: GLenum = 0x8511;
 pub const REFLECTION_MAP: GLenum = 0x8512;
 pub const TEXTURE_GEN_S: GLenum = 0x0C60;
+
+// GLSL, buffer updates and combiner sources (the benchmark scenes, bench_scenes.rs).
+pub const FRAGMENT_SHADER: GLenum = 0x8B30;
+pub const VERTEX_SHADER: GLenum = 0x8B31;
+pub const COMPILE_STATUS: GLenum = 0x8B81;
+pub const LINK_STATUS: GLenum = 0x8B82;
+pub const SHADING_LANGUAGE_VERSION: GLenum = 0x8B8C;
+pub const STREAM_DRAW: GLenum = 0x88E0;
+pub const LESS: GLenum = 0x0201;
+pub const SOURCE1_RGB: GLenum = 0x8581;
+pub const OPERAND1_RGB: GLenum = 0x8591;

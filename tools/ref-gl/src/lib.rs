@@ -12,6 +12,7 @@
 //! `Send` nor `Sync`; [`with_reference`] keeps one per thread for tests that run in parallel.
 #![warn(missing_docs, missing_debug_implementations)]
 
+pub mod bench_scenes;
 mod error;
 mod exec;
 mod gl;
