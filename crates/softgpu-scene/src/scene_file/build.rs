@@ -16,7 +16,11 @@ use super::resources::{ObjectResource, PartMaterial, Resources};
 use super::schema::*;
 use super::{SceneFileError, Source};
 use crate::shadow_volume::{self, OpenEdges};
-use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Step};
+use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
+use softgpu_techniques::bump_eye::BumpLight;
+use softgpu_techniques::bump_tangent::{TangentSpaceBump, TangentSpaceVertex, TangentView};
+use softgpu_techniques::normalize::{Normalization, Normalizer};
+use std::sync::Arc;
 
 /// The view and projection of one rendering.
 #[derive(Clone, Copy)]
@@ -298,6 +302,20 @@ impl Builder<'_> {
                 reflectivity: None,
                 two_sided: l.two_sided,
             },
+            (Some(MaterialDef::Bump(b)), _) => Shading {
+                // Where the bump program is not used (explicit passes): lit with its albedo.
+                material: Material {
+                    ambient: rgba(b.albedo, 1.0),
+                    diffuse: rgba(b.albedo, 1.0),
+                    specular: rgba(b.specular, 1.0),
+                    emission: [0.0, 0.0, 0.0, 1.0],
+                    shininess: *b.shininess.get_ref(),
+                },
+                lit: true,
+                texture: None,
+                reflectivity: None,
+                two_sided: false,
+            },
             (Some(MaterialDef::Reflect(r)), _) => Shading {
                 material: Material {
                     ambient: r.base,
@@ -409,6 +427,10 @@ impl Builder<'_> {
                 if !ambient && !shading.lit {
                     continue; // unlit colour was drawn whole in the first pass
                 }
+                if let Some(step) = self.bump_step(object, part, view, lights, ambient, state) {
+                    steps.push(step);
+                    continue;
+                }
                 let mut shading = shading;
                 let mut units = Vec::new();
                 let mut texture_units = Vec::new();
@@ -458,6 +480,70 @@ impl Builder<'_> {
             }
         }
         Ok(steps)
+    }
+
+    /// The draw of a part whose material is `bump`: the tangent-space program lit by the first
+    /// of `lights` (no draw when there is none).
+    fn bump_step(
+        &mut self,
+        object: usize,
+        part: usize,
+        view: &View,
+        lights: &[usize],
+        ambient: bool,
+        state: Option<RenderState>,
+    ) -> Option<Step> {
+        let PartMaterial::Named(name) = &self.res.objects[object].parts[part].material else {
+            return None;
+        };
+        let Some(MaterialDef::Bump(b)) = self.file.materials.get(name).map(|m| m.get_ref()) else {
+            return None;
+        };
+        let &light = lights.first()?;
+        let (position, gl_light) = self.lights[light];
+        let eye_light = view.eye_from_world * position;
+        let color = Vec3::new(gl_light.diffuse[0], gl_light.diffuse[1], gl_light.diffuse[2]);
+        let bump_light = BumpLight {
+            light: if eye_light.w == 0.0 { eye_light.truncate().normalize_or_zero().extend(0.0) } else { eye_light },
+            local_viewer: b.local_viewer,
+            albedo: Vec3::from(b.albedo) * color,
+            ambient: if ambient { b.ambient } else { 0.0 },
+            specular: Vec3::from(b.specular) * color,
+            shininess: *b.shininess.get_ref(),
+        };
+        let texture = self.res.texture_index[b.normal_map.name.get_ref()];
+        let method = match b.normalize {
+            NormalizeDef::CubeMap => Normalization::CubeMap,
+            NormalizeDef::NewtonRaphson => Normalization::NewtonRaphson,
+            NormalizeDef::Exact => Normalization::Exact,
+        };
+        let normalize = Normalizer::new(method, 32).ok()?;
+        let world = self.world_from_object(object);
+        let mesh = self.mesh(object, part, &[0, 1]);
+        let vertex = TangentSpaceVertex {
+            eye_from_object: view.eye_from_world * world,
+            clip_from_eye: view.clip_from_eye,
+            light: bump_light,
+            texcoord_set: 0,
+            tangent_set: 1,
+        };
+        let fragment = TangentSpaceBump {
+            normal_map: Arc::new(self.scene.textures[texture].clone()),
+            sampler: b.normal_map.sampler.unwrap_or_else(trilinear_repeat),
+            light: bump_light,
+            normalize,
+            view: TangentView::Lit,
+        };
+        let state = state.unwrap_or(RenderState {
+            depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
+            ..Default::default()
+        });
+        Some(Step::ProgramDraw {
+            mesh,
+            vertex: Shared::new(Arc::new(vertex)),
+            fragment: Shared::new(Arc::new(fragment)),
+            state: RenderState { cull: CullMode::Back, ..state },
+        })
     }
 
     fn environment_sampler(&self) -> SamplerState {

@@ -453,6 +453,22 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
                     }
                 }
             }
+            MaterialDef::Bump(b) => {
+                texture(&Some(TextureUse { name: b.normal_map.name.clone(), sampler: None }))?;
+                if !(0.0..=128.0).contains(b.shininess.get_ref()) {
+                    return Err(source.error(
+                        b.shininess.span(),
+                        format!("shininess must be 0..=128, got {}", b.shininess.get_ref()),
+                    ));
+                }
+                if file.lights.is_empty() {
+                    return Err(source.error(def.span(), format!("bump material '{name}' needs a light")));
+                }
+                let values = b.albedo.iter().chain(&b.specular).chain([&b.ambient]);
+                if !values.into_iter().all(|v| v.is_finite()) {
+                    return Err(source.error(def.span(), format!("bump material '{name}': colours must be finite")));
+                }
+            }
             MaterialDef::Reflect(r) => {
                 if file.environment.is_none() {
                     return Err(source.error(
@@ -587,6 +603,25 @@ fn load_object(
         }
         MeshDef::File(f) => load_model(source, resources, f, &o.material)?,
     };
+    let mut parts = parts;
+    for part in &mut parts {
+        let bumped = match &part.material {
+            PartMaterial::Named(n) => {
+                file.materials.get(n).is_some_and(|m| matches!(m.get_ref(), MaterialDef::Bump(_)))
+            }
+            _ => false,
+        };
+        if bumped && part.mesh.tangents.is_none() {
+            if part.mesh.texcoords.is_empty() {
+                return Err(source.error(
+                    span.clone(),
+                    format!("object '{name}' has a bump material but its mesh has no texture coordinates"),
+                ));
+            }
+            mesh_tools::generate_tangents(&mut part.mesh)
+                .map_err(|e| source.error(span.clone(), format!("object '{name}': tangents: {e}")))?;
+        }
+    }
     let volume_caster = casts_volumes && o.cast_shadows;
     let caster = if volume_caster {
         let mut all = TriangleMesh::default();

@@ -373,6 +373,62 @@ pub enum MaterialDef {
     /// A lit base blended with the environment cube map read along the reflection vector
     /// (REFLECTION_MAP texture generation).
     Reflect(Reflect),
+    /// Tangent-space bump mapping per fragment (the lecture's fast algorithm): L and H moved to
+    /// tangent space per vertex, renormalized per fragment, lit with a normal map.
+    Bump(Bump),
+}
+
+/// How a bump material renormalizes the interpolated L and H.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalizeDef {
+    /// A normalization cube map (32² RGBA8 faces).
+    CubeMap,
+    /// One Newton–Raphson reciprocal-square-root step.
+    NewtonRaphson,
+    /// Exact.
+    #[default]
+    Exact,
+}
+
+/// `bump = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bump {
+    /// The tangent-space normal map (RGB = 0.5·n + 0.5, OpenGL +Y), e.g. a height field's
+    /// `normal_map`.
+    pub normal_map: TextureUse,
+    /// Diffuse colour.
+    #[serde(default = "bump_albedo")]
+    pub albedo: [f32; 3],
+    /// Ambient term as a fraction of the albedo.
+    #[serde(default = "bump_ambient")]
+    pub ambient: f32,
+    /// Specular colour.
+    #[serde(default = "bump_specular")]
+    pub specular: [f32; 3],
+    /// Specular exponent.
+    #[serde(default = "bump_shininess")]
+    pub shininess: Spanned<f32>,
+    /// How L and H are renormalized per fragment.
+    #[serde(default)]
+    pub normalize: NormalizeDef,
+    /// A local viewer (E = −P/|P|) rather than one at infinity.
+    #[serde(default = "yes")]
+    pub local_viewer: bool,
+}
+
+fn bump_albedo() -> [f32; 3] {
+    [0.8, 0.8, 0.8]
+}
+fn bump_ambient() -> f32 {
+    0.1
+}
+fn bump_specular() -> [f32; 3] {
+    [0.3, 0.3, 0.3]
+}
+fn bump_shininess() -> Spanned<f32> {
+    Spanned::new(0..0, 16.0)
 }
 
 /// `unlit = { ... }`.
