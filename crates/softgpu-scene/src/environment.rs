@@ -69,17 +69,10 @@ pub const FACE_NAMES: [&str; 6] = ["posx", "negx", "posy", "negy", "posz", "negz
 /// order +X −X +Y −Y +Z −Z): Table 3.19 inverted. A texel (i, j) of an n×n face has its centre at
 /// s = (i + ½)/n, t = (j + ½)/n. Faces outside 0..6 give the zero vector.
 pub fn cube_direction(face: usize, s: f32, t: f32) -> Vec3 {
-    let (sc, tc) = (2.0 * s - 1.0, 2.0 * t - 1.0);
-    let d = match face {
-        0 => Vec3::new(1.0, -tc, -sc),
-        1 => Vec3::new(-1.0, -tc, sc),
-        2 => Vec3::new(sc, 1.0, tc),
-        3 => Vec3::new(sc, -1.0, -tc),
-        4 => Vec3::new(sc, -tc, 1.0),
-        5 => Vec3::new(-sc, -tc, -1.0),
-        _ => return Vec3::ZERO,
-    };
-    d.normalize_or_zero()
+    if face >= 6 {
+        return Vec3::ZERO;
+    }
+    Vec3::from(softgpu::sampler::cube_direction(face, s, t)).normalize_or_zero()
 }
 
 /// The unit direction of normalized panorama coordinates (u, v) (u to the right, v down, see the

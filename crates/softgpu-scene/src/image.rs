@@ -15,11 +15,17 @@ pub fn write_png_rgba8(path: &Path, width: u32, height: u32, rgba: &[u8]) -> std
         let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
         writer.write_image_data(rgba).map_err(std::io::Error::other)?;
     }
+    write_atomically(path, &bytes)
+}
+
+/// Writes `bytes` to a temporary name beside `path` and renames it into place, so a failed write
+/// never leaves a partial file under the requested name.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = path.with_file_name(format!(".{file_name}.partial"));
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(&bytes)?;
+        file.write_all(bytes)?;
         file.sync_all()?;
         std::fs::rename(&tmp, path)
     })();

@@ -8,7 +8,7 @@
 //! texture. [`ImageOptions::flip_rows`] (the default) makes the file's bottom row texture row 0, so
 //! a quad with (s, t) = (0, 0) at its bottom-left corner shows the picture upright.
 
-use std::io::{self, Cursor, Write};
+use std::io::{self, Cursor};
 use std::path::{Path, PathBuf};
 
 use image::{DynamicImage, ImageFormat, ImageReader};
@@ -277,18 +277,7 @@ pub fn write_exr_rgba32f(path: &Path, width: u32, height: u32, rgba_top_down: &[
     let mut bytes = Cursor::new(Vec::new());
     DynamicImage::ImageRgba32F(buffer).write_to(&mut bytes, ImageFormat::OpenExr).map_err(io::Error::other)?;
     let bytes = bytes.into_inner();
-    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{file_name}.partial"));
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(&bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::image::write_atomically(path, &bytes)
 }
 
 #[cfg(test)]

@@ -1,5 +1,7 @@
 //! Renders of the shared Khronos test assets through `model::model_scene`, checked at probe pixels.
 
+mod common;
+
 use std::path::PathBuf;
 
 use glam::{Vec3, Vec4};
@@ -9,19 +11,7 @@ use softgpu_scene::model::{self, ModelCamera, ModelOptions};
 use softgpu_scene::Scene;
 
 fn assets() -> PathBuf {
-    let beside = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/assets"));
-    if beside.join("Box").is_dir() {
-        return beside;
-    }
-    let env = std::env::var_os("SOFTGPU_ASSETS").map(PathBuf::from);
-    match env {
-        Some(dir) if dir.join("Box").is_dir() => dir,
-        _ => panic!(
-            "test assets not found: tried {} (shared/assets beside the repository) and SOFTGPU_ASSETS = {:?}",
-            beside.display(),
-            env
-        ),
-    }
+    common::assets_with("Box")
 }
 
 fn asset(rel: &str) -> PathBuf {

@@ -2,6 +2,8 @@
 //!
 //! Missing assets fail the tests; they are never skipped.
 
+mod common;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
@@ -42,19 +44,7 @@ unsafe impl GlobalAlloc for Tracking {
 static ALLOCATOR: Tracking = Tracking;
 
 fn assets() -> PathBuf {
-    let beside = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/assets"));
-    if beside.join("cubemap_humus_park").is_dir() {
-        return beside;
-    }
-    let env = std::env::var_os("SOFTGPU_ASSETS").map(PathBuf::from);
-    match env {
-        Some(dir) if dir.join("cubemap_humus_park").is_dir() => dir,
-        _ => panic!(
-            "test assets not found: tried {} (shared/assets beside the repository) and SOFTGPU_ASSETS = {:?}",
-            beside.display(),
-            env
-        ),
-    }
+    common::assets_with("cubemap_humus_park")
 }
 
 fn asset(rel: &str) -> PathBuf {

@@ -2,6 +2,8 @@
 //! repository, i.e. `<repo>/../shared/assets`; else the directory in `SOFTGPU_ASSETS`). Missing
 //! assets fail the tests, they are never skipped.
 
+mod common;
+
 use std::path::PathBuf;
 
 use glam::Vec3;
@@ -9,19 +11,7 @@ use softgpu::{TextureFormat, WrapMode};
 use softgpu_scene::gltf_import::{self, gl_texcoord, ImportError, ImportedScene};
 
 fn assets() -> PathBuf {
-    let beside = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/assets"));
-    if beside.join("Box").is_dir() {
-        return beside;
-    }
-    let env = std::env::var_os("SOFTGPU_ASSETS").map(PathBuf::from);
-    match env {
-        Some(dir) if dir.join("Box").is_dir() => dir,
-        _ => panic!(
-            "test assets not found: tried {} (shared/assets beside the repository) and SOFTGPU_ASSETS = {:?}",
-            beside.display(),
-            env
-        ),
-    }
+    common::assets_with("Box")
 }
 
 fn asset(rel: &str) -> PathBuf {

@@ -1,5 +1,7 @@
 //! NormalTangentTest / NormalTangentMirrorTest: normal-mapped cells light like the real-geometry cells beside them.
 
+mod common;
+
 // Both Khronos sample models are one primitive holding a grid of test cells in pairs: a cell of real
 // geometry (a modelled bump, z up to 0.08) and flat quads (z = 0) that carry the same bump only in
 // their normal map, each with its texture coordinates rotated or mirrored differently. Cells are
@@ -38,11 +40,7 @@ const SAMPLES: usize = 8;
 const PROBED: f32 = 0.8;
 
 fn assets() -> PathBuf {
-    let dir = std::env::var_os("SOFTGPU_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/assets")));
-    assert!(dir.is_dir(), "assets folder {} is missing (set SOFTGPU_ASSETS)", dir.display());
-    dir
+    common::assets_with("NormalTangentTest")
 }
 
 fn load(name: &str) -> ImportedScene {

@@ -63,17 +63,10 @@ pub fn sphere_map_texgen() -> TexCoordUnit {
 /// The unit direction through (s, t) ∈ [0, 1]² of cube face `face` (+X −X +Y −Y +Z −Z), Table
 /// 3.19 of GL 2.1 inverted; the zero vector for faces outside 0..6.
 pub fn cube_direction(face: usize, s: f32, t: f32) -> Vec3 {
-    let (sc, tc) = (2.0 * s - 1.0, 2.0 * t - 1.0);
-    let d = match face {
-        0 => Vec3::new(1.0, -tc, -sc),
-        1 => Vec3::new(-1.0, -tc, sc),
-        2 => Vec3::new(sc, 1.0, tc),
-        3 => Vec3::new(sc, -1.0, -tc),
-        4 => Vec3::new(sc, -tc, 1.0),
-        5 => Vec3::new(-sc, -tc, -1.0),
-        _ => return Vec3::ZERO,
-    };
-    d.normalize_or_zero()
+    if face >= 6 {
+        return Vec3::ZERO;
+    }
+    Vec3::from(softgpu::sampler::cube_direction(face, s, t)).normalize_or_zero()
 }
 
 /// The eye-space reflection direction a sphere map stores at (s, t): the mirror sphere's normal

@@ -661,8 +661,9 @@ fn filter_level(
     }
 }
 
-/// The direction through face coordinates (s, t) ∈ [0, 1] of `face` (Table 3.19 inverted).
-fn cube_direction(face: usize, s: f32, t: f32) -> [f32; 3] {
+/// The (unnormalized) direction through face coordinates (s, t) ∈ [0, 1] of cube face `face`
+/// (+X −X +Y −Y +Z −Z; Table 3.19 inverted; faces above 5 are −Z).
+pub fn cube_direction(face: usize, s: f32, t: f32) -> [f32; 3] {
     let (sc, tc) = (2.0 * s - 1.0, 2.0 * t - 1.0);
     match face {
         0 => [1.0, -tc, -sc],
