@@ -226,21 +226,17 @@ pub fn cube_face(r: [f32; 3]) -> (usize, f32, f32) {
     (face, 0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0))
 }
 
-/// The coordinates (s, t) of direction `r` projected on cube face `face` (Table 3.19's sc, tc and
-/// ma of that face), or `None` when `r` points away from it. For λ across a face edge: a quad's
-/// differences are taken on one face, as the direction varies smoothly while the face does not.
+/// The sc, tc and ma of cube face `face` as linear forms of the direction (Table 3.19).
 #[inline]
-fn cube_coords_on_face(face: usize, r: [f32; 3]) -> Option<(f32, f32)> {
-    let [rx, ry, rz] = r;
-    let (sc, tc, ma) = match face {
-        0 => (-rz, -ry, rx),
-        1 => (rz, -ry, -rx),
-        2 => (rx, rz, ry),
-        3 => (rx, -rz, -ry),
-        4 => (rx, -ry, rz),
-        _ => (-rx, -ry, -rz),
-    };
-    (ma > 0.0).then(|| (0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)))
+fn cube_face_axes(face: usize) -> ([f32; 3], [f32; 3], [f32; 3]) {
+    match face {
+        0 => ([0.0, 0.0, -1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]),
+        1 => ([0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]),
+        2 => ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]),
+        3 => ([1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, -1.0, 0.0]),
+        4 => ([1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]),
+        _ => ([-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]),
+    }
 }
 
 /// Texel coordinates and weights along one axis.
@@ -400,19 +396,25 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
                         let (dx, dy) = match request.lod {
                             LodSource::Gradients { ddx, ddy } => (ddx[axis][b + k], ddy[axis][b + k]),
                             _ if target == TextureTarget::Cube => {
-                                // Differences on the reference pixel's face, so a quad that
-                                // straddles a face edge does not see the jump between faces.
-                                let on_face = |lane: usize| {
-                                    let dir = [coords[0][lane], coords[1][lane], coords[2][lane]];
-                                    let own = (lookups[lane].coords[0], lookups[lane].coords[1]);
-                                    let (s, t) = cube_coords_on_face(lookups[b].face, dir).unwrap_or(own);
-                                    if axis == 0 {
-                                        s
-                                    } else {
-                                        t
-                                    }
+                                // The chain rule on the reference pixel's face: the direction's
+                                // differences d give d(sc/ma) = (dsc·ma − sc·dma)/ma², so a quad
+                                // that straddles a face edge does not see the jump between faces.
+                                let (sc_axis, tc_axis, ma_axis) = cube_face_axes(lookups[b].face);
+                                let dir = |lane: usize| [coords[0][lane], coords[1][lane], coords[2][lane]];
+                                let dot = |a: [f32; 3], v: [f32; 3]| a[0] * v[0] + a[1] * v[1] + a[2] * v[2];
+                                let c_axis = if axis == 0 { sc_axis } else { tc_axis };
+                                let d0 = dir(b);
+                                let (c0, ma) = (dot(c_axis, d0), dot(ma_axis, d0));
+                                let derivative = |lane: usize| {
+                                    let d = dir(lane);
+                                    let delta = [d[0] - d0[0], d[1] - d0[1], d[2] - d0[2]];
+                                    0.5 * (dot(c_axis, delta) * ma - c0 * dot(ma_axis, delta)) / (ma * ma)
                                 };
-                                (on_face(b + 1) - on_face(b), on_face(b + 2) - on_face(b))
+                                if ma > 0.0 {
+                                    (derivative(b + 1), derivative(b + 2))
+                                } else {
+                                    (0.0, 0.0)
+                                }
                             }
                             _ => {
                                 let c = |lane: usize| lookups[lane].coords[axis];
@@ -771,13 +773,16 @@ mod tests {
     }
 
     #[test]
-    fn projection_on_a_face_agrees_with_face_selection() {
+    fn face_axes_agree_with_face_selection() {
+        let dot = |a: [f32; 3], v: [f32; 3]| a[0] * v[0] + a[1] * v[1] + a[2] * v[2];
         for r in
             [[1.0, 0.3, -0.2], [-1.0, 0.1, 0.5], [0.2, 1.0, 0.3], [0.1, -1.0, -0.4], [0.3, 0.2, 1.0], [-0.4, 0.1, -1.0]]
         {
             let (face, s, t) = cube_face(r);
-            assert_eq!(cube_coords_on_face(face, r), Some((s, t)));
-            assert_eq!(cube_coords_on_face(face ^ 1, r), None);
+            let (sc, tc, ma) = cube_face_axes(face);
+            assert!(dot(ma, r) > 0.0);
+            assert!((0.5 * (dot(sc, r) / dot(ma, r) + 1.0) - s).abs() < 1e-6);
+            assert!((0.5 * (dot(tc, r) / dot(ma, r) + 1.0) - t).abs() < 1e-6);
         }
     }
 

@@ -144,9 +144,12 @@ fn bench_s4_matches_mesa_by_the_acceptance_rule() {
     // lines in the reflection, where the dependent cube lookup's coordinates change fastest, so the
     // mip level chosen per quad decides the colour. Emulating llvmpipe's per-axis ρ approximation
     // (max |∂s|, |∂t| on the first pixel's face) for the cube lookup made it worse (5.19 % / 12.6 %),
-    // so the cause is still open. Today's numbers: 4.80 % over 8/255, 11.28 % over 2/255; these
-    // limits hold them so that a regression fails and a fix shows.
-    check_images("bench-s4", &r, (0.049, 0.114));
+    // so that is not it. Taking the cube's λ by the chain rule on the first pixel's face
+    // (d(sc/ma) = (dsc·ma − sc·dma)/ma² from the direction's differences, as llvmpipe's cube
+    // lookup does) instead of differencing projected face coordinates brought it from 4.80 % /
+    // 11.28 % to 4.03 % / 9.96 %; the rest is still open (llvmpipe's approximate log2 of ρ is the
+    // next suspect). These limits hold today's numbers so that a regression fails and a fix shows.
+    check_images("bench-s4", &r, (0.041, 0.100));
     let f = r.frame.fragments_shaded;
     let total: u64 = r.frame.texel_fetches.iter().sum();
     let dependent = r.frame.dependent_fetches;
