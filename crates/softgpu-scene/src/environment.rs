@@ -128,9 +128,24 @@ fn build_cube(
 /// the error names the offending file and its size. Faces are uploaded top row first (no
 /// flipping); `options.flip_rows` is ignored.
 pub fn cube_from_faces(paths: [&Path; 6], options: ImageOptions) -> Result<Texture, ImageError> {
+    let mut images = Vec::with_capacity(6);
+    for path in paths {
+        images.push(read_image(path)?);
+    }
+    cube_from_face_images(paths, images, options)
+}
+
+/// [`cube_from_faces`] for six decoded images, named by `paths` in errors.
+pub fn cube_from_face_images(
+    paths: [&Path; 6],
+    decoded: Vec<DecodedImage>,
+    options: ImageOptions,
+) -> Result<Texture, ImageError> {
+    if decoded.len() != 6 {
+        return Err(faces_error(paths[0], format!("a cube needs six faces, got {}", decoded.len())));
+    }
     let mut images: Vec<DecodedImage> = Vec::with_capacity(6);
-    for (face, path) in paths.iter().enumerate() {
-        let image = read_image(path)?;
+    for (face, (path, image)) in paths.iter().zip(decoded).enumerate() {
         if image.width != image.height {
             return Err(faces_error(
                 path,
@@ -200,7 +215,11 @@ fn cross_cells(layout: Cross) -> [(u32, u32, bool); 6] {
 /// module documentation shows. Any other proportions are an [`ImageError::Faces`] error.
 /// `options.flip_rows` is ignored (faces keep the orientation of Table 3.19).
 pub fn cube_from_cross(path: &Path, options: ImageOptions) -> Result<Texture, ImageError> {
-    let image = read_image(path)?;
+    cube_from_cross_image(path, &read_image(path)?, options)
+}
+
+/// [`cube_from_cross`] for a decoded image, named by `path` in errors.
+pub fn cube_from_cross_image(path: &Path, image: &DecodedImage, options: ImageOptions) -> Result<Texture, ImageError> {
     let (w, h) = (image.width, image.height);
     let layout = if w % 4 == 0 && h % 3 == 0 && w / 4 == h / 3 {
         Cross::Horizontal
@@ -258,13 +277,22 @@ fn sample_equirect(image: &DecodedImage, u: f32, v: f32) -> [f32; 4] {
 /// of its centre. Float panoramas give `Rgba32F` cubes, others `Rgba8`/`Srgb8Alpha8` (filtered in
 /// the file's encoding). `options.flip_rows` is ignored.
 pub fn cube_from_equirect(path: &Path, face_size: u32, options: ImageOptions) -> Result<Texture, ImageError> {
+    cube_from_equirect_image(path, &read_image(path)?, face_size, options)
+}
+
+/// [`cube_from_equirect`] for a decoded panorama, named by `path` in errors.
+pub fn cube_from_equirect_image(
+    path: &Path,
+    image: &DecodedImage,
+    face_size: u32,
+    options: ImageOptions,
+) -> Result<Texture, ImageError> {
     if face_size == 0 || face_size > softgpu::MAX_TARGET_SIZE {
         return Err(ImageError::Unsupported {
             path: path.to_path_buf(),
             reason: format!("a cube face size of {face_size} is outside 1..={}", softgpu::MAX_TARGET_SIZE),
         });
     }
-    let image = read_image(path)?;
     let (w, h) = (image.width as u64, image.height as u64);
     // 2:1, allowing a pixel (or 1%) of slack for panoramas cut slightly off.
     if w.abs_diff(2 * h) > 1.max(w / 100) {
@@ -283,7 +311,7 @@ pub fn cube_from_equirect(path: &Path, face_size: u32, options: ImageOptions) ->
             for i in 0..n {
                 let d = cube_direction(face, (i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
                 let (u, v) = equirect_uv(d);
-                texels.push(sample_equirect(&image, u, v));
+                texels.push(sample_equirect(image, u, v));
             }
         }
         texels

@@ -123,11 +123,9 @@ impl DecodedImage {
     }
 }
 
-/// Opens the file as a reader of `format`.
-fn open(path: &Path, format: ImageFormat) -> Result<ImageReader<io::BufReader<std::fs::File>>, ImageError> {
-    let mut reader = ImageReader::open(path).map_err(|source| open_error(path, source))?;
-    reader.set_format(format);
-    Ok(reader)
+/// Opens the file for reading.
+fn open(path: &Path) -> Result<io::BufReader<std::fs::File>, ImageError> {
+    std::fs::File::open(path).map(io::BufReader::new).map_err(|source| open_error(path, source))
 }
 
 fn open_error(path: &Path, source: io::Error) -> ImageError {
@@ -137,14 +135,19 @@ fn open_error(path: &Path, source: io::Error) -> ImageError {
     }
 }
 
-/// The format the file's first bytes announce; the extension plays no part.
-fn sniff(path: &Path) -> Result<ImageFormat, ImageError> {
-    let p = || path.to_path_buf();
+/// The file's first bytes (at most 16), for recognising its format.
+fn file_head(path: &Path) -> Result<Vec<u8>, ImageError> {
     let mut head = Vec::with_capacity(16);
     let file = std::fs::File::open(path).map_err(|e| open_error(path, e))?;
     io::Read::read_to_end(&mut io::Read::take(file, 16), &mut head)
-        .map_err(|source| ImageError::Read { path: p(), source })?;
-    match image::guess_format(&head) {
+        .map_err(|source| ImageError::Read { path: path.to_path_buf(), source })?;
+    Ok(head)
+}
+
+/// The format an image's first bytes announce; the extension plays no part.
+fn sniff(path: &Path, head: &[u8]) -> Result<ImageFormat, ImageError> {
+    let p = || path.to_path_buf();
+    match image::guess_format(head) {
         Ok(f @ (ImageFormat::Png | ImageFormat::Jpeg | ImageFormat::Hdr | ImageFormat::OpenExr)) => Ok(f),
         Ok(other) => Err(ImageError::Unsupported {
             path: p(),
@@ -182,20 +185,41 @@ fn decode_error(path: &Path, e: image::ImageError) -> ImageError {
 /// Reads and decodes an image file (PNG, JPEG, Radiance HDR or OpenEXR, recognised from its
 /// content) after checking the header's size against [`softgpu::MAX_TARGET_SIZE`].
 pub fn read_image(path: &Path) -> Result<DecodedImage, ImageError> {
-    let p = || path.to_path_buf();
     if path.is_dir() {
-        return Err(ImageError::Read { path: p(), source: io::Error::other("is a directory, not an image file") });
+        return Err(ImageError::Read {
+            path: path.to_path_buf(),
+            source: io::Error::other("is a directory, not an image file"),
+        });
     }
-    let format = sniff(path)?;
+    let head = file_head(path)?;
+    decode_with(path, &head, || open(path))
+}
+
+/// Decodes an image held in memory (embedded assets) exactly as [`read_image`] decodes a file;
+/// `name` names it in errors.
+pub fn decode_image(name: &Path, bytes: &[u8]) -> Result<DecodedImage, ImageError> {
+    decode_with(name, &bytes[..bytes.len().min(16)], || Ok(Cursor::new(bytes)))
+}
+
+/// Recognises the format from `head`, checks the header's size, then decodes under limits; `open`
+/// gives a fresh reader of the whole image each time it is called.
+fn decode_with<R: io::BufRead + io::Seek>(
+    path: &Path,
+    head: &[u8],
+    open: impl Fn() -> Result<R, ImageError>,
+) -> Result<DecodedImage, ImageError> {
+    let p = || path.to_path_buf();
+    let format = sniff(path, head)?;
+    let reader = || open().map(|r| ImageReader::with_format(r, format));
     // The header alone: no texels are allocated.
-    let (width, height) = open(path, format)?.into_dimensions().map_err(|e| decode_error(path, e))?;
+    let (width, height) = reader()?.into_dimensions().map_err(|e| decode_error(path, e))?;
     if width > MAX_TARGET_SIZE || height > MAX_TARGET_SIZE {
         return Err(ImageError::TooLarge { path: p(), width, height, max: MAX_TARGET_SIZE });
     }
     if width == 0 || height == 0 {
         return Err(ImageError::Decode { path: p(), reason: format!("the header claims {width}x{height} pixels") });
     }
-    let mut reader = open(path, format)?;
+    let mut reader = reader()?;
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_TARGET_SIZE);
     limits.max_image_height = Some(MAX_TARGET_SIZE);

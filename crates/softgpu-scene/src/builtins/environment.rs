@@ -1,11 +1,10 @@
 //! Built-in environment-mapping scenes: photographic, cross, HDR and dynamic cubes, sphere maps, reflection per vertex and fragment, reflective bump mapping.
 //!
 //! The photographs are embedded (`assets/`, see its README for attribution), so the scenes need
-//! nothing outside the repository. The loaders of [`crate::environment`] take file paths; the
-//! embedded bytes are written to a private temporary folder, loaded through them and removed.
+//! nothing outside the repository; they are decoded from memory and go through the same cube
+//! builders as files ([`crate::environment`]'s `*_image` functions).
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
@@ -24,8 +23,8 @@ use softgpu_techniques::reflective_bump::{
 };
 
 use crate::builtin::BuiltinInfo;
-use crate::environment::{cube_from_cross, cube_from_equirect, cube_from_faces, FACE_NAMES};
-use crate::image_io::ImageOptions;
+use crate::environment::{cube_from_cross_image, cube_from_equirect_image, cube_from_face_images, FACE_NAMES};
+use crate::image_io::{decode_image, DecodedImage, ImageOptions};
 use crate::mesh_tools::{self, TriangleMesh};
 use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
 
@@ -134,49 +133,21 @@ const FACES: [&[u8]; 6] = [
 
 const VENICE_HDR: &[u8] = include_bytes!("../../assets/venice_sunset/venice_sunset_1k.hdr");
 
-/// A private temporary folder, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new() -> Option<TempDir> {
-        static COUNTER: AtomicU32 = AtomicU32::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!("softgpu-env-{}-{n}", std::process::id()));
-        std::fs::create_dir_all(&dir).ok()?;
-        Some(TempDir(dir))
-    }
-
-    fn write(&self, name: &str, bytes: &[u8]) -> Option<PathBuf> {
-        let path = self.0.join(name);
-        std::fs::write(&path, bytes).ok()?;
-        Some(path)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 fn cube_options() -> ImageOptions {
     ImageOptions { srgb: false, mipmaps: true, flip_rows: false }
 }
 
-/// The photographed cube through [`cube_from_faces`].
+/// The photographed cube through [`cube_from_face_images`] (what [`crate::environment::cube_from_faces`] does after
+/// reading the files).
 pub fn photo_cube() -> Option<Texture> {
-    let dir = TempDir::new()?;
-    let paths: Vec<PathBuf> = FACES
-        .iter()
-        .zip(FACE_NAMES)
-        .map(|(bytes, name)| dir.write(&format!("{name}.jpg"), bytes))
-        .collect::<Option<_>>()?;
-    let refs: [&Path; 6] = std::array::from_fn(|i| paths[i].as_path());
-    cube_from_faces(refs, cube_options()).ok()
+    let names: Vec<PathBuf> = FACE_NAMES.iter().map(|name| PathBuf::from(format!("embedded/{name}.jpg"))).collect();
+    let images = FACES.iter().zip(&names).map(|(bytes, name)| decode_image(name, bytes).ok()).collect::<Option<_>>()?;
+    let refs: [&Path; 6] = std::array::from_fn(|i| names[i].as_path());
+    cube_from_face_images(refs, images, cube_options()).ok()
 }
 
 /// The photographed faces assembled into a horizontal cross (RGBA8, top row first) and the cube
-/// loaded from it through [`cube_from_cross`]; returns the cube and the cross as a 2D texture.
+/// loaded from it through [`cube_from_cross_image`] (the builder of [`crate::environment::cube_from_cross`]); returns the cube and the cross as a 2D texture.
 pub fn cross_cube() -> Option<(Texture, Texture)> {
     let faces: Vec<image::RgbaImage> =
         FACES.iter().map(|b| image::load_from_memory(b).ok().map(|i| i.into_rgba8())).collect::<Option<_>>()?;
@@ -190,10 +161,13 @@ pub fn cross_cube() -> Option<(Texture, Texture)> {
         }
         image::imageops::replace(&mut cross, face, (cx * n) as i64, (cy * n) as i64);
     }
-    let dir = TempDir::new()?;
-    let path = dir.0.join("cross.png");
-    crate::image::write_png_rgba8(&path, w, h, cross.as_raw()).ok()?;
-    let cube = cube_from_cross(&path, cube_options()).ok()?;
+    let decoded = DecodedImage {
+        width: w,
+        height: h,
+        rgba: cross.pixels().map(|p| p.0.map(|c| c as f32 / 255.0)).collect(),
+        float: false,
+    };
+    let cube = cube_from_cross_image(Path::new("embedded/cross.png"), &decoded, cube_options()).ok()?;
     // The inset: bottom row at t = 0, cells outside the cross dark grey.
     let texels: Vec<[f32; 4]> = (0..h)
         .rev()
@@ -214,12 +188,13 @@ pub fn cross_cube() -> Option<(Texture, Texture)> {
     Some((cube, inset))
 }
 
-/// The Venice HDR as a 256-texel float cube through [`cube_from_equirect`], exposure 1.5 and
+/// The Venice HDR as a 256-texel float cube through [`cube_from_equirect_image`], exposure 1.5 and
 /// c/(1 + c) applied to level 0, mipmaps rebuilt.
 pub fn hdr_cube() -> Option<Texture> {
-    let dir = TempDir::new()?;
-    let path = dir.write("venice_sunset_1k.hdr", VENICE_HDR)?;
-    let cube = cube_from_equirect(&path, 256, ImageOptions { mipmaps: false, ..cube_options() }).ok()?;
+    let name = Path::new("embedded/venice_sunset_1k.hdr");
+    let panorama = decode_image(name, VENICE_HDR).ok()?;
+    let cube =
+        cube_from_equirect_image(name, &panorama, 256, ImageOptions { mipmaps: false, ..cube_options() }).ok()?;
     let n = cube.level(0, 0).width;
     let mut mapped = Texture::new(TextureTarget::Cube, cube.format(), n, n, 1).ok()?;
     for face in 0..6 {
