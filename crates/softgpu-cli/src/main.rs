@@ -180,7 +180,7 @@ enum SceneSource {
 impl SceneSource {
     fn open(name: &str) -> Result<Self, UserError> {
         if let Some(builtin_name) = name.strip_prefix("builtin:") {
-            if builtin(builtin_name, Some((1, 1))).is_none() {
+            if !builtins().iter().any(|b| b.name == builtin_name) {
                 let names: Vec<&str> = builtins().iter().map(|b| b.name).collect();
                 return Err(UserError(format!("unknown built-in scene '{builtin_name}'; known: {}", names.join(", "))));
             }
@@ -202,7 +202,8 @@ impl SceneSource {
     /// Frame `frame` at `size` (default: the scene's own).
     fn frame(&self, size: Option<(u32, u32)>, frame: u32) -> Result<Scene, UserError> {
         match self {
-            SceneSource::Builtin(name) => Ok(builtin(name, size).expect("checked when opened")),
+            SceneSource::Builtin(name) => builtin(name, size)
+                .ok_or_else(|| UserError(format!("built-in scene '{name}' could not be built at this size"))),
             SceneSource::Model(path) => softgpu_scene::model::model_scene(path, size).map_err(UserError),
             SceneSource::File(document) => Ok(document.scene(size, frame)?),
         }
@@ -309,7 +310,7 @@ fn gallery(out: &Path, size: Option<(u32, u32)>, threads: Option<usize>) -> Resu
     let renderer = renderer(threads)?;
     let mut rows = String::new();
     for b in builtins() {
-        let scene = builtin(b.name, size).expect("listed built-ins exist");
+        let scene = SceneSource::Builtin(b.name.to_string()).frame(size, 0)?;
         let stats = render_to_file(&scene, &renderer, &out.join(format!("{}.png", b.name)))?;
         let total = stats.total();
         eprintln!("{}: {} ms", b.name, format_ms(stats.wall_ms));
