@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::png_chunk;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
@@ -218,25 +220,6 @@ fn garbage_is_a_decode_error_naming_the_path() {
     let e = load_texture(&empty, ImageOptions::default()).unwrap_err();
     assert!(matches!(e, ImageError::Decode { .. }) && msg(&e).contains("empty.jpg"), "{e:?}");
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
-        }
-    }
-    !crc
-}
-
-fn png_chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
-    out.extend((data.len() as u32).to_be_bytes());
-    let mut body = kind.to_vec();
-    body.extend(data);
-    out.extend(&body);
-    out.extend(crc32(&body).to_be_bytes());
 }
 
 #[test]

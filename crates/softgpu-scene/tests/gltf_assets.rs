@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::png_chunk;
+
 use std::path::PathBuf;
 
 use glam::Vec3;
@@ -427,25 +429,6 @@ fn copy_duck(name: &str) -> PathBuf {
         std::fs::copy(asset(&format!("Duck/glTF/{f}")), dir.join(f)).unwrap();
     }
     dir
-}
-
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
-        }
-    }
-    !crc
-}
-
-fn png_chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
-    out.extend((data.len() as u32).to_be_bytes());
-    let mut body = kind.to_vec();
-    body.extend(data);
-    out.extend(&body);
-    out.extend(crc32(&body).to_be_bytes());
 }
 
 fn msg(e: &ImportError) -> String {
