@@ -5,6 +5,7 @@ use softgpu::{
     FramebufferDescriptor, RegisterCombiners, RenderError, RenderState, Renderer, SamplerState, TargetError, TexEnv,
     Texture, TextureShader, TextureStages, TextureUnit, Topology, VertexAttributes,
 };
+use std::borrow::Cow;
 use std::sync::Arc;
 
 use softgpu::{FragmentProgram, VertexProgram};
@@ -178,7 +179,7 @@ pub struct Scene {
 impl Scene {
     /// The texture stages of each step (`None` for steps without texturing).
     pub fn stages(&self) -> Vec<Option<TextureStages<'_>>> {
-        stages_for(&self.steps, &self.textures)
+        stages_for(&self.steps, &|i| self.textures.get(i))
     }
 
     /// The pipeline commands of the scene, borrowing its data and the stages of [`Self::stages`].
@@ -225,16 +226,17 @@ impl Scene {
     }
 
     /// Renders the scene once into a new framebuffer. Offscreen passes render into their own
-    /// targets in step order; the textures they fill are this frame's copies, so the scene itself
+    /// targets in step order; the textures they fill are this frame's copies (only those are
+    /// copied), so the scene itself
     /// is never changed.
     pub fn render(&self, renderer: &Renderer) -> Result<(Framebuffer, FrameStats), SceneError> {
         let target_error = |source| SceneError::Target { scene: self.name.clone(), source };
         let mut target = Framebuffer::new(self.framebuffer).map_err(target_error)?;
         if !self.steps.iter().any(|s| matches!(s, Step::Offscreen(_))) {
-            let stats = self.render_steps(renderer, &mut target, &self.steps, &self.textures)?;
+            let stats = self.render_steps(renderer, &mut target, &self.steps, &|i| self.textures.get(i))?;
             return Ok((target, stats));
         }
-        let mut textures = self.textures.clone();
+        let mut textures: Vec<Cow<'_, Texture>> = self.textures.iter().map(Cow::Borrowed).collect();
         let mut total: Option<FrameStats> = None;
         let mut pending: Vec<Step> = Vec::new();
         let merge = |total: &mut Option<FrameStats>, stats: FrameStats| match total {
@@ -253,31 +255,38 @@ impl Scene {
                 continue;
             };
             if !pending.is_empty() {
-                merge(&mut total, self.render_steps(renderer, &mut target, &pending, &textures)?);
+                merge(
+                    &mut total,
+                    self.render_steps(renderer, &mut target, &pending, &|i| textures.get(i).map(|t| &**t))?,
+                );
                 pending.clear();
             }
             let mut offscreen = Framebuffer::new(pass.framebuffer).map_err(target_error)?;
-            merge(&mut total, self.render_steps(renderer, &mut offscreen, &pass.steps, &textures)?);
+            merge(
+                &mut total,
+                self.render_steps(renderer, &mut offscreen, &pass.steps, &|i| textures.get(i).map(|t| &**t))?,
+            );
             let texture = textures.get_mut(pass.texture).ok_or_else(|| SceneError::Texture {
                 scene: self.name.clone(),
                 message: format!("offscreen pass names texture {} of {}", pass.texture, self.textures.len()),
             })?;
             texture
+                .to_mut()
                 .set_face_from_render_target(pass.face, offscreen, pass.depth)
                 .map_err(|e| SceneError::Texture { scene: self.name.clone(), message: e.to_string() })?;
         }
         if !pending.is_empty() || total.is_none() {
-            merge(&mut total, self.render_steps(renderer, &mut target, &pending, &textures)?);
+            merge(&mut total, self.render_steps(renderer, &mut target, &pending, &|i| textures.get(i).map(|t| &**t))?);
         }
         Ok((target, total.expect("at least one render")))
     }
 
-    fn render_steps(
+    fn render_steps<'t>(
         &self,
         renderer: &Renderer,
         target: &mut Framebuffer,
         steps: &[Step],
-        textures: &[Texture],
+        textures: &dyn Fn(usize) -> Option<&'t Texture>,
     ) -> Result<FrameStats, SceneError> {
         let stages = stages_for(steps, textures);
         renderer
@@ -286,8 +295,9 @@ impl Scene {
     }
 }
 
-/// The texture stages of each step (`None` for steps without texturing), reading `textures`.
-fn stages_for<'a>(steps: &[Step], textures: &'a [Texture]) -> Vec<Option<TextureStages<'a>>> {
+/// The texture stages of each step (`None` for steps without texturing), with texture `i` from
+/// `textures(i)`.
+fn stages_for<'a>(steps: &[Step], textures: &dyn Fn(usize) -> Option<&'a Texture>) -> Vec<Option<TextureStages<'a>>> {
     steps
         .iter()
         .map(|step| match step {
@@ -297,7 +307,7 @@ fn stages_for<'a>(steps: &[Step], textures: &'a [Texture]) -> Vec<Option<Texture
                     .iter()
                     .map(|u| {
                         u.and_then(|u| {
-                            textures.get(u.texture).map(|texture| TextureUnit {
+                            textures(u.texture).map(|texture| TextureUnit {
                                 texture,
                                 sampler: u.sampler,
                                 env: u.env,
