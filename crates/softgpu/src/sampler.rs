@@ -388,7 +388,9 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
             LodSource::Implicit | LodSource::Gradients { .. } => {
                 let mut rho = [0.0f32; 4];
                 let max_aniso = sampler.max_anisotropy.clamp(1.0, MAX_ANISOTROPY);
-                for (k, r) in rho.iter_mut().enumerate() {
+                // Implicit LOD is one value per quad: only gradients need all four lanes.
+                let lanes = if matches!(request.lod, LodSource::Implicit) { 1 } else { 4 };
+                for (k, r) in rho.iter_mut().enumerate().take(lanes) {
                     let (mut x2, mut y2) = (0.0f32, 0.0f32);
                     let mut ddx_c = [0.0f32; 3];
                     let mut ddy_c = [0.0f32; 3];
