@@ -373,7 +373,8 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
         }
     });
 
-    // λ per quad from the quad's first pixel's differences (as llvmpipe does by default), or as given.
+    // λ per quad from the quad's first pixel's differences (per pixel for cube maps), as llvmpipe
+    // does by default, or as given.
     let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
     let dims = [w, h, d];
     let used_axes = match target {
@@ -388,8 +389,11 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
             LodSource::Implicit | LodSource::Gradients { .. } => {
                 let mut rho = [0.0f32; 4];
                 let max_aniso = sampler.max_anisotropy.clamp(1.0, MAX_ANISOTROPY);
-                // Implicit LOD is one value per quad: only gradients need all four lanes.
-                let lanes = if matches!(request.lod, LodSource::Implicit) { 1 } else { 4 };
+                // Implicit LOD is one value per quad, except for cube maps: there each pixel takes
+                // its own face and differences (a quad may straddle faces), as llvmpipe does.
+                // Gradients give one value per lane.
+                let per_quad = matches!(request.lod, LodSource::Implicit) && target != TextureTarget::Cube;
+                let lanes = if per_quad { 1 } else { 4 };
                 for (k, r) in rho.iter_mut().enumerate().take(lanes) {
                     let (mut x2, mut y2) = (0.0f32, 0.0f32);
                     let mut ddx_c = [0.0f32; 3];
@@ -398,22 +402,28 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
                         let (dx, dy) = match request.lod {
                             LodSource::Gradients { ddx, ddy } => (ddx[axis][b + k], ddy[axis][b + k]),
                             _ if target == TextureTarget::Cube => {
-                                // The chain rule on the reference pixel's face: the direction's
-                                // differences d give d(sc/ma) = (dsc·ma − sc·dma)/ma², so a quad
-                                // that straddles a face edge does not see the jump between faces.
-                                let (sc_axis, tc_axis, ma_axis) = cube_face_axes(lookups[b].face);
+                                // The chain rule on this pixel's own face: the direction's
+                                // differences along its row and column give
+                                // d(sc/ma) = (dsc·ma − sc·dma)/ma², so a quad that straddles a
+                                // face edge does not see the jump between faces.
+                                let lane = b + k;
+                                let (sc_axis, tc_axis, ma_axis) = cube_face_axes(lookups[lane].face);
                                 let dir = |lane: usize| [coords[0][lane], coords[1][lane], coords[2][lane]];
                                 let dot = |a: [f32; 3], v: [f32; 3]| a[0] * v[0] + a[1] * v[1] + a[2] * v[2];
                                 let c_axis = if axis == 0 { sc_axis } else { tc_axis };
-                                let d0 = dir(b);
-                                let (c0, ma) = (dot(c_axis, d0), dot(ma_axis, d0));
-                                let derivative = |lane: usize| {
-                                    let d = dir(lane);
-                                    let delta = [d[0] - d0[0], d[1] - d0[1], d[2] - d0[2]];
-                                    0.5 * (dot(c_axis, delta) * ma - c0 * dot(ma_axis, delta)) / (ma * ma)
+                                let here = dir(lane);
+                                let (c, ma) = (dot(c_axis, here), dot(ma_axis, here));
+                                let derivative = |from: usize, to: usize| {
+                                    let (d0, d1) = (dir(from), dir(to));
+                                    let delta = [d1[0] - d0[0], d1[1] - d0[1], d1[2] - d0[2]];
+                                    0.5 * (dot(c_axis, delta) * ma - c * dot(ma_axis, delta)) / (ma * ma)
                                 };
+                                // Lanes b..b+4 are (0,0) (1,0) (0,1) (1,1): the row pair and the
+                                // column pair of lane k.
+                                let row = b + (k & 2);
+                                let column = b + (k & 1);
                                 if ma > 0.0 {
-                                    (derivative(b + 1), derivative(b + 2))
+                                    (derivative(row, row + 1), derivative(column, column + 2))
                                 } else {
                                     (0.0, 0.0)
                                 }
@@ -439,15 +449,13 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
                         *r = pmax / n;
                         let axis = if px > py { ddx_c } else { ddy_c };
                         for lane in [b, b + 1, b + 2, b + 3] {
-                            if matches!(request.lod, LodSource::Implicit) || lane == b + k {
+                            if per_quad || lane == b + k {
                                 lookups[lane].probes = n as u32;
                                 lookups[lane].axis = axis;
                             }
                         }
                     }
                 }
-                // Implicit LOD is one value per quad; gradients give one per lane.
-                let per_quad = matches!(request.lod, LodSource::Implicit);
                 std::array::from_fn(|k| {
                     let r = if per_quad { rho[0] } else { rho[k] };
                     r.log2() + bias

@@ -15,8 +15,10 @@
 //   GL 3.2+ (i = wrap(⌊u⌋) with wrap clamping to [−1, wt]) and Mesa read the border. Both are
 //   accepted there; `clamp_to_border_at_one` reports which one the pipeline picks.
 // - Implicit LOD is one λ per 2×2 quad from the differences at the quad's first lane:
-//   ∂s/∂x = s[b+1] − s[b], ∂s/∂y = s[b+2] − s[b] (an allowed approximation of eq. 3.21). Where λ
-//   comes from non-dyadic derivatives, λ ± 1e-4 is accepted for the discontinuous level choices.
+//   ∂s/∂x = s[b+1] − s[b], ∂s/∂y = s[b+2] − s[b] (an allowed approximation of eq. 3.21), except
+//   for cube maps, where each lane takes its own λ on its own face: ∂s = ½(Δsc·ma − sc·Δma)/ma²
+//   from the direction's differences along the lane's quad row and column (llvmpipe's rule). Where
+//   λ comes from non-dyadic derivatives, λ ± 1e-4 is accepted for the discontinuous level choices.
 // - Cube-map ties between axes (implementation defined, 3.8.6) go to Z, then Y, then X; a zero
 //   major coordinate counts as positive. Cube faces are addressed with the sampler's wrap modes
 //   (GL 2.1 has no seamless filtering); λ comes from the face coordinates (s, t).
@@ -886,18 +888,44 @@ fn ref_cube(r: [f64; 3]) -> (usize, f64, f64) {
             major = axis;
         }
     }
-    let [x, y, z] = r;
     let positive = r[major] >= 0.0;
-    let (face, sc, tc) = match (major, positive) {
-        (0, true) => (0, -z, -y),
-        (0, false) => (1, z, -y),
-        (1, true) => (2, x, z),
-        (1, false) => (3, x, -z),
-        (2, true) => (4, x, -y),
-        _ => (5, -x, -y),
-    };
-    let ma = a[major];
+    let face = 2 * major + usize::from(!positive);
+    let (sc, tc, ma) = ref_face_terms(face, r);
     (face, 0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0))
+}
+
+/// Table 3.19's (sc, tc, ma) of face `face` for the vector `r` (linear in r on a fixed face).
+fn ref_face_terms(face: usize, r: [f64; 3]) -> (f64, f64, f64) {
+    let [x, y, z] = r;
+    match face {
+        0 => (-z, -y, x),
+        1 => (z, -y, -x),
+        2 => (x, z, y),
+        3 => (x, -z, -y),
+        4 => (x, -y, z),
+        _ => (-x, -y, -z),
+    }
+}
+
+/// ρ of one lane of a cube lookup: on the lane's own face, the derivatives of s = ½(sc/ma + 1)
+/// (and t) by the chain rule, ½(Δsc·ma − sc·Δma)/ma², from the direction's differences along the
+/// lane's quad row (∂/∂x) and column (∂/∂y).
+fn ref_cube_rho(size: f64, dirs: &[[f64; 3]; STAMP_LANES], lane: usize) -> f64 {
+    let b = lane / 4 * 4;
+    let k = lane % 4;
+    let (face, _, _) = ref_cube(dirs[lane]);
+    let (sc, tc, ma) = ref_face_terms(face, dirs[lane]);
+    let derivative = |from: usize, to: usize| {
+        let delta: [f64; 3] = std::array::from_fn(|c| dirs[to][c] - dirs[from][c]);
+        let (dsc, dtc, dma) = ref_face_terms(face, delta);
+        let d = |c: f64, dc: f64| 0.5 * (dc * ma - c * dma) / (ma * ma) * size;
+        (d(sc, dsc), d(tc, dtc))
+    };
+    let row = b + (k & 2);
+    let column = b + (k & 1);
+    let (xs, xt) = derivative(row, row + 1);
+    let (ys, yt) = derivative(column, column + 2);
+    (xs * xs + xt * xt).sqrt().max((ys * ys + yt * yt).sqrt())
 }
 
 #[test]
@@ -966,7 +994,9 @@ fn implicit_lod_from_quad_derivatives() {
                         let (x, y) = lane_xy(lane);
                         let v = if cube {
                             if axis == 0 {
-                                1.0
+                                // The major axis varies too (so ma, and with it ρ, differs
+                                // from lane to lane), staying major.
+                                1.0 + 0.25 * (dx * (x - qx) + dy * (y - qy)) + twist * n * (x - qx) * (y - qy)
                             } else {
                                 origin + dx * (x - qx) + dy * (y - qy)
                             }
@@ -997,12 +1027,17 @@ fn implicit_lod_from_quad_derivatives() {
                 }
             }
             let (out, _) = run(texture, &st, &coords, 0xffff, LodSource::Implicit, unit_bias);
+            let dirs: [[f64; 3]; STAMP_LANES] = std::array::from_fn(|lane| [0, 1, 2].map(|a| coords[a][lane] as f64));
             for quad in 0..4 {
                 quads += 1;
-                let rho = ref_rho(tex, &st, &face_coords, quad);
-                let lambda = ref_lambda(&st, rho.log2(), unit_bias);
-                let alts = [lambda - 1e-4, lambda + 1e-4];
                 for lane in quad * 4..quad * 4 + 4 {
+                    let rho = if cube {
+                        ref_cube_rho(base_size[0] as f64, &dirs, lane)
+                    } else {
+                        ref_rho(tex, &st, &face_coords, quad)
+                    };
+                    let lambda = ref_lambda(&st, rho.log2(), unit_bias);
+                    let alts = [lambda - 1e-4, lambda + 1e-4];
                     let coord = [face_coords[0][lane], face_coords[1][lane], face_coords[2][lane]];
                     let q = Query { face: faces[lane], coord, r: 0.0, lambda };
                     let got = lane_rgba(&out, lane);

@@ -138,18 +138,10 @@ fn bench_s3_matches_mesa_by_the_acceptance_rule() {
 #[test]
 fn bench_s4_matches_mesa_by_the_acceptance_rule() {
     let r = render_both("bench-s4", BenchScene::S4);
-    // Issue 5 (`issues show 5`, "bench-s4 against the reference tool"): S4 does NOT meet the rule
-    // yet. Coverage is identical (408,992 pixels on both sides) and the images agree to the eye;
-    // the differences lie along the brick bevels and mortar edges and along the environment's grid
-    // lines in the reflection, where the dependent cube lookup's coordinates change fastest, so the
-    // mip level chosen per quad decides the colour. Emulating llvmpipe's per-axis ρ approximation
-    // (max |∂s|, |∂t| on the first pixel's face) for the cube lookup made it worse (5.19 % / 12.6 %),
-    // so that is not it. Taking the cube's λ by the chain rule on the first pixel's face
-    // (d(sc/ma) = (dsc·ma − sc·dma)/ma² from the direction's differences, as llvmpipe's cube
-    // lookup does) instead of differencing projected face coordinates brought it from 4.80 % /
-    // 11.28 % to 4.03 % / 9.96 %; the rest is still open (llvmpipe's approximate log2 of ρ is the
-    // next suspect). These limits hold today's numbers so that a regression fails and a fix shows.
-    check_images("bench-s4", &r, (0.041, 0.100));
+    // The dependent cube lookup's λ is taken per pixel, each on its own face, as llvmpipe does
+    // for cube maps (it varies within 38 % of the covered quads there). With one λ per quad from
+    // the first pixel, as for 2D textures, this scene differed in 4.03 % / 9.96 % of pixels.
+    check_images("bench-s4", &r, RULE);
     let f = r.frame.fragments_shaded;
     let total: u64 = r.frame.texel_fetches.iter().sum();
     let dependent = r.frame.dependent_fetches;
