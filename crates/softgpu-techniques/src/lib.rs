@@ -11,4 +11,6 @@ pub mod environment_map;
 pub mod normal_index;
 pub mod normalize;
 pub mod reflective_bump;
+pub mod shading_frequency;
+pub mod shading_space;
 pub mod tangent_space;
