@@ -97,6 +97,10 @@ fn token(token: &'static str) -> At {
 /// A minimal scene that loads and renders.
 const VALID: &str = "[output]\nsize = [32, 18]\n\n[[objects]]\nmesh.cube = {}\n";
 
+/// A point light and a height field for the bump materials' rows.
+const BUMP_BASE: &str =
+    "[[lights]]\ntype = \"point\"\nposition = [0.0, 5.0, 0.0]\n\n[textures.h]\nbricks_height = { size = 16 }\n\n";
+
 /// A light with volume shadows and an open plane that casts them unless the file says otherwise.
 const OPEN_CASTER: &str = r#"[output]
 size = [64, 36]
@@ -293,6 +297,67 @@ fn rows() -> Vec<Row> {
             "[output]\nstencil = 0\n\n[[lights]]\ntype = \"point\"\nposition = [0.0, 5.0, 0.0]\nshadow = \"volume\"\n",
             token("\"volume\""),
             vec!["stencil"],
+        ),
+        // The step-4 material techniques.
+        scene(
+            "bump space that does not exist",
+            &format!("{BUMP_BASE}[materials.m]\nbump = {{ normal_map = {{ name = \"h\" }}, space = \"clip\" }}\n"),
+            token("\"clip\""),
+            vec!["clip", "tangent", "eye", "world"],
+        ),
+        scene(
+            "eye-space bump without a local viewer",
+            &format!(
+                "{BUMP_BASE}[materials.m]\nbump = {{ normal_map = {{ name = \"h\" }}, space = \"eye\", local_viewer = false }}\n"
+            ),
+            token("\"eye\""),
+            vec!["'m'", "eye", "local_viewer"],
+        ),
+        scene(
+            "blinn_phong frequency that does not exist",
+            &format!("{BUMP_BASE}[materials.m]\nblinn_phong = {{ frequency = \"per_pixel\" }}\n"),
+            token("\"per_pixel\""),
+            vec!["per_pixel", "per_vertex", "per_fragment"],
+        ),
+        scene(
+            "blinn_phong shininess out of range",
+            &format!("{BUMP_BASE}[materials.m]\nblinn_phong = {{ shininess = 500.0 }}\n"),
+            token("500.0"),
+            vec!["shininess", "500"],
+        ),
+        scene(
+            "emboss with an unknown height texture",
+            &format!("{BUMP_BASE}[materials.m]\nemboss = {{ height = {{ name = \"nope\" }} }}\n"),
+            token("\"nope\""),
+            vec!["nope", "h"],
+        ),
+        scene(
+            "derivative_map bump_height nan",
+            &format!("{BUMP_BASE}[materials.m]\nderivative_map = {{ height = {{ name = \"h\" }}, bump_height = nan }}\n"),
+            token("nan"),
+            vec!["bump_height", "nan"],
+        ),
+        scene(
+            "normal_index without a light",
+            "[textures.h]\nbricks_height = { size = 16 }\n\n[materials.m]\nnormal_index = { height = { name = \"h\" } }\n",
+            token("[materials.m]"),
+            vec!["'m'", "light"],
+        ),
+        scene(
+            "reflective_bump without [environment]",
+            &format!("{BUMP_BASE}[materials.m]\nreflective_bump = {{ normal_map = {{ name = \"h\" }} }}\n"),
+            token("[materials.m]"),
+            vec!["'m'", "environment"],
+        ),
+        scene(
+            "reflective_bump texture_shader on a sphere",
+            &format!(
+                "{BUMP_BASE}[environment]\ndynamic = {{ position = [0.0, 0.0, 0.0], size = 8 }}\n\n[materials.m]\n\
+                 reflective_bump = {{ normal_map = {{ name = \"h\" }}, form = \"texture_shader\" }}\n\n\
+                 [[objects]]\nname = \"ball\"\nmesh.sphere = {{}}\nmaterial = \"m\"\n"
+            ),
+            token("\"texture_shader\""),
+            vec!["ball", "plane", "program"],
         ),
         // Command-line values.
         with_valid(Row {

@@ -18,8 +18,17 @@ use super::{SceneFileError, Source};
 use crate::shadow_volume::{self, OpenEdges};
 use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
 use softgpu_techniques::bump_eye::BumpLight;
+use softgpu_techniques::bump_filter::normals_from_height;
 use softgpu_techniques::bump_tangent::{TangentSpaceBump, TangentSpaceVertex, TangentView};
+use softgpu_techniques::derivative_map::{tangent_attributes, NormalSource, TangentVertex};
+use softgpu_techniques::displacement::bump_program;
 use softgpu_techniques::normalize::{Normalization, Normalizer};
+use softgpu_techniques::reflective_bump::{
+    eye_vector_texgen, reflect_cube_shader, world_space_normal_map, ReflectiveBumpProgram, ReflectiveBumpVertexProgram,
+};
+use softgpu_techniques::shading_frequency::{BlinnPhongFragment, BlinnPhongVertex, ShadingFrequency};
+use softgpu_techniques::shading_space::{NormalMapInput, ShadingSpace, ShadingSpacePrograms, SpaceLight};
+use softgpu_techniques::{emboss, normal_index};
 use std::sync::Arc;
 
 /// The view and projection of one rendering.
@@ -32,6 +41,21 @@ struct View {
 impl View {
     fn world_from_eye_rotation(&self) -> Mat4 {
         Mat4::from_mat3(Mat3::from_mat4(self.eye_from_world).transpose())
+    }
+
+    /// The eye's position in world space.
+    fn eye_position(&self) -> Vec3 {
+        self.eye_from_world.inverse().transform_point3(Vec3::ZERO)
+    }
+}
+
+/// A world light's homogeneous vector for the techniques: a unit direction toward it (w = 0) or
+/// its position (w = 1).
+fn world_light_vector(position: Vec4) -> Vec4 {
+    if position.w == 0.0 {
+        position.truncate().normalize_or_zero().extend(0.0)
+    } else {
+        (position.truncate() / position.w).extend(1.0)
     }
 }
 
@@ -60,6 +84,23 @@ struct Shading {
     texture: Option<(usize, SamplerState)>,
     reflectivity: Option<f32>,
     two_sided: bool,
+}
+
+/// Where a technique's program is not used (explicit passes): GL lighting with its colours.
+fn lit_albedo(albedo: [f32; 3], specular: [f32; 3], shininess: f32) -> Shading {
+    Shading {
+        material: Material {
+            ambient: rgba(albedo, 1.0),
+            diffuse: rgba(albedo, 1.0),
+            specular: rgba(specular, 1.0),
+            emission: [0.0, 0.0, 0.0, 1.0],
+            shininess: shininess.clamp(0.0, 128.0),
+        },
+        lit: true,
+        texture: None,
+        reflectivity: None,
+        two_sided: false,
+    }
 }
 
 fn trilinear_repeat() -> SamplerState {
@@ -316,6 +357,21 @@ impl Builder<'_> {
                 reflectivity: None,
                 two_sided: false,
             },
+            (Some(MaterialDef::BlinnPhong(b)), _) => lit_albedo(b.albedo, b.specular, *b.shininess.get_ref()),
+            (Some(MaterialDef::DerivativeMap(d)), _) => lit_albedo(d.albedo, d.specular, *d.shininess.get_ref()),
+            (Some(MaterialDef::Emboss(e)), _) => lit_albedo(e.color, [0.0; 3], 0.0),
+            (Some(MaterialDef::NormalIndex(n)), _) => lit_albedo(n.color, [0.0; 3], 0.0),
+            (Some(MaterialDef::ReflectiveBump(_)), _) => Shading {
+                material: Material {
+                    ambient: [0.0, 0.0, 0.0, 1.0],
+                    diffuse: [0.0, 0.0, 0.0, 1.0],
+                    ..Material::default()
+                },
+                lit: true,
+                texture: None,
+                reflectivity: Some(1.0),
+                two_sided: false,
+            },
             (Some(MaterialDef::Reflect(r)), _) => Shading {
                 material: Material {
                     ambient: r.base,
@@ -431,6 +487,10 @@ impl Builder<'_> {
                     steps.push(step);
                     continue;
                 }
+                if let Some(technique) = self.technique_material_steps(object, part, view, lights, ambient, state) {
+                    steps.extend(technique);
+                    continue;
+                }
                 let mut shading = shading;
                 let mut units = Vec::new();
                 let mut texture_units = Vec::new();
@@ -520,6 +580,33 @@ impl Builder<'_> {
         let normalize = Normalizer::new(method, 32).ok()?;
         let world = self.world_from_object(object);
         let mesh = self.mesh(object, part, &[0, 1]);
+        let state = state.unwrap_or(RenderState {
+            depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
+            ..Default::default()
+        });
+        let state = RenderState { cull: CullMode::Back, ..state };
+        let space = match b.space.get_ref() {
+            SpaceDef::Tangent => None,
+            SpaceDef::Eye => Some(ShadingSpace::Eye),
+            SpaceDef::World => Some(ShadingSpace::World),
+        };
+        if let Some(space) = space {
+            let light =
+                SpaceLight { light: world_light_vector(position), eye: view.eye_position(), material: bump_light };
+            let input = NormalMapInput {
+                normal_map: Arc::new(self.scene.textures[texture].clone()),
+                sampler: b.normal_map.sampler.unwrap_or_else(trilinear_repeat),
+                normalize,
+            };
+            let programs =
+                ShadingSpacePrograms::new(space, world, view.eye_from_world, view.clip_from_eye, &light, input, 0, 1);
+            return Some(Step::ProgramDraw {
+                mesh,
+                vertex: Shared::new(Arc::new(programs.vertex)),
+                fragment: Shared::new(Arc::new(programs.fragment)),
+                state,
+            });
+        }
         let vertex = TangentSpaceVertex {
             eye_from_object: view.eye_from_world * world,
             clip_from_eye: view.clip_from_eye,
@@ -534,16 +621,289 @@ impl Builder<'_> {
             normalize,
             view: TangentView::Lit,
         };
-        let state = state.unwrap_or(RenderState {
-            depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
-            ..Default::default()
-        });
         Some(Step::ProgramDraw {
             mesh,
             vertex: Shared::new(Arc::new(vertex)),
             fragment: Shared::new(Arc::new(fragment)),
-            state: RenderState { cull: CullMode::Back, ..state },
+            state,
         })
+    }
+
+    /// The steps of a part whose material is one of the step-4 techniques beyond `bump` (none
+    /// when it is not): lit by the first of `lights`. The fixed-function multipass techniques
+    /// (emboss, normal-index maps) and reflective bump mapping draw in the pass with ambient light
+    /// only; the programs also in additive per-light passes.
+    fn technique_material_steps(
+        &mut self,
+        object: usize,
+        part: usize,
+        view: &View,
+        lights: &[usize],
+        ambient: bool,
+        state: Option<RenderState>,
+    ) -> Option<Vec<Step>> {
+        let PartMaterial::Named(name) = &self.res.objects[object].parts[part].material else {
+            return None;
+        };
+        let file = self.file;
+        let material = file.materials.get(name).map(|m| m.get_ref())?;
+        let opaque = RenderState {
+            cull: CullMode::Back,
+            ..state.unwrap_or(RenderState {
+                depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
+                ..Default::default()
+            })
+        };
+        let world = self.world_from_object(object);
+        let light = lights.first().map(|&l| self.lights[l]);
+        let colored = |c: [f32; 3], light: &Light| {
+            Vec3::from(c) * Vec3::new(light.diffuse[0], light.diffuse[1], light.diffuse[2])
+        };
+        let program_draw = |mesh: usize,
+                            vertex: Shared<dyn softgpu::VertexProgram + Send>,
+                            fragment: Shared<dyn softgpu::FragmentProgram + Send>| {
+            Step::ProgramDraw { mesh, vertex, fragment, state: opaque }
+        };
+        match material {
+            MaterialDef::BlinnPhong(b) => {
+                let Some((position, gl_light)) = light else { return Some(Vec::new()) };
+                let frequency = match b.frequency {
+                    FrequencyDef::PerVertex => ShadingFrequency::PerVertex,
+                    FrequencyDef::PerFragment => ShadingFrequency::PerFragment,
+                };
+                let light = SpaceLight {
+                    light: world_light_vector(position),
+                    eye: view.eye_position(),
+                    material: BumpLight {
+                        albedo: colored(b.albedo, &gl_light),
+                        ambient: if ambient { b.ambient } else { 0.0 },
+                        specular: colored(b.specular, &gl_light),
+                        shininess: *b.shininess.get_ref(),
+                        ..Default::default()
+                    },
+                };
+                let mesh = self.mesh(object, part, &[0]);
+                let vertex = BlinnPhongVertex {
+                    frequency,
+                    world_from_object: world,
+                    clip_from_world: view.clip_from_eye * view.eye_from_world,
+                    light,
+                };
+                let fragment = BlinnPhongFragment { frequency, light };
+                Some(vec![program_draw(mesh, Shared::new(Arc::new(vertex)), Shared::new(Arc::new(fragment)))])
+            }
+            MaterialDef::DerivativeMap(d) => {
+                let Some((position, gl_light)) = light else { return Some(Vec::new()) };
+                let heights = &self.scene.textures[self.res.texture_index[d.height.name.get_ref()]];
+                let mut program = bump_program(heights, *d.bump_height.get_ref(), true).ok()?;
+                let albedo = colored(d.albedo, &gl_light);
+                program.albedo = albedo.to_array();
+                program.ambient = if ambient { (albedo * d.ambient).to_array() } else { [0.0; 3] };
+                program.specular = colored(d.specular, &gl_light).to_array();
+                program.shininess = *d.shininess.get_ref();
+                if let (NormalSource::Derivative { sampler, .. }, Some(s)) = (&mut program.normals, d.height.sampler) {
+                    *sampler = s;
+                }
+                let mesh = self.tangent_attribute_mesh(object, part);
+                let vertex = TangentVertex {
+                    world_from_object: world,
+                    clip_from_world: view.clip_from_eye * view.eye_from_world,
+                    light: world_light_vector(position).to_array(),
+                    eye: view.eye_position().to_array(),
+                    displacement: None,
+                };
+                Some(vec![program_draw(mesh, Shared::new(Arc::new(vertex)), Shared::new(Arc::new(program)))])
+            }
+            MaterialDef::ReflectiveBump(r) => {
+                if !ambient {
+                    return Some(Vec::new());
+                }
+                let env = self.res.environment.expect("checked: reflective_bump needs an environment");
+                let normal_map = self.scene.textures[self.res.texture_index[r.normal_map.name.get_ref()]].clone();
+                let normal_sampler = r.normal_map.sampler.unwrap_or_else(trilinear_repeat);
+                match r.form.get_ref() {
+                    ReflectiveBumpForm::Program => {
+                        let mesh = self.mesh(object, part, &[0, 1]);
+                        let vertex = ReflectiveBumpVertexProgram {
+                            world_from_object: world,
+                            clip_from_world: view.clip_from_eye * view.eye_from_world,
+                            eye: view.eye_position(),
+                        };
+                        let fragment = ReflectiveBumpProgram {
+                            normal_map: Arc::new(normal_map),
+                            normal_sampler,
+                            cube: Arc::new(self.scene.textures[env.texture].clone()),
+                            cube_sampler: self.environment_sampler(),
+                        };
+                        Some(vec![program_draw(mesh, Shared::new(Arc::new(vertex)), Shared::new(Arc::new(fragment)))])
+                    }
+                    ReflectiveBumpForm::TextureShader => {
+                        // A plane (checked): its frame T = +x, B = −z, N = +y moved to world space once.
+                        let m = Mat3::from_mat4(world);
+                        let n = (m.inverse().transpose() * Vec3::Y).normalize_or_zero();
+                        let t = (m * Vec3::X).normalize_or_zero();
+                        let b = n.cross(t);
+                        let world_normals = world_space_normal_map(&normal_map, t, b, n).ok()?;
+                        self.scene.textures.push(world_normals);
+                        let normals = self.scene.textures.len() - 1;
+                        let mesh = self.mesh(object, part, &[0]);
+                        let program = self.program(FixedFunction {
+                            eye_from_object: view.eye_from_world * world,
+                            clip_from_eye: view.clip_from_eye,
+                            texture_units: vec![
+                                TexCoordUnit::default(),
+                                eye_vector_texgen(Mat3::from_mat4(view.world_from_eye_rotation())),
+                            ],
+                            ..Default::default()
+                        });
+                        let replace = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+                        let units = vec![
+                            Some(SceneTextureUnit {
+                                texture: normals,
+                                sampler: normal_sampler,
+                                env: replace,
+                                shader: TextureShader::Standard,
+                            }),
+                            Some(SceneTextureUnit {
+                                texture: env.texture,
+                                sampler: self.environment_sampler(),
+                                env: replace,
+                                shader: reflect_cube_shader(0),
+                            }),
+                        ];
+                        let texturing = Some(SceneTexturing { units, ..Default::default() });
+                        Some(vec![Step::Draw { mesh, program, state: opaque, texturing }])
+                    }
+                }
+            }
+            MaterialDef::Emboss(e) => {
+                let Some((position, gl_light)) = light.filter(|_| ambient) else { return Some(Vec::new()) };
+                let heights = &self.scene.textures[self.res.texture_index[e.height.name.get_ref()]];
+                let grey = emboss::grey_height(heights).ok()?;
+                let height_sampler = e.height.sampler.unwrap_or_else(trilinear_repeat);
+                let (base, base_sampler) = self.base_color(&e.texture, colored(e.color, &gl_light))?;
+                self.scene.textures.push(grey);
+                let grey = self.scene.textures.len() - 1;
+                let tangent = self.tangent_attribute_mesh(object, part);
+                let light_object = (world.inverse() * world_light_vector(position)).to_array();
+                let mut embossed = self.scene.meshes[tangent].clone();
+                embossed.attributes =
+                    emboss::emboss_attributes(&embossed.attributes, light_object, *e.strength.get_ref());
+                self.scene.meshes.push(embossed);
+                let mesh = self.scene.meshes.len() - 1;
+                let program = self.program(FixedFunction {
+                    eye_from_object: view.eye_from_world * world,
+                    clip_from_eye: view.clip_from_eye,
+                    texture_units: vec![TexCoordUnit::default(); 2],
+                    ..Default::default()
+                });
+                let [first, add, subtract, modulate] = emboss::pass_states(opaque);
+                let unit = |texture, sampler, env| {
+                    Some(SceneTextureUnit { texture, sampler, env, shader: TextureShader::Standard })
+                };
+                let mut steps = vec![Step::Draw { mesh, program, state: first, texturing: None }];
+                for (toward, state) in [(true, add), (false, subtract)] {
+                    let [e0, e1] = emboss::difference_envs(toward);
+                    let units = vec![unit(grey, height_sampler, e0), unit(grey, height_sampler, e1)];
+                    steps.push(Step::Draw {
+                        mesh,
+                        program,
+                        state,
+                        texturing: Some(SceneTexturing { units, ..Default::default() }),
+                    });
+                }
+                let replace = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+                steps.push(Step::Draw {
+                    mesh,
+                    program,
+                    state: modulate,
+                    texturing: Some(SceneTexturing {
+                        units: vec![unit(base, base_sampler, replace)],
+                        ..Default::default()
+                    }),
+                });
+                Some(steps)
+            }
+            MaterialDef::NormalIndex(n) => {
+                let Some((position, gl_light)) = light.filter(|_| ambient) else { return Some(Vec::new()) };
+                let heights = &self.scene.textures[self.res.texture_index[n.height.name.get_ref()]];
+                let (w, h, normals) = normals_from_height(heights, *n.strength.get_ref());
+                let index = normal_index::normal_index_map(w, h, &normals).ok()?;
+                let table = normal_index::normal_table().ok()?;
+                let (base, base_sampler) = self.base_color(&n.texture, colored(n.color, &gl_light))?;
+                self.scene.textures.push(index);
+                self.scene.textures.push(table);
+                let (index, table) = (self.scene.textures.len() - 2, self.scene.textures.len() - 1);
+                let tangent = self.tangent_attribute_mesh(object, part);
+                let light_object = (world.inverse() * world_light_vector(position)).to_array();
+                let mut mesh = self.scene.meshes[tangent].clone();
+                mesh.attributes = normal_index::light_vector_attributes(&mesh.attributes, light_object);
+                self.scene.meshes.push(mesh);
+                let mesh = self.scene.meshes.len() - 1;
+                let program = self.program(FixedFunction {
+                    eye_from_object: view.eye_from_world * world,
+                    clip_from_eye: view.clip_from_eye,
+                    texture_units: vec![TexCoordUnit::default(); 3],
+                    ..Default::default()
+                });
+                let [(e0, s0), (e1, s1), (e2, s2)] = normal_index::units();
+                let nearest = normal_index::nearest();
+                let units = vec![
+                    Some(SceneTextureUnit { texture: index, sampler: nearest, env: e0, shader: s0 }),
+                    Some(SceneTextureUnit { texture: table, sampler: nearest, env: e1, shader: s1 }),
+                    Some(SceneTextureUnit { texture: base, sampler: base_sampler, env: e2, shader: s2 }),
+                ];
+                let texturing = Some(SceneTexturing { units, ..Default::default() });
+                Some(vec![Step::Draw { mesh, program, state: opaque, texturing }])
+            }
+            _ => None,
+        }
+    }
+
+    /// The base colour of emboss and normal-index materials as a texture: the named texture
+    /// (its colours times `color` folded in by a copy) or a 1×1 texture of `color`.
+    fn base_color(&mut self, texture: &Option<TextureUse>, color: Vec3) -> Option<(usize, SamplerState)> {
+        let tint = |c: [f32; 4]| [c[0] * color.x, c[1] * color.y, c[2] * color.z, c[3]];
+        let (image, sampler) = match texture {
+            Some(t) => {
+                let source = &self.scene.textures[self.res.texture_index[t.name.get_ref()]];
+                let level = source.level(0, 0);
+                let texels: Vec<[f32; 4]> = level.texels.iter().map(|&c| tint(c)).collect();
+                let mut image =
+                    softgpu::Texture::from_rgba_2d(softgpu::TextureFormat::Rgba8, level.width, level.height, &texels)
+                        .ok()?;
+                image.generate_mipmaps(false);
+                (image, t.sampler.unwrap_or_else(trilinear_repeat))
+            }
+            None => {
+                let image =
+                    softgpu::Texture::from_rgba_2d(softgpu::TextureFormat::Rgba8, 1, 1, &[tint([1.0; 4])]).ok()?;
+                (
+                    image,
+                    SamplerState {
+                        min_filter: MinFilter::Nearest,
+                        mag_filter: MagFilter::Nearest,
+                        ..Default::default()
+                    },
+                )
+            }
+        };
+        self.scene.textures.push(image);
+        Some((self.scene.textures.len() - 1, sampler))
+    }
+
+    /// The part's mesh with the arrays of `derivative_map::tangent_attributes`: (s, t) in set 0,
+    /// P_s and P_t (object space) in sets 1 and 2.
+    fn tangent_attribute_mesh(&mut self, object: usize, part: usize) -> usize {
+        let key = (object, part, vec![u32::MAX]);
+        if let Some(&i) = self.mesh_cache.get(&key) {
+            return i;
+        }
+        let m = &self.res.objects[object].parts[part].mesh;
+        let attributes = tangent_attributes(&m.positions, &m.normals, &m.texcoords, &m.indices);
+        self.scene.meshes.push(Mesh { attributes, indices: Some(m.indices.clone()), topology: Topology::TriangleList });
+        self.mesh_cache.insert(key, self.scene.meshes.len() - 1);
+        self.scene.meshes.len() - 1
     }
 
     fn environment_sampler(&self) -> SamplerState {

@@ -442,7 +442,36 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
         )),
         _ => Ok(()),
     };
+    let shininess = |s: &f32, span: Range<usize>| {
+        if (0.0..=128.0).contains(s) {
+            Ok(())
+        } else {
+            Err(source.error(span, format!("shininess must be 0..=128, got {s}")))
+        }
+    };
+    let finite_strength = |v: &Spanned<f32>, key: &str| {
+        if v.get_ref().is_finite() {
+            Ok(())
+        } else {
+            Err(source.error(v.span(), format!("{key} must be finite, got `{}`", source.quote(v.span()))))
+        }
+    };
     for (name, def) in &file.materials {
+        let needs_light = |name: &str| {
+            if file.lights.is_empty() {
+                Err(source
+                    .error(def.span(), format!("material '{name}' is lit by the first light, but the scene has none")))
+            } else {
+                Ok(())
+            }
+        };
+        let finite_values = |name: &str, values: Vec<f32>| {
+            if values.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(source.error(def.span(), format!("material '{name}': colours must be finite")))
+            }
+        };
         match def.get_ref() {
             MaterialDef::Unlit(u) => texture(&u.texture)?,
             MaterialDef::Lit(l) => {
@@ -464,9 +493,53 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
                 if file.lights.is_empty() {
                     return Err(source.error(def.span(), format!("bump material '{name}' needs a light")));
                 }
+                if *b.space.get_ref() != SpaceDef::Tangent && !b.local_viewer {
+                    return Err(source.error(
+                        b.space.span(),
+                        format!(
+                            "bump material '{name}': space = \"{}\" lights with a local viewer; remove `local_viewer = false` or use space = \"tangent\"",
+                            source.quote(b.space.span()).trim_matches('"')
+                        ),
+                    ));
+                }
                 let values = b.albedo.iter().chain(&b.specular).chain([&b.ambient]);
                 if !values.into_iter().all(|v| v.is_finite()) {
                     return Err(source.error(def.span(), format!("bump material '{name}': colours must be finite")));
+                }
+            }
+            MaterialDef::BlinnPhong(b) => {
+                shininess(b.shininess.get_ref(), b.shininess.span())?;
+                needs_light(name)?;
+                finite_values(name, [b.albedo, b.specular, [b.ambient; 3]].concat())?;
+            }
+            MaterialDef::Emboss(e) => {
+                texture(&Some(TextureUse { name: e.height.name.clone(), sampler: None }))?;
+                texture(&e.texture)?;
+                finite_strength(&e.strength, "strength")?;
+                needs_light(name)?;
+                finite_values(name, e.color.to_vec())?;
+            }
+            MaterialDef::DerivativeMap(d) => {
+                texture(&Some(TextureUse { name: d.height.name.clone(), sampler: None }))?;
+                finite_strength(&d.bump_height, "bump_height")?;
+                shininess(d.shininess.get_ref(), d.shininess.span())?;
+                needs_light(name)?;
+                finite_values(name, [d.albedo, d.specular, [d.ambient; 3]].concat())?;
+            }
+            MaterialDef::NormalIndex(n) => {
+                texture(&Some(TextureUse { name: n.height.name.clone(), sampler: None }))?;
+                texture(&n.texture)?;
+                finite_strength(&n.strength, "strength")?;
+                needs_light(name)?;
+                finite_values(name, n.color.to_vec())?;
+            }
+            MaterialDef::ReflectiveBump(r) => {
+                texture(&Some(TextureUse { name: r.normal_map.name.clone(), sampler: None }))?;
+                if file.environment.is_none() {
+                    return Err(source.error(
+                        def.span(),
+                        format!("material '{name}' reflects the environment, but the scene has no [environment]"),
+                    ));
                 }
             }
             MaterialDef::Reflect(r) => {
@@ -604,20 +677,38 @@ fn load_object(
         MeshDef::File(f) => load_model(source, resources, f, &o.material)?,
     };
     let mut parts = parts;
+    let named = |part: &Part| match &part.material {
+        PartMaterial::Named(n) => file.materials.get(n).map(|m| m.get_ref()),
+        _ => None,
+    };
     for part in &mut parts {
-        let bumped = match &part.material {
-            PartMaterial::Named(n) => {
-                file.materials.get(n).is_some_and(|m| matches!(m.get_ref(), MaterialDef::Bump(_)))
-            }
-            _ => false,
-        };
-        if bumped && part.mesh.tangents.is_none() {
-            if part.mesh.texcoords.is_empty() {
+        let material = named(part);
+        // Materials that read a tangent-space map need texture coordinates; those whose
+        // programs read the tangent attribute also need tangents.
+        let needs_tangents = matches!(material, Some(MaterialDef::Bump(_) | MaterialDef::ReflectiveBump(_)));
+        let needs_texcoords = needs_tangents
+            || matches!(
+                material,
+                Some(MaterialDef::Emboss(_) | MaterialDef::DerivativeMap(_) | MaterialDef::NormalIndex(_))
+            );
+        if needs_texcoords && part.mesh.texcoords.is_empty() {
+            return Err(source.error(
+                span.clone(),
+                format!("object '{name}' has a bump material but its mesh has no texture coordinates"),
+            ));
+        }
+        if let Some(MaterialDef::ReflectiveBump(r)) = material {
+            if *r.form.get_ref() == ReflectiveBumpForm::TextureShader && !matches!(o.mesh, MeshDef::Plane(_)) {
                 return Err(source.error(
-                    span.clone(),
-                    format!("object '{name}' has a bump material but its mesh has no texture coordinates"),
+                    r.form.span(),
+                    format!(
+                        "object '{name}': reflective_bump with form = \"texture_shader\" needs a constant tangent \
+                         frame, so only a plane mesh; use form = \"program\" on other meshes"
+                    ),
                 ));
             }
+        }
+        if needs_tangents && part.mesh.tangents.is_none() {
             mesh_tools::generate_tangents(&mut part.mesh)
                 .map_err(|e| source.error(span.clone(), format!("object '{name}': tangents: {e}")))?;
         }

@@ -376,6 +376,150 @@ pub enum MaterialDef {
     /// Tangent-space bump mapping per fragment (the lecture's fast algorithm): L and H moved to
     /// tangent space per vertex, renormalized per fragment, lit with a normal map.
     Bump(Bump),
+    /// Blinn–Phong of the smooth surface, evaluated per vertex (Gouraud) or per fragment.
+    BlinnPhong(BlinnPhong),
+    /// Embossing a height field (multipass: L_z, plus and minus the height shifted toward the light,
+    /// times the base colour).
+    Emboss(Emboss),
+    /// Bump mapping from a derivative map (HILO pairs of the height's slopes) per fragment.
+    DerivativeMap(DerivativeMapDef),
+    /// Bump mapping from a normal-index map: 16-bit indices into a table of normals (dependent read),
+    /// DOT3 with the per-vertex light vector.
+    NormalIndex(NormalIndex),
+    /// Reflective bump mapping: the normal map's normal in world space, R = 2N(N·E) − E, the
+    /// environment cube at R.
+    ReflectiveBump(ReflectiveBump),
+}
+
+/// The space a bump material lights in (the "Shading space" slide).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SpaceDef {
+    /// L and H moved to tangent space per vertex (the lecture's fast algorithm).
+    #[default]
+    Tangent,
+    /// The light moved to eye space per frame, the frame per vertex, the normal per fragment.
+    Eye,
+    /// The frame moved to world space per vertex, the normal per fragment.
+    World,
+}
+
+/// Where `blinn_phong` evaluates its equation.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FrequencyDef {
+    /// At the vertices, interpolated (Gouraud).
+    PerVertex,
+    /// At every fragment (Phong).
+    #[default]
+    PerFragment,
+}
+
+/// `blinn_phong = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlinnPhong {
+    /// Diffuse colour.
+    #[serde(default = "bump_albedo")]
+    pub albedo: [f32; 3],
+    /// Ambient term as a fraction of the albedo.
+    #[serde(default = "bump_ambient")]
+    pub ambient: f32,
+    /// Specular colour.
+    #[serde(default = "bump_specular")]
+    pub specular: [f32; 3],
+    /// Specular exponent.
+    #[serde(default = "bump_shininess")]
+    pub shininess: Spanned<f32>,
+    /// Per vertex or per fragment.
+    #[serde(default)]
+    pub frequency: FrequencyDef,
+}
+
+/// `emboss = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Emboss {
+    /// The height field (red channel, 0..1).
+    pub height: TextureUse,
+    /// Height of h = 1 in texture widths.
+    #[serde(default = "emboss_strength")]
+    pub strength: Spanned<f32>,
+    /// The base colour's texture (default: `color` alone).
+    pub texture: Option<TextureUse>,
+    /// The base colour.
+    #[serde(default = "white3")]
+    pub color: [f32; 3],
+}
+
+fn emboss_strength() -> Spanned<f32> {
+    Spanned::new(0..0, 0.02)
+}
+
+/// `derivative_map = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DerivativeMapDef {
+    /// The height field (red channel, 0..1) whose slopes the map stores.
+    pub height: TextureUse,
+    /// Object-space height of h = 1 (slopes corrected by the parametrization's stretch).
+    #[serde(default = "bump_height")]
+    pub bump_height: Spanned<f32>,
+    /// Diffuse colour.
+    #[serde(default = "bump_albedo")]
+    pub albedo: [f32; 3],
+    /// Ambient term as a fraction of the albedo.
+    #[serde(default = "bump_ambient")]
+    pub ambient: f32,
+    /// Specular colour.
+    #[serde(default = "bump_specular")]
+    pub specular: [f32; 3],
+    /// Specular exponent.
+    #[serde(default = "bump_shininess")]
+    pub shininess: Spanned<f32>,
+}
+
+fn bump_height() -> Spanned<f32> {
+    Spanned::new(0..0, 0.02)
+}
+
+/// `normal_index = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NormalIndex {
+    /// The height field (red channel, 0..1) whose normals are indexed.
+    pub height: TextureUse,
+    /// Height of h = 1 in texture widths.
+    #[serde(default = "emboss_strength")]
+    pub strength: Spanned<f32>,
+    /// The base colour's texture (default: `color` alone).
+    pub texture: Option<TextureUse>,
+    /// The base colour.
+    #[serde(default = "white3")]
+    pub color: [f32; 3],
+}
+
+/// How `reflective_bump` is done.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ReflectiveBumpForm {
+    /// A fragment program: the interpolated frame moves the normal to world space (any mesh).
+    #[default]
+    Program,
+    /// The dependent read (TextureShader::ReflectCube) about a normal map moved to world space
+    /// once: planes only (a constant frame).
+    TextureShader,
+}
+
+/// `reflective_bump = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReflectiveBump {
+    /// The tangent-space normal map (RGB = 0.5·n + 0.5).
+    pub normal_map: TextureUse,
+    /// Program or texture shader.
+    #[serde(default = "default_spanned")]
+    pub form: Spanned<ReflectiveBumpForm>,
 }
 
 /// How a bump material renormalizes the interpolated L and H.
@@ -416,6 +560,13 @@ pub struct Bump {
     /// A local viewer (E = −P/|P|) rather than one at infinity.
     #[serde(default = "yes")]
     pub local_viewer: bool,
+    /// The shading space: "tangent", "eye" or "world" (eye and world use a local viewer).
+    #[serde(default = "default_spanned")]
+    pub space: Spanned<SpaceDef>,
+}
+
+fn default_spanned<T: Default>() -> Spanned<T> {
+    Spanned::new(0..0, T::default())
 }
 
 fn bump_albedo() -> [f32; 3] {
