@@ -350,6 +350,22 @@ fn rows() -> Vec<Row> {
             vec!["'m'", "environment"],
         ),
         scene(
+            "reflective_bump program with a dynamic environment",
+            &format!(
+                "{BUMP_BASE}[environment]\ndynamic = {{ position = [0.0, 0.0, 0.0], size = 8 }}\n\n[materials.m]\n\
+                 reflective_bump = {{ normal_map = {{ name = \"h\" }} }}\n"
+            ),
+            token("[materials.m]"),
+            vec!["'m'", "dynamic", "texture_shader"],
+        ),
+        scene(
+            "emboss lit only by a volume-shadowed light",
+            "[[lights]]\ntype = \"point\"\nposition = [0.0, 5.0, 0.0]\nshadow = \"volume\"\n\n\
+             [textures.h]\nbricks_height = { size = 16 }\n\n[materials.m]\nemboss = { height = { name = \"h\" } }\n",
+            token("[materials.m]"),
+            vec!["'m'", "volume"],
+        ),
+        scene(
             "reflective_bump texture_shader on a sphere",
             &format!(
                 "{BUMP_BASE}[environment]\ndynamic = {{ position = [0.0, 0.0, 0.0], size = 8 }}\n\n[materials.m]\n\

@@ -465,6 +465,25 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
                 Ok(())
             }
         };
+        // The fixed-function multipass techniques draw in the first pass only, lit by its first
+        // light: one without volume shadows.
+        let needs_unshadowed_light = |name: &str| {
+            let unshadowed = file
+                .lights
+                .iter()
+                .any(|l| l.get_ref().shadow.as_ref().map(|s| *s.get_ref()) != Some(ShadowDef::Volume));
+            if unshadowed {
+                Ok(())
+            } else {
+                Err(source.error(
+                    def.span(),
+                    format!(
+                        "material '{name}' is lit by the first light without volume shadows (its passes are \
+                         not repeated per shadowing light), but the scene has none"
+                    ),
+                ))
+            }
+        };
         let finite_values = |name: &str, values: Vec<f32>| {
             if values.iter().all(|v| v.is_finite()) {
                 Ok(())
@@ -516,7 +535,7 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
                 texture(&Some(TextureUse { name: e.height.name.clone(), sampler: None }))?;
                 texture(&e.texture)?;
                 finite_strength(&e.strength, "strength")?;
-                needs_light(name)?;
+                needs_unshadowed_light(name)?;
                 finite_values(name, e.color.to_vec())?;
             }
             MaterialDef::DerivativeMap(d) => {
@@ -530,7 +549,7 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
                 texture(&Some(TextureUse { name: n.height.name.clone(), sampler: None }))?;
                 texture(&n.texture)?;
                 finite_strength(&n.strength, "strength")?;
-                needs_light(name)?;
+                needs_unshadowed_light(name)?;
                 finite_values(name, n.color.to_vec())?;
             }
             MaterialDef::ReflectiveBump(r) => {
@@ -539,6 +558,17 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
                     return Err(source.error(
                         def.span(),
                         format!("material '{name}' reflects the environment, but the scene has no [environment]"),
+                    ));
+                }
+                let dynamic = file.environment.as_ref().is_some_and(|e| e.get_ref().dynamic.is_some());
+                if dynamic && *r.form.get_ref() == ReflectiveBumpForm::Program {
+                    return Err(source.error(
+                        def.span(),
+                        format!(
+                            "material '{name}': reflective_bump with form = \"program\" reads the cube when the \
+                             frame is built, before a dynamic environment is rendered into it; use a cube from \
+                             images, or form = \"texture_shader\" on a plane"
+                        ),
                     ));
                 }
             }
