@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use softgpu::{FrameStats, PassStats, Renderer};
-use softgpu_scene::builtin::{builtin, builtins};
+use softgpu_scene::builtin::{builtin_frame, builtins, is_animated_builtin};
 use softgpu_scene::image::write_png_rgba8;
 use softgpu_scene::image_io::write_exr_rgba32f;
 use softgpu_scene::scene_file::{SceneDocument, MAX_FRAMES};
@@ -202,7 +202,7 @@ impl SceneSource {
     /// Frame `frame` at `size` (default: the scene's own).
     fn frame(&self, size: Option<(u32, u32)>, frame: u32) -> Result<Scene, UserError> {
         match self {
-            SceneSource::Builtin(name) => builtin(name, size)
+            SceneSource::Builtin(name) => builtin_frame(name, size, frame)
                 .ok_or_else(|| UserError(format!("built-in scene '{name}' could not be built at this size"))),
             SceneSource::Model(path) => softgpu_scene::model::model_scene(path, size).map_err(UserError),
             SceneSource::File(document) => Ok(document.scene(size, frame)?),
@@ -288,9 +288,10 @@ fn render_animation(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, {eta} left")
             .expect("a valid template"),
     );
-    // Built-ins and models do not move: build them once.
+    // Models and most built-ins do not move: build them once.
     let still = match source {
         SceneSource::File(_) => None,
+        SceneSource::Builtin(name) if is_animated_builtin(name) => None,
         _ => Some(source.frame(size, 0)?),
     };
     for frame in 0..frames {

@@ -105,6 +105,23 @@ const CORE: &[BuiltinInfo] = &[
     },
 ];
 
+/// Frame `frame` of the built-in scene `name` at `size`: the animated built-ins (the shadow-map
+/// bias scenes, whose light moves) are built for that frame, every other one as [`builtin`].
+pub fn builtin_frame(name: &str, size: Option<(u32, u32)>, frame: u32) -> Option<Scene> {
+    use crate::builtins::shadow_maps;
+    if shadow_maps::is_animated(name) {
+        let info = shadow_maps::INFOS.iter().find(|b| b.name == name)?;
+        let (w, h) = size.unwrap_or(info.size);
+        return shadow_maps::scene_at_frame(name, w, h, frame);
+    }
+    builtin(name, size)
+}
+
+/// True when [`builtin_frame`] builds a different scene per frame.
+pub fn is_animated_builtin(name: &str) -> bool {
+    crate::builtins::shadow_maps::is_animated(name)
+}
+
 /// Builds the built-in scene `name` at `size` (its default size when `None`).
 pub fn builtin(name: &str, size: Option<(u32, u32)>) -> Option<Scene> {
     for (infos, build) in crate::builtins::FAMILIES {

@@ -11,4 +11,5 @@ pub mod environment_map;
 pub mod normal_index;
 pub mod normalize;
 pub mod reflective_bump;
+pub mod shadow_map;
 pub mod tangent_space;
