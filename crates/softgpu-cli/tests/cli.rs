@@ -140,3 +140,18 @@ fn render_frames_a_gltf_model() {
     assert!(centre[0] > centre[2] + 40 && centre[1] > centre[2] + 40, "duck yellow at the centre: {centre:?}");
     assert_eq!(px(157, 2), corner.as_slice(), "corners are background");
 }
+
+/// Animated built-ins are built per frame: the shadow-map bias scenes' light moves with the frame
+/// number, so `--frames` writes different pictures; a still built-in writes the same one.
+#[test]
+fn render_frames_of_an_animated_builtin_differ() {
+    let dir = temp_dir("animated");
+    for (name, moves) in [("sm-bias-right", true), ("sm-gated", false)] {
+        let pattern = dir.join(format!("{name}_%02d.png"));
+        let args = ["render", &format!("builtin:{name}"), "-o", pattern.to_str().unwrap(), "--frames", "2"];
+        let run = softgpu(&[args.as_slice(), &["--size", "64x36", "--threads", "1"]].concat());
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let frame = |k: u32| std::fs::read(dir.join(format!("{name}_{k:02}.png"))).unwrap();
+        assert_eq!(frame(0) != frame(1), moves, "{name}: frames differ only when the scene moves");
+    }
+}
