@@ -218,22 +218,34 @@ fn acne_appears_without_bias_and_not_with_the_right_bias() {
     let renderer = Renderer::new(2).unwrap();
     let size = (320u32, 180u32);
     let aspect = size.0 as f32 / size.1 as f32;
-    println!("{:<8} {:<12} {:>11} {:>16}", "frame", "bias", "lit points", "shadowed (acne)");
-    for frame in [0u32, 5] {
+    println!("{:<5} {:>6} {:<13} {:>8} {:>16}", "frame", "light", "bias", "lit pts", "shadowed (acne)");
+    for frame in [0u32, 2, 4, 6, 8, 10] {
         let world = field_world(aspect, frame);
         let pixels = lit_ground_pixels(&world, size);
         assert!(pixels.len() > 2000, "frame {frame}: {} lit ground points", pixels.len());
         let mut fractions = Vec::new();
-        for (label, bias) in [("none", ShadowBias::NONE), ("right", RIGHT_BIAS)] {
+        // A small constant alone (0.01 world units) is shown beside them: it holds at some
+        // elevations and not at others.
+        let constant = ShadowBias { constant: 0.0005, ..ShadowBias::NONE };
+        for (label, bias) in [("none", ShadowBias::NONE), ("right", RIGHT_BIAS), ("const 0.0005", constant)] {
             let scene = field_mask_scene(size.0, size.1, 1024, bias, frame).unwrap();
             let (image, _) = render_rgba(&scene, &renderer);
             let shadowed = pixels.iter().filter(|&&p| value_at(&image, size.0, p) < 128).count();
             let fraction = shadowed as f64 / pixels.len() as f64;
-            println!("{frame:<8} {label:<12} {:>11} {:>15.2}%", pixels.len(), 100.0 * fraction);
+            let ShadowLight::Directional { towards_light } = world.light else { unreachable!() };
+            let elevation = towards_light.y.asin().to_degrees();
+            println!("{frame:<5} {elevation:>5.1}° {label:<13} {:>8} {:>15.2}%", pixels.len(), 100.0 * fraction);
             fractions.push(fraction);
         }
         assert!(fractions[0] > 0.2, "frame {frame}: no bias should give acne, got {:.3}", fractions[0]);
         assert!(fractions[1] < 0.002, "frame {frame}: the right bias should give no acne, got {:.4}", fractions[1]);
+        // The constant that holds with the light at its highest (38°, frame 4) fails at its lowest
+        // (20°, frame 10): a fixed bias does not follow the grazing angle.
+        match frame {
+            4 => assert!(fractions[2] < 0.002, "the small constant holds at 38°: {:.4}", fractions[2]),
+            10 => assert!(fractions[2] > 0.05, "the small constant fails at 20°: {:.4}", fractions[2]),
+            _ => {}
+        }
     }
 }
 
@@ -434,4 +446,45 @@ fn fill_cost_of_the_shadow_map_passes_against_the_eye_passes() {
     assert_eq!(williams.1, gated.1, "the same light pass");
     assert_eq!(stencil.1, gated.1, "the same light pass");
     assert_eq!(stencil.2, 3 * gated.2, "the stencil form rasterizes the eye view three times");
+}
+
+/// The window depth of a perspective map at distance `z` (the inverse of `linear_depth`).
+fn window_depth(z: f32, near: f32, far: f32) -> f32 {
+    (far - near * far / z) / (far - near)
+}
+
+#[test]
+fn pcss_penumbra_widens_with_the_distance_from_the_blocker() {
+    use softgpu_techniques::shadow_map::{linear_depth, pcss, Pcss};
+    let (near, far, size) = (1.0f32, 12.0f32, 256u32);
+    let params = Pcss { light_size: 0.42, near, far, search_kernel: 6, filter_kernel: 6, max_texels: 64.0 };
+    let receiver = 8.0f32;
+    // The blocker's edge halfway across s; the receiver is everywhere behind it.
+    let width_for = |blocker: f32| -> usize {
+        let depths: Vec<f64> = (0..size * size)
+            .map(|k| if (k % size) < size / 2 { window_depth(blocker, near, far) as f64 } else { 1.0 })
+            .collect();
+        let map = depth_texture(TextureFormat::Depth32F, size, size, &depths);
+        let r = window_depth(receiver, near, far);
+        assert!((linear_depth(r, near, far) - receiver).abs() < 1e-3);
+        let mut soft = 0;
+        let mut previous = 0.0f32;
+        for chunk in 0..16 {
+            let s = stamp(|l| 0.3 + 0.4 * (chunk * 16 + l) as f32 / 256.0);
+            let coords = [s, [0.5; STAMP_LANES], [r; STAMP_LANES]];
+            let mut fetches = 0;
+            let lit = pcss(&map, &params, &coords, 0xffff, &mut fetches);
+            for v in lit {
+                assert!(v >= previous - 1e-4, "the matte rises monotonically across the edge");
+                previous = v;
+                soft += (0.02 < v && v < 0.98) as usize;
+            }
+        }
+        soft
+    };
+    let (near_blocker, far_blocker) = (width_for(3.0), width_for(7.0));
+    // Expected penumbra light_size·(z_r − z_b)/(z_b z_r) of the map: 22 texels against 1.9.
+    println!("penumbra samples (0.4 texel apart): blocker at 3: {near_blocker}, blocker at 7: {far_blocker}");
+    assert!(near_blocker > 4 * far_blocker.max(1), "{near_blocker} vs {far_blocker}");
+    assert!(far_blocker >= 1, "a blocker near the receiver still gives a (narrow) soft edge");
 }
