@@ -488,3 +488,22 @@ fn pcss_penumbra_widens_with_the_distance_from_the_blocker() {
     assert!(near_blocker > 4 * far_blocker.max(1), "{near_blocker} vs {far_blocker}");
     assert!(far_blocker >= 1, "a blocker near the receiver still gives a (narrow) soft edge");
 }
+
+#[test]
+fn bad_map_sizes_are_errors_not_panics() {
+    use softgpu_techniques::shadow_map::{render_depth_map, ShadowMapError};
+    assert!(shadow_mask_scene(320, 180, 0, ShadowBias::NONE).is_none(), "a 0² map cannot be made");
+    assert!(shadow_mask_scene(320, 180, 1 << 20, ShadowBias::NONE).is_none(), "a 2^20² map cannot be made");
+    let renderer = Renderer::new(1).unwrap();
+    let light = LightView::spot(Vec3::new(0.0, 5.0, 0.0), Vec3::ZERO, Vec3::Z, 60.0, 1.0, 10.0);
+    for size in [0, 1 << 20] {
+        let result = render_depth_map(&renderer, size, &light, &[], &ShadowBias::NONE);
+        let error = result.err().expect("an error");
+        assert!(matches!(error, ShadowMapError::Target(_)), "{size}: {error}");
+        assert!(error.to_string().contains("shadow map target"), "{error}");
+    }
+    // One texel and no casters: a map of the far plane, everything lit.
+    let (map, stats) = render_depth_map(&renderer, 1, &light, &[], &ShadowBias::NONE).unwrap();
+    assert_eq!(stored_depths(&map), vec![1.0]);
+    assert_eq!(stats.total().fragments_rasterized, 0);
+}
