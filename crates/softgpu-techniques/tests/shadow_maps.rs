@@ -498,7 +498,7 @@ fn bad_map_sizes_are_errors_not_panics() {
     let light = LightView::spot(Vec3::new(0.0, 5.0, 0.0), Vec3::ZERO, Vec3::Z, 60.0, 1.0, 10.0);
     for size in [0, 1 << 20] {
         let result = render_depth_map(&renderer, size, &light, &[], &ShadowBias::NONE);
-        let error = result.err().expect("an error");
+        let error = result.expect_err("an error");
         assert!(matches!(error, ShadowMapError::Target(_)), "{size}: {error}");
         assert!(error.to_string().contains("shadow map target"), "{error}");
     }
