@@ -13,4 +13,5 @@ pub mod normalize;
 pub mod reflective_bump;
 pub mod shading_frequency;
 pub mod shading_space;
+pub mod shadow_map;
 pub mod tangent_space;

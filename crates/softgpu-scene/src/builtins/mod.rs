@@ -6,6 +6,7 @@ pub mod bump;
 pub mod bump_variants;
 pub mod environment;
 pub mod shading_space;
+pub mod shadow_maps;
 
 use crate::builtin::BuiltinInfo;
 use crate::Scene;
@@ -19,5 +20,6 @@ pub(crate) const FAMILIES: &[Family] = &[
     (bump_variants::INFOS, bump_variants::scene),
     (environment::INFOS, environment::scene),
     (shading_space::INFOS, shading_space::scene),
+    (shadow_maps::INFOS, shadow_maps::scene),
     (bench::INFOS, bench::scene),
 ];
