@@ -10,5 +10,7 @@ pub mod emboss;
 pub mod environment_map;
 pub mod normal_index;
 pub mod normalize;
+pub mod projector;
 pub mod reflective_bump;
+pub mod shade_first;
 pub mod tangent_space;

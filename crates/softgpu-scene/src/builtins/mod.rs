@@ -5,6 +5,7 @@ pub mod bench;
 pub mod bump;
 pub mod bump_variants;
 pub mod environment;
+pub mod projection;
 
 use crate::builtin::BuiltinInfo;
 use crate::Scene;
@@ -17,5 +18,6 @@ pub(crate) const FAMILIES: &[Family] = &[
     (bump::INFOS, bump::scene),
     (bump_variants::INFOS, bump_variants::scene),
     (environment::INFOS, environment::scene),
+    (projection::INFOS, projection::scene),
     (bench::INFOS, bench::scene),
 ];
