@@ -77,6 +77,35 @@ pub struct Projector {
     pub far: f32,
 }
 
+/// A projector that cannot form a frustum.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ProjectorError {
+    /// The field of view is not in (0°, 180°).
+    #[error("projector: field of view {0}° is not in (0, 180)")]
+    FieldOfView(f32),
+    /// The aspect ratio is not positive and finite.
+    #[error("projector: aspect ratio {0} is not positive")]
+    Aspect(f32),
+    /// The depth range is not 0 < near < far (finite).
+    #[error("projector: depth range near {near}, far {far} is not 0 < near < far")]
+    DepthRange {
+        /// The near distance given.
+        near: f32,
+        /// The far distance given.
+        far: f32,
+    },
+    /// Position, target and up do not define a view (target at the position, or up along the axis).
+    #[error("projector: position {position:?}, target {target:?} and up {up:?} define no view")]
+    View {
+        /// The position given.
+        position: [f32; 3],
+        /// The target given.
+        target: [f32; 3],
+        /// The up direction given.
+        up: [f32; 3],
+    },
+}
+
 /// B: the bias and scale taking clip-space [−1, 1] (after the divide) to [0, 1] in s, t and r.
 pub fn bias_matrix() -> DMat4 {
     DMat4::from_cols_array(&[0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.5, 0.5, 0.5, 1.0])
@@ -87,6 +116,31 @@ fn to_f64(m: Mat4) -> DMat4 {
 }
 
 impl Projector {
+    /// Checks that the projector forms a frustum; the other methods assume it does.
+    pub fn validate(&self) -> Result<(), ProjectorError> {
+        if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
+            return Err(ProjectorError::FieldOfView(self.fov_y_degrees));
+        }
+        if !(self.aspect > 0.0 && self.aspect.is_finite()) {
+            return Err(ProjectorError::Aspect(self.aspect));
+        }
+        if !(self.near > 0.0 && self.far > self.near && self.far.is_finite()) {
+            return Err(ProjectorError::DepthRange { near: self.near, far: self.far });
+        }
+        let axis = self.target - self.position;
+        if !axis.is_finite()
+            || !self.up.is_finite()
+            || axis.cross(self.up).length_squared() <= 1e-12 * axis.length_squared()
+        {
+            return Err(ProjectorError::View {
+                position: self.position.to_array(),
+                target: self.target.to_array(),
+                up: self.up.to_array(),
+            });
+        }
+        Ok(())
+    }
+
     /// V_light: light (projector eye) space from world space.
     pub fn light_from_world(&self) -> Mat4 {
         Mat4::look_at_rh(self.position, self.target, self.up)

@@ -127,8 +127,28 @@ pub struct AdaptiveTarget {
     pub max_levels: [u32; 2],
 }
 
+/// Adaptive tessellation that cannot be done.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum TessellationError {
+    /// The edge bound is not a positive number of pixels.
+    #[error("adaptive tessellation: max_edge_pixels {0} is not positive")]
+    EdgeLength(f32),
+    /// The viewport is empty.
+    #[error("adaptive tessellation: viewport {0}x{1} is empty")]
+    Viewport(u32, u32),
+}
+
 /// Adaptive tessellation by projected size (see the module docs).
-pub fn tessellate_adaptive(surface: &dyn ParametricSurface, target: &AdaptiveTarget) -> Tessellation {
+pub fn tessellate_adaptive(
+    surface: &dyn ParametricSurface,
+    target: &AdaptiveTarget,
+) -> Result<Tessellation, TessellationError> {
+    if target.max_edge_pixels.is_nan() || target.max_edge_pixels <= 0.0 {
+        return Err(TessellationError::EdgeLength(target.max_edge_pixels));
+    }
+    if target.viewport.0 == 0 || target.viewport.1 == 0 {
+        return Err(TessellationError::Viewport(target.viewport.0, target.viewport.1));
+    }
     let max = target.max_levels.map(|l| l.min(MAX_LEVEL));
     let min = [target.min_levels[0].min(max[0]), target.min_levels[1].min(max[1])];
     let (du, dv) = (FINE >> min[0], FINE >> min[1]);
@@ -170,7 +190,7 @@ pub fn tessellate_adaptive(surface: &dyn ParametricSurface, target: &AdaptiveTar
         }
     }
     leaves.sort_by_key(|c| (c.v0, c.u0));
-    triangulate(surface, &leaves, reached)
+    Ok(triangulate(surface, &leaves, reached))
 }
 
 /// (u, v) of integer coordinates.

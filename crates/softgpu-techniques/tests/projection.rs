@@ -13,8 +13,10 @@ use softgpu_scene::builtins::projection::{
     overview_camera, projector_camera, projector_scene, scene_projector, shade_first_setup, Camera, ProjectorSetup,
 };
 use softgpu_scene::{Mesh, Scene, SceneTextureUnit, SceneTexturing, Step};
-use softgpu_techniques::projector::{slide_sampler, Projector, ProjectorCoords};
-use softgpu_techniques::shade_first::{tessellate_uniform, Tessellation};
+use softgpu_techniques::projector::{slide_sampler, Projector, ProjectorCoords, ProjectorError};
+use softgpu_techniques::shade_first::{
+    tessellate_adaptive, tessellate_uniform, ParametricSurface, Tessellation, TessellationError, Torus,
+};
 
 /// The projector's (s, t, r, q) of world point `p`, written out from its parameters in f64:
 /// the look-at frame, GL's perspective, then the bias ½·x + ½·w.
@@ -441,7 +443,7 @@ fn longest_visible_edge(t: &Tessellation, clip_from_object: Mat4, w: u32, h: u32
 fn shade_first_matches_image_space_shading_and_adaptive_tessellation_saves_triangles() {
     let (w, h) = (320u32, 180u32);
     let setup = shade_first_setup(w, h);
-    let adaptive = setup.tessellation();
+    let adaptive = setup.tessellation().unwrap();
     let uniform = tessellate_uniform(&setup.torus, adaptive.levels);
     let clip_from_object = setup.adaptive.clip_from_object;
     let (la, lu) = (
@@ -513,4 +515,51 @@ fn shade_first_matches_image_space_shading_and_adaptive_tessellation_saves_trian
         assert!((sum[c] as f64 / covered as f64) < 0.5, "channel {c}: mean {}", sum[c] as f64 / covered as f64);
         assert!(max[c] <= 12, "channel {c}: max {}", max[c]);
     }
+}
+
+#[test]
+fn bad_projectors_and_tessellation_targets_are_errors() {
+    let good = test_projector();
+    assert_eq!(good.validate(), Ok(()));
+    assert_eq!(Projector { fov_y_degrees: 0.0, ..good }.validate(), Err(ProjectorError::FieldOfView(0.0)));
+    assert_eq!(
+        Projector { aspect: f32::NAN, ..good }.validate().map_err(|e| matches!(e, ProjectorError::Aspect(_))),
+        Err(true)
+    );
+    assert_eq!(
+        Projector { near: 2.0, far: 1.0, ..good }.validate(),
+        Err(ProjectorError::DepthRange { near: 2.0, far: 1.0 })
+    );
+    assert!(matches!(Projector { target: good.position, ..good }.validate(), Err(ProjectorError::View { .. })));
+    let looking_up = Projector { target: good.position + Vec3::Y, ..good };
+    assert!(matches!(looking_up.validate(), Err(ProjectorError::View { .. })));
+    let message = Projector { near: 0.0, ..good }.validate().unwrap_err().to_string();
+    assert!(message.contains("near 0"), "{message}");
+
+    let setup = shade_first_setup(320, 180);
+    for bad in [0.0, -1.0, f32::NAN] {
+        let target = softgpu_techniques::shade_first::AdaptiveTarget { max_edge_pixels: bad, ..setup.adaptive };
+        assert!(matches!(tessellate_adaptive(&setup.torus, &target), Err(TessellationError::EdgeLength(_))));
+    }
+    let target = softgpu_techniques::shade_first::AdaptiveTarget { viewport: (0, 180), ..setup.adaptive };
+    assert_eq!(tessellate_adaptive(&setup.torus, &target), Err(TessellationError::Viewport(0, 180)));
+}
+
+#[test]
+fn the_torus_faces_outwards_and_uniform_grids_have_two_triangles_a_cell() {
+    let torus = Torus { major: 1.0, minor: 0.4 };
+    let h = 1e-3f32;
+    for &(u, v) in &[(0.1f32, 0.2f32), (0.4, 0.7), (0.8, 0.55), (0.65, 0.05)] {
+        let pu = (torus.point(u + h, v) - torus.point(u - h, v)) / (2.0 * h);
+        let pv = (torus.point(u, v + h) - torus.point(u, v - h)) / (2.0 * h);
+        let n = torus.normal(u, v);
+        assert!(pu.cross(pv).normalize().dot(n) > 0.999, "{u},{v}");
+        assert!((n.length() - 1.0).abs() < 1e-5);
+    }
+    let grid = tessellate_uniform(&torus, [4, 3]);
+    assert_eq!(grid.cells, 128);
+    assert_eq!(grid.triangle_count(), 256);
+    // (16 + 1) × (8 + 1) vertices: the seams carry their own texture coordinates.
+    assert_eq!(grid.attributes.positions.len(), 17 * 9);
+    assert!(is_closed(&grid));
 }

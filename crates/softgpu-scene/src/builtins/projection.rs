@@ -246,6 +246,7 @@ pub fn projector_scene(width: u32, height: u32, setup: &ProjectorSetup) -> Optio
     let mut scene = empty_scene(name, width, height, [0.0, 0.0, 0.0, 1.0]);
     let camera = setup.camera;
     let projector = scene_projector();
+    projector.validate().ok()?;
     let objects = room();
     let meshes: Vec<usize> = objects.iter().map(|(m, _, _)| push(&mut scene.meshes, m.to_mesh())).collect();
     let slide = push(&mut scene.textures, setup.slide.clone());
@@ -421,9 +422,9 @@ pub fn shade_first_setup(width: u32, height: u32) -> ShadeFirstSetup {
 }
 
 impl ShadeFirstSetup {
-    /// The adaptive tessellation both scenes draw.
-    pub fn tessellation(&self) -> Tessellation {
-        tessellate_adaptive(&self.torus, &self.adaptive)
+    /// The adaptive tessellation both scenes draw (`None` for a degenerate viewport).
+    pub fn tessellation(&self) -> Option<Tessellation> {
+        tessellate_adaptive(&self.torus, &self.adaptive).ok()
     }
 }
 
@@ -432,7 +433,7 @@ pub fn shade_first_scene(width: u32, height: u32, reference: bool) -> Option<Sce
     let name = if reference { "shade-first-reference" } else { "shade-first" };
     let mut scene = empty_scene(name, width, height, [0.08, 0.1, 0.16, 1.0]);
     let setup = shade_first_setup(width, height);
-    let tessellation = setup.tessellation();
+    let tessellation = setup.tessellation()?;
     let mesh = push(
         &mut scene.meshes,
         Mesh {
