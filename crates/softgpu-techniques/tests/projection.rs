@@ -10,7 +10,8 @@ use softgpu::{
 };
 use softgpu_scene::builtin::builtin;
 use softgpu_scene::builtins::projection::{
-    overview_camera, projector_camera, projector_scene, scene_projector, shade_first_setup, Camera, ProjectorSetup,
+    overview_camera, projector_camera, projector_scene, scene_projector, shade_first_scene_with, shade_first_setup,
+    Camera, ProjectorSetup,
 };
 use softgpu_scene::{Mesh, Scene, SceneTextureUnit, SceneTexturing, Step};
 use softgpu_techniques::projector::{slide_sampler, Projector, ProjectorCoords, ProjectorError};
@@ -562,4 +563,45 @@ fn the_torus_faces_outwards_and_uniform_grids_have_two_triangles_a_cell() {
     // (16 + 1) × (8 + 1) vertices: the seams carry their own texture coordinates.
     assert_eq!(grid.attributes.positions.len(), 17 * 9);
     assert!(is_closed(&grid));
+}
+
+/// Mean and largest per-channel difference (in 8-bit steps) between two renders over the pixels
+/// either covers (depth below the clear value).
+fn torus_difference(a: &Framebuffer, b: &Framebuffer) -> (f64, u8) {
+    let (ca, cb) = (a.read_rgba8_top_down().unwrap(), b.read_rgba8_top_down().unwrap());
+    let (da, db) = (a.read_depth_raw_bottom_up().unwrap(), b.read_depth_raw_bottom_up().unwrap());
+    let (w, h) = (a.width() as usize, a.height() as usize);
+    let (mut sum, mut n, mut max) = (0u64, 0u64, 0u8);
+    for k in 0..w * h {
+        let bottom_up = (h - 1 - k / w) * w + k % w;
+        if da[bottom_up] == (1 << 24) - 1 && db[bottom_up] == (1 << 24) - 1 {
+            continue;
+        }
+        for c in 0..3 {
+            let d = ca[4 * k + c].abs_diff(cb[4 * k + c]);
+            sum += d as u64;
+            max = max.max(d);
+            n += 1;
+        }
+    }
+    (sum as f64 / n.max(1) as f64, max)
+}
+
+#[test]
+fn shade_first_converges_to_the_reference_as_the_shaded_texture_grows() {
+    let (w, h) = (320u32, 180u32);
+    let base = shade_first_setup(w, h);
+    let reference = render(&shade_first_scene_with(w, h, true, &base).unwrap());
+    let mut means = Vec::new();
+    for size in [(128u32, 32u32), (256, 64), (512, 128), (1024, 256), (2048, 512)] {
+        let setup = softgpu_scene::builtins::projection::ShadeFirstSetup { texture_size: size, ..base };
+        let first = render(&shade_first_scene_with(w, h, false, &setup).unwrap());
+        let (mean, max) = torus_difference(&first, &reference);
+        println!("shade-first with a {}x{} shaded texture: mean |diff| {mean:.3} /255, max {max} /255", size.0, size.1);
+        means.push(mean);
+    }
+    // Resampling a coarse shaded texture blurs the pattern and the highlight; the difference
+    // falls as the texture grows.
+    assert!(means.windows(2).all(|m| m[0] > m[1]), "{means:?}");
+    assert!(means[0] > 10.0 * means[4], "{means:?}");
 }

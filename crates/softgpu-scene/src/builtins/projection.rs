@@ -430,9 +430,14 @@ impl ShadeFirstSetup {
 
 /// `shade-first` (texture-space shading, then the warp) or `shade-first-reference` (image space).
 pub fn shade_first_scene(width: u32, height: u32, reference: bool) -> Option<Scene> {
+    let setup = shade_first_setup(width, height);
+    shade_first_scene_with(width, height, reference, &setup)
+}
+
+/// The shade-first scenes for a given setup (another texture size, tessellation target, ...).
+pub fn shade_first_scene_with(width: u32, height: u32, reference: bool, setup: &ShadeFirstSetup) -> Option<Scene> {
     let name = if reference { "shade-first-reference" } else { "shade-first" };
     let mut scene = empty_scene(name, width, height, [0.08, 0.1, 0.16, 1.0]);
-    let setup = shade_first_setup(width, height);
     let tessellation = setup.tessellation()?;
     let mesh = push(
         &mut scene.meshes,
