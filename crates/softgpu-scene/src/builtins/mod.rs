@@ -5,6 +5,7 @@ pub mod bench;
 pub mod bump;
 pub mod bump_variants;
 pub mod environment;
+pub mod projection;
 pub mod shading_space;
 pub mod shadow_maps;
 
@@ -21,5 +22,6 @@ pub(crate) const FAMILIES: &[Family] = &[
     (environment::INFOS, environment::scene),
     (shading_space::INFOS, shading_space::scene),
     (shadow_maps::INFOS, shadow_maps::scene),
+    (projection::INFOS, projection::scene),
     (bench::INFOS, bench::scene),
 ];
