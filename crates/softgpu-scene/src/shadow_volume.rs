@@ -25,8 +25,8 @@ use std::collections::{HashMap, HashSet};
 
 use glam::{Mat4, Vec4};
 use softgpu::{
-    ColorMask, CompareFunction, CullMode, DepthState, RenderState, StencilFaceState, StencilOperation, StencilState,
-    Topology, VertexAttributes,
+    BlendComponent, BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunction, CullMode, DepthState,
+    RenderState, StencilFaceState, StencilOperation, StencilState, Topology, VertexAttributes,
 };
 
 use crate::mesh_tools::{build_adjacency, MeshError};
@@ -239,14 +239,126 @@ pub fn shadow_volume(
     })
 }
 
-fn stencil_volume_state(front: StencilFaceState, back: StencilFaceState) -> RenderState {
-    RenderState {
-        cull: CullMode::None,
+/// Which fragments of a volume face change the count: those in front of the visible surface
+/// (z-pass) or behind it (z-fail).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VolumeTest {
+    /// Heidmann: count where the depth test passes, front faces +1, back faces −1. Wrong when
+    /// the camera is inside a volume (the count then starts at the number of volumes around the
+    /// eye, not 0) or the near plane cuts one.
+    ZPass,
+    /// Carmack's reverse (Everitt & Kilgard): count where the depth test fails, back faces +1,
+    /// front faces −1. Robust with the eye inside a volume; needs closed volumes (caps) and the
+    /// far cap kept: an infinite far plane or depth clamp.
+    ZFail,
+}
+
+/// How the stencil counts volume crossings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StencilCounting {
+    /// The lecture's single-volume algorithm: INVERT on every counted face, odd (bit 0 set)
+    /// means shadow. Exact for one volume; two overlapping volumes cancel.
+    Parity,
+    /// INCR_WRAP / DECR_WRAP (EXT_stencil_wrap): the count modulo 2^s, independent of the
+    /// order of the faces; wrong only where 2^s volumes overlap exactly.
+    Wrap,
+    /// INCR / DECR, saturating at 2^s − 1 and 0: wrong where a decrement reaches a pixel before
+    /// the increment it cancels (one two-sided pass draws faces in mesh order), and where more
+    /// than 2^s − 1 volumes overlap.
+    Saturate,
+}
+
+/// One pass with two-sided stencil (EXT_stencil_two_side) or two passes with face culling.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StencilSides {
+    /// Both faces in one pass, each with its own stencil operation; no culling.
+    TwoSided,
+    /// The volumes twice: first the faces that increment (the others culled), then the faces
+    /// that decrement.
+    TwoPasses,
+}
+
+/// A shadow-volume stencil algorithm, as plain data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VolumeMethod {
+    /// Z-pass or z-fail.
+    pub test: VolumeTest,
+    /// Parity, wrapping or saturating counts.
+    pub counting: StencilCounting,
+    /// One two-sided pass or two culled passes.
+    pub sides: StencilSides,
+    /// ARB_depth_clamp in the volume passes (keeps the far cap at infinity with a finite far
+    /// plane; not needed with [`infinite_perspective`]).
+    pub depth_clamp: bool,
+}
+
+impl VolumeMethod {
+    /// Z-fail, wrapping, two-sided, depth clamp: what [`zfail_stencil_state`] draws.
+    pub const ZFAIL: VolumeMethod = VolumeMethod {
+        test: VolumeTest::ZFail,
+        counting: StencilCounting::Wrap,
+        sides: StencilSides::TwoSided,
         depth_clamp: true,
-        stencil: StencilState { enabled: true, front, back },
-        depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: false },
-        color_mask: ColorMask::NONE,
-        ..Default::default()
+    };
+    /// Z-pass, wrapping, two-sided, depth clamp: what [`zpass_stencil_state`] draws.
+    pub const ZPASS: VolumeMethod = VolumeMethod { test: VolumeTest::ZPass, ..VolumeMethod::ZFAIL };
+
+    /// The render states of the volume passes, in order (one for [`StencilSides::TwoSided`],
+    /// two for [`StencilSides::TwoPasses`]): stencil always passing, the counting operation
+    /// where the depth test passes (z-pass) or fails (z-fail), depth `LESS` without writes, no
+    /// colour writes.
+    #[must_use]
+    pub fn volume_states(&self) -> Vec<RenderState> {
+        let (increment, decrement) = match self.counting {
+            StencilCounting::Parity => (StencilOperation::Invert, StencilOperation::Invert),
+            StencilCounting::Wrap => (StencilOperation::IncrementWrap, StencilOperation::DecrementWrap),
+            StencilCounting::Saturate => (StencilOperation::IncrementClamp, StencilOperation::DecrementClamp),
+        };
+        let face = |op| match self.test {
+            VolumeTest::ZPass => {
+                StencilFaceState { compare: CompareFunction::Always, pass_op: op, ..Default::default() }
+            }
+            VolumeTest::ZFail => {
+                StencilFaceState { compare: CompareFunction::Always, depth_fail_op: op, ..Default::default() }
+            }
+        };
+        // Z-pass increments on front faces, z-fail on back faces.
+        let (front, back) = match self.test {
+            VolumeTest::ZPass => (face(increment), face(decrement)),
+            VolumeTest::ZFail => (face(decrement), face(increment)),
+        };
+        let state = |front, back, cull| RenderState {
+            cull,
+            depth_clamp: self.depth_clamp,
+            stencil: StencilState { enabled: true, front, back },
+            depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: false },
+            color_mask: ColorMask::NONE,
+            ..Default::default()
+        };
+        match self.sides {
+            StencilSides::TwoSided => vec![state(front, back, CullMode::None)],
+            StencilSides::TwoPasses => {
+                let keep = StencilFaceState::default();
+                let (first, second) = match self.test {
+                    // Increments first: front faces (back culled), then back faces.
+                    VolumeTest::ZPass => (state(front, keep, CullMode::Back), state(keep, back, CullMode::Front)),
+                    VolumeTest::ZFail => (state(keep, back, CullMode::Front), state(front, keep, CullMode::Back)),
+                };
+                vec![first, second]
+            }
+        }
+    }
+
+    /// The stencil test of the lit pass: stencil = 0, or bit 0 clear for parity.
+    #[must_use]
+    pub fn unshadowed(&self) -> StencilState {
+        let read_mask = if self.counting == StencilCounting::Parity { 1 } else { !0 };
+        StencilState::both(StencilFaceState {
+            compare: CompareFunction::Equal,
+            reference: 0,
+            read_mask,
+            ..Default::default()
+        })
     }
 }
 
@@ -254,23 +366,35 @@ fn stencil_volume_state(front: StencilFaceState, back: StencilFaceState) -> Rend
 /// passing; back faces INCR_WRAP and front faces DECR_WRAP where the depth test fails; depth test
 /// `LESS` without depth writes, no colour writes, no culling, and depth clamp on so the far cap at
 /// infinity is not clipped (with [`infinite_perspective`] it may be turned off). Correct with the
-/// camera inside a volume.
+/// camera inside a volume. [`VolumeMethod::ZFAIL`]'s single pass.
 pub fn zfail_stencil_state() -> RenderState {
-    let face = |op| StencilFaceState { compare: CompareFunction::Always, depth_fail_op: op, ..Default::default() };
-    stencil_volume_state(face(StencilOperation::DecrementWrap), face(StencilOperation::IncrementWrap))
+    VolumeMethod::ZFAIL.volume_states()[0]
 }
 
 /// The z-pass (Heidmann) volume pass: front faces INCR_WRAP and back faces DECR_WRAP where the
 /// depth test passes, otherwise as [`zfail_stencil_state`]. Wrong when the camera is inside a
 /// volume (the count then starts at the number of volumes around the eye, not 0).
 pub fn zpass_stencil_state() -> RenderState {
-    let face = |op| StencilFaceState { compare: CompareFunction::Always, pass_op: op, ..Default::default() };
-    stencil_volume_state(face(StencilOperation::IncrementWrap), face(StencilOperation::DecrementWrap))
+    VolumeMethod::ZPASS.volume_states()[0]
 }
 
 /// The stencil state of the lit pass: draw where the stencil is 0 (not in shadow), keep it.
 pub fn unshadowed_stencil() -> StencilState {
     StencilState::both(StencilFaceState { compare: CompareFunction::Equal, reference: 0, ..Default::default() })
+}
+
+/// The state of a light's additive pass over the ambient image: depth `EQUAL` without writes
+/// (the surfaces the ambient pass left), `stencil` (e.g. [`unshadowed_stencil`]), and blending
+/// `ONE, ONE` so the contributions of several lights add.
+pub fn lit_pass_state(stencil: StencilState) -> RenderState {
+    let one =
+        BlendComponent { src_factor: BlendFactor::One, dst_factor: BlendFactor::One, equation: BlendEquation::Add };
+    RenderState {
+        depth: DepthState { test_enabled: true, compare: CompareFunction::Equal, write_enabled: false },
+        stencil,
+        blend: BlendState { enabled: true, color: one, alpha: one, constant: [0.0; 4] },
+        ..Default::default()
+    }
 }
 
 /// A right-handed OpenGL perspective projection with the far plane at infinity (Everitt &

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod bump;
 pub mod bump_variants;
 pub mod environment;
+pub mod shadow_volumes;
 
 use crate::builtin::BuiltinInfo;
 use crate::Scene;
@@ -18,4 +19,5 @@ pub(crate) const FAMILIES: &[Family] = &[
     (bump_variants::INFOS, bump_variants::scene),
     (environment::INFOS, environment::scene),
     (bench::INFOS, bench::scene),
+    (shadow_volumes::INFOS, shadow_volumes::scene),
 ];

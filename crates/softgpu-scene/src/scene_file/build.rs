@@ -6,10 +6,9 @@ use std::collections::HashMap;
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use softgpu::texenv::{AlphaOperand, CombineFunction, CombineSource, CombineState, RgbOperand};
 use softgpu::{
-    Attribute, BlendComponent, BlendEquation, BlendFactor, BlendState, ClearCommand, ColorFormat, CompareFunction,
-    CullMode, DepthFormat, DepthState, FixedFunction, FramebufferDescriptor, Light, LightingState, MagFilter, Material,
-    MinFilter, RegisterCombiners, RenderState, SamplerState, StencilFaceState, StencilState, TexCoordUnit, TexEnv,
-    TexEnvMode, TexGen, TextureShader, Topology, VertexAttributes, WrapMode,
+    Attribute, ClearCommand, ColorFormat, CompareFunction, CullMode, DepthFormat, DepthState, FixedFunction,
+    FramebufferDescriptor, Light, LightingState, MagFilter, Material, MinFilter, RegisterCombiners, RenderState,
+    SamplerState, TexCoordUnit, TexEnv, TexEnvMode, TexGen, TextureShader, Topology, VertexAttributes, WrapMode,
 };
 
 use super::resources::{ObjectResource, PartMaterial, Resources};
@@ -170,26 +169,10 @@ pub(crate) fn build(
         b.scene.steps.push(Step::Clear(ClearCommand { stencil: Some(0), ..Default::default() }));
         b.volume_draws(&objects, &view, light, shadow_volume::zfail_stencil_state())?;
         b.scene.steps.push(Step::Pass(format!("light: {light_name}")));
-        let lit = RenderState {
-            depth: DepthState { test_enabled: true, compare: CompareFunction::Equal, write_enabled: false },
-            stencil: stencil_equal_zero(),
-            blend: additive(),
-            ..Default::default()
-        };
+        let lit = shadow_volume::lit_pass_state(shadow_volume::unshadowed_stencil());
         b.technique_draws(&objects, &view, &[light], false, Some(lit), false)?;
     }
     Ok(b.scene)
-}
-
-fn stencil_equal_zero() -> StencilState {
-    let face = StencilFaceState { compare: CompareFunction::Equal, reference: 0, ..Default::default() };
-    StencilState { enabled: true, front: face, back: face }
-}
-
-fn additive() -> BlendState {
-    let one =
-        BlendComponent { src_factor: BlendFactor::One, dst_factor: BlendFactor::One, equation: BlendEquation::Add };
-    BlendState { enabled: true, color: one, alpha: one, constant: [0.0; 4] }
 }
 
 fn camera_view(camera: &Camera, frame: u32) -> Mat4 {
