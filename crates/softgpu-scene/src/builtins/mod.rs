@@ -8,6 +8,7 @@ pub mod environment;
 pub mod projection;
 pub mod shading_space;
 pub mod shadow_maps;
+pub mod shadow_volumes;
 
 use crate::builtin::BuiltinInfo;
 use crate::Scene;
@@ -21,6 +22,7 @@ pub(crate) const FAMILIES: &[Family] = &[
     (bump_variants::INFOS, bump_variants::scene),
     (environment::INFOS, environment::scene),
     (shading_space::INFOS, shading_space::scene),
+    (shadow_volumes::INFOS, shadow_volumes::scene),
     (shadow_maps::INFOS, shadow_maps::scene),
     (projection::INFOS, projection::scene),
     (bench::INFOS, bench::scene),
