@@ -229,14 +229,12 @@ fn fill_cost_of_the_volume_passes_against_the_lit_passes() {
     }
 }
 
-/// Today's behaviour, against GL 2.1's invariance rule 2 ("Scissor parameters (other than
-/// enable)" are state whose changes have no side effects): softgpu references a triangle's
-/// depth plane to the middle of its visible part *after* the scissor, so the same triangle
-/// under two scissor boxes can differ in the last bit of depth, and a depth-`EQUAL` pass under
-/// another box misses pixels. `rig_scene` works around it by drawing a split image's ambient
-/// pass per half, under the lit pass's own box.
+/// GL 2.1's invariance rule 2 (appendix A: "Scissor parameters (other than enable)" are state
+/// whose changes have no side effects): the same triangle under two scissor boxes gets the same
+/// depth in the pixels both keep, so a depth-`EQUAL` pass under another box hits every pixel.
+/// (softgpu once referenced the planes to the scissored bounds; 317 of 2687 pixels differed.)
 #[test]
-fn scissor_box_changes_depth_today() {
+fn scissor_box_does_not_change_depth() {
     let positions = vec![[-0.9, -0.8, -0.3, 1.0], [0.95, -0.7, 0.6, 1.0], [-0.2, 0.9, 0.05, 1.0]];
     let attributes = VertexAttributes::from_positions(positions);
     let program = FixedFunction::new(glam::Mat4::IDENTITY, glam::Mat4::IDENTITY);
@@ -276,7 +274,7 @@ fn scissor_box_changes_depth_today() {
     }
     eprintln!("one triangle under two scissor boxes: {differ} of {covered} pixels differ in depth");
     assert!(covered > 2000);
-    assert!(differ > 0, "fixed? then drop the per-half ambient pass of rig_scene and flip this test");
+    assert_eq!(differ, 0, "the scissor box changed the depth of {differ} kept pixels");
 }
 
 #[test]

@@ -104,6 +104,9 @@ struct DrawPlan<'a> {
     transform: WindowTransform,
     clip: ClipVolume,
     raster_bounds: Option<PixelBounds>,
+    /// The whole target: the planes' reference point is clamped to it, not to the scissor box,
+    /// so the scissor has no side effect on the values of the pixels it keeps (appendix A, rule 2).
+    target_bounds: PixelBounds,
     depth_resolution: DepthResolution,
     vertex_count: usize,
 }
@@ -221,7 +224,8 @@ impl<'a> DrawPlan<'a> {
         }
         let transform = WindowTransform::new(&viewport, state.depth_clamp);
         let (fw, fh) = (target.width() as i32, target.height() as i32);
-        let mut raster_bounds = Some(PixelBounds { min_x: 0, min_y: 0, max_x: fw - 1, max_y: fh - 1 });
+        let target_bounds = PixelBounds { min_x: 0, min_y: 0, max_x: fw - 1, max_y: fh - 1 };
+        let mut raster_bounds = Some(target_bounds);
         if let Some(s) = state.scissor {
             let scissor = PixelBounds {
                 min_x: s.x,
@@ -259,6 +263,7 @@ impl<'a> DrawPlan<'a> {
                 layout.count,
             ),
             raster_bounds,
+            target_bounds,
             depth_resolution,
             vertex_count: draw.attributes.len(),
         })
@@ -407,8 +412,9 @@ fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32
             }
         }
         let window_z: [f32; MAX_CLIPPED_VERTICES] = std::array::from_fn(|k| if k < n { window[k].z } else { 0.0 });
-        // Planes are referenced to the middle of the visible part of the polygon's bounds, so
-        // that f32 evaluation stays precise even for polygons reaching into the guard band.
+        // Planes are referenced to the middle of the part of the polygon's bounds inside the
+        // target, so that f32 evaluation stays precise even for polygons reaching into the guard
+        // band. The target, not the scissor box: a scissor must not change the kept pixels.
         let (mut lo_x, mut lo_y, mut hi_x, mut hi_y) = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
         for w in &window[..n] {
             lo_x = lo_x.min(w.xf);
@@ -416,8 +422,9 @@ fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32
             hi_x = hi_x.max(w.xf);
             hi_y = hi_y.max(w.yf);
         }
-        let clamp_x = |x: f32| x.clamp(raster_bounds.min_x as f32, raster_bounds.max_x as f32 + 1.0);
-        let clamp_y = |y: f32| y.clamp(raster_bounds.min_y as f32, raster_bounds.max_y as f32 + 1.0);
+        let tb = &d.target_bounds;
+        let clamp_x = |x: f32| x.clamp(tb.min_x as f32, tb.max_x as f32 + 1.0);
+        let clamp_y = |y: f32| y.clamp(tb.min_y as f32, tb.max_y as f32 + 1.0);
         let reference = ((clamp_x(lo_x) + clamp_x(hi_x)) * 0.5, (clamp_y(lo_y) + clamp_y(hi_y)) * 0.5);
         let Some(planes) = primitive_planes(&tri, &d.transform, reference, &window_z[..n], &params, &mut out.planes)
         else {

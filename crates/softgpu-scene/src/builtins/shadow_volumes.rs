@@ -426,17 +426,12 @@ pub fn rig_scene(
             ]
         }
     };
-    // A split image draws the ambient pass per half too: softgpu references each triangle's
-    // depth plane to the middle of its visible part, scissor included, so the same triangle
-    // under another scissor box may differ in the last bit of depth and fail the lit pass's
-    // EQUAL test (GL's invariance rule 2 says scissor parameters must not change fragments).
-    for &(_, scissor, _) in &halves {
-        for (mesh, object) in rig.objects.iter().enumerate() {
-            let front = if mask { material(black, black, black) } else { material(object.color, black, black) };
-            let program = program(&mut scene, lighting(Vec::new(), if mask { 0.0 } else { rig.ambient }, front));
-            let state = RenderState { scissor, ..opaque };
-            scene.steps.push(Step::Draw { mesh, program, state, texturing: None });
-        }
+    // The ambient pass draws once over the whole image; the halves' lit passes (depth EQUAL)
+    // find the same depths under their scissor boxes (GL's invariance rule 2).
+    for (mesh, object) in rig.objects.iter().enumerate() {
+        let front = if mask { material(black, black, black) } else { material(object.color, black, black) };
+        let program = program(&mut scene, lighting(Vec::new(), if mask { 0.0 } else { rig.ambient }, front));
+        scene.steps.push(Step::Draw { mesh, program, state: opaque, texturing: None });
     }
 
     let lights: Vec<usize> = match shading {
