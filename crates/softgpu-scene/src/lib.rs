@@ -19,4 +19,7 @@ mod scene;
 pub mod scene_file;
 pub mod shadow_volume;
 
-pub use scene::{Mesh, OffscreenPass, Scene, SceneError, SceneTextureUnit, SceneTexturing, Shared, Step};
+pub use scene::{
+    BoundProgram, Mesh, OffscreenPass, SampledFragmentProgram, Scene, SceneError, SceneTextureUnit, SceneTexturing,
+    Shared, Step,
+};

@@ -8,6 +8,7 @@ use softgpu::{
 use std::borrow::Cow;
 use std::sync::Arc;
 
+use softgpu::fragment::{FragmentOutput, FragmentStamp};
 use softgpu::{FragmentProgram, VertexProgram};
 use thiserror::Error;
 
@@ -109,9 +110,57 @@ pub enum Step {
         /// Raster and fragment state.
         state: RenderState,
     },
+    /// Draws mesh `mesh` with a Rust vertex program and a fragment program that samples scene
+    /// textures: `textures` (indices into [`Scene::textures`]) as this frame has them, render-to-
+    /// texture results of earlier [`Step::Offscreen`] passes included (shadow maps).
+    SampledProgramDraw {
+        /// Index into [`Scene::meshes`].
+        mesh: usize,
+        /// The vertex stage.
+        vertex: Shared<dyn VertexProgram + Send>,
+        /// The fragment stage; it receives the textures in the order of `textures`.
+        fragment: Shared<dyn SampledFragmentProgram + Send>,
+        /// Indices into [`Scene::textures`].
+        textures: Vec<usize>,
+        /// Raster and fragment state.
+        state: RenderState,
+    },
     /// Renders `steps` into a framebuffer of its own and makes the result texture `texture`'s face
     /// `face` (render to texture: dynamic environments, shadow maps). Later steps sample it.
     Offscreen(OffscreenPass),
+}
+
+/// A fragment program that samples textures it is handed per draw (GL's sampler uniforms bound to
+/// texture units), so it can read what this frame rendered into a texture.
+pub trait SampledFragmentProgram: Sync {
+    /// Number of varyings read (the rasterizer interpolates only these).
+    fn varyings_read(&self) -> usize;
+    /// True if the program can discard lanes.
+    fn may_discard(&self) -> bool {
+        false
+    }
+    /// Shades the covered lanes of `stamp` into `out`, sampling `textures`.
+    fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput);
+}
+
+/// A [`SampledFragmentProgram`] with its textures bound: a pipeline [`FragmentProgram`].
+pub struct BoundProgram<'a> {
+    program: &'a dyn SampledFragmentProgram,
+    textures: Vec<&'a Texture>,
+}
+
+impl FragmentProgram for BoundProgram<'_> {
+    fn varyings_read(&self) -> usize {
+        self.program.varyings_read()
+    }
+
+    fn may_discard(&self) -> bool {
+        self.program.may_discard()
+    }
+
+    fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        self.program.shade(&self.textures, stamp, out);
+    }
 }
 
 /// A program shared by the steps that use it; equal when it is the same program.
@@ -182,18 +231,46 @@ impl Scene {
         stages_for(&self.steps, &|i| self.textures.get(i))
     }
 
-    /// The pipeline commands of the scene, borrowing its data and the stages of [`Self::stages`].
-    /// Offscreen passes are not among them ([`Self::render`] runs those).
-    pub fn commands<'a>(&'a self, stages: &'a [Option<TextureStages<'a>>]) -> Vec<Command<'a>> {
-        self.commands_for(&self.steps, stages)
+    /// The fragment programs of each [`Step::SampledProgramDraw`] bound to the scene's textures
+    /// (`None` for other steps); an error names a texture index out of range.
+    pub fn bound_programs(&self) -> Result<Vec<Option<BoundProgram<'_>>>, SceneError> {
+        bound_for(&self.name, &self.steps, &|i| self.textures.get(i))
     }
 
-    fn commands_for<'a>(&'a self, steps: &'a [Step], stages: &'a [Option<TextureStages<'a>>]) -> Vec<Command<'a>> {
+    /// The pipeline commands of the scene, borrowing its data, the stages of [`Self::stages`] and
+    /// the programs of [`Self::bound_programs`]. Offscreen passes are not among them
+    /// ([`Self::render`] runs those).
+    pub fn commands<'a>(
+        &'a self,
+        stages: &'a [Option<TextureStages<'a>>],
+        bound: &'a [Option<BoundProgram<'a>>],
+    ) -> Vec<Command<'a>> {
+        self.commands_for(&self.steps, stages, bound)
+    }
+
+    fn commands_for<'a>(
+        &'a self,
+        steps: &'a [Step],
+        stages: &'a [Option<TextureStages<'a>>],
+        bound: &'a [Option<BoundProgram<'a>>],
+    ) -> Vec<Command<'a>> {
         steps
             .iter()
             .zip(stages)
-            .filter_map(|(step, stage)| match step {
+            .zip(bound)
+            .filter_map(|((step, stage), bound)| match step {
                 Step::Offscreen(_) => None,
+                Step::SampledProgramDraw { mesh, vertex, state, .. } => {
+                    let mesh = &self.meshes[*mesh];
+                    Some(Command::Draw(Draw {
+                        state: *state,
+                        vertex_program: &*vertex.0,
+                        fragment: FragmentStage::Program(bound.as_ref()?),
+                        attributes: &mesh.attributes,
+                        topology: mesh.topology,
+                        indices: mesh.indices.as_deref(),
+                    }))
+                }
                 Step::ProgramDraw { mesh, vertex, fragment, state } => {
                     let mesh = &self.meshes[*mesh];
                     Some(Command::Draw(Draw {
@@ -285,14 +362,38 @@ impl Scene {
         &self,
         renderer: &Renderer,
         target: &mut Framebuffer,
-        steps: &[Step],
+        steps: &'t [Step],
         textures: &dyn Fn(usize) -> Option<&'t Texture>,
     ) -> Result<FrameStats, SceneError> {
         let stages = stages_for(steps, textures);
+        let bound = bound_for(&self.name, steps, textures)?;
         renderer
-            .render(target, &self.commands_for(steps, &stages))
+            .render(target, &self.commands_for(steps, &stages, &bound))
             .map_err(|source| SceneError::Render { scene: self.name.clone(), source })
     }
+}
+
+/// The bound fragment programs of each step (`None` for steps that are not
+/// [`Step::SampledProgramDraw`]), with texture `i` from `textures(i)`.
+fn bound_for<'a>(
+    scene: &str,
+    steps: &'a [Step],
+    textures: &dyn Fn(usize) -> Option<&'a Texture>,
+) -> Result<Vec<Option<BoundProgram<'a>>>, SceneError> {
+    steps
+        .iter()
+        .map(|step| match step {
+            Step::SampledProgramDraw { fragment, textures: indices, .. } => {
+                let bound: Option<Vec<&Texture>> = indices.iter().map(|&i| textures(i)).collect();
+                let textures = bound.ok_or_else(|| SceneError::Texture {
+                    scene: scene.to_string(),
+                    message: format!("a sampled program draw names textures {indices:?}, not all of which exist"),
+                })?;
+                Ok(Some(BoundProgram { program: &*fragment.0, textures }))
+            }
+            _ => Ok(None),
+        })
+        .collect()
 }
 
 /// The texture stages of each step (`None` for steps without texturing), with texture `i` from

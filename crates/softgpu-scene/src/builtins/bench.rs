@@ -201,7 +201,7 @@ struct FloatLevel {
     texels: Vec<[f64; 4]>,
 }
 
-fn quantize(v: f64) -> u8 {
+pub(crate) fn quantize(v: f64) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
@@ -251,7 +251,7 @@ fn mip_chain(base: FloatLevel, renormalize: bool, encode: impl Fn([f64; 4]) -> [
     out
 }
 
-fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+pub(crate) fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
     let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
 }
@@ -412,7 +412,7 @@ fn upload(texture: &mut Texture, face: u32, levels: &[Rgba8Level]) -> Option<()>
     Some(())
 }
 
-fn texture_2d(levels: &[Rgba8Level]) -> Option<Texture> {
+pub(crate) fn texture_2d(levels: &[Rgba8Level]) -> Option<Texture> {
     let first = levels.first()?;
     let mut t = Texture::new(TextureTarget::D2, TextureFormat::Rgba8, first.width, first.height, 1).ok()?;
     upload(&mut t, 0, levels)?;
@@ -458,11 +458,11 @@ fn torus_state() -> softgpu::RenderState {
     state
 }
 
-fn framebuffer(width: u32, height: u32) -> FramebufferDescriptor {
+pub(crate) fn framebuffer(width: u32, height: u32) -> FramebufferDescriptor {
     FramebufferDescriptor::rgba8_d24_s8(width, height)
 }
 
-fn clear() -> Step {
+pub(crate) fn clear() -> Step {
     Step::Clear(ClearCommand::all(CLEAR_COLOR, 1.0, 0))
 }
 
@@ -631,7 +631,7 @@ impl FragmentProgram for S4Fragment {
     }
 }
 
-fn normalize_f32(v: [f32; 3]) -> [f32; 3] {
+pub(crate) fn normalize_f32(v: [f32; 3]) -> [f32; 3] {
     let len2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
     if len2 > 0.0 {
         let inv = 1.0 / len2.sqrt();

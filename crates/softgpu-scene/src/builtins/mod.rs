@@ -2,6 +2,7 @@
 //! and builds them by name.
 
 pub mod bench;
+pub mod bench_shadows;
 pub mod bump;
 pub mod bump_variants;
 pub mod environment;
@@ -18,4 +19,5 @@ pub(crate) const FAMILIES: &[Family] = &[
     (bump_variants::INFOS, bump_variants::scene),
     (environment::INFOS, environment::scene),
     (bench::INFOS, bench::scene),
+    (bench_shadows::INFOS, bench_shadows::scene),
 ];
