@@ -1,17 +1,20 @@
-//! Benchmark scenes S3 and S4 of ../shared/bench/SCENES.md in OpenGL on Mesa (OSMesa), drawing the data softgpu-scene's `builtins::bench` generates.
+//! Benchmark scenes S1, S1_2pass, S2a, S2b, S3, S4 and S5 of ../shared/bench/SCENES.md in OpenGL on Mesa (OSMesa), drawing the data softgpu-scene's `builtins::bench` and `builtins::bench_shadows` generate.
 //!
-//! Each scene is set up once (static VBOs, textures, the GLSL program of S4) and drawn by
-//! [`BenchRun::frame`], which does the per-frame work SCENES.md describes (S3 recomputes the
-//! tangent-space light vectors on the CPU and uploads them with `glBufferSubData`). Choices
-//! where SCENES.md leaves one open are those of `softgpu_scene::builtins::bench` (depth test
-//! LESS with writes, white primary colour, alpha 1 everywhere); in addition, GL_DITHER is
-//! disabled and GL_TEXTURE_CUBE_MAP_SEAMLESS disabled explicitly (the GL default).
+//! Each scene is set up once (static VBOs, textures, GLSL programs) and drawn by
+//! [`BenchRun::frame`], which does the per-frame work SCENES.md describes (S1 extrudes the shadow
+//! volumes on the CPU and uploads them with `glBufferData(GL_STREAM_DRAW)`, S2 renders the shadow
+//! map, S3 recomputes the tangent-space light vectors and uploads them with `glBufferSubData`).
+//! Choices where SCENES.md leaves one open are those of the two softgpu-scene modules (depth test
+//! LESS with writes, white primary colour, alpha 1 everywhere, S1's volume pass through the lit
+//! passes' vertex shader); in addition, GL_DITHER is disabled and GL_TEXTURE_CUBE_MAP_SEAMLESS
+//! disabled explicitly (the GL default).
 
 use std::ffi::{c_void, CString};
 use std::time::Instant;
 
 use softgpu::FramebufferDescriptor;
 use softgpu_scene::builtins::bench::{self as data, BenchTorus, Rgba8Level};
+use softgpu_scene::builtins::bench_shadows::{self as shadows, Occluder};
 
 use crate::exec::{check, Target};
 use crate::gl::{self, GLenum, GLint, GLsizei, GLsizeiptr, GLuint, Gl};
@@ -24,6 +27,16 @@ pub enum BenchScene {
     S3,
     /// S4 reflective_bump: normal map → world-space reflection → cube environment (GLSL).
     S4,
+    /// S1 shadow_volumes: z-fail stencil volumes, two-sided stencil in one draw.
+    S1,
+    /// S1_2pass: the volumes in two draws (cull front INCR_WRAP, cull back DECR_WRAP).
+    S1TwoPass,
+    /// S2a: shadow map, one `shadow2DProj` (2x2 PCF) per fragment.
+    S2a,
+    /// S2b: shadow map, 16 `shadow2D` taps per fragment.
+    S2b,
+    /// S5 fill_overdraw: 16 full-screen premultiplied quads.
+    S5,
 }
 
 impl BenchScene {
@@ -32,6 +45,11 @@ impl BenchScene {
         match name {
             "bench-s3" => Some(BenchScene::S3),
             "bench-s4" => Some(BenchScene::S4),
+            "bench-s1" => Some(BenchScene::S1),
+            "bench-s1-2pass" => Some(BenchScene::S1TwoPass),
+            "bench-s2a" => Some(BenchScene::S2a),
+            "bench-s2b" => Some(BenchScene::S2b),
+            "bench-s5" => Some(BenchScene::S5),
             _ => None,
         }
     }
@@ -82,6 +100,114 @@ void main() {
 }
 ";
 
+/// The vertex shader of S1 (all three passes: the volumes go through it too, so their front caps
+/// get exactly the depth of the surface).
+const S1_VERTEX_SHADER: &str = "#version 120
+varying vec3 P;
+varying vec3 Nw;
+void main() {
+    P = gl_Vertex.xyz;
+    Nw = gl_Normal;
+    gl_Position = gl_ModelViewProjectionMatrix * gl_Vertex;
+}
+";
+
+/// The vertex shader of S2's eye pass: S1's with the shadow-map coordinates.
+const S2_VERTEX_SHADER: &str = "#version 120
+uniform mat4 shadowMatrix;
+varying vec3 P;
+varying vec3 Nw;
+varying vec4 sc;
+void main() {
+    P = gl_Vertex.xyz;
+    Nw = gl_Normal;
+    sc = shadowMatrix * gl_Vertex;
+    gl_Position = gl_ModelViewProjectionMatrix * gl_Vertex;
+}
+";
+
+/// The lighting model of SCENES.md with the ground's checker; `term` 0 writes `ambient`, 1
+/// `direct`, 2 `ambient + direct·spot·shadow` (S2, with `shadowFactor` appended).
+const LIT_FRAGMENT_SHADER: &str = "#version 120
+uniform vec3 albedo;
+uniform int checker;
+uniform int term;
+uniform vec3 lightPos;
+uniform vec3 eye;
+uniform vec3 spotDir;
+uniform float cosOuter;
+uniform float cosInner;
+varying vec3 P;
+varying vec3 Nw;
+float shadowFactor();
+void main() {
+    vec3 a = albedo;
+    if (checker != 0) {
+        a *= 1.0 - 0.3 * mod(floor(P.x) + floor(P.z), 2.0);
+    }
+    vec3 ambient = 0.2 * a;
+    if (term == 0) {
+        gl_FragColor = vec4(ambient, 1.0);
+        return;
+    }
+    vec3 N = normalize(Nw);
+    vec3 L = normalize(lightPos - P);
+    vec3 V = normalize(eye - P);
+    vec3 H = normalize(L + V);
+    float d = max(dot(N, L), 0.0);
+    float s = d > 0.0 ? pow(max(dot(N, H), 0.0), 48.0) : 0.0;
+    vec3 direct = 0.9 * d * a + 0.5 * s;
+    if (term == 1) {
+        gl_FragColor = vec4(direct, 1.0);
+        return;
+    }
+    float spot = smoothstep(cosOuter, cosInner, dot(-L, spotDir));
+    gl_FragColor = vec4(ambient + direct * spot * shadowFactor(), 1.0);
+}
+";
+
+/// S1's shadow factor: none.
+const NO_SHADOW: &str = "#version 120
+float shadowFactor() { return 1.0; }
+";
+
+/// S2a's shadow factor: one projective lookup, the hardware 2x2 PCF.
+const S2A_SHADOW: &str = "#version 120
+uniform sampler2DShadow map;
+varying vec4 sc;
+float shadowFactor() { return shadow2DProj(map, sc).r; }
+";
+
+/// S2b's shadow factor: 16 taps one texel apart, each a 2x2 PCF.
+const S2B_SHADOW: &str = "#version 120
+uniform sampler2DShadow map;
+varying vec4 sc;
+float shadowFactor() {
+    vec3 p = sc.xyz / sc.w;
+    float sum = 0.0;
+    for (int i = 0; i < 4; i++) {
+        for (int j = 0; j < 4; j++) {
+            sum += shadow2D(map, vec3(p.xy + (vec2(float(i), float(j)) - 1.5) / 1024.0, p.z)).r;
+        }
+    }
+    return sum / 16.0;
+}
+";
+
+/// The fragment shader of S1's volume pass (colour writes are off).
+const VOLUME_FRAGMENT_SHADER: &str = "#version 120
+void main() { gl_FragColor = vec4(1.0); }
+";
+
+/// One object of S1/S2: its static buffers and material.
+struct ObjectDraw {
+    vbo: GLuint,
+    ibo: GLuint,
+    count: GLsizei,
+    albedo: [f32; 3],
+    ground: bool,
+}
+
 /// A scene set up in GL: its framebuffer object, buffers, textures and program.
 pub struct BenchRun<'a> {
     reference: &'a GlReference,
@@ -95,6 +221,19 @@ pub struct BenchRun<'a> {
     program: GLuint,
     /// S3's buffer of tangent-space light vectors (0 for S4).
     lts_buffer: GLuint,
+    /// S1/S2's objects in table order.
+    objects: Vec<ObjectDraw>,
+    /// S1's occluders (adjacency and face normals precomputed).
+    occluders: Vec<Occluder>,
+    /// S1's per-frame volume buffer.
+    volume_buffer: GLuint,
+    /// S1's volume program (the lit passes use `program`).
+    volume_program: GLuint,
+    /// S2's shadow map and its framebuffer object.
+    shadow_map: GLuint,
+    shadow_framebuffer: GLuint,
+    /// S5's index count.
+    quad_indices: GLsizei,
 }
 
 impl std::fmt::Debug for BenchRun<'_> {
@@ -121,12 +260,30 @@ impl<'a> BenchRun<'a> {
             scene,
             width,
             height,
-            torus: data::bench_torus(),
+            torus: if matches!(scene, BenchScene::S3 | BenchScene::S4) {
+                data::bench_torus()
+            } else {
+                BenchTorus {
+                    positions: Vec::new(),
+                    normals: Vec::new(),
+                    uvs: Vec::new(),
+                    tangents: Vec::new(),
+                    bitangents: Vec::new(),
+                    indices: Vec::new(),
+                }
+            },
             target: None,
             buffers: Vec::new(),
             textures: Vec::new(),
             program: 0,
             lts_buffer: 0,
+            objects: Vec::new(),
+            occluders: Vec::new(),
+            volume_buffer: 0,
+            volume_program: 0,
+            shadow_map: 0,
+            shadow_framebuffer: 0,
+            quad_indices: 0,
         };
         // On failure `run` is dropped, which deletes what was made.
         run.setup()?;
@@ -140,6 +297,24 @@ impl<'a> BenchRun<'a> {
     fn setup(&mut self) -> Result<(), RefGlError> {
         let gl = self.gl();
         self.target = Some(Target::create(gl, &FramebufferDescriptor::rgba8_d24_s8(self.width, self.height))?);
+        // SAFETY: the context is current.
+        unsafe {
+            gl.pixel_storei(gl::UNPACK_ALIGNMENT, 1);
+            gl.disable(gl::DITHER);
+            gl.disable(gl::TEXTURE_CUBE_MAP_SEAMLESS);
+            gl.viewport(0, 0, self.width as GLsizei, self.height as GLsizei);
+            gl.front_face(gl::CCW);
+        }
+        match self.scene {
+            BenchScene::S3 | BenchScene::S4 => self.setup_torus()?,
+            BenchScene::S1 | BenchScene::S1TwoPass | BenchScene::S2a | BenchScene::S2b => self.setup_shadows()?,
+            BenchScene::S5 => self.setup_fill()?,
+        }
+        check(gl, || format!("{:?} setup", self.scene))
+    }
+
+    fn setup_torus(&mut self) -> Result<(), RefGlError> {
+        let gl = self.gl();
         let vertices = self.torus.interleaved();
         let vbo = self.buffer(gl::ARRAY_BUFFER, &vertices, gl::STATIC_DRAW);
         let ibo = self.buffer(gl::ELEMENT_ARRAY_BUFFER, &self.torus.indices.clone(), gl::STATIC_DRAW);
@@ -212,7 +387,7 @@ impl<'a> BenchRun<'a> {
                 let (t, f, w) = trilinear(gl::TEXTURE_2D);
                 let normal = self.texture(t, &[data::brick_normal_map()], f, w);
                 let env = self.texture(gl::TEXTURE_CUBE_MAP, &data::environment_cube(), f, gl::CLAMP_TO_EDGE);
-                self.program = self.link_program()?;
+                self.program = self.link_program(S4_VERTEX_SHADER, &[S4_FRAGMENT_SHADER])?;
                 let program = self.program;
                 let uniform = |name: &str| {
                     let name = CString::new(name).expect("no NUL");
@@ -238,8 +413,288 @@ impl<'a> BenchRun<'a> {
                     }
                 }
             }
+            _ => {}
         }
-        check(gl, || format!("{:?} setup", self.scene))
+        Ok(())
+    }
+
+    /// S1 and S2: the six objects' static buffers, the programs, and S2's shadow map.
+    fn setup_shadows(&mut self) -> Result<(), RefGlError> {
+        let gl = self.gl();
+        let objects = shadows::shadow_scene_objects();
+        self.occluders = shadows::occluders(&objects);
+        for o in &objects {
+            let vbo = self.buffer(gl::ARRAY_BUFFER, &o.interleaved(), gl::STATIC_DRAW);
+            let ibo = self.buffer(gl::ELEMENT_ARRAY_BUFFER, &o.indices, gl::STATIC_DRAW);
+            let count = o.indices.len() as GLsizei;
+            self.objects.push(ObjectDraw { vbo, ibo, count, albedo: o.albedo, ground: o.ground });
+        }
+        let shadow = match self.scene {
+            BenchScene::S2a => Some(S2A_SHADOW),
+            BenchScene::S2b => Some(S2B_SHADOW),
+            _ => None,
+        };
+        match shadow {
+            None => {
+                self.volume_buffer = self.buffer::<f32>(gl::ARRAY_BUFFER, &[], gl::STREAM_DRAW);
+                self.program = self.link_program(S1_VERTEX_SHADER, &[LIT_FRAGMENT_SHADER, NO_SHADOW])?;
+                self.volume_program = self.link_program(S1_VERTEX_SHADER, &[VOLUME_FRAGMENT_SHADER])?;
+            }
+            Some(lookup) => {
+                self.program = self.link_program(S2_VERTEX_SHADER, &[LIT_FRAGMENT_SHADER, lookup])?;
+                let size = shadows::SHADOW_MAP_SIZE as GLsizei;
+                // SAFETY: the context is current; the texture has no data (null pointer).
+                unsafe {
+                    let mut texture = 0;
+                    gl.gen_textures(1, &mut texture);
+                    self.textures.push(texture);
+                    self.shadow_map = texture;
+                    gl.bind_texture(gl::TEXTURE_2D, texture);
+                    gl.tex_image_2d(
+                        gl::TEXTURE_2D,
+                        0,
+                        gl::DEPTH_COMPONENT24 as GLint,
+                        size,
+                        size,
+                        0,
+                        gl::DEPTH_COMPONENT,
+                        gl::UNSIGNED_INT,
+                        std::ptr::null(),
+                    );
+                    for (name, value) in [
+                        (gl::TEXTURE_MIN_FILTER, gl::LINEAR),
+                        (gl::TEXTURE_MAG_FILTER, gl::LINEAR),
+                        (gl::TEXTURE_WRAP_S, gl::CLAMP_TO_EDGE),
+                        (gl::TEXTURE_WRAP_T, gl::CLAMP_TO_EDGE),
+                        (gl::TEXTURE_COMPARE_MODE, gl::COMPARE_R_TO_TEXTURE),
+                        (gl::TEXTURE_COMPARE_FUNC, gl::LEQUAL),
+                        (gl::TEXTURE_MAX_LEVEL, 0),
+                    ] {
+                        gl.tex_parameteri(gl::TEXTURE_2D, name, value as GLint);
+                    }
+                    gl.bind_texture(gl::TEXTURE_2D, 0);
+                    let mut framebuffer = 0;
+                    gl.gen_framebuffers(1, &mut framebuffer);
+                    self.shadow_framebuffer = framebuffer;
+                    gl.bind_framebuffer(gl::FRAMEBUFFER, framebuffer);
+                    gl.framebuffer_texture_2d(gl::FRAMEBUFFER, gl::DEPTH_ATTACHMENT, gl::TEXTURE_2D, texture, 0);
+                    gl.draw_buffer(gl::NONE);
+                    gl.read_buffer(gl::NONE);
+                    let status = gl.check_framebuffer_status(gl::FRAMEBUFFER);
+                    if status != gl::FRAMEBUFFER_COMPLETE {
+                        return Err(RefGlError::IncompleteFramebuffer { status });
+                    }
+                }
+                if let Some(target) = &self.target {
+                    target.bind(gl);
+                }
+            }
+        }
+        let program = self.program;
+        let uniform = |name: &str| uniform_location(gl, program, name);
+        let (eye, light, aim) = (shadows::EYE, shadows::LIGHT, shadows::SPOT_AIM);
+        let spot = {
+            let d = [aim[0] - light[0], aim[1] - light[1], aim[2] - light[2]];
+            let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            let inv = 1.0 / len2.sqrt();
+            d.map(|c| c * inv)
+        };
+        let shadow_matrix = shadows::shadow_matrix();
+        // SAFETY: the context is current; the matrix is 16 floats.
+        unsafe {
+            gl.use_program(program);
+            gl.uniform_3f(uniform("eye"), eye[0], eye[1], eye[2]);
+            gl.uniform_3f(uniform("lightPos"), light[0], light[1], light[2]);
+            gl.uniform_3f(uniform("spotDir"), spot[0], spot[1], spot[2]);
+            gl.uniform_1f(uniform("cosOuter"), 36f32.to_radians().cos());
+            gl.uniform_1f(uniform("cosInner"), 28f32.to_radians().cos());
+            gl.uniform_1i(uniform("map"), 0);
+            gl.uniform_matrix_4fv(uniform("shadowMatrix"), 1, 0, shadow_matrix.as_ptr());
+            gl.use_program(0);
+            gl.enable_client_state(gl::VERTEX_ARRAY);
+            gl.enable_client_state(gl::NORMAL_ARRAY);
+        }
+        Ok(())
+    }
+
+    /// S5: the quads and the premultiplied texture.
+    fn setup_fill(&mut self) -> Result<(), RefGlError> {
+        let gl = self.gl();
+        let (quads, indices) = shadows::s5_quads();
+        let vbo = self.buffer(gl::ARRAY_BUFFER, &quads, gl::STATIC_DRAW);
+        let ibo = self.buffer(gl::ELEMENT_ARRAY_BUFFER, &indices, gl::STATIC_DRAW);
+        self.quad_indices = indices.len() as GLsizei;
+        let texture = self.texture(gl::TEXTURE_2D, &[vec![shadows::s5_texture()]], gl::LINEAR, gl::REPEAT);
+        // SAFETY: the context is current; the pointers are offsets into the bound VBO.
+        unsafe {
+            gl.bind_buffer(gl::ARRAY_BUFFER, vbo);
+            gl.bind_buffer(gl::ELEMENT_ARRAY_BUFFER, ibo);
+            gl.enable_client_state(gl::VERTEX_ARRAY);
+            gl.vertex_pointer(2, gl::FLOAT, 16, std::ptr::null());
+            gl.active_texture(gl::TEXTURE0);
+            gl.client_active_texture(gl::TEXTURE0);
+            gl.enable_client_state(gl::TEXTURE_COORD_ARRAY);
+            gl.tex_coord_pointer(2, gl::FLOAT, 16, 8 as *const c_void);
+            gl.enable(gl::TEXTURE_2D);
+            gl.bind_texture(gl::TEXTURE_2D, texture);
+            gl.tex_envi(gl::TEXTURE_ENV, gl::TEXTURE_ENV_MODE, gl::REPLACE as GLint);
+            gl.matrix_mode(gl::PROJECTION);
+            gl.load_identity();
+            gl.matrix_mode(gl::MODELVIEW);
+            gl.load_identity();
+            gl.disable(gl::DEPTH_TEST);
+            gl.disable(gl::CULL_FACE);
+            gl.enable(gl::BLEND);
+            gl.blend_func_separate(gl::ONE, gl::ONE_MINUS_SRC_ALPHA, gl::ONE, gl::ONE_MINUS_SRC_ALPHA);
+        }
+        Ok(())
+    }
+
+    /// Draws the six objects of S1/S2 with `program` (`term` as in the lit shader).
+    fn draw_objects(&self, term: GLint) {
+        let gl = self.gl();
+        let program = self.program;
+        let (albedo, checker, term_location) = (
+            uniform_location(gl, program, "albedo"),
+            uniform_location(gl, program, "checker"),
+            uniform_location(gl, program, "term"),
+        );
+        let stride = (shadows::VERTEX_FLOATS * 4) as GLsizei;
+        // SAFETY: the context is current; the pointers are offsets into the bound buffers.
+        unsafe {
+            gl.use_program(program);
+            gl.uniform_1i(term_location, term);
+            for o in &self.objects {
+                gl.uniform_3f(albedo, o.albedo[0], o.albedo[1], o.albedo[2]);
+                gl.uniform_1i(checker, GLint::from(o.ground));
+                gl.bind_buffer(gl::ARRAY_BUFFER, o.vbo);
+                gl.vertex_pointer(3, gl::FLOAT, stride, std::ptr::null());
+                gl.normal_pointer(gl::FLOAT, stride, 12 as *const c_void);
+                gl.bind_buffer(gl::ELEMENT_ARRAY_BUFFER, o.ibo);
+                gl.draw_elements(gl::TRIANGLES, o.count, gl::UNSIGNED_INT, std::ptr::null());
+            }
+        }
+    }
+
+    /// S1's frame after the clear: ambient + depth, the volumes into stencil, the lit pass.
+    fn frame_volumes(&mut self) {
+        let gl = self.gl();
+        let volumes = shadows::shadow_volumes(&self.occluders, shadows::LIGHT);
+        let vertices: Vec<f32> = volumes.vertices.iter().flatten().copied().collect();
+        // SAFETY: the context is current; buffers and pointers are valid for the sizes given.
+        unsafe {
+            gl.matrix_mode(gl::PROJECTION);
+            gl.load_matrixf(shadows::infinite_projection_matrix(self.width, self.height).as_ptr());
+            gl.matrix_mode(gl::MODELVIEW);
+            gl.load_matrixf(shadows::view_matrix().as_ptr());
+            // Pass 1: ambient and depth.
+            gl.enable(gl::CULL_FACE);
+            gl.cull_face(gl::BACK);
+            gl.enable(gl::DEPTH_TEST);
+            gl.depth_func(gl::LESS);
+            gl.depth_mask(1);
+            gl.disable(gl::STENCIL_TEST);
+            gl.disable(gl::BLEND);
+            gl.color_mask(1, 1, 1, 1);
+        }
+        self.draw_objects(0);
+        // SAFETY: as above.
+        unsafe {
+            // Pass 2: the volumes, z-fail.
+            gl.bind_buffer(gl::ARRAY_BUFFER, self.volume_buffer);
+            gl.buffer_data(
+                gl::ARRAY_BUFFER,
+                std::mem::size_of_val(&vertices[..]) as GLsizeiptr,
+                vertices.as_ptr().cast(),
+                gl::STREAM_DRAW,
+            );
+            gl.disable_client_state(gl::NORMAL_ARRAY);
+            gl.vertex_pointer(4, gl::FLOAT, 16, std::ptr::null());
+            gl.use_program(self.volume_program);
+            gl.color_mask(0, 0, 0, 0);
+            gl.depth_mask(0);
+            gl.enable(gl::STENCIL_TEST);
+            gl.stencil_func_separate(gl::FRONT_AND_BACK, gl::ALWAYS, 0, !0);
+            let count = volumes.triangle_count() as GLsizei * 3;
+            if self.scene == BenchScene::S1 {
+                gl.disable(gl::CULL_FACE);
+                gl.stencil_op_separate(gl::BACK, gl::KEEP, gl::INCR_WRAP, gl::KEEP);
+                gl.stencil_op_separate(gl::FRONT, gl::KEEP, gl::DECR_WRAP, gl::KEEP);
+                gl.draw_arrays(gl::TRIANGLES, 0, count);
+            } else {
+                gl.cull_face(gl::FRONT);
+                gl.stencil_op_separate(gl::FRONT_AND_BACK, gl::KEEP, gl::INCR_WRAP, gl::KEEP);
+                gl.draw_arrays(gl::TRIANGLES, 0, count);
+                gl.cull_face(gl::BACK);
+                gl.stencil_op_separate(gl::FRONT_AND_BACK, gl::KEEP, gl::DECR_WRAP, gl::KEEP);
+                gl.draw_arrays(gl::TRIANGLES, 0, count);
+            }
+            gl.enable_client_state(gl::NORMAL_ARRAY);
+            // Pass 3: lit where stencil = 0, added.
+            gl.enable(gl::CULL_FACE);
+            gl.cull_face(gl::BACK);
+            gl.color_mask(1, 1, 1, 1);
+            gl.stencil_func_separate(gl::FRONT_AND_BACK, gl::EQUAL, 0, !0);
+            gl.stencil_op_separate(gl::FRONT_AND_BACK, gl::KEEP, gl::KEEP, gl::KEEP);
+            gl.depth_func(gl::LEQUAL);
+            gl.enable(gl::BLEND);
+            gl.blend_func_separate(gl::ONE, gl::ONE, gl::ONE, gl::ONE);
+        }
+        self.draw_objects(1);
+        // SAFETY: as above.
+        unsafe {
+            gl.disable(gl::BLEND);
+            gl.disable(gl::STENCIL_TEST);
+            gl.depth_func(gl::LESS);
+            gl.depth_mask(1);
+        }
+    }
+
+    /// S2's frame: the shadow map, then (after the clear of the caller's `clear`) the eye pass.
+    fn frame_shadow_map(&mut self) {
+        let gl = self.gl();
+        let size = shadows::SHADOW_MAP_SIZE as GLsizei;
+        let (factor, units) = shadows::SHADOW_OFFSET;
+        // SAFETY: the context is current; pointers are to local matrices.
+        unsafe {
+            gl.bind_framebuffer(gl::FRAMEBUFFER, self.shadow_framebuffer);
+            gl.viewport(0, 0, size, size);
+            gl.clear_depth(1.0);
+            gl.clear(gl::DEPTH_BUFFER_BIT);
+            gl.matrix_mode(gl::PROJECTION);
+            gl.load_matrixf(shadows::light_projection_matrix().as_ptr());
+            gl.matrix_mode(gl::MODELVIEW);
+            gl.load_matrixf(shadows::light_view_matrix().as_ptr());
+            gl.enable(gl::CULL_FACE);
+            gl.cull_face(gl::FRONT);
+            gl.enable(gl::DEPTH_TEST);
+            gl.depth_func(gl::LESS);
+            gl.depth_mask(1);
+            gl.enable(gl::POLYGON_OFFSET_FILL);
+            gl.polygon_offset(factor, units);
+            gl.use_program(0);
+            let stride = (shadows::VERTEX_FLOATS * 4) as GLsizei;
+            for o in &self.objects {
+                gl.bind_buffer(gl::ARRAY_BUFFER, o.vbo);
+                gl.vertex_pointer(3, gl::FLOAT, stride, std::ptr::null());
+                gl.normal_pointer(gl::FLOAT, stride, 12 as *const c_void);
+                gl.bind_buffer(gl::ELEMENT_ARRAY_BUFFER, o.ibo);
+                gl.draw_elements(gl::TRIANGLES, o.count, gl::UNSIGNED_INT, std::ptr::null());
+            }
+            gl.disable(gl::POLYGON_OFFSET_FILL);
+            gl.cull_face(gl::BACK);
+        }
+        if let Some(target) = &self.target {
+            target.bind(gl);
+        }
+        // SAFETY: as above.
+        unsafe {
+            gl.viewport(0, 0, self.width as GLsizei, self.height as GLsizei);
+            gl.matrix_mode(gl::PROJECTION);
+            gl.load_matrixf(shadows::s2_projection_matrix(self.width, self.height).as_ptr());
+            gl.matrix_mode(gl::MODELVIEW);
+            gl.load_matrixf(shadows::view_matrix().as_ptr());
+        }
     }
 
     fn buffer<T>(&mut self, target: GLenum, values: &[T], usage: GLenum) -> GLuint {
@@ -295,7 +750,8 @@ impl<'a> BenchRun<'a> {
         name
     }
 
-    fn link_program(&self) -> Result<GLuint, RefGlError> {
+    /// Links a program of one vertex shader and the fragment shaders `fragment` (one `main`).
+    fn link_program(&self, vertex: &str, fragment: &[&str]) -> Result<GLuint, RefGlError> {
         let gl = self.gl();
         let version = {
             // SAFETY: the context is current.
@@ -308,23 +764,27 @@ impl<'a> BenchRun<'a> {
         if (version.0, version.1) < (1, 20) {
             return Err(RefGlError::Unsupported(format!("GLSL 1.20 (this context has '{}')", version.2)));
         }
-        let vs = compile(gl, gl::VERTEX_SHADER, S4_VERTEX_SHADER)?;
-        let fs = match compile(gl, gl::FRAGMENT_SHADER, S4_FRAGMENT_SHADER) {
-            Ok(fs) => fs,
-            Err(e) => {
-                // SAFETY: the context is current; the shader was created above.
-                unsafe { gl.delete_shader(vs) };
-                return Err(e);
+        let mut shaders = vec![compile(gl, gl::VERTEX_SHADER, vertex)?];
+        for source in fragment {
+            match compile(gl, gl::FRAGMENT_SHADER, source) {
+                Ok(fs) => shaders.push(fs),
+                Err(e) => {
+                    // SAFETY: the context is current; the shaders were created above.
+                    unsafe { shaders.iter().for_each(|&s| gl.delete_shader(s)) };
+                    return Err(e);
+                }
             }
-        };
+        }
         // SAFETY: the context is current; the shaders were created above.
         unsafe {
             let program = gl.create_program();
-            gl.attach_shader(program, vs);
-            gl.attach_shader(program, fs);
+            for &shader in &shaders {
+                gl.attach_shader(program, shader);
+            }
             gl.link_program(program);
-            gl.delete_shader(vs);
-            gl.delete_shader(fs);
+            for &shader in &shaders {
+                gl.delete_shader(shader);
+            }
             let mut ok = 0;
             gl.get_programiv(program, gl::LINK_STATUS, &mut ok);
             if ok == 0 {
@@ -334,7 +794,7 @@ impl<'a> BenchRun<'a> {
                 gl.delete_program(program);
                 log.truncate(len.max(0) as usize);
                 return Err(RefGlError::Unsupported(format!(
-                    "S4 program does not link: {}",
+                    "benchmark program does not link: {}",
                     String::from_utf8_lossy(&log)
                 )));
             }
@@ -360,14 +820,39 @@ impl<'a> BenchRun<'a> {
                 );
             }
         }
+        if matches!(self.scene, BenchScene::S2a | BenchScene::S2b) {
+            self.frame_shadow_map();
+        }
         let c = data::CLEAR_COLOR;
-        // SAFETY: the context is current; indices come from the bound element buffer.
+        // SAFETY: the context is current.
         unsafe {
             gl.clear_color(c[0], c[1], c[2], c[3]);
             gl.clear_depth(1.0);
             gl.clear_stencil(0);
             gl.clear(gl::COLOR_BUFFER_BIT | gl::DEPTH_BUFFER_BIT | gl::STENCIL_BUFFER_BIT);
-            gl.draw_elements(gl::TRIANGLES, self.torus.indices.len() as GLsizei, gl::UNSIGNED_INT, std::ptr::null());
+        }
+        match self.scene {
+            BenchScene::S3 | BenchScene::S4 => {
+                let count = self.torus.indices.len() as GLsizei;
+                // SAFETY: the context is current; indices come from the bound element buffer.
+                unsafe { gl.draw_elements(gl::TRIANGLES, count, gl::UNSIGNED_INT, std::ptr::null()) }
+            }
+            BenchScene::S1 | BenchScene::S1TwoPass => self.frame_volumes(),
+            BenchScene::S2a | BenchScene::S2b => {
+                // SAFETY: the context is current; the shadow map was made at setup.
+                unsafe {
+                    gl.active_texture(gl::TEXTURE0);
+                    gl.bind_texture(gl::TEXTURE_2D, self.shadow_map);
+                }
+                self.draw_objects(2);
+                // SAFETY: the context is current.
+                unsafe { gl.bind_texture(gl::TEXTURE_2D, 0) };
+            }
+            BenchScene::S5 => {
+                let count = self.quad_indices;
+                // SAFETY: the context is current; indices come from the bound element buffer.
+                unsafe { gl.draw_elements(gl::TRIANGLES, count, gl::UNSIGNED_INT, std::ptr::null()) }
+            }
         }
         check(gl, || format!("{:?} frame", self.scene))
     }
@@ -398,9 +883,29 @@ impl Drop for BenchRun<'_> {
         // names were generated by it.
         unsafe {
             gl.use_program(0);
-            if self.program != 0 {
-                gl.delete_program(self.program);
+            for program in [self.program, self.volume_program] {
+                if program != 0 {
+                    gl.delete_program(program);
+                }
             }
+            if self.shadow_framebuffer != 0 {
+                gl.bind_framebuffer(gl::FRAMEBUFFER, 0);
+                gl.delete_framebuffers(1, &self.shadow_framebuffer);
+            }
+            gl.disable(gl::BLEND);
+            gl.disable(gl::STENCIL_TEST);
+            gl.disable(gl::POLYGON_OFFSET_FILL);
+            gl.stencil_func_separate(gl::FRONT_AND_BACK, gl::ALWAYS, 0, !0);
+            gl.stencil_op_separate(gl::FRONT_AND_BACK, gl::KEEP, gl::KEEP, gl::KEEP);
+            gl.blend_func_separate(gl::ONE, gl::ZERO, gl::ONE, gl::ZERO);
+            gl.color_mask(1, 1, 1, 1);
+            gl.depth_mask(1);
+            gl.depth_func(gl::LESS);
+            gl.cull_face(gl::BACK);
+            gl.matrix_mode(gl::PROJECTION);
+            gl.load_identity();
+            gl.matrix_mode(gl::MODELVIEW);
+            gl.load_identity();
             for unit in (0..3).rev() {
                 gl.active_texture(gl::TEXTURE0 + unit);
                 gl.disable(gl::TEXTURE_2D);
@@ -430,6 +935,12 @@ fn flatten(v: &[[f32; 3]]) -> Vec<f32> {
     v.iter().flatten().copied().collect()
 }
 
+fn uniform_location(gl: &Gl, program: GLuint, name: &str) -> GLint {
+    let name = CString::new(name).expect("no NUL");
+    // SAFETY: the context is current and the name NUL-terminated.
+    unsafe { gl.get_uniform_location(program, name.as_ptr()) }
+}
+
 fn compile(gl: &Gl, ty: GLenum, source: &str) -> Result<GLuint, RefGlError> {
     let source = CString::new(source).map_err(|_| RefGlError::InvalidCase("shader source holds NUL".into()))?;
     // SAFETY: the context is current; the source is NUL-terminated (length pointer null).
@@ -447,7 +958,7 @@ fn compile(gl: &Gl, ty: GLenum, source: &str) -> Result<GLuint, RefGlError> {
             gl.delete_shader(shader);
             log.truncate(len.max(0) as usize);
             return Err(RefGlError::Unsupported(format!(
-                "S4 shader does not compile: {}",
+                "benchmark shader does not compile: {}",
                 String::from_utf8_lossy(&log)
             )));
         }

@@ -324,6 +324,20 @@ gl_api! {
     "glGetUniformLocation" fn get_uniform_location(program: GLuint, name: *const std::ffi::c_char) -> GLint;
     "glUniform1i" fn uniform_1i(location: GLint, v0: GLint);
     "glUniform3f" fn uniform_3f(location: GLint, v0: GLfloat, v1: GLfloat, v2: GLfloat);
+    "glUniform1f" fn uniform_1f(location: GLint, v0: GLfloat);
+    "glUniformMatrix4fv" fn uniform_matrix_4fv(
+        location: GLint,
+        count: GLsizei,
+        transpose: GLboolean,
+        value: *const GLfloat,
+    );
+    "glFramebufferTexture2D" fn framebuffer_texture_2d(
+        target: GLenum,
+        attachment: GLenum,
+        textarget: GLenum,
+        texture: GLuint,
+        level: GLint,
+    );
 }
 
 impl Gl {
@@ -662,5 +676,8 @@ pub const LINK_STATUS: GLenum = 0x8B82;
 pub const SHADING_LANGUAGE_VERSION: GLenum = 0x8B8C;
 pub const STREAM_DRAW: GLenum = 0x88E0;
 pub const LESS: GLenum = 0x0201;
+pub const EQUAL: GLenum = 0x0202;
+pub const LEQUAL: GLenum = 0x0203;
+pub const ALWAYS: GLenum = 0x0207;
 pub const SOURCE1_RGB: GLenum = 0x8581;
 pub const OPERAND1_RGB: GLenum = 0x8591;
