@@ -183,11 +183,14 @@ fn bench_s4_matches_mesa_by_the_acceptance_rule() {
 fn check_volume_counters(name: &str, r: &Rendered) -> (u64, u64, u64) {
     let (volumes, lit) = (r.pass("volumes"), r.pass("lit"));
     let counts = (volumes.fragments_rasterized, volumes.depth_fail, lit.fragments_passed);
+    let zpass = counts.0 - counts.1;
     println!(
         "{name}: volume pass rasterizes {} fragments (SCENES.md {VOLUME_FRAGMENTS}), {} fail the depth test \
-         (SCENES.md {VOLUME_DEPTH_FAIL}), {} stencil writes; lit pass writes {} fragments (SCENES.md {LIT_FRAGMENTS})",
+         (SCENES.md {VOLUME_DEPTH_FAIL}), {zpass} pass it (SCENES.md 147832), {} stencil writes; lit pass writes {} \
+         fragments (SCENES.md {LIT_FRAGMENTS})",
         counts.0, counts.1, volumes.stencil_writes, counts.2
     );
+    assert!(within_half_percent(zpass, 147_832), "{name}: {zpass} volume fragments pass the depth test");
     assert!(within_half_percent(counts.0, VOLUME_FRAGMENTS), "{name}: {} volume fragments", counts.0);
     assert!(within_half_percent(counts.1, VOLUME_DEPTH_FAIL), "{name}: {} volume depth fails", counts.1);
     assert!(within_half_percent(counts.2, LIT_FRAGMENTS), "{name}: {} lit fragments", counts.2);
@@ -275,9 +278,10 @@ fn bench_s5_meets_the_8_of_255_rule_and_todays_2_of_255_figure() {
     // Does not meet the 2/255 half of the rule yet: 7.71 % of pixels differ by more than 2/255
     // (limit 5 %), 0.0056 % by more than 8/255. The differences are unbiased noise (mean signed
     // difference −0.1/255 per channel, no pattern in x mod 64) that the 16 blended layers
-    // accumulate. Cause: llvmpipe samples RGBA8 textures with fixed-point texel coordinates and
-    // 8-bit filter weights, softgpu in f32. With NEAREST on both sides (no weights) the share
-    // drops to 1.55 %, so both the coordinate snapping and the weights contribute. Today's
-    // figure is asserted so that a change either way is seen.
+    // accumulate. Cause: llvmpipe samples this single-level RGBA8 texture on its AoS path
+    // (gallivm lp_bld_sample_aos.c), which steps fixed-point texel coordinates and filters with
+    // 8-bit weights; softgpu filters in f32, as llvmpipe's SoA path (S2-S4) does. It is not the
+    // linear rasterizer (LP_PERF=no_rast_linear leaves 7.71 %). Today's figure is asserted so
+    // that a change either way is seen.
     assert!(over2 <= S5_OVER_2, "bench-s5: {:.4} % of pixels differ by more than 2/255", over2 * 100.0);
 }
