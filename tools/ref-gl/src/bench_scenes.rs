@@ -234,6 +234,20 @@ pub struct BenchRun<'a> {
     shadow_framebuffer: GLuint,
     /// S5's index count.
     quad_indices: GLsizei,
+    /// S1's instrumented frame: GL_SAMPLES_PASSED queries (volumes z-pass, volumes rasterized,
+    /// lit pass), or none.
+    queries: Option<[GLuint; 3]>,
+}
+
+/// S1's instrumented frame (GL_SAMPLES_PASSED), as SCENES.md measures it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VolumeCounters {
+    /// Volume fragments rasterized (the volumes drawn again with depth test ALWAYS).
+    pub volume_fragments: u64,
+    /// Volume fragments that pass the depth test (z-pass); the rest are the stencil updates.
+    pub volume_depth_pass: u64,
+    /// Fragments the lit pass writes.
+    pub lit_fragments: u64,
 }
 
 impl std::fmt::Debug for BenchRun<'_> {
@@ -284,6 +298,7 @@ impl<'a> BenchRun<'a> {
             shadow_map: 0,
             shadow_framebuffer: 0,
             quad_indices: 0,
+            queries: None,
         };
         // On failure `run` is dropped, which deletes what was made.
         run.setup()?;
@@ -616,6 +631,9 @@ impl<'a> BenchRun<'a> {
             gl.enable(gl::STENCIL_TEST);
             gl.stencil_func_separate(gl::FRONT_AND_BACK, gl::ALWAYS, 0, !0);
             let count = volumes.triangle_count() as GLsizei * 3;
+            if let Some(q) = self.queries {
+                gl.begin_query(gl::SAMPLES_PASSED, q[0]);
+            }
             if self.scene == BenchScene::S1 {
                 gl.disable(gl::CULL_FACE);
                 gl.stencil_op_separate(gl::BACK, gl::KEEP, gl::INCR_WRAP, gl::KEEP);
@@ -629,6 +647,16 @@ impl<'a> BenchRun<'a> {
                 gl.stencil_op_separate(gl::FRONT_AND_BACK, gl::KEEP, gl::DECR_WRAP, gl::KEEP);
                 gl.draw_arrays(gl::TRIANGLES, 0, count);
             }
+            if let Some(q) = self.queries {
+                gl.end_query(gl::SAMPLES_PASSED);
+                // Every volume fragment: the volumes again, depth test ALWAYS, stencil kept.
+                gl.disable(gl::CULL_FACE);
+                gl.stencil_op_separate(gl::FRONT_AND_BACK, gl::KEEP, gl::KEEP, gl::KEEP);
+                gl.depth_func(gl::ALWAYS);
+                gl.begin_query(gl::SAMPLES_PASSED, q[1]);
+                gl.draw_arrays(gl::TRIANGLES, 0, count);
+                gl.end_query(gl::SAMPLES_PASSED);
+            }
             gl.enable_client_state(gl::NORMAL_ARRAY);
             // Pass 3: lit where stencil = 0, added.
             gl.enable(gl::CULL_FACE);
@@ -639,10 +667,16 @@ impl<'a> BenchRun<'a> {
             gl.depth_func(gl::LEQUAL);
             gl.enable(gl::BLEND);
             gl.blend_func_separate(gl::ONE, gl::ONE, gl::ONE, gl::ONE);
+            if let Some(q) = self.queries {
+                gl.begin_query(gl::SAMPLES_PASSED, q[2]);
+            }
         }
         self.draw_objects(1);
         // SAFETY: as above.
         unsafe {
+            if self.queries.is_some() {
+                gl.end_query(gl::SAMPLES_PASSED);
+            }
             gl.disable(gl::BLEND);
             gl.disable(gl::STENCIL_TEST);
             gl.depth_func(gl::LESS);
@@ -973,6 +1007,34 @@ impl GlReference {
         run.frame()?;
         run.finish();
         run.read_back()
+    }
+
+    /// S1's (or S1_2pass's) instrumented frame at `width`×`height`: GL_SAMPLES_PASSED around the
+    /// volume pass (z-pass), around the volumes drawn again with depth test ALWAYS (all volume
+    /// fragments) and around the lit pass.
+    pub fn bench_volume_counters(
+        &mut self,
+        scene: BenchScene,
+        width: u32,
+        height: u32,
+    ) -> Result<VolumeCounters, RefGlError> {
+        if !matches!(scene, BenchScene::S1 | BenchScene::S1TwoPass) {
+            return Err(RefGlError::InvalidCase(format!("{scene:?} has no shadow volumes")));
+        }
+        let mut run = BenchRun::new(self, scene, width, height)?;
+        let gl = run.gl();
+        let mut q = [0; 3];
+        // SAFETY: the context is current; the queries are written into a local array.
+        unsafe { gl.gen_queries(3, q.as_mut_ptr()) };
+        run.queries = Some(q);
+        let result = run.frame();
+        run.finish();
+        // SAFETY: the context is current; the queries have ended (glFinish above).
+        let counts = unsafe { q.map(|id| gl.query_result(id)) };
+        // SAFETY: the names were generated above.
+        unsafe { gl.delete_queries(3, q.as_ptr()) };
+        result?;
+        Ok(VolumeCounters { volume_depth_pass: counts[0], volume_fragments: counts[1], lit_fragments: counts[2] })
     }
 
     /// The timing protocol of SCENES.md: `warmup` frames each followed by `glFinish`, then

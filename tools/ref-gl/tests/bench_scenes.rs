@@ -209,6 +209,26 @@ fn bench_s1_matches_mesa_by_the_acceptance_rule() {
 }
 
 #[test]
+fn mesa_counts_the_volume_fragments_of_scenes_md() {
+    for scene in [BenchScene::S1, BenchScene::S1TwoPass] {
+        let c = ref_gl::with_reference(|gl| gl.bench_volume_counters(scene, WIDTH, HEIGHT))
+            .expect("OSMesa opens")
+            .unwrap_or_else(|e| panic!("{scene:?} through Mesa: {e}"));
+        println!(
+            "Mesa {scene:?}: volume fragments {} (SCENES.md {VOLUME_FRAGMENTS}), depth pass {} (147832), depth fail {} \
+             (SCENES.md {VOLUME_DEPTH_FAIL}), lit fragments {} (SCENES.md {LIT_FRAGMENTS})",
+            c.volume_fragments,
+            c.volume_depth_pass,
+            c.volume_fragments - c.volume_depth_pass,
+            c.lit_fragments
+        );
+        assert!(within_half_percent(c.volume_fragments, VOLUME_FRAGMENTS), "{scene:?}: {c:?}");
+        assert!(within_half_percent(c.volume_fragments - c.volume_depth_pass, VOLUME_DEPTH_FAIL), "{scene:?}: {c:?}");
+        assert!(within_half_percent(c.lit_fragments, LIT_FRAGMENTS), "{scene:?}: {c:?}");
+    }
+}
+
+#[test]
 fn bench_s1_2pass_matches_mesa_and_draws_the_image_of_bench_s1() {
     let two = render_both("bench-s1-2pass", BenchScene::S1TwoPass);
     check_images_covering("bench-s1-2pass", &two, RULE, COVERED_PIXELS);
