@@ -299,9 +299,10 @@ fn bench_s5_meets_the_8_of_255_rule_and_todays_2_of_255_figure() {
     // (limit 5 %), 0.0056 % by more than 8/255. The differences are unbiased noise (mean signed
     // difference −0.1/255 per channel, no pattern in x mod 64) that the 16 blended layers
     // accumulate. Cause: llvmpipe samples this single-level RGBA8 texture on its AoS path
-    // (gallivm lp_bld_sample_aos.c), which steps fixed-point texel coordinates and filters with
-    // 8-bit weights; softgpu filters in f32, as llvmpipe's SoA path (S2-S4) does. It is not the
-    // linear rasterizer (LP_PERF=no_rast_linear leaves 7.71 %). Today's figure is asserted so
-    // that a change either way is seen.
+    // (gallivm lp_bld_sample_aos.c: texel coordinates rounded to 1/256 texel, 8.8 fixed-point
+    // lerps); softgpu filters in f32, as llvmpipe's SoA path does. Measured: with
+    // GALLIVM_PERF=no_aos_sampling (Mesa's SoA path) the same test gives 0.0000 % > 8/255 and
+    // 0.2109 % > 2/255; LP_PERF=no_rast_linear changes nothing (7.71 %). Today's figure with
+    // llvmpipe's defaults is asserted so that a change either way is seen.
     assert!(over2 <= S5_OVER_2, "bench-s5: {:.4} % of pixels differ by more than 2/255", over2 * 100.0);
 }
