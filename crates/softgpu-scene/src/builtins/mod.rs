@@ -2,6 +2,7 @@
 //! and builds them by name.
 
 pub mod bench;
+pub mod bench_shadows;
 pub mod bump;
 pub mod bump_variants;
 pub mod environment;
@@ -26,4 +27,5 @@ pub(crate) const FAMILIES: &[Family] = &[
     (shadow_maps::INFOS, shadow_maps::scene),
     (projection::INFOS, projection::scene),
     (bench::INFOS, bench::scene),
+    (bench_shadows::INFOS, bench_shadows::scene),
 ];
