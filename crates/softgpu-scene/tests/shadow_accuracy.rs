@@ -205,8 +205,11 @@ fn shadow_volumes_and_maps_against_the_ray_cast_reference() {
         let name = if method.test == VolumeTest::ZFail { "z-fail" } else { "z-pass" };
         row(&format!("volumes, {name} (wrap, two-sided)"), &a);
         assert!(a.shadowed > 2000, "the yard should show shadow: {a:?}");
-        // Exact but for one isolated pixel today, (99, 70), two pixels off the tip of a
-        // shadow, which both counts shadow and the f64 shadow ray finds lit.
+        // Exact but for one isolated pixel today, (99, 70), two pixels past the tip of the
+        // box's shadow: both counts shadow it (the box's volume alone does, with or without
+        // depth clamp), while the reference stays lit for eye rays moved up to 0.1 px either
+        // way; so the error is the pipeline's, in that volume's rasterization (not yet
+        // explained).
         assert!(a.interior_disagree <= 1, "{name}: {a:?}");
         assert!(a.edge_disagree <= a.pixels / 1000, "{name}: {a:?}");
         volumes.push(a);
