@@ -208,8 +208,9 @@ fn shadow_volumes_and_maps_against_the_ray_cast_reference() {
         // Exact but for one isolated pixel today, (99, 70), two pixels past the tip of the
         // box's shadow: both counts shadow it (the box's volume alone does, with or without
         // depth clamp), while the reference stays lit for eye rays moved up to 0.1 px either
-        // way; so the error is the pipeline's, in that volume's rasterization (not yet
-        // explained).
+        // way; so the error is the pipeline's. Drawn alone, one side triangle of that volume
+        // (along the extrusion of the box's far top corner, whose shadow is the tip) counts
+        // there (z-pass: stencil 255) with no partner face; not yet explained.
         assert!(a.interior_disagree <= 1, "{name}: {a:?}");
         assert!(a.edge_disagree <= a.pixels / 1000, "{name}: {a:?}");
         volumes.push(a);
