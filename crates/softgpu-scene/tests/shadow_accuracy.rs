@@ -205,12 +205,12 @@ fn shadow_volumes_and_maps_against_the_ray_cast_reference() {
         let name = if method.test == VolumeTest::ZFail { "z-fail" } else { "z-pass" };
         row(&format!("volumes, {name} (wrap, two-sided)"), &a);
         assert!(a.shadowed > 2000, "the yard should show shadow: {a:?}");
-        // Exact but for one isolated pixel today, (99, 70), two pixels past the tip of the
-        // box's shadow: both counts shadow it (the box's volume alone does, with or without
-        // depth clamp), while the reference stays lit for eye rays moved up to 0.1 px either
-        // way; so the error is the pipeline's. Drawn alone, one side triangle of that volume
-        // (along the extrusion of the box's far top corner, whose shadow is the tip) counts
-        // there (z-pass: stencil 255) with no partner face; not yet explained.
+        // Exact but for one isolated pixel today, (99, 70), whose centre lies 0.00015 px from
+        // the box's far top edge as the eye sees it, an edge that is also a silhouette from the
+        // light. The reference's ray passes just beyond it to the lit ground; the pipeline
+        // (vertices snapped to 1/256 px) finds the box's top there, where the side quad of its
+        // volume leaving that edge counts (drawn alone, it sets the stencil there). An edge
+        // pixel in truth, which `compare` counts as interior because both sides are lit.
         assert!(a.interior_disagree <= 1, "{name}: {a:?}");
         assert!(a.edge_disagree <= a.pixels / 1000, "{name}: {a:?}");
         volumes.push(a);
