@@ -1,7 +1,8 @@
 //! Issue 6, "Verify, with numbers": on one scene, the yard of the shadow-map built-ins, the
 //! fraction of pixels where shadow volumes and shadow maps (several resolutions × biases)
 //! disagree with the ray-cast reference, and the fill cost of the volume passes against the
-//! shadow map's light pass and the eye passes.
+//! shadow map's light pass and the eye passes; and, on the field of the animated bias scenes,
+//! how their three biases hold up frame by frame.
 //!
 //! The volume render is a [`ShadowRig`] built from [`yard_world`]: the same meshes placed in
 //! world space, the same camera, the spot light's position as the rig's point light. The map
@@ -15,7 +16,9 @@ use glam::{Mat3, Mat4, Vec3};
 use raycast::{compare, reference_mask, Agreement, RefCamera, Visibility};
 use softgpu::{PassStats, Renderer};
 use softgpu_scene::builtin::builtin;
-use softgpu_scene::builtins::shadow_maps::{shadow_mask_scene, yard_world, ShadowLight, ShadowWorld};
+use softgpu_scene::builtins::shadow_maps::{
+    field_mask_scene, field_world, shadow_mask_scene, yard_world, ShadowLight, ShadowWorld,
+};
 use softgpu_scene::builtins::shadow_volumes::{rig_scene, RigCamera, RigLight, RigObject, Shading, ShadowRig};
 use softgpu_scene::mesh_tools::TriangleMesh;
 use softgpu_scene::shadow_volume::{VolumeMethod, VolumeTest};
@@ -126,16 +129,16 @@ fn map_agreement(map_size: u32, bias: ShadowBias, reference: &[Visibility], rend
     compare(&mask, reference, W as usize, H as usize)
 }
 
-fn header() {
+fn header(title: &str) {
     eprintln!(
-        "{:<48} {:>6} {:>7} {:>8} {:>6} {:>9} {:>10} {:>9} {:>8}",
-        "yard: method / bias", "pixels", "surface", "shadowed", "edge", "wrong-in", "wrong-edge", "in %", "all %"
+        "{title:<52} {:>6} {:>7} {:>8} {:>6} {:>9} {:>10} {:>9} {:>8}",
+        "pixels", "surface", "shadowed", "edge", "wrong-in", "wrong-edge", "in %", "all %"
     );
 }
 
 fn row(label: &str, a: &Agreement) {
     eprintln!(
-        "{label:<48} {:>6} {:>7} {:>8} {:>6} {:>9} {:>10} {:>8.3}% {:>7.3}%",
+        "{label:<52} {:>6} {:>7} {:>8} {:>6} {:>9} {:>10} {:>8.3}% {:>7.3}%",
         a.pixels,
         a.surface,
         a.shadowed,
@@ -198,7 +201,7 @@ fn shadow_volumes_and_maps_against_the_ray_cast_reference() {
     let renderer = Renderer::new(2).unwrap();
     let zfail = yard_rig(VolumeMethod::ZFAIL);
     let reference = yard_reference(&zfail);
-    header();
+    header("yard: method / bias");
     let mut volumes = Vec::new();
     for method in [VolumeMethod::ZFAIL, VolumeMethod::ZPASS] {
         let a = volume_agreement(&yard_rig(method), &reference, &renderer);
@@ -247,6 +250,68 @@ fn shadow_volumes_and_maps_against_the_ray_cast_reference() {
     }
     // The right slope-scaled bias improves with the resolution (edge texels shrink).
     assert!(right_slope.windows(2).all(|w| w[1] <= w[0]), "{right_slope:?}");
+}
+
+/// How the three bias settings of the animated scenes (sm-bias-acne, sm-bias-peter-pan,
+/// sm-bias-right: none, a constant 0.05, polygon offset (1.5, 4) with a half-texel normal
+/// offset) hold up as the field's directional light moves: each frame's 1024² mask against the
+/// reference, whose light stands in for the directional one 2000 units away along it (the
+/// shadow rays' 1e-6 start is 2 mm; the rays' directions differ by at most 2.5 mrad).
+#[test]
+fn animated_biases_against_the_ray_cast_reference() {
+    use softgpu_scene::builtins::shadow_maps::{PETER_PAN_BIAS, RIGHT_BIAS};
+    let renderer = Renderer::new(2).unwrap();
+    let aspect = W as f32 / H as f32;
+    let settings =
+        [("none (acne)", ShadowBias::NONE), ("constant 0.05 (peter-pan)", PETER_PAN_BIAS), ("right", RIGHT_BIAS)];
+    header("field (animated light): frame, map, bias");
+    let mut worst = [0usize; 3];
+    let mut shadowed = 0; // reference pixels in shadow, over the frames (fewest at frame 18, lit from behind the camera)
+    for frame in [0, 3, 6, 9, 12, 15, 18, 21] {
+        let world = field_world(aspect, frame);
+        let ShadowLight::Directional { towards_light } = world.light else {
+            panic!("the field's light is directional")
+        };
+        let triangles: Vec<[[f32; 3]; 3]> = world
+            .objects
+            .iter()
+            .flat_map(|o| {
+                o.mesh.indices.chunks(3).map(move |t| {
+                    [0, 1, 2].map(|k| {
+                        o.world_from_object.transform_point3(Vec3::from(o.mesh.positions[t[k] as usize])).to_array()
+                    })
+                })
+            })
+            .collect();
+        let clip_from_world = (world.clip_from_eye * world.eye_from_world).as_dmat4().to_cols_array_2d();
+        let camera = RefCamera { clip_from_world, viewport: [0, 0, W as i64, H as i64], width: W, height: H };
+        let light = (towards_light.as_dvec3().normalize() * 2000.0).to_array();
+        let reference = reference_mask(&triangles, &camera, light);
+        let mut wrongs = Vec::new();
+        for (k, (label, bias)) in settings.iter().enumerate() {
+            let rgba = field_mask_scene(W, H, 1024, *bias, frame)
+                .unwrap()
+                .render(&renderer)
+                .unwrap()
+                .0
+                .read_rgba8_top_down()
+                .unwrap();
+            let grey = [rgba[0], rgba[1], rgba[2]];
+            let (mask, other) = decode(&rgba, grey);
+            assert_eq!(other, 0, "frame {frame}: mask pixels neither black, white nor grey {grey:?}");
+            let a = compare(&mask, &reference, W as usize, H as usize);
+            row(&format!("field frame {frame:>2}, map 1024, {label}"), &a);
+            shadowed += (k == 0) as usize * a.shadowed;
+            worst[k] = worst[k].max(wrong(&a));
+            wrongs.push(wrong(&a));
+        }
+        // The light grazes: no bias acnes a good part of the lit ground at every frame; the
+        // right bias beats none and too much at every frame.
+        assert!(wrongs[0] > 10_000, "frame {frame}: {wrongs:?}");
+        assert!(wrongs[2] < wrongs[0] && wrongs[2] < wrongs[1], "frame {frame}: {wrongs:?}");
+    }
+    eprintln!("worst frame: none {} px, peter-pan {} px, right {} px", worst[0], worst[1], worst[2]);
+    assert!(shadowed > 10_000, "the field should show shadow: {shadowed} px over the frames");
 }
 
 /// Sums the passes whose names start with one of `prefixes`.
