@@ -120,11 +120,18 @@ fn volume_agreement(rig: &ShadowRig, reference: &[Visibility], renderer: &Render
     compare(&mask, reference, W as usize, H as usize)
 }
 
+/// The mask's background as stored: the top-left pixel, which is sky, grey 0.5 in unorm8.
+fn sky_grey(rgba: &[u8]) -> [u8; 3] {
+    let grey = [rgba[0], rgba[1], rgba[2]];
+    assert!(grey[0] == grey[1] && grey[1] == grey[2] && (127..=128).contains(&grey[0]), "sky {grey:?}");
+    grey
+}
+
 fn map_agreement(map_size: u32, bias: ShadowBias, reference: &[Visibility], renderer: &Renderer) -> Agreement {
     let scene = shadow_mask_scene(W, H, map_size, bias).unwrap();
     let rgba = scene.render(renderer).unwrap().0.read_rgba8_top_down().unwrap();
-    let grey = rgba[..4].to_vec(); // the top-left corner is sky
-    let (mask, other) = decode(&rgba, [grey[0], grey[1], grey[2]]);
+    let grey = sky_grey(&rgba);
+    let (mask, other) = decode(&rgba, grey);
     assert_eq!(other, 0, "map mask pixels neither black, white nor grey {grey:?}");
     compare(&mask, reference, W as usize, H as usize)
 }
@@ -296,7 +303,7 @@ fn animated_biases_against_the_ray_cast_reference() {
                 .0
                 .read_rgba8_top_down()
                 .unwrap();
-            let grey = [rgba[0], rgba[1], rgba[2]];
+            let grey = sky_grey(&rgba);
             let (mask, other) = decode(&rgba, grey);
             assert_eq!(other, 0, "frame {frame}: mask pixels neither black, white nor grey {grey:?}");
             let a = compare(&mask, &reference, W as usize, H as usize);
