@@ -26,9 +26,13 @@
 //!   ([`render_depth_cube`]); GL 2.1 has no cube comparison, so [`OmniShadowProgram`] reads the
 //!   face's depth and compares it with [`cube_face_depth`] of the fragment's direction.
 //!
-//! Fragment programs own their textures (`Arc<Texture>`), so maps for them are rendered with
-//! [`render_depth_map`] / [`render_depth_cube`] before the scene is built and copied out of the
-//! depth buffer with glCopyTexSubImage ([`copy_depth_texture`]), as the lecture does.
+//! Maps are made either way the lecture allows: rendered straight into a depth texture each
+//! frame (an offscreen pass of [`depth_pass_framebuffer`] into [`depth_map_texture`] or a face of
+//! [`depth_cube_texture`]), or rendered with [`render_depth_map`] / [`render_depth_cube`] and
+//! copied out of the depth buffer with glCopyTexSubImage ([`copy_depth_texture`]), the lecture's
+//! "copy from the framebuffer". The fragment programs come in two forms: [`ShadowedShading`] and
+//! [`OmniShadowShading`] are handed their map per draw (so they can read this frame's map), and
+//! [`ShadowedProgram`] and [`OmniShadowProgram`] own it (`Arc<Texture>`).
 
 use std::sync::Arc;
 
@@ -174,6 +178,18 @@ pub fn depth_pass_state(bias: &ShadowBias) -> RenderState {
 /// The light pass's target: a `size`² 24-bit depth buffer and no colour.
 pub fn depth_pass_framebuffer(size: u32) -> FramebufferDescriptor {
     FramebufferDescriptor { width: size, height: size, color: None, depth: Some(DepthFormat::D24), stencil_bits: 0 }
+}
+
+/// The texture a 2D map is rendered into: `size`² DEPTH_COMPONENT24, one level (its image is
+/// defined by the light pass that renders into it).
+pub fn depth_map_texture(size: u32) -> Result<Texture, TextureError> {
+    Texture::new(TextureTarget::D2, TextureFormat::Depth24, size, size, 1)
+}
+
+/// The cube an omnidirectional map is rendered into: six `size`² DEPTH_COMPONENT24 faces, one
+/// level each (face `f` is the light pass of [`LightView::cube_face`] `f`).
+pub fn depth_cube_texture(size: u32) -> Result<Texture, TextureError> {
+    Texture::new(TextureTarget::Cube, TextureFormat::Depth24, size, size, 1)
 }
 
 /// The light pass's vertex stage for an object: transform only.
@@ -415,7 +431,7 @@ pub fn render_depth_cube(
     casters: &[Caster<'_>],
     bias: &ShadowBias,
 ) -> Result<(Texture, FrameStats), ShadowMapError> {
-    let mut cube = Texture::new(TextureTarget::Cube, TextureFormat::Depth24, size, size, 1)?;
+    let mut cube = depth_cube_texture(size)?;
     let mut all = FrameStats::default();
     for face in 0..6 {
         let light = LightView::cube_face(position, face, near, far);
@@ -576,9 +592,41 @@ pub enum ProgramFilter {
     Pcss(Pcss),
 }
 
-/// The gated form in a fragment program: reads the fixed-function layout (the lit primary colour
-/// at varyings 0..4, unit 0's light-space (s, t, r, q) at [`TEXCOORD_VARYINGS`]) and writes
-/// `ambient + matte · (lit − ambient)` with the matte from its filter.
+/// The gated form in a fragment program, its map handed per draw: reads the fixed-function
+/// layout (the lit primary colour at varyings 0..4, unit 0's light-space (s, t, r, q) at
+/// [`TEXCOORD_VARYINGS`]) and writes `ambient + matte · (lit − ambient)` with the matte from its
+/// filter over the map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowedShading {
+    /// The filter.
+    pub filter: ProgramFilter,
+    /// The unlit colour ([`ambient_of`]).
+    pub ambient: [f32; 4],
+}
+
+impl ShadowedShading {
+    /// Number of varyings read: the fixed-function layout up to unit 0's coordinates.
+    pub fn varyings_read(&self) -> usize {
+        TEXCOORD_VARYINGS + 4
+    }
+
+    /// Shades `stamp` into `out` with `map` (a DEPTH_COMPONENT texture).
+    pub fn shade(&self, map: &Texture, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        let coords = projected_unit0(stamp.varyings);
+        let mut fetches = 0;
+        let matte = match self.filter {
+            ProgramFilter::Pcf(kernel) => {
+                let sampler = shadow_sampler(ShadowFilter::Nearest, CompareFunction::LessEqual);
+                pcf(map, &sampler, &coords, stamp.coverage, kernel, &mut fetches)
+            }
+            ProgramFilter::Pcss(params) => pcss(map, &params, &coords, stamp.coverage, &mut fetches),
+        };
+        write_gated(stamp.varyings, self.ambient, &matte, out);
+        out.texel_fetches += fetches;
+    }
+}
+
+/// [`ShadowedShading`] owning its map.
 #[derive(Clone, Debug)]
 pub struct ShadowedProgram {
     /// The depth map (DEPTH_COMPONENT texture).
@@ -620,17 +668,7 @@ impl FragmentProgram for ShadowedProgram {
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        let coords = projected_unit0(stamp.varyings);
-        let mut fetches = 0;
-        let matte = match self.filter {
-            ProgramFilter::Pcf(kernel) => {
-                let sampler = shadow_sampler(ShadowFilter::Nearest, CompareFunction::LessEqual);
-                pcf(&self.map, &sampler, &coords, stamp.coverage, kernel, &mut fetches)
-            }
-            ProgramFilter::Pcss(params) => pcss(&self.map, &params, &coords, stamp.coverage, &mut fetches),
-        };
-        write_gated(stamp.varyings, self.ambient, &matte, out);
-        out.texel_fetches += fetches;
+        ShadowedShading { filter: self.filter, ambient: self.ambient }.shade(&self.map, stamp, out);
     }
 }
 
@@ -642,9 +680,54 @@ pub fn omni_direction_texgen(light: Vec3, eye_from_world: Mat4) -> TexCoordUnit 
     TexCoordUnit { texgen: [row(0), row(1), row(2), row(3)], matrix: Mat4::IDENTITY }
 }
 
-/// The gated form with an omnidirectional map: unit 0 carries the direction from the light
-/// ([`omni_direction_texgen`]); the program reads the cube face's depth there (no comparison in
-/// GL 2.1's cube sampler) and compares it with [`cube_face_depth`] − `bias` (LEQUAL).
+/// The gated form with an omnidirectional map handed per draw: unit 0 carries the direction from
+/// the light ([`omni_direction_texgen`]); the program reads the cube face's depth there (no
+/// comparison in GL 2.1's cube sampler) and compares it with [`cube_face_depth`] − `bias` (LEQUAL).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OmniShadowShading {
+    /// The faces' near distance.
+    pub near: f32,
+    /// The faces' far distance.
+    pub far: f32,
+    /// Constant bias in depth units.
+    pub bias: f32,
+    /// The unlit colour ([`ambient_of`]).
+    pub ambient: [f32; 4],
+}
+
+impl OmniShadowShading {
+    /// Number of varyings read: the fixed-function layout up to unit 0's coordinates.
+    pub fn varyings_read(&self) -> usize {
+        TEXCOORD_VARYINGS + 4
+    }
+
+    /// Shades `stamp` into `out` with `cube` (a DEPTH_COMPONENT cube, [`depth_cube_texture`]).
+    pub fn shade(&self, cube: &Texture, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        let v = TEXCOORD_VARYINGS;
+        let coords: [Lanes; 3] = std::array::from_fn(|k| stamp.varyings[v + k]);
+        let mut fetches = 0;
+        let sampler = SamplerState {
+            wrap_s: WrapMode::ClampToEdge,
+            wrap_t: WrapMode::ClampToEdge,
+            wrap_r: WrapMode::ClampToEdge,
+            ..depth_read_sampler()
+        };
+        let stored = sample_channel0(cube, &sampler, &coords, stamp.coverage, &mut fetches);
+        let matte: Lanes = std::array::from_fn(|l| {
+            let d = Vec3::new(coords[0][l], coords[1][l], coords[2][l]);
+            let reference = cube_face_depth(d, self.near, self.far) - self.bias;
+            if reference <= stored[l] {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        write_gated(stamp.varyings, self.ambient, &matte, out);
+        out.texel_fetches += fetches;
+    }
+}
+
+/// [`OmniShadowShading`] owning its cube.
 #[derive(Clone, Debug)]
 pub struct OmniShadowProgram {
     /// The DEPTH_COMPONENT cube ([`render_depth_cube`]).
@@ -665,27 +748,8 @@ impl FragmentProgram for OmniShadowProgram {
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        let v = TEXCOORD_VARYINGS;
-        let coords: [Lanes; 3] = std::array::from_fn(|k| stamp.varyings[v + k]);
-        let mut fetches = 0;
-        let sampler = SamplerState {
-            wrap_s: WrapMode::ClampToEdge,
-            wrap_t: WrapMode::ClampToEdge,
-            wrap_r: WrapMode::ClampToEdge,
-            ..depth_read_sampler()
-        };
-        let stored = sample_channel0(&self.cube, &sampler, &coords, stamp.coverage, &mut fetches);
-        let matte: Lanes = std::array::from_fn(|l| {
-            let d = Vec3::new(coords[0][l], coords[1][l], coords[2][l]);
-            let reference = cube_face_depth(d, self.near, self.far) - self.bias;
-            if reference <= stored[l] {
-                1.0
-            } else {
-                0.0
-            }
-        });
-        write_gated(stamp.varyings, self.ambient, &matte, out);
-        out.texel_fetches += fetches;
+        let shading = OmniShadowShading { near: self.near, far: self.far, bias: self.bias, ambient: self.ambient };
+        shading.shade(&self.cube, stamp, out);
     }
 }
 

@@ -1,6 +1,6 @@
 //! Shadow maps: the lecture's 11/16 PCF example, the sampler's comparison against an f64
 //! evaluation, Williams' form against the gated and stencil forms, acne and peter-panning by
-//! bias, the rendered and copied maps, the cube faces' depth, and the fill cost of the passes.
+//! bias, the rendered and copied maps, the cube faces' depth, and the fill cost of every scene's light and eye passes.
 
 use glam::Vec3;
 use softgpu::sampler::{sample, LodSource, SampleRequest};
@@ -416,16 +416,34 @@ fn fill_cost_of_the_shadow_map_passes_against_the_eye_passes() {
     let renderer = Renderer::new(2).unwrap();
     println!("{:<20} {:>10} {:>14} {:>12} {:>8}", "scene", "map size", "map fragments", "eye fragments", "map/eye");
     let mut rows = Vec::new();
-    for (name, map) in
-        [("sm-williams", 1024), ("sm-gated", 1024), ("sm-stencil", 1024), ("sm-bias-right", 1024), ("sm-pcf-2x2", 256)]
-    {
+    for (name, map) in [
+        ("sm-williams", "1024²"),
+        ("sm-gated", "1024²"),
+        ("sm-stencil", "1024²"),
+        ("sm-bias-right", "1024²"),
+        ("sm-pcf-2x2", "256²"),
+        ("sm-pcf-4x4", "256²"),
+        ("sm-soft", "1024²"),
+        ("sm-omni", "6×512²"),
+    ] {
         let (_, stats) = render_rgba(&builtin(name, None).unwrap(), &renderer);
         let (m, e) = fill(&stats);
-        println!("{name:<20} {:>10} {m:>14} {e:>12} {:>8.2}", format!("{map}²"), m as f64 / e as f64);
+        println!("{name:<20} {map:>10} {m:>14} {e:>12} {:>8.2}", m as f64 / e as f64);
         assert!(m > 0 && e > 0, "{name}: {m} / {e}");
-        rows.push((name, m, e));
+        rows.push((name, m, e, stats));
     }
-    // The cube: six faces rendered before sm-omni is built; its eye pass from the scene.
+    let find = |n: &str| rows.iter().find(|r| r.0 == n).unwrap();
+    let (williams, gated, stencil) = (find("sm-williams"), find("sm-gated"), find("sm-stencil"));
+    assert_eq!(williams.1, gated.1, "the same light pass");
+    assert_eq!(stencil.1, gated.1, "the same light pass");
+    assert_eq!(stencil.2, 3 * gated.2, "the stencil form rasterizes the eye view three times");
+    assert_eq!(find("sm-soft").1, gated.1, "PCSS renders the yard's light pass of the fixed-function forms");
+    assert_eq!(find("sm-pcf-4x4").1, find("sm-pcf-2x2").1, "the same 256² light pass (only its offset differs)");
+    // The cube's six light passes are the frame's; the build-time copy path (render_depth_cube,
+    // glCopyTexSubImage into each face) rasterizes the same fragments pass by pass.
+    let omni = &find("sm-omni").3;
+    let face_passes: Vec<_> = omni.passes.iter().filter(|p| p.name.starts_with("shadow cube face")).collect();
+    assert_eq!(face_passes.len(), 6, "six light passes in sm-omni's frame");
     let world = ring_world(16.0 / 9.0);
     let meshes: Vec<_> =
         world.objects.iter().filter(|o| o.casts).map(|o| (o.mesh.to_mesh(), o.world_from_object)).collect();
@@ -434,18 +452,13 @@ fn fill_cost_of_the_shadow_map_passes_against_the_eye_passes() {
         .map(|(m, w)| Caster { attributes: &m.attributes, indices: m.indices.as_deref(), world_from_object: *w })
         .collect();
     let bias = ShadowBias { slope: 2.0, units: 4.0, ..ShadowBias::NONE };
-    let (_, cube_stats) =
-        render_depth_cube(&renderer, 512, Vec3::new(0.0, 1.2, 0.0), 0.1, 12.0, &casters, &bias).unwrap();
-    let (m, _) = fill(&cube_stats);
-    let (_, eye_stats) = render_rgba(&builtin("sm-omni", None).unwrap(), &renderer);
-    let (_, e) = fill(&eye_stats);
-    println!("{:<20} {:>10} {m:>14} {e:>12} {:>8.2}", "sm-omni", "6×512²", m as f64 / e as f64);
-    assert_eq!(cube_stats.passes.len(), 6);
-    let find = |n: &str| rows.iter().find(|r| r.0 == n).copied().unwrap();
-    let (williams, gated, stencil) = (find("sm-williams"), find("sm-gated"), find("sm-stencil"));
-    assert_eq!(williams.1, gated.1, "the same light pass");
-    assert_eq!(stencil.1, gated.1, "the same light pass");
-    assert_eq!(stencil.2, 3 * gated.2, "the stencil form rasterizes the eye view three times");
+    let (_, copied) = render_depth_cube(&renderer, 512, Vec3::new(0.0, 1.2, 0.0), 0.1, 12.0, &casters, &bias).unwrap();
+    assert_eq!(copied.passes.len(), 6);
+    for (frame, copy) in face_passes.iter().zip(&copied.passes) {
+        assert_eq!(frame.name, copy.name);
+        assert_eq!(frame.fragments_rasterized, copy.fragments_rasterized, "{}", frame.name);
+        assert_eq!(frame.fragments_passed, copy.fragments_passed, "{}", frame.name);
+    }
 }
 
 /// The window depth of a perspective map at distance `z` (the inverse of `linear_depth`).

@@ -6,6 +6,7 @@ pub mod bench_shadows;
 pub mod bump;
 pub mod bump_variants;
 pub mod environment;
+mod light_pass;
 pub mod projection;
 pub mod shading_space;
 pub mod shadow_maps;
@@ -29,3 +30,10 @@ pub(crate) const FAMILIES: &[Family] = &[
     (bench::INFOS, bench::scene),
     (bench_shadows::INFOS, bench_shadows::scene),
 ];
+
+/// Appends `item` to `list` and returns its index (scenes refer to their meshes, programs and
+/// textures by index).
+pub(crate) fn push<T>(list: &mut Vec<T>, item: T) -> usize {
+    list.push(item);
+    list.len() - 1
+}

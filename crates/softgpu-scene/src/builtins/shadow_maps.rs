@@ -3,30 +3,33 @@
 //! Three worlds: the yard (a spot light, a point source at a finite position, over a ground and
 //! four objects), the field (a directional light grazing the ground, which moves with the frame
 //! number in the bias scenes), and the ring (a point light among five objects, six cube faces).
-//! Maps for fixed-function lookups are rendered straight into their depth texture by an
-//! [`Step::Offscreen`] pass each frame; maps for fragment programs (4×4 PCF, PCSS, the cube) are
-//! rendered when the scene is built and copied out of the depth buffer (glCopyTexSubImage, the
-//! lecture's "copy texture to shadow texture map"), because a program owns its textures; those
-//! light passes are therefore not in the frame's statistics.
+//! Every map is rendered straight into its depth texture by a [`Step::Offscreen`] light pass each
+//! frame (six for the cube), so the light passes are in the frame's statistics and a moving light
+//! moves its shadows. Fixed-function lookups sample it through a texture unit; the fragment
+//! programs (4×4 PCF, PCSS, the cube) are [`Step::SampledProgramDraw`]s handed this frame's map.
+//! (The lecture's other form, copying the depth buffer into the texture with glCopyTexSubImage, is
+//! `shadow_map::render_depth_map`, tested against this one.)
 
 use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3};
+use softgpu::fragment::{FragmentOutput, FragmentStamp};
 use softgpu::{
-    Attribute, ClearCommand, CompareFunction, CullMode, DepthState, FixedFunction, FragmentProgram,
-    FramebufferDescriptor, Light, LightingState, Material, RenderState, Renderer, SamplerState, TexCoordUnit, TexEnv,
-    Texture, TextureFormat, TextureShader, TextureTarget, VertexProgram,
+    Attribute, ClearCommand, CompareFunction, CullMode, DepthState, FixedFunction, FramebufferDescriptor, Light,
+    LightingState, Material, RenderState, SamplerState, TexCoordUnit, TexEnv, Texture, TextureShader, VertexProgram,
 };
 use softgpu_techniques::shadow_map::{
-    ambient_of, depth_pass_framebuffer, depth_pass_program, depth_pass_state, gated_env, matte_env,
-    normal_offset_texcoords, omni_direction_texgen, render_depth_cube, render_depth_map, shadow_lookup_from_texcoords,
-    shadow_lookup_texgen, shadow_sampler, stencil_lit_state, stencil_mark_sampler, stencil_mark_state, williams_env,
-    Caster, LightView, OmniShadowProgram, Pcss, ProgramFilter, ShadowBias, ShadowFilter, ShadowedProgram,
+    ambient_of, depth_cube_texture, depth_map_texture, depth_pass_program, depth_pass_state, gated_env, matte_env,
+    normal_offset_texcoords, omni_direction_texgen, shadow_lookup_from_texcoords, shadow_lookup_texgen, shadow_sampler,
+    stencil_lit_state, stencil_mark_sampler, stencil_mark_state, williams_env, LightView, OmniShadowShading, Pcss,
+    ProgramFilter, ShadowBias, ShadowFilter, ShadowedShading,
 };
 
+use super::light_pass::depth_pass_step;
+use super::push;
 use crate::builtin::BuiltinInfo;
 use crate::mesh_tools::{self, TriangleMesh};
-use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
+use crate::{Mesh, SampledFragmentProgram, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
 
 const SIZE: (u32, u32) = (320, 180);
 
@@ -318,7 +321,7 @@ enum Form {
     Mask,
 }
 
-/// What a fragment program does with its copied map.
+/// What a fragment program does with its map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum ProgramKind {
     Pcf4,
@@ -397,38 +400,46 @@ fn empty_scene(info: &BuiltinInfo, width: u32, height: u32, world: &ShadowWorld,
     }
 }
 
-/// The light pass as an offscreen step: every caster's depth into texture `texture` (depth = true).
-fn light_pass_step(
+/// The depth draws of `world`'s casters (mesh `meshes[k]` for object `k`) seen by `light`.
+fn caster_draws(
+    scene: &mut Scene,
     world: &ShadowWorld,
     meshes: &[usize],
-    map_size: u32,
+    light: &LightView,
     bias: &ShadowBias,
-    scene: &mut Scene,
-    texture: usize,
-) -> Step {
-    let mut steps = vec![
-        Step::Pass("shadow map".to_string()),
-        Step::Clear(ClearCommand { depth: Some(1.0), ..Default::default() }),
-    ];
-    for (object, &mesh) in world.objects.iter().zip(meshes) {
-        if !object.casts {
-            continue;
-        }
-        scene.programs.push(depth_pass_program(&world.light_view, object.world_from_object));
-        steps.push(Step::Draw {
+) -> Vec<Step> {
+    world
+        .objects
+        .iter()
+        .zip(meshes)
+        .filter(|(object, _)| object.casts)
+        .map(|(object, &mesh)| Step::Draw {
             mesh,
-            program: scene.programs.len() - 1,
+            program: push(&mut scene.programs, depth_pass_program(light, object.world_from_object)),
             state: depth_pass_state(bias),
             texturing: None,
-        });
-    }
-    Step::Offscreen(OffscreenPass {
-        framebuffer: depth_pass_framebuffer(map_size),
-        steps,
-        texture,
-        face: 0,
-        depth: true,
-    })
+        })
+        .collect()
+}
+
+/// Every object's [`lookup_mesh`] into the scene, their indices in object order.
+fn lookup_meshes(scene: &mut Scene, world: &ShadowWorld, bias: &ShadowBias) -> Vec<usize> {
+    world.objects.iter().map(|o| push(&mut scene.meshes, lookup_mesh(o, bias))).collect()
+}
+
+/// A 2D map of `map_size`² rendered from the world's light view this frame: its texture index
+/// and the meshes of the objects (shared by the light pass and the eye passes).
+fn with_light_pass(
+    scene: &mut Scene,
+    world: &ShadowWorld,
+    map_size: u32,
+    bias: &ShadowBias,
+) -> Option<(usize, Vec<usize>)> {
+    let texture = push(&mut scene.textures, depth_map_texture(map_size).ok()?);
+    let meshes = lookup_meshes(scene, world, bias);
+    let draws = caster_draws(scene, world, &meshes, &world.light_view, bias);
+    scene.steps.push(depth_pass_step("shadow map", map_size, texture, 0, draws));
+    Some((texture, meshes))
 }
 
 fn unit(texture: usize, sampler: SamplerState, env: TexEnv) -> SceneTexturing {
@@ -451,20 +462,8 @@ fn fixed_scene(
     bias: ShadowBias,
 ) -> Option<Scene> {
     let mut scene = empty_scene(info, width, height, world, if form == Form::Stencil { 8 } else { 0 });
-    let map = Texture::new(TextureTarget::D2, TextureFormat::Depth24, map_size, map_size, 1).ok()?;
-    scene.textures.push(map);
-    let texture = 0;
+    let (texture, meshes) = with_light_pass(&mut scene, world, map_size, &bias)?;
     let texcoord_lookup = bias.normal_offset != 0.0 || matches!(world.light, ShadowLight::Directional { .. });
-    let meshes: Vec<usize> = world
-        .objects
-        .iter()
-        .map(|o| {
-            scene.meshes.push(lookup_mesh(o, &bias));
-            scene.meshes.len() - 1
-        })
-        .collect();
-    let step = light_pass_step(world, &meshes, map_size, &bias, &mut scene, texture);
-    scene.steps.push(step);
     let lookup = |o: &ShadowObject| -> TexCoordUnit {
         if texcoord_lookup {
             shadow_lookup_from_texcoords(&world.light_view, o.world_from_object, &bias)
@@ -476,14 +475,14 @@ fn fixed_scene(
     let program = |scene: &mut Scene, o: &ShadowObject, lit: bool, lighting_on: bool, textured: bool| {
         let mut lighting = lighting(world, o, lit);
         lighting.enabled = lighting_on;
-        scene.programs.push(FixedFunction {
+        let program = FixedFunction {
             eye_from_object: world.eye_from_world * o.world_from_object,
             clip_from_eye: world.clip_from_eye,
             lighting,
             clip_planes: Vec::new(),
             texture_units: if textured { vec![lookup(o)] } else { Vec::new() },
-        });
-        scene.programs.len() - 1
+        };
+        push(&mut scene.programs, program)
     };
     scene.steps.push(Step::Pass("eye".to_string()));
     for (o, &mesh) in world.objects.iter().zip(&meshes) {
@@ -554,38 +553,23 @@ fn fixed_scene(
     Some(scene)
 }
 
-/// The casters of `world` with their meshes (built once here).
-fn casters_of(world: &ShadowWorld) -> Vec<(Mesh, Mat4)> {
-    world.objects.iter().filter(|o| o.casts).map(|o| (o.mesh.to_mesh(), o.world_from_object)).collect()
-}
-
-fn as_casters(meshes: &[(Mesh, Mat4)]) -> Vec<Caster<'_>> {
-    meshes
-        .iter()
-        .map(|(m, world)| Caster {
-            attributes: &m.attributes,
-            indices: m.indices.as_deref(),
-            world_from_object: *world,
-        })
-        .collect()
-}
-
-/// Lit program draws of every object with `fragment(ambient)` and unit 0 from `lookup`.
+/// Lit program draws of every object (mesh `meshes[k]` for object `k`) with `fragment(ambient)`
+/// handed texture `map`, and unit 0 from `lookup`.
 fn program_draws(
     scene: &mut Scene,
     world: &ShadowWorld,
-    bias: &ShadowBias,
+    meshes: &[usize],
+    map: usize,
     lookup: &dyn Fn(&ShadowObject) -> TexCoordUnit,
-    fragment: &dyn Fn([f32; 4]) -> Arc<dyn FragmentProgram + Send>,
+    fragment: &dyn Fn([f32; 4]) -> Arc<dyn SampledFragmentProgram + Send>,
 ) {
     scene.steps.push(Step::Pass("eye".to_string()));
-    for o in &world.objects {
+    for (o, &mesh) in world.objects.iter().zip(meshes) {
         let mut lit = lighting(world, o, true);
         let ambient = ambient_of(&lit);
-        let mut mesh = lookup_mesh(o, bias);
         if !o.casts {
             lit.enabled = false;
-            mesh.attributes.colors = Attribute::Constant(o.diffuse);
+            scene.meshes[mesh].attributes.colors = Attribute::Constant(o.diffuse);
         }
         let vertex = FixedFunction {
             eye_from_object: world.eye_from_world * o.world_from_object,
@@ -594,19 +578,19 @@ fn program_draws(
             clip_planes: Vec::new(),
             texture_units: vec![lookup(o)],
         };
-        scene.meshes.push(mesh);
         // The marker is drawn by the same program with a matte of 1 (its colour is its ambient).
         let ambient = if o.casts { ambient } else { o.diffuse };
-        scene.steps.push(Step::ProgramDraw {
-            mesh: scene.meshes.len() - 1,
+        scene.steps.push(Step::SampledProgramDraw {
+            mesh,
             vertex: Shared::new(Arc::new(vertex) as Arc<dyn VertexProgram + Send>),
             fragment: Shared::new(fragment(ambient)),
+            textures: vec![map],
             state: opaque(),
         });
     }
 }
 
-/// 4×4 PCF or PCSS in a fragment program over a map rendered and copied at build time.
+/// 4×4 PCF or PCSS in a fragment program over this frame's map.
 fn program_scene(
     info: &BuiltinInfo,
     width: u32,
@@ -617,10 +601,7 @@ fn program_scene(
     bias: ShadowBias,
 ) -> Option<Scene> {
     let mut scene = empty_scene(info, width, height, world, 0);
-    let renderer = Renderer::new(1).ok()?;
-    let meshes = casters_of(world);
-    let (map, _) = render_depth_map(&renderer, map_size, &world.light_view, &as_casters(&meshes), &bias).ok()?;
-    let map = Arc::new(map);
+    let (map, meshes) = with_light_pass(&mut scene, world, map_size, &bias)?;
     let filter = match kind {
         ProgramKind::Pcf4 => ProgramFilter::Pcf(4),
         // A 0.7-unit-wide light at the spot, seen through the 80° frustum.
@@ -634,29 +615,58 @@ fn program_scene(
         }),
     };
     let lookup = |o: &ShadowObject| shadow_lookup_from_texcoords(&world.light_view, o.world_from_object, &bias);
-    let fragment = |ambient: [f32; 4]| -> Arc<dyn FragmentProgram + Send> {
-        Arc::new(ShadowedProgram { map: Arc::clone(&map), filter, ambient })
-    };
-    program_draws(&mut scene, world, &bias, &lookup, &fragment);
+    let fragment =
+        |ambient: [f32; 4]| -> Arc<dyn SampledFragmentProgram + Send> { Arc::new(ShadowedShading { filter, ambient }) };
+    program_draws(&mut scene, world, &meshes, map, &lookup, &fragment);
     Some(scene)
 }
 
-/// The ring's omnidirectional map (512² faces, copied at build time) and the gated program.
+/// The ring's omnidirectional map (six 512² faces rendered this frame) and the gated program.
 fn omni_scene(info: &BuiltinInfo, width: u32, height: u32, world: &ShadowWorld) -> Option<Scene> {
+    const FACE_SIZE: u32 = 512;
     let mut scene = empty_scene(info, width, height, world, 0);
-    let renderer = Renderer::new(1).ok()?;
-    let meshes = casters_of(world);
+    let cube = push(&mut scene.textures, depth_cube_texture(FACE_SIZE).ok()?);
+    let meshes = lookup_meshes(&mut scene, world, &ShadowBias::NONE);
     let bias = ShadowBias { slope: 2.0, units: 4.0, ..ShadowBias::NONE };
-    let (cube, _) =
-        render_depth_cube(&renderer, 512, RING_LIGHT, RING_NEAR, RING_FAR, &as_casters(&meshes), &bias).ok()?;
-    let cube = Arc::new(cube);
+    for face in 0..6 {
+        let light = LightView::cube_face(RING_LIGHT, face, RING_NEAR, RING_FAR);
+        let draws = caster_draws(&mut scene, world, &meshes, &light, &bias);
+        let pass = format!("shadow cube face {face}");
+        scene.steps.push(depth_pass_step(&pass, FACE_SIZE, cube, face as u32, draws));
+    }
     let eye = world.eye_from_world;
     let lookup = |_: &ShadowObject| omni_direction_texgen(RING_LIGHT, eye);
-    let fragment = |ambient: [f32; 4]| -> Arc<dyn FragmentProgram + Send> {
-        Arc::new(OmniShadowProgram { cube: Arc::clone(&cube), near: RING_NEAR, far: RING_FAR, bias: 1e-4, ambient })
+    let fragment = |ambient: [f32; 4]| -> Arc<dyn SampledFragmentProgram + Send> {
+        Arc::new(OmniShadowShading { near: RING_NEAR, far: RING_FAR, bias: 1e-4, ambient })
     };
-    program_draws(&mut scene, world, &ShadowBias::NONE, &lookup, &fragment);
+    program_draws(&mut scene, world, &meshes, cube, &lookup, &fragment);
     Some(scene)
+}
+
+/// The 2D-map programs as scene programs: handed this frame's map (the draw's only texture).
+impl SampledFragmentProgram for ShadowedShading {
+    fn varyings_read(&self) -> usize {
+        ShadowedShading::varyings_read(self)
+    }
+
+    fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        if let Some(map) = textures.first() {
+            ShadowedShading::shade(self, map, stamp, out);
+        }
+    }
+}
+
+/// The cube-map program as a scene program: handed this frame's cube (the draw's only texture).
+impl SampledFragmentProgram for OmniShadowShading {
+    fn varyings_read(&self) -> usize {
+        OmniShadowShading::varyings_read(self)
+    }
+
+    fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        if let Some(cube) = textures.first() {
+            OmniShadowShading::shade(self, cube, stamp, out);
+        }
+    }
 }
 
 /// A shadow-mask scene of the yard (its spot light is a point source at (3, 4.2, 2.4)): white
