@@ -32,14 +32,21 @@
 //! ([`GATE_UNIT`]) and, for shadows, the comparison of r/q with a depth map rendered from the
 //! projector ([`SHADOW_UNIT`], [`shadow_sampler`], [`Projector::depth_pass_program`]). The shadow
 //! map here is the minimal form (one depth pass, slope-scaled polygon offset, 2×2 PCF in the
-//! sampler); the general shadow-map technique lives in its own module.
+//! sampler), made of the pieces of [`crate::shadow_map`] with the projector as the light's view
+//! ([`Projector::light_view`]).
 
 use glam::{DMat4, Mat4, Vec3, Vec4};
 use softgpu::{
     BlendComponent, BlendState, CompareFunction, CullMode, DepthState, FixedFunction, Light, LightingState, MagFilter,
-    Material, MinFilter, PolygonOffsetState, RenderState, SamplerState, TexCoordUnit, TexGen, Texture, TextureError,
-    TextureFormat, TextureTarget, WrapMode,
+    Material, MinFilter, RenderState, SamplerState, TexCoordUnit, TexGen, Texture, TextureError, TextureFormat,
+    TextureTarget, WrapMode,
 };
+
+use crate::shadow_map::{self, LightView, ShadowBias, ShadowFilter, TEXTURE_FROM_CLIP};
+
+/// A `size`² depth texture for the projector's shadow map (filled by an offscreen depth pass):
+/// [`shadow_map::depth_map_texture`].
+pub use crate::shadow_map::depth_map_texture as shadow_map_texture;
 
 /// Texture unit of the slide in the projector pass.
 pub const SLIDE_UNIT: usize = 0;
@@ -107,8 +114,9 @@ pub enum ProjectorError {
 }
 
 /// B: the bias and scale taking clip-space [−1, 1] (after the divide) to [0, 1] in s, t and r.
+/// [`TEXTURE_FROM_CLIP`] in f64 (its entries are exact in both).
 pub fn bias_matrix() -> DMat4 {
-    DMat4::from_cols_array(&[0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.5, 0.5, 0.5, 1.0])
+    TEXTURE_FROM_CLIP.as_dmat4()
 }
 
 fn to_f64(m: Mat4) -> DMat4 {
@@ -274,9 +282,15 @@ impl Projector {
         }
     }
 
-    /// The depth pass's vertex stage: the object seen by the projector.
+    /// The projector as a shadow-map light: its view and perspective.
+    pub fn light_view(&self) -> LightView {
+        LightView { light_from_world: self.light_from_world(), clip_from_light: self.clip_from_light() }
+    }
+
+    /// The depth pass's vertex stage: the object seen by the projector
+    /// ([`shadow_map::depth_pass_program`] of [`Self::light_view`]).
     pub fn depth_pass_program(&self, world_from_object: Mat4) -> FixedFunction {
-        FixedFunction::new(self.light_from_world() * world_from_object, self.clip_from_light())
+        shadow_map::depth_pass_program(&self.light_view(), world_from_object)
     }
 }
 
@@ -291,14 +305,10 @@ pub fn pass_state() -> RenderState {
     }
 }
 
-/// The depth pass's state: depth LESS with writes, slope-scaled polygon offset (`factor`, `units`)
-/// against self-shadowing.
+/// The depth pass's state: [`shadow_map::depth_pass_state`] with slope-scaled polygon offset
+/// (`factor`, `units`) against self-shadowing.
 pub fn depth_pass_state(factor: f32, units: f32) -> RenderState {
-    RenderState {
-        depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
-        polygon_offset: PolygonOffsetState { enabled: true, factor, units, clamp: 0.0 },
-        ..Default::default()
-    }
+    shadow_map::depth_pass_state(&ShadowBias { slope: factor, units, ..ShadowBias::NONE })
 }
 
 /// The slide's sampler: CLAMP_TO_BORDER with a black border (nothing lit outside the frustum's
@@ -333,19 +343,10 @@ pub fn gate_sampler() -> SamplerState {
     }
 }
 
-/// The shadow map's sampler: r/q ≤ stored depth is lit, 2×2 PCF (LINEAR), clamped to the edge.
+/// The shadow map's sampler: [`shadow_map::shadow_sampler`] (r/q ≤ stored depth is lit, 2×2 PCF
+/// with LINEAR) clamped to the edge instead of a lit border: the slide's LINEAR filter still gives
+/// light half a texel beyond the frustum's sides, and a lit border there would draw a line of light
+/// wherever a shadow reaches the edge (66 pixels of projector-shadowed, up to 72/255).
 pub fn shadow_sampler() -> SamplerState {
-    SamplerState {
-        wrap_s: WrapMode::ClampToEdge,
-        wrap_t: WrapMode::ClampToEdge,
-        min_filter: MinFilter::Linear,
-        mag_filter: MagFilter::Linear,
-        compare: Some(CompareFunction::LessEqual),
-        ..Default::default()
-    }
-}
-
-/// A `size`² depth texture for the projector's shadow map (filled by an offscreen depth pass).
-pub fn shadow_map_texture(size: u32) -> Result<Texture, TextureError> {
-    Texture::new(TextureTarget::D2, TextureFormat::Depth24, size, size, 1)
+    shadow_map::clamped_to_edge(shadow_map::shadow_sampler(ShadowFilter::Linear, CompareFunction::LessEqual))
 }

@@ -226,6 +226,17 @@ pub fn shadow_sampler(filter: ShadowFilter, compare: CompareFunction) -> Sampler
     }
 }
 
+/// `sampler` with CLAMP_TO_EDGE in s, t and r: outside the map repeats its edge texels instead of
+/// reading the lit border (cube maps, and lookups whose colour filter reaches past the map).
+pub fn clamped_to_edge(sampler: SamplerState) -> SamplerState {
+    SamplerState {
+        wrap_s: WrapMode::ClampToEdge,
+        wrap_t: WrapMode::ClampToEdge,
+        wrap_r: WrapMode::ClampToEdge,
+        ..sampler
+    }
+}
+
 /// A sampler that reads depths without comparing (blocker search, cube maps): NEAREST, clamped.
 pub fn depth_read_sampler() -> SamplerState {
     SamplerState { compare: None, ..shadow_sampler(ShadowFilter::Nearest, CompareFunction::LessEqual) }
@@ -706,12 +717,7 @@ impl OmniShadowShading {
         let v = TEXCOORD_VARYINGS;
         let coords: [Lanes; 3] = std::array::from_fn(|k| stamp.varyings[v + k]);
         let mut fetches = 0;
-        let sampler = SamplerState {
-            wrap_s: WrapMode::ClampToEdge,
-            wrap_t: WrapMode::ClampToEdge,
-            wrap_r: WrapMode::ClampToEdge,
-            ..depth_read_sampler()
-        };
+        let sampler = clamped_to_edge(depth_read_sampler());
         let stored = sample_channel0(cube, &sampler, &coords, stamp.coverage, &mut fetches);
         let matte: Lanes = std::array::from_fn(|l| {
             let d = Vec3::new(coords[0][l], coords[1][l], coords[2][l]);

@@ -34,15 +34,17 @@ use softgpu::fragment::{FragmentOutput, FragmentStamp, STAMP_LANES};
 use softgpu::sampler::{sample, LodSource, SampleRequest};
 use softgpu::vertex::{ShadedVertex, VaryingLayout, VertexProgram};
 use softgpu::{
-    Attribute, BlendComponent, BlendEquation, BlendFactor, BlendState, ClearCommand, ColorMask, CompareFunction,
-    CullMode, DepthFormat, DepthState, FixedFunction, FramebufferDescriptor, MagFilter, MinFilter, PolygonOffsetState,
-    RenderState, SamplerState, StencilFaceState, StencilOperation, StencilState, TexCoordUnit, TexEnv, TexEnvMode,
-    Texture, TextureFormat, TextureShader, TextureTarget, Topology, VertexAttributes, WrapMode,
+    Attribute, BlendComponent, BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunction, CullMode,
+    DepthState, FixedFunction, MagFilter, MinFilter, PolygonOffsetState, RenderState, SamplerState, StencilFaceState,
+    StencilOperation, StencilState, TexCoordUnit, TexEnv, TexEnvMode, Texture, TextureShader, Topology,
+    VertexAttributes, WrapMode,
 };
+use softgpu_techniques::shadow_map::{self, clamped_to_edge, depth_map_texture, ShadowFilter};
 
 use super::bench::{clear, framebuffer, normalize_f32, quantize, texture_2d, Rgba8Level};
+use super::light_pass::depth_pass_step;
 use crate::builtin::BuiltinInfo;
-use crate::{Mesh, OffscreenPass, SampledFragmentProgram, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
+use crate::{Mesh, SampledFragmentProgram, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
 
 /// The scenes of this family.
 pub const INFOS: &[BuiltinInfo] = &[
@@ -656,15 +658,7 @@ impl SampledFragmentProgram for NoColor {
 
 /// S2's shadow-map sampler: LINEAR, CLAMP_TO_EDGE, compare LEQUAL (2x2 PCF).
 pub fn shadow_sampler() -> SamplerState {
-    SamplerState {
-        min_filter: MinFilter::Linear,
-        mag_filter: MagFilter::Linear,
-        wrap_s: WrapMode::ClampToEdge,
-        wrap_t: WrapMode::ClampToEdge,
-        wrap_r: WrapMode::ClampToEdge,
-        compare: Some(CompareFunction::LessEqual),
-        ..Default::default()
-    }
+    clamped_to_edge(shadow_map::shadow_sampler(ShadowFilter::Linear, CompareFunction::LessEqual))
 }
 
 fn object_mesh(object: &ShadowObject) -> Mesh {
@@ -801,13 +795,9 @@ fn s2_scene(info: &BuiltinInfo, width: u32, height: u32, taps: ShadowTaps) -> Op
         polygon_offset: PolygonOffsetState { enabled: true, factor, units, ..Default::default() },
         ..Default::default()
     };
-    let mut map_steps =
-        vec![Step::Pass("shadow map".into()), Step::Clear(ClearCommand { depth: Some(1.0), ..Default::default() })];
-    for k in 0..objects.len() {
-        map_steps.push(Step::Draw { mesh: k, program: 0, state: depth_state, texturing: None });
-    }
-    let size = SHADOW_MAP_SIZE;
-    let map = Texture::new(TextureTarget::D2, TextureFormat::Depth24, size, size, 1).ok()?;
+    let map_draws =
+        (0..objects.len()).map(|k| Step::Draw { mesh: k, program: 0, state: depth_state, texturing: None }).collect();
+    let map = depth_map_texture(SHADOW_MAP_SIZE).ok()?;
     let clip_from_world =
         Mat4::from_cols_array(&s2_projection_matrix(width, height)) * Mat4::from_cols_array(&view_matrix());
     let vertex: Shared<dyn VertexProgram + Send> = Shared::new(Arc::new(LitVertex {
@@ -815,19 +805,7 @@ fn s2_scene(info: &BuiltinInfo, width: u32, height: u32, taps: ShadowTaps) -> Op
         shadow_from_world: Some(Mat4::from_cols_array(&shadow_matrix())),
     }));
     let mut steps = vec![
-        Step::Offscreen(OffscreenPass {
-            framebuffer: FramebufferDescriptor {
-                width: size,
-                height: size,
-                color: None,
-                depth: Some(DepthFormat::D24),
-                stencil_bits: 0,
-            },
-            steps: map_steps,
-            texture: 0,
-            face: 0,
-            depth: true,
-        }),
+        depth_pass_step("shadow map", SHADOW_MAP_SIZE, 0, 0, map_draws),
         Step::Pass("clear".into()),
         clear(),
         Step::Pass("eye".into()),

@@ -22,6 +22,8 @@ use softgpu_techniques::shade_first::{
     ShadeProgram, SurfaceShading, SurfaceVertexProgram, Tessellation, Torus, UvDomainVertexProgram,
 };
 
+use super::light_pass::depth_pass_step;
+use super::push;
 use crate::builtin::BuiltinInfo;
 use crate::mesh_tools::{self, TriangleMesh};
 use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
@@ -234,11 +236,6 @@ fn empty_scene(name: &str, width: u32, height: u32, clear: [f32; 4]) -> Scene {
     }
 }
 
-fn push<T>(list: &mut Vec<T>, item: T) -> usize {
-    list.push(item);
-    list.len() - 1
-}
-
 /// The projector scene: base pass (dim room light), optional depth pass from the projector, then
 /// the projector pass added at depth EQUAL.
 pub fn projector_scene(width: u32, height: u32, setup: &ProjectorSetup) -> Option<Scene> {
@@ -254,27 +251,17 @@ pub fn projector_scene(width: u32, height: u32, setup: &ProjectorSetup) -> Optio
     let shadow = if setup.shadowed {
         let size = 512;
         let map = push(&mut scene.textures, shadow_map_texture(size).ok()?);
-        let mut steps = vec![
-            Step::Pass("projector depth".to_string()),
-            Step::Clear(ClearCommand { depth: Some(1.0), ..Default::default() }),
-        ];
-        for ((_, world, _), &mesh) in objects.iter().zip(&meshes) {
-            let program = push(&mut scene.programs, projector.depth_pass_program(*world));
-            steps.push(Step::Draw { mesh, program, state: depth_pass_state(1.5, 2.0), texturing: None });
-        }
-        scene.steps.push(Step::Offscreen(OffscreenPass {
-            framebuffer: FramebufferDescriptor {
-                width: size,
-                height: size,
-                color: None,
-                depth: Some(DepthFormat::D24),
-                stencil_bits: 0,
-            },
-            steps,
-            texture: map,
-            face: 0,
-            depth: true,
-        }));
+        let draws = objects
+            .iter()
+            .zip(&meshes)
+            .map(|((_, world, _), &mesh)| Step::Draw {
+                mesh,
+                program: push(&mut scene.programs, projector.depth_pass_program(*world)),
+                state: depth_pass_state(1.5, 2.0),
+                texturing: None,
+            })
+            .collect();
+        scene.steps.push(depth_pass_step("projector depth", size, map, 0, draws));
         Some(map)
     } else {
         None
