@@ -121,6 +121,14 @@ pub(crate) fn lane_vec(v: &[Lanes], k: usize, l: usize) -> Vec3 {
     Vec3::new(v[k][l], v[k + 1][l], v[k + 2][l])
 }
 
+/// Writes colour `c` with alpha 1 to lane `l` of `out` (the counterpart of [`lane_vec`]).
+pub(crate) fn write_opaque(out: &mut FragmentOutput, l: usize, c: Vec3) {
+    out.color[0][l] = c.x;
+    out.color[1][l] = c.y;
+    out.color[2][l] = c.z;
+    out.color[3][l] = 1.0;
+}
+
 /// The mipmap level a quad's footprint selects on a `size`-texel texture (λ rounded, clamped to
 /// the texture's levels; 0 when the sampler has no mipmap filter).
 pub(crate) fn footprint_levels(s: &Lanes, t: &Lanes, size: f32, sampler: &SamplerState, levels: u32) -> Lanes {
@@ -232,10 +240,7 @@ impl FragmentProgram for EyeSpaceBump {
         fetches += normalize_stamp_vectors(&self.normalize, &mut half, stamp.coverage);
         for l in 0..STAMP_LANES {
             let c = self.light.shade(perturbed[l], to_light[l], half[l]);
-            out.color[0][l] = c.x;
-            out.color[1][l] = c.y;
-            out.color[2][l] = c.z;
-            out.color[3][l] = 1.0;
+            write_opaque(out, l, c);
         }
         out.texel_fetches += fetches;
     }

@@ -14,7 +14,7 @@ use softgpu::{
     TexEnvMode, Texture, STAMP_LANES,
 };
 
-use crate::bump_eye::{lane_vec, normalize_stamp_vectors, BumpLight};
+use crate::bump_eye::{lane_vec, normalize_stamp_vectors, write_opaque, BumpLight};
 use crate::normalize::Normalizer;
 use crate::tangent_space::Frame;
 
@@ -165,10 +165,7 @@ impl FragmentProgram for TangentSpaceBump {
                     Vec3::new(length * scale + grey, angle * scale + grey, grey)
                 }
             };
-            out.color[0][i] = c.x;
-            out.color[1][i] = c.y;
-            out.color[2][i] = c.z;
-            out.color[3][i] = 1.0;
+            write_opaque(out, i, c);
         }
         out.texel_fetches += fetches;
     }

@@ -27,6 +27,8 @@ use softgpu::{
     MinFilter, SamplerState, ShadedVertex, VaryingLayout, VertexAttributes, VertexProgram, WrapMode, STAMP_LANES,
 };
 
+use crate::bump_eye::write_opaque;
+
 /// The finest subdivision level in either direction.
 pub const MAX_LEVEL: u32 = 12;
 /// Integer units across the domain: cell corners and centres down to [`MAX_LEVEL`] are integers.
@@ -366,10 +368,7 @@ impl<S: ParametricSurface> FragmentProgram for ShadeProgram<S> {
                 continue;
             }
             let c = self.shading.shade(&self.surface, stamp.varyings[0][lane], stamp.varyings[1][lane]);
-            out.color[0][lane] = c.x;
-            out.color[1][lane] = c.y;
-            out.color[2][lane] = c.z;
-            out.color[3][lane] = 1.0;
+            write_opaque(out, lane, c);
         }
     }
 }

@@ -12,7 +12,7 @@ use softgpu::fragment::FragmentStamp;
 use softgpu::vertex::{ShadedVertex, VaryingLayout, VertexAttributes, VertexProgram};
 use softgpu::{FragmentOutput, FragmentProgram, STAMP_LANES};
 
-use crate::bump_eye::lane_vec;
+use crate::bump_eye::{lane_vec, write_opaque};
 use crate::shading_space::SpaceLight;
 
 /// Where the lighting equation is evaluated.
@@ -112,10 +112,7 @@ impl FragmentProgram for BlinnPhongFragment {
                 ShadingFrequency::PerVertex => lane_vec(v, 0, i),
                 ShadingFrequency::PerFragment => lit(&self.light, lane_vec(v, 0, i), lane_vec(v, 3, i)),
             };
-            out.color[0][i] = c.x;
-            out.color[1][i] = c.y;
-            out.color[2][i] = c.z;
-            out.color[3][i] = 1.0;
+            write_opaque(out, i, c);
         }
     }
 }

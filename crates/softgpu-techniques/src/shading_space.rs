@@ -35,7 +35,7 @@ use softgpu::sampler::{sample, LodSource, SampleRequest};
 use softgpu::vertex::{ShadedVertex, VaryingLayout, VertexAttributes, VertexProgram};
 use softgpu::{FragmentOutput, FragmentProgram, SamplerState, Texture, STAMP_LANES};
 
-use crate::bump_eye::{lane_vec, normalize_stamp_vectors, BumpLight};
+use crate::bump_eye::{lane_vec, normalize_stamp_vectors, write_opaque, BumpLight};
 use crate::normalize::Normalizer;
 use crate::tangent_space::Frame;
 
@@ -349,10 +349,7 @@ impl FragmentProgram for SpaceFragment {
         }
         for i in 0..STAMP_LANES {
             let c = self.material.shade(n[i], l[i], h[i]);
-            out.color[0][i] = c.x;
-            out.color[1][i] = c.y;
-            out.color[2][i] = c.z;
-            out.color[3][i] = 1.0;
+            write_opaque(out, i, c);
         }
         out.texel_fetches += fetches;
     }

@@ -472,6 +472,7 @@ fn fixed_scene(
         }
     };
     let nearest = shadow_sampler(ShadowFilter::Nearest, CompareFunction::LessEqual);
+    let linear = shadow_sampler(ShadowFilter::Linear, CompareFunction::LessEqual);
     let program = |scene: &mut Scene, o: &ShadowObject, lit: bool, lighting_on: bool, textured: bool| {
         let mut lighting = lighting(world, o, lit);
         lighting.enabled = lighting_on;
@@ -494,44 +495,18 @@ fn fixed_scene(
             continue;
         }
         let ambient = ambient_of(&lighting(world, o, true));
-        let draw = match form {
-            Form::Williams => Step::Draw {
-                mesh,
-                program: program(&mut scene, o, true, true, true),
-                state: opaque(),
-                texturing: Some(unit(texture, nearest, williams_env())),
-            },
-            Form::Gated => Step::Draw {
-                mesh,
-                program: program(&mut scene, o, true, true, true),
-                state: opaque(),
-                texturing: Some(unit(texture, nearest, gated_env(ambient))),
-            },
-            Form::Linear => Step::Draw {
-                mesh,
-                program: program(&mut scene, o, true, true, true),
-                state: opaque(),
-                texturing: Some(unit(
-                    texture,
-                    shadow_sampler(ShadowFilter::Linear, CompareFunction::LessEqual),
-                    gated_env(ambient),
-                )),
-            },
-            Form::Mask => Step::Draw {
-                mesh,
-                program: program(&mut scene, o, true, false, true),
-                state: opaque(),
-                texturing: Some(unit(texture, nearest, matte_env())),
-            },
-            Form::Stencil => Step::Draw {
-                // The ambient pass: the light disabled.
-                mesh,
-                program: program(&mut scene, o, false, true, false),
-                state: opaque(),
-                texturing: None,
-            },
+        // Per form: the light on, lighting on, and the shadow unit's sampler and environment.
+        let (light_on, lighting_on, shadow_unit) = match form {
+            Form::Williams => (true, true, Some((nearest, williams_env()))),
+            Form::Gated => (true, true, Some((nearest, gated_env(ambient)))),
+            Form::Linear => (true, true, Some((linear, gated_env(ambient)))),
+            Form::Mask => (true, false, Some((nearest, matte_env()))),
+            // The ambient pass: the light disabled.
+            Form::Stencil => (false, true, None),
         };
-        scene.steps.push(draw);
+        let p = program(&mut scene, o, light_on, lighting_on, shadow_unit.is_some());
+        let texturing = shadow_unit.map(|(sampler, env)| unit(texture, sampler, env));
+        scene.steps.push(Step::Draw { mesh, program: p, state: opaque(), texturing });
     }
     if form == Form::Stencil {
         scene.steps.push(Step::Pass("eye stencil".to_string()));
