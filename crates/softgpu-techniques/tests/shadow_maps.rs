@@ -12,6 +12,7 @@ use softgpu_scene::builtin::{builtin, builtin_frame};
 use softgpu_scene::builtins::shadow_maps::{
     field_mask_scene, field_world, ring_world, shadow_mask_scene, ShadowLight, ShadowWorld, PETER_PAN_BIAS, RIGHT_BIAS,
 };
+use softgpu_scene::Scene;
 use softgpu_techniques::shadow_map::{
     copy_depth_texture, cube_face_depth, depth_pass_framebuffer, depth_pass_program, depth_pass_state, pcf,
     reference_compare, render_depth_cube, shadow_sampler, Caster, LightView, ShadowBias, ShadowFilter,
@@ -402,6 +403,64 @@ fn the_bias_scenes_move_with_the_frame_number() {
     assert_ne!(a.programs, b.programs, "the light moves");
     let still = builtin_frame("sm-gated", None, 3).unwrap();
     assert_eq!(still.programs, builtin("sm-gated", None).unwrap().programs, "sm-gated does not move");
+}
+
+/// True when the block of radius `r` around pixel `k` of `mask` (the red channel) is all `value`.
+fn block_is(mask: &[u8], (w, h): (u32, u32), k: usize, r: i64, value: u8) -> bool {
+    let (x, y) = ((k as u32 % w) as i64, (k as u32 / w) as i64);
+    (-r..=r).all(|dy| {
+        (-r..=r).all(|dx| {
+            let (u, v) = (x + dx, y + dy);
+            u >= 0 && v >= 0 && u < w as i64 && v < h as i64 && mask[((v * w as i64 + u) * 4) as usize] == value
+        })
+    })
+}
+
+#[test]
+fn the_program_filtered_shadow_follows_an_animated_light() {
+    // sm-pcf-4x4's fragment program samples the map its own frame rendered. Where the field's
+    // circling light has moved a shadow onto ground that was lit at frame 0 (the NEAREST masks of
+    // both frames, away from their edges), it shows the ambient colour of the fixed-function
+    // sm-bias-right of the same frame; frame 0's map, looked up with this frame's light, gets many
+    // of them wrong.
+    // The 4×4 kernel's penumbra reaches two 256² texels (0.09 world units) past the edge.
+    const RADIUS: i64 = 3;
+    let renderer = Renderer::new(2).unwrap();
+    let size = (320u32, 180u32);
+    let first = render_rgba(&field_mask_scene(size.0, size.1, 1024, RIGHT_BIAS, 0).unwrap(), &renderer).0;
+    println!(
+        "{:<6} {:>16} {:>22} {:>13} {:>22}",
+        "frame", "newly shadowed", "unlike sm-bias-right", "", "with frame 0's map"
+    );
+    let stale_pass = builtin_frame("sm-pcf-4x4", None, 0).unwrap();
+    for frame in [3u32, 6, 9] {
+        let scene = builtin_frame("sm-pcf-4x4", None, frame).unwrap();
+        let (pcf, stats) = render_rgba(&scene, &renderer);
+        // The same frame with frame 0's light pass (its only fixed-function programs are the
+        // light pass's): the map a build-time render would have left.
+        let stale = Scene { programs: stale_pass.programs.clone(), ..scene };
+        let (stale, _) = render_rgba(&stale, &renderer);
+        let (nearest, _) = render_rgba(&builtin_frame("sm-bias-right", None, frame).unwrap(), &renderer);
+        let mask = render_rgba(&field_mask_scene(size.0, size.1, 1024, RIGHT_BIAS, frame).unwrap(), &renderer).0;
+        assert!(fill(&stats).0 > 0, "frame {frame}: the light pass is in the frame");
+        let moved: Vec<usize> = (0..pcf.len() / 4)
+            .filter(|&k| block_is(&mask, size, k, RADIUS, 0) && block_is(&first, size, k, 1, 255))
+            .collect();
+        let differs = |image: &[u8], k: usize| {
+            image[4 * k..4 * k + 3].iter().zip(&nearest[4 * k..4 * k + 3]).any(|(a, b)| a.abs_diff(*b) > 2)
+        };
+        let unlike = moved.iter().filter(|&&k| differs(&pcf, k)).count();
+        let unlike_stale = moved.iter().filter(|&&k| differs(&stale, k)).count();
+        let worst = moved
+            .iter()
+            .map(|&k| (0..3).map(|c| pcf[4 * k + c].abs_diff(nearest[4 * k + c])).max().unwrap())
+            .max()
+            .unwrap_or(0);
+        println!("{frame:<6} {:>16} {unlike:>22} (largest {worst}) {unlike_stale:>22}", moved.len());
+        assert!(moved.len() > 300, "frame {frame}: {} newly shadowed pixels", moved.len());
+        assert!(unlike * 10 < moved.len(), "frame {frame}: {unlike} of {} are not in shadow", moved.len());
+        assert!(unlike_stale > 5 * unlike, "frame {frame}: frame 0's map gets {unlike_stale} of them wrong");
+    }
 }
 
 /// Fragments rasterized by the passes whose name starts with "shadow" and by the others.

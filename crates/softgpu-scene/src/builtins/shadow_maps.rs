@@ -2,7 +2,7 @@
 //!
 //! Three worlds: the yard (a spot light, a point source at a finite position, over a ground and
 //! four objects), the field (a directional light grazing the ground, which moves with the frame
-//! number in the bias scenes), and the ring (a point light among five objects, six cube faces).
+//! number in the bias scenes and sm-pcf-4x4), and the ring (a point light among five objects, six cube faces).
 //! Every map is rendered straight into its depth texture by a [`Step::Offscreen`] light pass each
 //! frame (six for the cube), so the light passes are in the frame's statistics and a moving light
 //! moves its shadows. Fixed-function lookups sample it through a texture unit; the fragment
@@ -92,7 +92,8 @@ pub const INFOS: &[BuiltinInfo] = &[
         description: "Percentage-closer filtering with a 4x4 kernel (Reeves, Salesin and Cook): 16 NEAREST \
             comparisons averaged in a fragment program (the lecture's 11/16 example is its unit test), on the \
             same 256² map as sm-pcf-2x2: the edges become four-texel-wide ramps of 17 levels (the wider kernel \
-            needs a wider slope-scaled bias, factor 4).",
+            needs a wider slope-scaled bias, factor 4). Animated like sm-bias-acne: the program samples the map \
+            its frame's light pass rendered.",
         size: SIZE,
     },
     BuiltinInfo {
@@ -114,7 +115,7 @@ pub const INFOS: &[BuiltinInfo] = &[
 ];
 
 /// The scenes that move with the frame number.
-const ANIMATED: &[&str] = &["sm-bias-acne", "sm-bias-peter-pan", "sm-bias-right"];
+const ANIMATED: &[&str] = &["sm-bias-acne", "sm-bias-peter-pan", "sm-bias-right", "sm-pcf-4x4"];
 
 /// Builds scene `name` of this family at `width`×`height` (frame 0).
 pub fn scene(name: &str, width: u32, height: u32) -> Option<Scene> {
@@ -126,7 +127,7 @@ pub fn is_animated(name: &str) -> bool {
     ANIMATED.contains(&name)
 }
 
-/// Builds frame `frame` of scene `name` (only the bias scenes move).
+/// Builds frame `frame` of scene `name` (only the field's scenes but sm-pcf-2x2 move).
 pub fn scene_at_frame(name: &str, width: u32, height: u32, frame: u32) -> Option<Scene> {
     let info = INFOS.iter().find(|i| i.name == name)?;
     let aspect = width.max(1) as f32 / height.max(1) as f32;
@@ -144,7 +145,7 @@ pub fn scene_at_frame(name: &str, width: u32, height: u32, frame: u32) -> Option
         "sm-bias-right" => fixed_scene(info, width, height, &field_world(aspect, frame), Form::Gated, 1024, RIGHT_BIAS),
         "sm-pcf-2x2" => fixed_scene(info, width, height, &field_world(aspect, 0), Form::Linear, 256, RIGHT_BIAS),
         "sm-pcf-4x4" => {
-            program_scene(info, width, height, &field_world(aspect, 0), ProgramKind::Pcf4, 256, PCF_4X4_BIAS)
+            program_scene(info, width, height, &field_world(aspect, frame), ProgramKind::Pcf4, 256, PCF_4X4_BIAS)
         }
         "sm-omni" => omni_scene(info, width, height, &ring_world(aspect)),
         "sm-soft" => program_scene(info, width, height, &yard_world(aspect), ProgramKind::Pcss, 1024, hard),
