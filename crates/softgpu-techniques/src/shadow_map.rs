@@ -673,13 +673,20 @@ fn write_gated(varyings: &[Lanes], ambient: [f32; 4], matte: &Lanes, out: &mut F
     out.color[3] = varyings[3];
 }
 
+impl ShadowedProgram {
+    /// The program without its map.
+    pub fn shading(&self) -> ShadowedShading {
+        ShadowedShading { filter: self.filter, ambient: self.ambient }
+    }
+}
+
 impl FragmentProgram for ShadowedProgram {
     fn varyings_read(&self) -> usize {
-        TEXCOORD_VARYINGS + 4
+        self.shading().varyings_read()
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        ShadowedShading { filter: self.filter, ambient: self.ambient }.shade(&self.map, stamp, out);
+        self.shading().shade(&self.map, stamp, out);
     }
 }
 
@@ -748,14 +755,20 @@ pub struct OmniShadowProgram {
     pub ambient: [f32; 4],
 }
 
+impl OmniShadowProgram {
+    /// The program without its cube.
+    pub fn shading(&self) -> OmniShadowShading {
+        OmniShadowShading { near: self.near, far: self.far, bias: self.bias, ambient: self.ambient }
+    }
+}
+
 impl FragmentProgram for OmniShadowProgram {
     fn varyings_read(&self) -> usize {
-        TEXCOORD_VARYINGS + 4
+        self.shading().varyings_read()
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        let shading = OmniShadowShading { near: self.near, far: self.far, bias: self.bias, ambient: self.ambient };
-        shading.shade(&self.cube, stamp, out);
+        self.shading().shade(&self.cube, stamp, out);
     }
 }
 

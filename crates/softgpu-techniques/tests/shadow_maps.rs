@@ -1,12 +1,16 @@
 //! Shadow maps: the lecture's 11/16 PCF example, the sampler's comparison against an f64
 //! evaluation, Williams' form against the gated and stencil forms, acne and peter-panning by
-//! bias, the rendered and copied maps, the cube faces' depth, and the fill cost of every scene's light and eye passes.
+//! bias, the rendered and copied maps (and the programs owning or handed them), the cube faces' depth, a
+//! program-filtered shadow following an animated light, and the fill cost of every scene's light and eye passes.
+
+use std::sync::Arc;
 
 use glam::Vec3;
+use softgpu::fragment::{FragmentOutput, FragmentStamp};
 use softgpu::sampler::{sample, LodSource, SampleRequest};
 use softgpu::{
-    ClearCommand, Command, CompareFunction, Draw, FragmentStage, FrameStats, Framebuffer, Lanes, Renderer, Texture,
-    TextureFormat, TextureTarget, Topology, STAMP_LANES,
+    ClearCommand, Command, CompareFunction, Draw, FragmentProgram, FragmentStage, FrameStats, Framebuffer, Lanes,
+    Renderer, Texture, TextureFormat, TextureTarget, Topology, STAMP_LANES, TEXCOORD_VARYINGS,
 };
 use softgpu_scene::builtin::{builtin, builtin_frame};
 use softgpu_scene::builtins::shadow_maps::{
@@ -15,7 +19,8 @@ use softgpu_scene::builtins::shadow_maps::{
 use softgpu_scene::Scene;
 use softgpu_techniques::shadow_map::{
     copy_depth_texture, cube_face_depth, depth_pass_framebuffer, depth_pass_program, depth_pass_state, pcf,
-    reference_compare, render_depth_cube, shadow_sampler, Caster, LightView, ShadowBias, ShadowFilter,
+    reference_compare, render_depth_cube, shadow_sampler, Caster, LightView, Pcss, ProgramFilter, ShadowBias,
+    ShadowFilter, ShadowedProgram, ShadowedShading,
 };
 
 /// A small deterministic generator (xorshift), so the cases are the same every run.
@@ -353,6 +358,43 @@ fn a_depth_map_rendered_into_the_texture_equals_the_copied_one() {
     assert_eq!(a, b, "glCopyTexSubImage and render-to-texture give the same depths");
     let covered = b.iter().filter(|&&d| d < 1.0).count();
     assert!(covered > 256 * 256 / 5, "the field covers a fifth of the map: {covered} texels");
+    // The programs that own the copied map (the lecture's form) shade every stamp as those handed
+    // the rendered map do (the scenes' form), for both filters.
+    let copied = Arc::new(copied);
+    let ambient = [0.2, 0.25, 0.3, 1.0];
+    let pcss = Pcss { light_size: 0.05, near: 1.0, far: 20.0, search_kernel: 4, filter_kernel: 4, max_texels: 16.0 };
+    let mut rng = Rng(0x5eed);
+    let (mut lit, mut shadowed) = (0, 0);
+    for filter in [ProgramFilter::Pcf(4), ProgramFilter::Pcss(pcss)] {
+        let owning = ShadowedProgram { map: Arc::clone(&copied), filter, ambient };
+        let handed = ShadowedShading { filter, ambient };
+        for _ in 0..64 {
+            // Lit colours, then unit 0's (s, t, r, q) with q in [0.5, 2] and r near a stored depth.
+            let mut varyings = vec![[0.0f32; STAMP_LANES]; TEXCOORD_VARYINGS + 4];
+            let q = stamp(|_| 0.5 + 1.5 * rng.next() as f32);
+            for colour in &mut varyings[..4] {
+                *colour = stamp(|_| 0.4 + 0.6 * rng.next() as f32);
+            }
+            varyings[TEXCOORD_VARYINGS] = stamp(|l| q[l] * rng.next() as f32);
+            varyings[TEXCOORD_VARYINGS + 1] = stamp(|l| q[l] * rng.next() as f32);
+            varyings[TEXCOORD_VARYINGS + 2] =
+                stamp(|l| q[l] * (b[(rng.next() * b.len() as f64) as usize % b.len()] as f32 + 0.002));
+            varyings[TEXCOORD_VARYINGS + 3] = q;
+            let depth = [0.5f32; STAMP_LANES];
+            let fragment =
+                FragmentStamp { x: 0, y: 0, coverage: 0xffff, front_facing: true, varyings: &varyings, depth: &depth };
+            let (mut a, mut h) = (FragmentOutput::default(), FragmentOutput::default());
+            owning.shade(&fragment, &mut a);
+            handed.shade(&in_place, &fragment, &mut h);
+            assert_eq!((a.color, a.texel_fetches), (h.color, h.texel_fetches), "{filter:?}");
+            for (&out, &colour) in a.color[0].iter().zip(&varyings[0]) {
+                lit += (out == colour) as u32;
+                shadowed += (out == ambient[0]) as u32;
+            }
+        }
+    }
+    println!("owning and handed programs agree on 2 × 64 stamps: {lit} lanes lit, {shadowed} shadowed");
+    assert!(lit > 100 && shadowed > 100, "both outcomes occur: {lit} lit, {shadowed} shadowed");
 }
 
 #[test]
