@@ -1,7 +1,8 @@
 //! Shadow maps: the lecture's 11/16 PCF example, the sampler's comparison against an f64
 //! evaluation, Williams' form against the gated and stencil forms, acne and peter-panning by
-//! bias, the rendered and copied maps (and the programs owning or handed them), the cube faces' depth, a
-//! program-filtered shadow following an animated light, and the fill cost of every scene's light and eye passes.
+//! bias, the rendered and copied maps (and the programs owning or handed them), the cube faces'
+//! depth, a program-filtered shadow following an animated light, and the fill cost of every
+//! scene's light and eye passes.
 
 use std::sync::Arc;
 

@@ -2,7 +2,8 @@
 //!
 //! Three worlds: the yard (a spot light, a point source at a finite position, over a ground and
 //! four objects), the field (a directional light grazing the ground, which moves with the frame
-//! number in the bias scenes and sm-pcf-4x4), and the ring (a point light among five objects, six cube faces).
+//! number in the bias scenes and sm-pcf-4x4), and the ring (a point light among five objects, six
+//! cube faces).
 //! Every map is rendered straight into its depth texture by a [`Step::Offscreen`] light pass each
 //! frame (six for the cube), so the light passes are in the frame's statistics and a moving light
 //! moves its shadows. Fixed-function lookups sample it through a texture unit; the fragment
