@@ -1,20 +1,27 @@
 //! Shadow maps: the lecture's 11/16 PCF example, the sampler's comparison against an f64
 //! evaluation, Williams' form against the gated and stencil forms, acne and peter-panning by
-//! bias, the rendered and copied maps, the cube faces' depth, and the fill cost of the passes.
+//! bias, the rendered and copied maps (and the programs owning or handed them), the cube faces'
+//! depth, a program-filtered shadow following an animated light, and the fill cost of every
+//! scene's light and eye passes.
+
+use std::sync::Arc;
 
 use glam::Vec3;
+use softgpu::fragment::{FragmentOutput, FragmentStamp};
 use softgpu::sampler::{sample, LodSource, SampleRequest};
 use softgpu::{
-    ClearCommand, Command, CompareFunction, Draw, FragmentStage, FrameStats, Framebuffer, Lanes, Renderer, Texture,
-    TextureFormat, TextureTarget, Topology, STAMP_LANES,
+    ClearCommand, Command, CompareFunction, Draw, FragmentProgram, FragmentStage, FrameStats, Framebuffer, Lanes,
+    Renderer, Texture, TextureFormat, TextureTarget, Topology, STAMP_LANES, TEXCOORD_VARYINGS,
 };
 use softgpu_scene::builtin::{builtin, builtin_frame};
 use softgpu_scene::builtins::shadow_maps::{
     field_mask_scene, field_world, ring_world, shadow_mask_scene, ShadowLight, ShadowWorld, PETER_PAN_BIAS, RIGHT_BIAS,
 };
+use softgpu_scene::Scene;
 use softgpu_techniques::shadow_map::{
     copy_depth_texture, cube_face_depth, depth_pass_framebuffer, depth_pass_program, depth_pass_state, pcf,
-    reference_compare, render_depth_cube, shadow_sampler, Caster, LightView, ShadowBias, ShadowFilter,
+    reference_compare, render_depth_cube, shadow_sampler, Caster, LightView, Pcss, ProgramFilter, ShadowBias,
+    ShadowFilter, ShadowedProgram, ShadowedShading,
 };
 
 /// A small deterministic generator (xorshift), so the cases are the same every run.
@@ -352,6 +359,43 @@ fn a_depth_map_rendered_into_the_texture_equals_the_copied_one() {
     assert_eq!(a, b, "glCopyTexSubImage and render-to-texture give the same depths");
     let covered = b.iter().filter(|&&d| d < 1.0).count();
     assert!(covered > 256 * 256 / 5, "the field covers a fifth of the map: {covered} texels");
+    // The programs that own the copied map (the lecture's form) shade every stamp as those handed
+    // the rendered map do (the scenes' form), for both filters.
+    let copied = Arc::new(copied);
+    let ambient = [0.2, 0.25, 0.3, 1.0];
+    let pcss = Pcss { light_size: 0.05, near: 1.0, far: 20.0, search_kernel: 4, filter_kernel: 4, max_texels: 16.0 };
+    let mut rng = Rng(0x5eed);
+    let (mut lit, mut shadowed) = (0, 0);
+    for filter in [ProgramFilter::Pcf(4), ProgramFilter::Pcss(pcss)] {
+        let owning = ShadowedProgram { map: Arc::clone(&copied), filter, ambient };
+        let handed = ShadowedShading { filter, ambient };
+        for _ in 0..64 {
+            // Lit colours, then unit 0's (s, t, r, q) with q in [0.5, 2] and r near a stored depth.
+            let mut varyings = vec![[0.0f32; STAMP_LANES]; TEXCOORD_VARYINGS + 4];
+            let q = stamp(|_| 0.5 + 1.5 * rng.next() as f32);
+            for colour in &mut varyings[..4] {
+                *colour = stamp(|_| 0.4 + 0.6 * rng.next() as f32);
+            }
+            varyings[TEXCOORD_VARYINGS] = stamp(|l| q[l] * rng.next() as f32);
+            varyings[TEXCOORD_VARYINGS + 1] = stamp(|l| q[l] * rng.next() as f32);
+            varyings[TEXCOORD_VARYINGS + 2] =
+                stamp(|l| q[l] * (b[(rng.next() * b.len() as f64) as usize % b.len()] as f32 + 0.002));
+            varyings[TEXCOORD_VARYINGS + 3] = q;
+            let depth = [0.5f32; STAMP_LANES];
+            let fragment =
+                FragmentStamp { x: 0, y: 0, coverage: 0xffff, front_facing: true, varyings: &varyings, depth: &depth };
+            let (mut a, mut h) = (FragmentOutput::default(), FragmentOutput::default());
+            owning.shade(&fragment, &mut a);
+            handed.shade(&in_place, &fragment, &mut h);
+            assert_eq!((a.color, a.texel_fetches), (h.color, h.texel_fetches), "{filter:?}");
+            for (&out, &colour) in a.color[0].iter().zip(&varyings[0]) {
+                lit += (out == colour) as u32;
+                shadowed += (out == ambient[0]) as u32;
+            }
+        }
+    }
+    println!("owning and handed programs agree on 2 × 64 stamps: {lit} lanes lit, {shadowed} shadowed");
+    assert!(lit > 100 && shadowed > 100, "both outcomes occur: {lit} lit, {shadowed} shadowed");
 }
 
 #[test]
@@ -404,6 +448,64 @@ fn the_bias_scenes_move_with_the_frame_number() {
     assert_eq!(still.programs, builtin("sm-gated", None).unwrap().programs, "sm-gated does not move");
 }
 
+/// True when the block of radius `r` around pixel `k` of `mask` (the red channel) is all `value`.
+fn block_is(mask: &[u8], (w, h): (u32, u32), k: usize, r: i64, value: u8) -> bool {
+    let (x, y) = ((k as u32 % w) as i64, (k as u32 / w) as i64);
+    (-r..=r).all(|dy| {
+        (-r..=r).all(|dx| {
+            let (u, v) = (x + dx, y + dy);
+            u >= 0 && v >= 0 && u < w as i64 && v < h as i64 && mask[((v * w as i64 + u) * 4) as usize] == value
+        })
+    })
+}
+
+#[test]
+fn the_program_filtered_shadow_follows_an_animated_light() {
+    // sm-pcf-4x4's fragment program samples the map its own frame rendered. Where the field's
+    // circling light has moved a shadow onto ground that was lit at frame 0 (the NEAREST masks of
+    // both frames, away from their edges), it shows the ambient colour of the fixed-function
+    // sm-bias-right of the same frame; frame 0's map, looked up with this frame's light, gets many
+    // of them wrong.
+    // The 4×4 kernel's penumbra reaches two 256² texels (0.09 world units) past the edge.
+    const RADIUS: i64 = 3;
+    let renderer = Renderer::new(2).unwrap();
+    let size = (320u32, 180u32);
+    let first = render_rgba(&field_mask_scene(size.0, size.1, 1024, RIGHT_BIAS, 0).unwrap(), &renderer).0;
+    println!(
+        "{:<6} {:>16} {:>22} {:>13} {:>22}",
+        "frame", "newly shadowed", "unlike sm-bias-right", "", "with frame 0's map"
+    );
+    let stale_pass = builtin_frame("sm-pcf-4x4", None, 0).unwrap();
+    for frame in [3u32, 6, 9] {
+        let scene = builtin_frame("sm-pcf-4x4", None, frame).unwrap();
+        let (pcf, stats) = render_rgba(&scene, &renderer);
+        // The same frame with frame 0's light pass (its only fixed-function programs are the
+        // light pass's): the map a build-time render would have left.
+        let stale = Scene { programs: stale_pass.programs.clone(), ..scene };
+        let (stale, _) = render_rgba(&stale, &renderer);
+        let (nearest, _) = render_rgba(&builtin_frame("sm-bias-right", None, frame).unwrap(), &renderer);
+        let mask = render_rgba(&field_mask_scene(size.0, size.1, 1024, RIGHT_BIAS, frame).unwrap(), &renderer).0;
+        assert!(fill(&stats).0 > 0, "frame {frame}: the light pass is in the frame");
+        let moved: Vec<usize> = (0..pcf.len() / 4)
+            .filter(|&k| block_is(&mask, size, k, RADIUS, 0) && block_is(&first, size, k, 1, 255))
+            .collect();
+        let differs = |image: &[u8], k: usize| {
+            image[4 * k..4 * k + 3].iter().zip(&nearest[4 * k..4 * k + 3]).any(|(a, b)| a.abs_diff(*b) > 2)
+        };
+        let unlike = moved.iter().filter(|&&k| differs(&pcf, k)).count();
+        let unlike_stale = moved.iter().filter(|&&k| differs(&stale, k)).count();
+        let worst = moved
+            .iter()
+            .map(|&k| (0..3).map(|c| pcf[4 * k + c].abs_diff(nearest[4 * k + c])).max().unwrap())
+            .max()
+            .unwrap_or(0);
+        println!("{frame:<6} {:>16} {unlike:>22} (largest {worst}) {unlike_stale:>22}", moved.len());
+        assert!(moved.len() > 300, "frame {frame}: {} newly shadowed pixels", moved.len());
+        assert!(unlike * 10 < moved.len(), "frame {frame}: {unlike} of {} are not in shadow", moved.len());
+        assert!(unlike_stale > 5 * unlike, "frame {frame}: frame 0's map gets {unlike_stale} of them wrong");
+    }
+}
+
 /// Fragments rasterized by the passes whose name starts with "shadow" and by the others.
 fn fill(stats: &FrameStats) -> (u64, u64) {
     let map = stats.passes.iter().filter(|p| p.name.starts_with("shadow")).map(|p| p.fragments_rasterized).sum();
@@ -416,16 +518,34 @@ fn fill_cost_of_the_shadow_map_passes_against_the_eye_passes() {
     let renderer = Renderer::new(2).unwrap();
     println!("{:<20} {:>10} {:>14} {:>12} {:>8}", "scene", "map size", "map fragments", "eye fragments", "map/eye");
     let mut rows = Vec::new();
-    for (name, map) in
-        [("sm-williams", 1024), ("sm-gated", 1024), ("sm-stencil", 1024), ("sm-bias-right", 1024), ("sm-pcf-2x2", 256)]
-    {
+    for (name, map) in [
+        ("sm-williams", "1024²"),
+        ("sm-gated", "1024²"),
+        ("sm-stencil", "1024²"),
+        ("sm-bias-right", "1024²"),
+        ("sm-pcf-2x2", "256²"),
+        ("sm-pcf-4x4", "256²"),
+        ("sm-soft", "1024²"),
+        ("sm-omni", "6×512²"),
+    ] {
         let (_, stats) = render_rgba(&builtin(name, None).unwrap(), &renderer);
         let (m, e) = fill(&stats);
-        println!("{name:<20} {:>10} {m:>14} {e:>12} {:>8.2}", format!("{map}²"), m as f64 / e as f64);
+        println!("{name:<20} {map:>10} {m:>14} {e:>12} {:>8.2}", m as f64 / e as f64);
         assert!(m > 0 && e > 0, "{name}: {m} / {e}");
-        rows.push((name, m, e));
+        rows.push((name, m, e, stats));
     }
-    // The cube: six faces rendered before sm-omni is built; its eye pass from the scene.
+    let find = |n: &str| rows.iter().find(|r| r.0 == n).unwrap();
+    let (williams, gated, stencil) = (find("sm-williams"), find("sm-gated"), find("sm-stencil"));
+    assert_eq!(williams.1, gated.1, "the same light pass");
+    assert_eq!(stencil.1, gated.1, "the same light pass");
+    assert_eq!(stencil.2, 3 * gated.2, "the stencil form rasterizes the eye view three times");
+    assert_eq!(find("sm-soft").1, gated.1, "PCSS renders the yard's light pass of the fixed-function forms");
+    assert_eq!(find("sm-pcf-4x4").1, find("sm-pcf-2x2").1, "the same 256² light pass (only its offset differs)");
+    // The cube's six light passes are the frame's; the build-time copy path (render_depth_cube,
+    // glCopyTexSubImage into each face) rasterizes the same fragments pass by pass.
+    let omni = &find("sm-omni").3;
+    let face_passes: Vec<_> = omni.passes.iter().filter(|p| p.name.starts_with("shadow cube face")).collect();
+    assert_eq!(face_passes.len(), 6, "six light passes in sm-omni's frame");
     let world = ring_world(16.0 / 9.0);
     let meshes: Vec<_> =
         world.objects.iter().filter(|o| o.casts).map(|o| (o.mesh.to_mesh(), o.world_from_object)).collect();
@@ -434,18 +554,13 @@ fn fill_cost_of_the_shadow_map_passes_against_the_eye_passes() {
         .map(|(m, w)| Caster { attributes: &m.attributes, indices: m.indices.as_deref(), world_from_object: *w })
         .collect();
     let bias = ShadowBias { slope: 2.0, units: 4.0, ..ShadowBias::NONE };
-    let (_, cube_stats) =
-        render_depth_cube(&renderer, 512, Vec3::new(0.0, 1.2, 0.0), 0.1, 12.0, &casters, &bias).unwrap();
-    let (m, _) = fill(&cube_stats);
-    let (_, eye_stats) = render_rgba(&builtin("sm-omni", None).unwrap(), &renderer);
-    let (_, e) = fill(&eye_stats);
-    println!("{:<20} {:>10} {m:>14} {e:>12} {:>8.2}", "sm-omni", "6×512²", m as f64 / e as f64);
-    assert_eq!(cube_stats.passes.len(), 6);
-    let find = |n: &str| rows.iter().find(|r| r.0 == n).copied().unwrap();
-    let (williams, gated, stencil) = (find("sm-williams"), find("sm-gated"), find("sm-stencil"));
-    assert_eq!(williams.1, gated.1, "the same light pass");
-    assert_eq!(stencil.1, gated.1, "the same light pass");
-    assert_eq!(stencil.2, 3 * gated.2, "the stencil form rasterizes the eye view three times");
+    let (_, copied) = render_depth_cube(&renderer, 512, Vec3::new(0.0, 1.2, 0.0), 0.1, 12.0, &casters, &bias).unwrap();
+    assert_eq!(copied.passes.len(), 6);
+    for (frame, copy) in face_passes.iter().zip(&copied.passes) {
+        assert_eq!(frame.name, copy.name);
+        assert_eq!(frame.fragments_rasterized, copy.fragments_rasterized, "{}", frame.name);
+        assert_eq!(frame.fragments_passed, copy.fragments_passed, "{}", frame.name);
+    }
 }
 
 /// The window depth of a perspective map at distance `z` (the inverse of `linear_depth`).
