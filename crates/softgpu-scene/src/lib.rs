@@ -15,6 +15,7 @@ pub mod mesh_tools;
 pub mod model;
 pub mod obj;
 pub mod procedural;
+pub mod sampled_shadow;
 mod scene;
 pub mod scene_file;
 pub mod shadow_volume;

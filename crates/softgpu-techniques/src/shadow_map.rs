@@ -620,18 +620,30 @@ impl FragmentProgram for ShadowedProgram {
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        let coords = projected_unit0(stamp.varyings);
-        let mut fetches = 0;
-        let matte = match self.filter {
-            ProgramFilter::Pcf(kernel) => {
-                let sampler = shadow_sampler(ShadowFilter::Nearest, CompareFunction::LessEqual);
-                pcf(&self.map, &sampler, &coords, stamp.coverage, kernel, &mut fetches)
-            }
-            ProgramFilter::Pcss(params) => pcss(&self.map, &params, &coords, stamp.coverage, &mut fetches),
-        };
-        write_gated(stamp.varyings, self.ambient, &matte, out);
-        out.texel_fetches += fetches;
+        shade_shadowed(&self.map, self.filter, self.ambient, stamp, out);
     }
+}
+
+/// [`ShadowedProgram`]'s shading with a borrowed map (a program bound to a texture the frame
+/// renders): `ambient + matte · (lit − ambient)`, the matte from `filter`.
+pub fn shade_shadowed(
+    map: &Texture,
+    filter: ProgramFilter,
+    ambient: [f32; 4],
+    stamp: &FragmentStamp<'_>,
+    out: &mut FragmentOutput,
+) {
+    let coords = projected_unit0(stamp.varyings);
+    let mut fetches = 0;
+    let matte = match filter {
+        ProgramFilter::Pcf(kernel) => {
+            let sampler = shadow_sampler(ShadowFilter::Nearest, CompareFunction::LessEqual);
+            pcf(map, &sampler, &coords, stamp.coverage, kernel, &mut fetches)
+        }
+        ProgramFilter::Pcss(params) => pcss(map, &params, &coords, stamp.coverage, &mut fetches),
+    };
+    write_gated(stamp.varyings, ambient, &matte, out);
+    out.texel_fetches += fetches;
 }
 
 /// EYE_LINEAR texgen of the direction from a point light at `light` (world) to the vertex, in
@@ -665,28 +677,42 @@ impl FragmentProgram for OmniShadowProgram {
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        let v = TEXCOORD_VARYINGS;
-        let coords: [Lanes; 3] = std::array::from_fn(|k| stamp.varyings[v + k]);
-        let mut fetches = 0;
-        let sampler = SamplerState {
-            wrap_s: WrapMode::ClampToEdge,
-            wrap_t: WrapMode::ClampToEdge,
-            wrap_r: WrapMode::ClampToEdge,
-            ..depth_read_sampler()
-        };
-        let stored = sample_channel0(&self.cube, &sampler, &coords, stamp.coverage, &mut fetches);
-        let matte: Lanes = std::array::from_fn(|l| {
-            let d = Vec3::new(coords[0][l], coords[1][l], coords[2][l]);
-            let reference = cube_face_depth(d, self.near, self.far) - self.bias;
-            if reference <= stored[l] {
-                1.0
-            } else {
-                0.0
-            }
-        });
-        write_gated(stamp.varyings, self.ambient, &matte, out);
-        out.texel_fetches += fetches;
+        shade_omni(&self.cube, self.near, self.far, self.bias, self.ambient, stamp, out);
     }
+}
+
+/// [`OmniShadowProgram`]'s shading with a borrowed cube (a program bound to a texture the frame
+/// renders).
+pub fn shade_omni(
+    cube: &Texture,
+    near: f32,
+    far: f32,
+    bias: f32,
+    ambient: [f32; 4],
+    stamp: &FragmentStamp<'_>,
+    out: &mut FragmentOutput,
+) {
+    let v = TEXCOORD_VARYINGS;
+    let coords: [Lanes; 3] = std::array::from_fn(|k| stamp.varyings[v + k]);
+    let mut fetches = 0;
+    let sampler = SamplerState {
+        wrap_s: WrapMode::ClampToEdge,
+        wrap_t: WrapMode::ClampToEdge,
+        wrap_r: WrapMode::ClampToEdge,
+        ..depth_read_sampler()
+    };
+    let stored = sample_channel0(cube, &sampler, &coords, stamp.coverage, &mut fetches);
+    let matte: Lanes = std::array::from_fn(|l| {
+        let d = Vec3::new(coords[0][l], coords[1][l], coords[2][l]);
+        let reference = cube_face_depth(d, near, far) - bias;
+        if reference <= stored[l] {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    write_gated(stamp.varyings, ambient, &matte, out);
+    out.texel_fetches += fetches;
 }
 
 /// The f64 reference of one comparison result of a 2D depth lookup (ARB_shadow, 3.8.14) at

@@ -141,6 +141,7 @@ impl Resources {
             resources.textures.push(texture);
         }
         check_passes(source, file, &resources)?;
+        check_projectors(source, file, &resources)?;
         Ok(resources)
     }
 
@@ -253,25 +254,169 @@ fn check_lights(source: &Source, file: &SceneFile) -> Result<(), SceneFileError>
         if !(l.color.iter().chain(&l.ambient).all(|c| c.is_finite()) && l.intensity.is_finite()) {
             return Err(source.error(light.span(), "light colours and intensity must be finite"));
         }
+        let technique = l.shadow.as_ref().map_or(ShadowDef::None, |s| *s.get_ref());
         if let Some(shadow) = &l.shadow {
-            match shadow.get_ref() {
-                ShadowDef::Map => {
-                    return Err(source.error(
-                        shadow.span(),
-                        "shadow = \"map\" is not available yet (shadow maps arrive with step 5); use \"volume\" or \"none\"",
-                    ))
-                }
-                ShadowDef::Volume if *file.output.stencil.get_ref() == 0 => {
-                    return Err(source.error(
-                        shadow.span(),
-                        "volume shadows need a stencil buffer, but [output] has stencil = 0",
-                    ))
-                }
-                _ => {}
+            if technique == ShadowDef::Volume && *file.output.stencil.get_ref() == 0 {
+                return Err(
+                    source.error(shadow.span(), "volume shadows need a stencil buffer, but [output] has stencil = 0")
+                );
             }
+        }
+        if let Some(options) = &l.shadow_volume {
+            if technique != ShadowDef::Volume {
+                return Err(source.error(options.span(), "[lights.shadow_volume] needs shadow = \"volume\""));
+            }
+        }
+        if let Some(options) = &l.shadow_map {
+            if technique != ShadowDef::Map {
+                return Err(source.error(options.span(), "[lights.shadow_map] needs shadow = \"map\""));
+            }
+        }
+        if technique == ShadowDef::Map {
+            let default = ShadowMapDef {
+                size: Spanned::new(0..0, 1024),
+                bias: ShadowBiasDef::default(),
+                filter: Spanned::new(0..0, ShadowFilterDef::default()),
+                form: Spanned::new(0..0, ShadowFormDef::default()),
+                fov: None,
+                light_size: Spanned::new(0..0, 0.5),
+            };
+            let options = l.shadow_map.as_ref().map_or(&default, |m| m.get_ref());
+            check_shadow_map(source, file, l.kind, options)?;
         }
     }
     Ok(())
+}
+
+fn check_shadow_map(
+    source: &Source,
+    file: &SceneFile,
+    kind: LightKind,
+    m: &ShadowMapDef,
+) -> Result<(), SceneFileError> {
+    let size = *m.size.get_ref();
+    if size == 0 || size > MAX_SHADOW_MAP {
+        return Err(source
+            .error(m.size.span(), format!("shadow map size {size} is out of range: it must be 1..={MAX_SHADOW_MAP}")));
+    }
+    let b = &m.bias;
+    for (v, key) in
+        [(&b.constant, "constant"), (&b.slope, "slope"), (&b.units, "units"), (&b.normal_offset, "normal_offset")]
+    {
+        if !v.get_ref().is_finite() {
+            return Err(source.error(v.span(), format!("bias {key} must be finite, got `{}`", source.quote(v.span()))));
+        }
+    }
+    let filter = *m.filter.get_ref();
+    let form = *m.form.get_ref();
+    if let ShadowFilterDef::Pcf(n) = filter {
+        if !(1..=16).contains(&n) {
+            return Err(source.error(m.filter.span(), format!("pcf kernel {n} is out of range: it must be 1..=16")));
+        }
+    }
+    let program = matches!(filter, ShadowFilterDef::Pcf(_) | ShadowFilterDef::Pcss) || kind == LightKind::Point;
+    if program && form != ShadowFormDef::Gated {
+        return Err(source.error(
+            m.form.span(),
+            "form must be \"gated\" with the fragment-program filters (pcf, pcss) and point lights' cube maps",
+        ));
+    }
+    if kind == LightKind::Point && filter != ShadowFilterDef::Nearest {
+        return Err(source.error(m.filter.span(), "a point light's cube map is filtered \"nearest\" only"));
+    }
+    if filter == ShadowFilterDef::Pcss && kind != LightKind::Spot {
+        return Err(source.error(m.filter.span(), "filter = \"pcss\" needs a spot light (a perspective map)"));
+    }
+    let w = *m.light_size.get_ref();
+    if !(w > 0.0 && w.is_finite()) {
+        return Err(source.error(m.light_size.span(), format!("light_size must be positive and finite, got {w}")));
+    }
+    if let Some(fov) = &m.fov {
+        if kind != LightKind::Spot {
+            return Err(source.error(fov.span(), "`fov` of a shadow map is for spot lights"));
+        }
+        let f = *fov.get_ref();
+        if !(f > 0.0 && f < 180.0) {
+            return Err(source.error(fov.span(), format!("shadow map fov must be between 0 and 180 degrees, got {f}")));
+        }
+    }
+    if form == ShadowFormDef::Stencil && *file.output.stencil.get_ref() == 0 {
+        return Err(
+            source.error(m.form.span(), "form = \"stencil\" needs a stencil buffer, but [output] has stencil = 0")
+        );
+    }
+    Ok(())
+}
+
+/// The largest shadow map side.
+const MAX_SHADOW_MAP: u32 = 8192;
+
+fn check_projectors(source: &Source, file: &SceneFile, resources: &Resources) -> Result<(), SceneFileError> {
+    for p in &file.projectors {
+        let d = p.get_ref();
+        finite(source, &d.position, "projector position")?;
+        finite(source, &d.target, "projector target")?;
+        finite(source, &d.up, "projector up")?;
+        let fov = *d.fov.get_ref();
+        if !(fov > 0.0 && fov < 180.0) {
+            return Err(
+                source.error(d.fov.span(), format!("projector fov must be between 0 and 180 degrees, got {fov}"))
+            );
+        }
+        let Some(&texture) = resources.texture_index.get(d.texture.get_ref()) else {
+            return Err(source.error(
+                d.texture.span(),
+                format!(
+                    "no texture named '{}' (known: {})",
+                    d.texture.get_ref(),
+                    names(resources.texture_index.keys())
+                ),
+            ));
+        };
+        if let Some(a) = &d.aspect {
+            if !(*a.get_ref() > 0.0 && a.get_ref().is_finite()) {
+                return Err(source.error(a.span(), format!("projector aspect must be positive, got {}", a.get_ref())));
+            }
+        }
+        let (near, far) = (*d.near.get_ref(), *d.far.get_ref());
+        if !(near > 0.0 && near.is_finite()) {
+            return Err(source.error(d.near.span(), format!("projector near must be positive and finite, got {near}")));
+        }
+        if !(far > near && far.is_finite()) {
+            return Err(source.error(
+                d.far.span(),
+                format!("projector far must be finite and greater than near ({near}), got {far}"),
+            ));
+        }
+        let i = *d.intensity.get_ref();
+        if !(i >= 0.0 && i.is_finite()) {
+            return Err(source.error(d.intensity.span(), format!("projector intensity must be non-negative, got {i}")));
+        }
+        let size = *d.shadow_size.get_ref();
+        if size == 0 || size > MAX_SHADOW_MAP {
+            return Err(source.error(
+                d.shadow_size.span(),
+                format!("projector shadow_size {size} is out of range: it must be 1..={MAX_SHADOW_MAP}"),
+            ));
+        }
+        let level = resources.textures[texture].level(0, 0);
+        let projector = projector_of(d, level.width as f32 / level.height.max(1) as f32);
+        projector.validate().map_err(|e| source.error(p.span(), e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// The technique's projector of `d`, with `image_aspect` where `aspect` is not given.
+pub(crate) fn projector_of(d: &ProjectorDef, image_aspect: f32) -> softgpu_techniques::projector::Projector {
+    softgpu_techniques::projector::Projector {
+        position: glam::Vec3::from(*d.position.get_ref()),
+        target: glam::Vec3::from(*d.target.get_ref()),
+        up: glam::Vec3::from(*d.up.get_ref()),
+        fov_y_degrees: *d.fov.get_ref(),
+        aspect: d.aspect.as_ref().map_or(image_aspect, |a| *a.get_ref()),
+        near: *d.near.get_ref(),
+        far: *d.far.get_ref(),
+    }
 }
 
 fn load_texture(source: &Source, name: &str, def: &Spanned<TextureDef>) -> Result<Texture, SceneFileError> {
@@ -471,14 +616,14 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
             let unshadowed = file
                 .lights
                 .iter()
-                .any(|l| l.get_ref().shadow.as_ref().map(|s| *s.get_ref()) != Some(ShadowDef::Volume));
+                .any(|l| l.get_ref().shadow.as_ref().map_or(ShadowDef::None, |s| *s.get_ref()) == ShadowDef::None);
             if unshadowed {
                 Ok(())
             } else {
                 Err(source.error(
                     def.span(),
                     format!(
-                        "material '{name}' is lit by the first light without volume shadows (its passes are \
+                        "material '{name}' is lit by the first light without shadows (its passes are \
                          not repeated per shadowing light), but the scene has none"
                     ),
                 ))

@@ -45,6 +45,9 @@ pub struct SceneFile {
     /// Explicit passes; when present they replace the passes the materials' techniques make.
     #[serde(default)]
     pub passes: Vec<Spanned<PassDef>>,
+    /// Slide projectors, each added after the lights.
+    #[serde(default)]
+    pub projectors: Vec<Spanned<ProjectorDef>>,
 }
 
 /// Colour formats of the output.
@@ -154,7 +157,7 @@ pub enum ShadowDef {
     None,
     /// Stencil shadow volumes (z-fail, infinite extrusion) of every object with `cast_shadows`.
     Volume,
-    /// Shadow maps (step 5, not yet available).
+    /// Shadow maps (Williams 1978): depth from the light each frame, compared in the sampler.
     Map,
 }
 
@@ -188,6 +191,194 @@ pub struct LightDef {
     pub spot_exponent: Option<Spanned<f32>>,
     /// The shadow technique.
     pub shadow: Option<Spanned<ShadowDef>>,
+    /// Options of `shadow = "map"`.
+    pub shadow_map: Option<Spanned<ShadowMapDef>>,
+    /// Options of `shadow = "volume"`.
+    pub shadow_volume: Option<Spanned<ShadowVolumeDef>>,
+}
+
+/// `[lights.shadow_map]`: how a light's shadow map is made and read.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadowMapDef {
+    /// Side of the depth map in texels (1..=8192; a cube face for point lights).
+    #[serde(default = "shadow_map_size")]
+    pub size: Spanned<u32>,
+    /// Bias against self-shadowing.
+    #[serde(default)]
+    pub bias: ShadowBiasDef,
+    /// How the map is filtered around the lookup.
+    #[serde(default = "default_spanned")]
+    pub filter: Spanned<ShadowFilterDef>,
+    /// How the comparison result is applied.
+    #[serde(default = "default_spanned")]
+    pub form: Spanned<ShadowFormDef>,
+    /// Spot lights: the map's field of view in degrees (default twice `spot_cutoff`, at most 160).
+    pub fov: Option<Spanned<f32>>,
+    /// PCSS: the area light's width in world units.
+    #[serde(default = "light_width")]
+    pub light_size: Spanned<f32>,
+}
+
+fn shadow_map_size() -> Spanned<u32> {
+    Spanned::new(0..0, 1024)
+}
+fn light_width() -> Spanned<f32> {
+    Spanned::new(0..0, 0.5)
+}
+
+/// `bias = { ... }`: the three biases of the lecture.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShadowBiasDef {
+    /// Constant, in depth-map units [0, 1], subtracted from the lookup's r/q.
+    pub constant: Spanned<f32>,
+    /// Slope-scaled: glPolygonOffset factor of the light pass.
+    pub slope: Spanned<f32>,
+    /// glPolygonOffset units of the light pass.
+    pub units: Spanned<f32>,
+    /// Normal offset in object units: the lookup position moves along the normal.
+    pub normal_offset: Spanned<f32>,
+}
+
+impl Default for ShadowBiasDef {
+    fn default() -> Self {
+        let f = |f| Spanned::new(0..0, f);
+        ShadowBiasDef { constant: f(0.0), slope: f(1.5), units: f(4.0), normal_offset: f(0.0) }
+    }
+}
+
+/// The filter of a shadow-map lookup.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShadowFilterDef {
+    /// One texel's comparison (NEAREST).
+    #[default]
+    Nearest,
+    /// GL_LINEAR with comparison: the four nearest comparisons weighted bilinearly.
+    #[serde(rename = "hardware_2x2")]
+    Hardware2x2,
+    /// `{ pcf = N }`: N×N NEAREST comparisons averaged in a fragment program.
+    Pcf(u32),
+    /// Percentage-closer soft shadows (spot lights).
+    Pcss,
+}
+
+/// How a shadow-map comparison is applied.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShadowFormDef {
+    /// The test gates the light's contribution before it is added.
+    #[default]
+    Gated,
+    /// Williams' form: the image so far times the matte (shadow removes the ambient light too).
+    Williams,
+    /// The lecture's second algorithm: the test sets stencil, the lit pass draws there.
+    Stencil,
+}
+
+/// `[lights.shadow_volume]`: the stencil algorithm of the light's volumes.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShadowVolumeDef {
+    /// "zfail" (robust, the default) or "zpass".
+    pub test: VolumeTestDef,
+    /// "wrap", "saturate" or "parity".
+    pub count: VolumeCountDef,
+    /// "two_sided" or "two_passes".
+    pub sides: VolumeSidesDef,
+    /// ARB_depth_clamp in the volume passes.
+    pub depth_clamp: bool,
+}
+
+impl Default for ShadowVolumeDef {
+    fn default() -> Self {
+        ShadowVolumeDef {
+            test: VolumeTestDef::Zfail,
+            count: VolumeCountDef::Wrap,
+            sides: VolumeSidesDef::TwoSided,
+            depth_clamp: true,
+        }
+    }
+}
+
+/// Which fragments of a volume count.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum VolumeTestDef {
+    /// Where the depth test fails (Carmack's reverse).
+    Zfail,
+    /// Where the depth test passes (Heidmann).
+    Zpass,
+}
+
+/// How the stencil counts.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum VolumeCountDef {
+    /// INCR_WRAP / DECR_WRAP.
+    Wrap,
+    /// INCR / DECR.
+    Saturate,
+    /// INVERT: odd means shadow.
+    Parity,
+}
+
+/// One two-sided pass or two culled passes.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum VolumeSidesDef {
+    /// EXT_stencil_two_side.
+    TwoSided,
+    /// Front faces, then back faces.
+    TwoPasses,
+}
+
+/// `[[projectors]]`: a slide projector (Segal et al.), its light added in a pass of its own.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProjectorDef {
+    /// Centre of projection (world).
+    pub position: Spanned<[f32; 3]>,
+    /// A point on its axis.
+    pub target: Spanned<[f32; 3]>,
+    /// Up direction of the slide.
+    #[serde(default = "up_y")]
+    pub up: Spanned<[f32; 3]>,
+    /// Vertical field of view in degrees (0 < fov < 180).
+    pub fov: Spanned<f32>,
+    /// Slide width / height (default: the image's).
+    pub aspect: Option<Spanned<f32>>,
+    /// Nothing nearer is lit.
+    #[serde(default = "projector_near")]
+    pub near: Spanned<f32>,
+    /// Nothing farther is lit.
+    #[serde(default = "projector_far")]
+    pub far: Spanned<f32>,
+    /// The slide: a texture's name (an image file or a procedural texture).
+    pub texture: Spanned<String>,
+    /// Multiplies the lamp's white.
+    #[serde(default = "one_spanned")]
+    pub intensity: Spanned<f32>,
+    /// A shadow map from the projector (2×2 PCF).
+    #[serde(default)]
+    pub shadow: bool,
+    /// Side of that shadow map in texels (1..=8192).
+    #[serde(default = "projector_map_size")]
+    pub shadow_size: Spanned<u32>,
+}
+
+fn up_y() -> Spanned<[f32; 3]> {
+    Spanned::new(0..0, [0.0, 1.0, 0.0])
+}
+fn projector_near() -> Spanned<f32> {
+    Spanned::new(0..0, 0.1)
+}
+fn projector_far() -> Spanned<f32> {
+    Spanned::new(0..0, 100.0)
+}
+fn projector_map_size() -> Spanned<u32> {
+    Spanned::new(0..0, 512)
 }
 
 fn white3() -> [f32; 3] {
