@@ -116,6 +116,18 @@ name = "ground"
 mesh.plane = { size = [4.0, 4.0], segments = 2 }
 "#;
 
+/// A spot light with a shadow map, its options table open for one more key.
+const SPOT_MAP: &str = "[[lights]]\ntype = \"spot\"\nposition = [0.0, 5.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\n\
+    shadow = \"map\"\n\n[lights.shadow_map]\n";
+
+/// A projector of the texture "slide" with `fov` (a `fov = ...` line), then the texture.
+fn projector(fov: &str) -> String {
+    format!(
+        "[[projectors]]\nposition = [0.0, 3.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\n{fov}\ntexture = \"slide\"\n\n\
+         [textures.slide]\nchecker = {{ size = 8, squares = 2 }}\n"
+    )
+}
+
 /// A PNG signature and an IHDR chunk (with a correct CRC) claiming `width`×`height` RGBA8, then a
 /// tiny IDAT and IEND: decoding it for real would need width × height × 4 bytes.
 fn png_header_only(width: u32, height: u32) -> Vec<u8> {
@@ -292,6 +304,45 @@ fn rows() -> Vec<Row> {
             token("[materials.chrome]"),
             vec!["chrome", "environment"],
         ),
+        // Shadow maps, volume methods and projectors.
+        scene(
+            "unknown shadow map filter",
+            &format!("{SPOT_MAP}filter = \"bilinear\"\n"),
+            token("\"bilinear\""),
+            vec!["bilinear", "hardware_2x2"],
+        ),
+        scene("shadow map size 0", &format!("{SPOT_MAP}size = 0\n"), token("0\n"), vec!["size 0", "1..=8192"]),
+        scene("shadow map size 10000", &format!("{SPOT_MAP}size = 10000\n"), token("10000"), vec!["10000", "1..=8192"]),
+        scene("NaN shadow bias", &format!("{SPOT_MAP}bias = {{ slope = nan }}\n"), token("nan"), vec!["slope", "nan"]),
+        scene("unknown shadow form", &format!("{SPOT_MAP}form = \"modulate\"\n"), token("\"modulate\""), vec!["modulate", "gated"]),
+        scene("pcf kernel 0", &format!("{SPOT_MAP}filter = {{ pcf = 0 }}\n"), token("{ pcf"), vec!["pcf kernel 0"]),
+        scene(
+            "williams form with pcf",
+            &format!("{SPOT_MAP}filter = {{ pcf = 4 }}\nform = \"williams\"\n"),
+            token("\"williams\""),
+            vec!["\"williams\"", "gated"],
+        ),
+        scene(
+            "pcss on a directional light",
+            "[[lights]]\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\nshadow = \"map\"\n\n[lights.shadow_map]\nfilter = \"pcss\"\n",
+            token("\"pcss\""),
+            vec!["pcss", "spot"],
+        ),
+        scene(
+            "shadow_map options without shadow = map",
+            "[[lights]]\ntype = \"point\"\nposition = [0.0, 5.0, 0.0]\n\n[lights.shadow_map]\nsize = 512\n",
+            token("[lights.shadow_map]"),
+            vec!["shadow = \"map\""],
+        ),
+        scene(
+            "unknown volume count",
+            "[[lights]]\ntype = \"point\"\nposition = [0.0, 5.0, 0.0]\nshadow = \"volume\"\n\n[lights.shadow_volume]\ncount = \"odd\"\n",
+            token("\"odd\""),
+            vec!["odd", "parity"],
+        ),
+        scene("projector with zero fov", &projector("fov = 0.0"), token("0.0\ntexture"), vec!["fov", "0"]),
+        scene("projector with an unknown slide", &projector("fov = 30.0").replace("\"slide\"", "\"slides\""), token("\"slides\""), vec!["slides", "slide"]),
+        scene("projector looking at itself", &projector("fov = 30.0").replace("target = [0.0, 0.0, 0.0]", "target = [0.0, 3.0, 3.0]"), token("[[projectors]]"), vec!["no view"]),
         scene(
             "volume shadows with stencil = 0",
             "[output]\nstencil = 0\n\n[[lights]]\ntype = \"point\"\nposition = [0.0, 5.0, 0.0]\nshadow = \"volume\"\n",

@@ -318,7 +318,11 @@ fn check_shadow_map(
     if program && form != ShadowFormDef::Gated {
         return Err(source.error(
             m.form.span(),
-            "form must be \"gated\" with the fragment-program filters (pcf, pcss) and point lights' cube maps",
+            format!(
+                "form = {} is not available with the fragment-program filters (pcf, pcss) and point lights' \
+                 cube maps: they draw the gated form only (use form = \"gated\")",
+                source.quote(m.form.span())
+            ),
         ));
     }
     if kind == LightKind::Point && filter != ShadowFilterDef::Nearest {
@@ -623,7 +627,7 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
                 Err(source.error(
                     def.span(),
                     format!(
-                        "material '{name}' is lit by the first light without shadows (its passes are \
+                        "material '{name}' is lit by the first light without volume or map shadows (its passes are \
                          not repeated per shadowing light), but the scene has none"
                     ),
                 ))
