@@ -313,6 +313,12 @@ fn rows() -> Vec<Row> {
         ),
         scene("shadow map size 0", &format!("{SPOT_MAP}size = 0\n"), token("0\n"), vec!["size 0", "1..=8192"]),
         scene("shadow map size 10000", &format!("{SPOT_MAP}size = 10000\n"), token("10000"), vec!["10000", "1..=8192"]),
+        scene(
+            "point light cube map size 4096",
+            "[[lights]]\ntype = \"point\"\nposition = [0.0, 5.0, 0.0]\nshadow = \"map\"\n\n[lights.shadow_map]\nsize = 4096\n",
+            token("4096"),
+            vec!["4096", "1..=2048"],
+        ),
         scene("NaN shadow bias", &format!("{SPOT_MAP}bias = {{ slope = nan }}\n"), token("nan"), vec!["slope", "nan"]),
         scene("unknown shadow form", &format!("{SPOT_MAP}form = \"modulate\"\n"), token("\"modulate\""), vec!["modulate", "gated"]),
         scene("pcf kernel 0", &format!("{SPOT_MAP}filter = {{ pcf = 0 }}\n"), token("{ pcf"), vec!["pcf kernel 0"]),

@@ -145,3 +145,32 @@ fn volume_method_table_selects_the_stencil_algorithm() {
     println!("parity differs in {:.3} % of pixels (overlapping shadows lit again)", 100.0 * parity);
     assert!(parity > 0.001, "{parity}");
 }
+
+/// A wall and a ball lit dimly, and a projector at `intensity` aimed at the wall past the ball.
+fn projector_room(intensity: f32, shadow: bool) -> String {
+    format!(
+        "[camera]\nposition = [3.0, 2.2, 4.5]\ntarget = [-0.5, 1.0, -1.0]\nfov_y = 50.0\n\n\
+         [[lights]]\ntype = \"point\"\nposition = [0.0, 3.5, 2.0]\ncolor = [0.3, 0.3, 0.3]\n\n\
+         [textures.slide]\nchecker = {{ size = 64, squares = 4 }}\n\n\
+         [[projectors]]\nposition = [1.5, 1.6, 1.0]\ntarget = [-2.0, 1.2, -2.0]\nfov = 35.0\ntexture = \"slide\"\n\
+         intensity = {intensity:.1}\nshadow = {shadow}\n\n\
+         [[objects]]\nmesh.plane = {{ size = [8.0, 8.0], segments = 8 }}\n\n\
+         [[objects]]\nmesh.plane = {{ size = [8.0, 4.0], segments = 8 }}\ntranslate = [-1.5, 2.0, -3.0]\nrotate = [90.0, 45.0, 0.0]\n\n\
+         [[objects]]\nmesh.sphere = {{ radius = 0.45 }}\ntranslate = [-0.6, 1.1, -1.0]\n"
+    )
+}
+
+#[test]
+fn projector_adds_light_only_and_its_shadow_removes_some() {
+    let renderer = Renderer::new(2).unwrap();
+    let dark = render(&projector_room(0.0, false), &renderer);
+    let lit = render(&projector_room(1.0, false), &renderer);
+    let shadowed = render(&projector_room(1.0, true), &renderer);
+    let darker =
+        dark.chunks(4).zip(lit.chunks(4)).filter(|(d, l)| (0..3).any(|c| l[c].saturating_add(1) < d[c])).count();
+    assert_eq!(darker, 0, "the projector pass only adds light");
+    let slide = differing(&lit, &dark);
+    let shadow = differing(&lit, &shadowed);
+    println!("projector lights {:.2} % of pixels; its shadow map darkens {:.2} %", 100.0 * slide, 100.0 * shadow);
+    assert!(slide > 0.05 && shadow > 0.005 && shadow < slide, "{slide} {shadow}");
+}

@@ -299,6 +299,12 @@ fn check_shadow_map(
         return Err(source
             .error(m.size.span(), format!("shadow map size {size} is out of range: it must be 1..={MAX_SHADOW_MAP}")));
     }
+    if kind == LightKind::Point && size > MAX_SHADOW_CUBE {
+        return Err(source.error(
+            m.size.span(),
+            format!("a point light's cube map face size {size} is out of range: it must be 1..={MAX_SHADOW_CUBE}"),
+        ));
+    }
     let b = &m.bias;
     for (v, key) in
         [(&b.constant, "constant"), (&b.slope, "slope"), (&b.units, "units"), (&b.normal_offset, "normal_offset")]
@@ -354,6 +360,9 @@ fn check_shadow_map(
 
 /// The largest shadow map side.
 const MAX_SHADOW_MAP: u32 = 8192;
+
+/// The largest face of a point light's depth cube (six faces: 6 × 2048² × 4 bytes = 96 MiB).
+const MAX_SHADOW_CUBE: u32 = 2048;
 
 fn check_projectors(source: &Source, file: &SceneFile, resources: &Resources) -> Result<(), SceneFileError> {
     for p in &file.projectors {
