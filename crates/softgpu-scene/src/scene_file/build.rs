@@ -1236,7 +1236,7 @@ impl Builder<'_> {
         } else {
             self.scene.steps.push(Step::Pass(format!("light: {light_name}")));
         }
-        // (draw, object, part) per lit part: `mark` is the stencil form's marking pass.
+        // One pass of lit draws, two for the stencil form (`mark`: its marking pass first).
         let passes: &[bool] = if form == ShadowFormDef::Stencil { &[true, false] } else { &[false] };
         for &mark in passes {
             if form == ShadowFormDef::Stencil && !mark {
