@@ -14,10 +14,9 @@
 use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3};
-use softgpu::fragment::{FragmentOutput, FragmentStamp};
 use softgpu::{
     Attribute, ClearCommand, CompareFunction, CullMode, DepthState, FixedFunction, FramebufferDescriptor, Light,
-    LightingState, Material, RenderState, SamplerState, TexCoordUnit, TexEnv, Texture, TextureShader, VertexProgram,
+    LightingState, Material, RenderState, SamplerState, TexCoordUnit, TexEnv, TextureShader, VertexProgram,
 };
 use softgpu_techniques::shadow_map::{
     ambient_of, depth_cube_texture, depth_map_texture, depth_pass_program, depth_pass_state, gated_env, matte_env,
@@ -618,32 +617,6 @@ fn omni_scene(info: &BuiltinInfo, width: u32, height: u32, world: &ShadowWorld) 
     };
     program_draws(&mut scene, world, &meshes, cube, &lookup, &fragment);
     Some(scene)
-}
-
-/// The 2D-map programs as scene programs: handed this frame's map (the draw's only texture).
-impl SampledFragmentProgram for ShadowedShading {
-    fn varyings_read(&self) -> usize {
-        ShadowedShading::varyings_read(self)
-    }
-
-    fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        if let Some(map) = textures.first() {
-            ShadowedShading::shade(self, map, stamp, out);
-        }
-    }
-}
-
-/// The cube-map program as a scene program: handed this frame's cube (the draw's only texture).
-impl SampledFragmentProgram for OmniShadowShading {
-    fn varyings_read(&self) -> usize {
-        OmniShadowShading::varyings_read(self)
-    }
-
-    fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        if let Some(cube) = textures.first() {
-            OmniShadowShading::shade(self, cube, stamp, out);
-        }
-    }
 }
 
 /// A shadow-mask scene of the yard (its spot light is a point source at (3, 4.2, 2.4)): white

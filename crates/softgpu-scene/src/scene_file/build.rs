@@ -11,11 +11,15 @@ use softgpu::{
     SamplerState, TexCoordUnit, TexEnv, TexEnvMode, TexGen, TextureShader, Topology, VertexAttributes, WrapMode,
 };
 
-use super::resources::{ObjectResource, PartMaterial, Resources};
+use super::resources::{projector_of, ObjectResource, PartMaterial, Resources};
 use super::schema::*;
 use super::{SceneFileError, Source};
-use crate::shadow_volume::{self, OpenEdges};
+use crate::shadow_volume::{self, OpenEdges, StencilCounting, StencilSides, VolumeMethod, VolumeTest};
+use crate::SampledFragmentProgram;
 use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
+use softgpu::{
+    BlendComponent, BlendEquation, BlendFactor, BlendState, StencilState, Texture, TextureFormat, TextureTarget,
+};
 use softgpu_techniques::bump_eye::BumpLight;
 use softgpu_techniques::bump_filter::normals_from_height;
 use softgpu_techniques::bump_tangent::{TangentSpaceBump, TangentSpaceVertex, TangentView};
@@ -29,6 +33,9 @@ use softgpu_techniques::shading_frequency::{BlinnPhongFragment, BlinnPhongVertex
 use softgpu_techniques::shading_space::{NormalMapInput, ShadingSpace, ShadingSpacePrograms, SpaceLight};
 use softgpu_techniques::{emboss, normal_index};
 use std::sync::Arc;
+
+mod projector;
+mod shadow_map;
 
 /// The view and projection of one rendering.
 #[derive(Clone, Copy)]
@@ -198,22 +205,59 @@ pub(crate) fn build(
         return Ok(b.scene);
     }
     let all_lights: Vec<usize> = (0..b.lights.len()).collect();
-    let unshadowed: Vec<usize> = all_lights.iter().copied().filter(|i| !volume_lights.contains(i)).collect();
-    b.scene.steps.push(Step::Pass(if volume_lights.is_empty() { "main" } else { "ambient" }.into()));
+    let technique = |i: usize| file.lights[i].get_ref().shadow.as_ref().map_or(ShadowDef::None, |s| *s.get_ref());
+    let unshadowed: Vec<usize> = all_lights.iter().copied().filter(|&i| technique(i) == ShadowDef::None).collect();
+    let shadowed = unshadowed.len() < all_lights.len();
+    b.scene.steps.push(Step::Pass(if shadowed { "ambient" } else { "main" }.into()));
     b.scene.steps.push(clear);
     b.background(&view);
     let objects: Vec<usize> = (0..res.objects.len()).collect();
     b.technique_draws(&objects, &view, &unshadowed, true, None, false)?;
-    for &light in &volume_lights {
-        let light_name = file.lights[light].get_ref().name.clone().unwrap_or_else(|| format!("lights[{light}]"));
-        b.scene.steps.push(Step::Pass(format!("shadow volumes: {light_name}")));
-        b.scene.steps.push(Step::Clear(ClearCommand { stencil: Some(0), ..Default::default() }));
-        b.volume_draws(&objects, &view, light, shadow_volume::zfail_stencil_state())?;
-        b.scene.steps.push(Step::Pass(format!("light: {light_name}")));
-        let lit = shadow_volume::lit_pass_state(shadow_volume::unshadowed_stencil());
-        b.technique_draws(&objects, &view, &[light], false, Some(lit), false)?;
+    for light in all_lights {
+        let def = file.lights[light].get_ref();
+        let light_name = def.name.clone().unwrap_or_else(|| format!("lights[{light}]"));
+        match technique(light) {
+            ShadowDef::None => {}
+            ShadowDef::Volume => {
+                let method = volume_method(def.shadow_volume.as_ref().map(|m| m.get_ref()));
+                b.scene.steps.push(Step::Pass(format!("shadow volumes: {light_name}")));
+                b.scene.steps.push(Step::Clear(ClearCommand { stencil: Some(0), ..Default::default() }));
+                for state in method.volume_states() {
+                    b.volume_draws(&objects, &view, light, state)?;
+                }
+                b.scene.steps.push(Step::Pass(format!("light: {light_name}")));
+                let lit = shadow_volume::lit_pass_state(method.unshadowed());
+                b.technique_draws(&objects, &view, &[light], false, Some(lit), false)?;
+            }
+            ShadowDef::Map => b.shadow_map_light(&objects, &view, light, &light_name)?,
+        }
+    }
+    for projector in &file.projectors {
+        b.projector(&objects, &view, projector.get_ref());
     }
     Ok(b.scene)
+}
+
+/// The stencil algorithm of `[lights.shadow_volume]` (default: z-fail, wrapping, two-sided, depth clamp).
+fn volume_method(def: Option<&ShadowVolumeDef>) -> VolumeMethod {
+    let default = ShadowVolumeDef::default();
+    let d = def.unwrap_or(&default);
+    VolumeMethod {
+        test: match d.test {
+            VolumeTestDef::Zfail => VolumeTest::ZFail,
+            VolumeTestDef::Zpass => VolumeTest::ZPass,
+        },
+        counting: match d.count {
+            VolumeCountDef::Wrap => StencilCounting::Wrap,
+            VolumeCountDef::Saturate => StencilCounting::Saturate,
+            VolumeCountDef::Parity => StencilCounting::Parity,
+        },
+        sides: match d.sides {
+            VolumeSidesDef::TwoSided => StencilSides::TwoSided,
+            VolumeSidesDef::TwoPasses => StencilSides::TwoPasses,
+        },
+        depth_clamp: d.depth_clamp,
+    }
 }
 
 fn camera_view(camera: &Camera, frame: u32) -> Mat4 {
