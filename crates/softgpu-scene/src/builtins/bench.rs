@@ -1,4 +1,4 @@
-//! Built-in benchmark scenes S3 and S4, exactly as ../shared/bench/SCENES.md specifies them (1280x720), and the scene data shared with the Mesa reference.
+//! Built-in benchmark scenes S0 (clear only), S3 and S4, exactly as ../shared/bench/SCENES.md specifies them (1280x720), and the scene data shared with the Mesa reference.
 //!
 //! Everything both implementations need (the seamed torus in world space, the per-frame
 //! tangent-space light vectors of S3, the view and projection matrices, and every texture level as
@@ -37,6 +37,12 @@ use crate::{Mesh, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
 /// The scenes of this family.
 pub const INFOS: &[BuiltinInfo] = &[
     BuiltinInfo {
+        name: "bench-s0",
+        description: "Benchmark S0 (SCENES.md clear_finish): the floor, a frame that only clears colour, depth and \
+                      stencil (the clear colour fills the image)",
+        size: (1280, 720),
+    },
+    BuiltinInfo {
         name: "bench-s3",
         description: "Benchmark S3 (SCENES.md): fixed-function DOT3 bump mapping of a brick torus: per-vertex \
                       tangent-space light vectors through a normalization cube map (REPLACE), DOT3_RGB with the normal \
@@ -59,6 +65,7 @@ pub fn scene(name: &str, width: u32, height: u32) -> Option<Scene> {
         return None;
     }
     match name {
+        "bench-s0" => Some(s0_scene(info, width, height)),
         "bench-s3" => s3_scene(info, width, height),
         "bench-s4" => s4_scene(info, width, height),
         _ => None,
@@ -470,12 +477,25 @@ fn positions(torus: &BenchTorus) -> Vec<[f32; 4]> {
     torus.positions.iter().map(|p| [p[0], p[1], p[2], 1.0]).collect()
 }
 
-fn vec4s(v: &[[f32; 3]]) -> Attribute<[f32; 4]> {
+pub(crate) fn vec4s(v: &[[f32; 3]]) -> Attribute<[f32; 4]> {
     Attribute::PerVertex(v.iter().map(|a| [a[0], a[1], a[2], 1.0]).collect())
 }
 
 fn uv4s(torus: &BenchTorus) -> Attribute<[f32; 4]> {
     Attribute::PerVertex(torus.uvs.iter().map(|a| [a[0], a[1], 0.0, 1.0]).collect())
+}
+
+/// S0: clear colour, depth and stencil, nothing else.
+fn s0_scene(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
+    Scene {
+        name: info.name.to_string(),
+        description: info.description.to_string(),
+        framebuffer: framebuffer(width, height),
+        meshes: Vec::new(),
+        programs: Vec::new(),
+        textures: Vec::new(),
+        steps: vec![Step::Pass("clear".into()), clear()],
+    }
 }
 
 fn s3_scene(info: &BuiltinInfo, width: u32, height: u32) -> Option<Scene> {

@@ -2,6 +2,7 @@
 //! and builds them by name.
 
 pub mod bench;
+pub mod bench_frames;
 pub mod bench_shadows;
 pub mod bump;
 pub mod bump_variants;
