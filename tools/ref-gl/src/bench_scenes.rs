@@ -1,4 +1,4 @@
-//! Benchmark scenes S1, S1_2pass, S2a, S2b, S3, S4 and S5 of ../shared/bench/SCENES.md in OpenGL on Mesa (OSMesa), drawing the data softgpu-scene's `builtins::bench` and `builtins::bench_shadows` generate.
+//! Benchmark scenes S0, S1, S1_2pass, S2a, S2b, S3, S4 and S5 of ../shared/bench/SCENES.md in OpenGL on Mesa (OSMesa), drawing the data softgpu-scene's `builtins::bench` and `builtins::bench_shadows` generate.
 //!
 //! Each scene is set up once (static VBOs, textures, GLSL programs) and drawn by
 //! [`BenchRun::frame`], which does the per-frame work SCENES.md describes (S1 extrudes the shadow
@@ -23,6 +23,8 @@ use crate::{GlReference, RefGlError};
 /// The benchmark scenes this module draws.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BenchScene {
+    /// S0 clear_finish: the floor, a clear of colour, depth and stencil.
+    S0,
     /// S3 bump_dot3: fixed-function DOT3 bump mapping.
     S3,
     /// S4 reflective_bump: normal map → world-space reflection → cube environment (GLSL).
@@ -43,6 +45,7 @@ impl BenchScene {
     /// The scene of a built-in name (`bench-s3`, `bench-s4`).
     pub fn from_name(name: &str) -> Option<BenchScene> {
         match name {
+            "bench-s0" => Some(BenchScene::S0),
             "bench-s3" => Some(BenchScene::S3),
             "bench-s4" => Some(BenchScene::S4),
             "bench-s1" => Some(BenchScene::S1),
@@ -324,6 +327,7 @@ impl<'a> BenchRun<'a> {
             BenchScene::S3 | BenchScene::S4 => self.setup_torus()?,
             BenchScene::S1 | BenchScene::S1TwoPass | BenchScene::S2a | BenchScene::S2b => self.setup_shadows()?,
             BenchScene::S5 => self.setup_fill()?,
+            BenchScene::S0 => {}
         }
         check(gl, || format!("{:?} setup", self.scene))
     }
@@ -882,6 +886,7 @@ impl<'a> BenchRun<'a> {
                 // SAFETY: the context is current.
                 unsafe { gl.bind_texture(gl::TEXTURE_2D, 0) };
             }
+            BenchScene::S0 => {}
             BenchScene::S5 => {
                 let count = self.quad_indices;
                 // SAFETY: the context is current; indices come from the bound element buffer.
@@ -1037,8 +1042,10 @@ impl GlReference {
         Ok(VolumeCounters { volume_depth_pass: counts[0], volume_fragments: counts[1], lit_fragments: counts[2] })
     }
 
-    /// The timing protocol of SCENES.md: `warmup` frames each followed by `glFinish`, then
-    /// `frames` timed frames (per-frame work, draw and `glFinish`); milliseconds per timed frame.
+    /// The timing protocol of SCENES.md: the scene set up once (static buffers, textures,
+    /// programs), `warmup` frames each followed by `glFinish`, then `frames` timed frames, each
+    /// `t = now(); frame(); glFinish(); dt` (per-frame CPU work, uploads, draws, `glFinish`). The
+    /// last timed frame is read back after the timed loop.
     pub fn time_bench(
         &mut self,
         scene: BenchScene,
@@ -1046,7 +1053,7 @@ impl GlReference {
         height: u32,
         warmup: usize,
         frames: usize,
-    ) -> Result<Vec<f64>, RefGlError> {
+    ) -> Result<BenchTiming, RefGlError> {
         let mut run = BenchRun::new(self, scene, width, height)?;
         for _ in 0..warmup {
             run.frame()?;
@@ -1059,6 +1066,80 @@ impl GlReference {
             run.finish();
             times.push(start.elapsed().as_secs_f64() * 1000.0);
         }
-        Ok(times)
+        Ok(BenchTiming { frame_ms: times, last_frame: run.read_back()? })
+    }
+}
+
+/// What [`GlReference::time_bench`] measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchTiming {
+    /// Wall time of each timed frame in milliseconds, in order.
+    pub frame_ms: Vec<f64>,
+    /// The last timed frame (empty pixels when no frame was timed).
+    pub last_frame: BenchImage,
+}
+
+/// SCENES.md's image rule: at most 1 % of pixels differ by more than 8/255 in some channel, at
+/// most 5 % by more than 2/255.
+pub const ACCEPTANCE_RULE: (f64, f64) = (0.01, 0.05);
+
+/// Two RGBA8 images compared pixel by pixel (largest channel difference).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImageComparison {
+    /// Fraction of pixels differing by more than 8/255.
+    pub over_8: f64,
+    /// Fraction of pixels differing by more than 2/255.
+    pub over_2: f64,
+    /// A diff image: grey where within 2/255 (the first image dimmed), yellow over 2/255, red over 8/255.
+    pub diff: Vec<u8>,
+}
+
+impl ImageComparison {
+    /// True when the images meet SCENES.md's acceptance rule ([`ACCEPTANCE_RULE`]).
+    pub fn images_match(&self) -> bool {
+        self.over_8 <= ACCEPTANCE_RULE.0 && self.over_2 <= ACCEPTANCE_RULE.1
+    }
+}
+
+/// Compares two RGBA8 images of the same size (`None` when their lengths differ or are not whole
+/// pixels; two empty images compare as equal).
+pub fn compare_images(a: &[u8], b: &[u8]) -> Option<ImageComparison> {
+    if a.len() != b.len() || !a.len().is_multiple_of(4) {
+        return None;
+    }
+    let pixels = (a.len() / 4).max(1) as f64;
+    let (mut over8, mut over2) = (0u64, 0u64);
+    let mut diff = Vec::with_capacity(a.len());
+    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        let d = pa.iter().zip(pb).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0);
+        over8 += u64::from(d > 8);
+        over2 += u64::from(d > 2);
+        diff.extend_from_slice(&match d {
+            0..=2 => [pa[0] / 4, pa[1] / 4, pa[2] / 4, 255],
+            3..=8 => [255, 220, 0, 255],
+            _ => [255, 0, 0, 255],
+        });
+    }
+    Some(ImageComparison { over_8: over8 as f64 / pixels, over_2: over2 as f64 / pixels, diff })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compare_counts_pixels_over_each_threshold() {
+        let a = [10u8, 10, 10, 255, 10, 10, 10, 255, 10, 10, 10, 255, 10, 10, 10, 255];
+        let mut b = a;
+        b[0] = 13; // pixel 0: 3 over, > 2 only
+        b[6] = 19; // pixel 1: 9 over, > 8 and > 2
+        b[8] = 12; // pixel 2: 2, within
+        let c = compare_images(&a, &b).expect("same size");
+        assert_eq!((c.over_8, c.over_2), (0.25, 0.5));
+        assert!(!c.images_match());
+        assert_eq!(&c.diff[0..4], &[255, 220, 0, 255]);
+        assert_eq!(&c.diff[4..8], &[255, 0, 0, 255]);
+        assert!(compare_images(&a, &a).expect("same").images_match());
+        assert!(compare_images(&a, &a[..8]).is_none());
     }
 }

@@ -27,6 +27,7 @@ use softgpu_cases::{Case, CaseOutput};
 
 pub use error::RefGlError;
 use exec::{Queries, Resources, Target};
+pub use osmesa::LIBRARY_VARIABLE;
 use textures::{Limits, Textures};
 
 /// An OSMesa (llvmpipe) context with its GL functions: the reference implementation.
@@ -43,7 +44,8 @@ impl fmt::Debug for GlReference {
 }
 
 impl GlReference {
-    /// Loads libOSMesa (`libOSMesa.so.8`, else `libOSMesa.so`), creates an RGBA context with
+    /// Loads libOSMesa (`libOSMesa.so.8`, else `libOSMesa.so`; or the library the environment
+    /// variable [`LIBRARY_VARIABLE`] names), creates an RGBA context with
     /// 24 depth and 8 stencil bits, makes it current on this thread and loads the GL functions.
     pub fn open() -> Result<GlReference, RefGlError> {
         let context = osmesa::Context::new()?;

@@ -39,16 +39,29 @@ fn api() -> Result<&'static Api, RefGlError> {
     API.get_or_init(load_api).as_ref().map_err(Clone::clone)
 }
 
+/// An environment variable naming the OSMesa library to load instead of [`LIBRARY_NAMES`] (a path
+/// or a name for the dynamic loader).
+pub const LIBRARY_VARIABLE: &str = "SOFTGPU_OSMESA";
+
 fn load_api() -> Result<Api, RefGlError> {
+    let chosen = std::env::var(LIBRARY_VARIABLE).ok().filter(|v| !v.is_empty());
+    let names: Vec<String> = match &chosen {
+        Some(name) => vec![name.clone()],
+        None => LIBRARY_NAMES.iter().map(|n| n.to_string()).collect(),
+    };
     let mut messages = Vec::new();
-    for name in LIBRARY_NAMES {
+    for name in &names {
         // SAFETY: loading libOSMesa runs Mesa's initializers, which have no preconditions.
         match unsafe { Library::new(name) } {
             Ok(library) => return resolve(library, name),
             Err(e) => messages.push(e.to_string()),
         }
     }
-    Err(RefGlError::Library { tried: LIBRARY_NAMES.join(", "), message: messages.join("; ") })
+    let tried = match chosen {
+        Some(_) => format!("{} from {LIBRARY_VARIABLE}", names.join(", ")),
+        None => names.join(", "),
+    };
+    Err(RefGlError::Library { tried, message: messages.join("; ") })
 }
 
 fn resolve(library: Library, name: &str) -> Result<Api, RefGlError> {

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use ref_gl::bench_scenes::BenchScene;
+use ref_gl::bench_scenes::{compare_images, BenchScene, ACCEPTANCE_RULE};
 use softgpu::{FrameStats, PassStats, Renderer};
 use softgpu_scene::builtins::bench::{CLEAR_COLOR, TORUS_COVERED_PIXELS};
 use softgpu_scene::builtins::bench_shadows::{COVERED_PIXELS, LIT_FRAGMENTS, VOLUME_DEPTH_FAIL, VOLUME_FRAGMENTS};
@@ -13,24 +13,11 @@ use softgpu_scene::image::write_png_rgba8;
 const WIDTH: u32 = 1280;
 const HEIGHT: u32 = 720;
 
-/// Per-pixel comparison of two RGBA8 images: fractions of pixels whose largest channel
-/// difference exceeds 8/255 and 2/255, and the diff image.
+/// Per-pixel comparison of two RGBA8 images (the library's, as `softgpu bench` uses it):
+/// fractions of pixels over 8/255 and over 2/255, and the diff image.
 fn compare(a: &[u8], b: &[u8]) -> (f64, f64, Vec<u8>) {
-    let pixels = (a.len() / 4) as f64;
-    let (mut over8, mut over2) = (0u64, 0u64);
-    let mut diff = Vec::with_capacity(a.len());
-    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
-        let d = pa.iter().zip(pb).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0);
-        over8 += u64::from(d > 8);
-        over2 += u64::from(d > 2);
-        // Grey: the softgpu image dimmed; yellow: > 2/255; red: > 8/255.
-        diff.extend_from_slice(&match d {
-            0..=2 => [pa[0] / 4, pa[1] / 4, pa[2] / 4, 255],
-            3..=8 => [255, 220, 0, 255],
-            _ => [255, 0, 0, 255],
-        });
-    }
-    (over8 as f64 / pixels, over2 as f64 / pixels, diff)
+    let c = compare_images(a, b).expect("images of the same size");
+    (c.over_8, c.over_2, c.diff)
 }
 
 /// Pixels that are not the (quantized) clear colour.
@@ -82,7 +69,7 @@ fn render_both(name: &str, scene: BenchScene) -> Rendered {
 }
 
 /// SCENES.md's image rule: at most 1 % of pixels differ by more than 8/255, at most 5 % by more than 2/255.
-const RULE: (f64, f64) = (0.01, 0.05);
+const RULE: (f64, f64) = ACCEPTANCE_RULE;
 
 /// The image and coverage part of the acceptance rule, with the image limits `(over 8/255, over
 /// 2/255)`; returns the two diff fractions.
