@@ -1,4 +1,6 @@
-//! The `softgpu` command: render, list, gallery, info and stats (contract: shared CLI.md).
+//! The `softgpu` command: render, list, gallery, info, stats and bench (contract: shared CLI.md).
+
+mod bench;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -71,6 +73,30 @@ enum Commands {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Times the SCENES.md benchmark scenes through softgpu and Mesa llvmpipe, interleaved per scene.
+    Bench {
+        /// Write the results as a JSON array to FILE.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write each side's last timed frame as DIR/<ID>_softgpu.png and DIR/<ID>_llvmpipe.png.
+        #[arg(long)]
+        png: Option<PathBuf>,
+        /// SCENES.md ids, comma-separated (default: S0,S1,S1_2pass,S2a,S2b,S3,S4,S5).
+        #[arg(long)]
+        scenes: Option<String>,
+        /// Size as WxH (default: 1280x720, the bench scenes' size).
+        #[arg(long)]
+        size: Option<String>,
+        /// softgpu worker threads (default: one per core; llvmpipe keeps its default).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Timed frames per scene and side.
+        #[arg(long, default_value_t = 30)]
+        frames: u32,
+        /// Untimed warm-up frames per scene and side.
+        #[arg(long, default_value_t = 5)]
+        warmup: u32,
+    },
 }
 
 /// A user error, printed as `error: ...` with exit status 1.
@@ -132,6 +158,11 @@ fn run(cli: Cli) -> Result<(), UserError> {
             }
             println!("passes: {}", passes.join(", "));
             Ok(())
+        }
+        Commands::Bench { json, png, scenes, size, threads, frames, warmup } => {
+            let size = parse_size(size.as_deref())?;
+            let renderer = renderer(threads)?;
+            bench::bench(bench::BenchOptions { json, png, scenes, size, frames, warmup }, &renderer)
         }
         Commands::Stats { scene, json, size, threads } => {
             let scene = load_scene(&scene, parse_size(size.as_deref())?)?;
@@ -345,7 +376,7 @@ fn format_ms(ms: f64) -> String {
     format!("{ms:.2}")
 }
 
-fn pass_json(p: &PassStats) -> serde_json::Value {
+pub(crate) fn pass_json(p: &PassStats) -> serde_json::Value {
     serde_json::json!({
         "name": p.name,
         "primitives_submitted": p.primitives_submitted,
