@@ -74,6 +74,10 @@ enum Commands {
         threads: Option<usize>,
     },
     /// Times the SCENES.md benchmark scenes through softgpu and Mesa llvmpipe, interleaved per scene.
+    ///
+    /// Prints a table (median and minimum ms of each side, their ratio, images_match by SCENES.md's
+    /// rule). Without OSMesa (Debian: libosmesa6; or the library SOFTGPU_OSMESA names) softgpu is
+    /// still timed, the llvmpipe columns are empty (null in JSON) and the exit status is 0.
     Bench {
         /// Write the results as a JSON array to FILE.
         #[arg(long)]

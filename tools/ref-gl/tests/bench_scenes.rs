@@ -293,3 +293,24 @@ fn bench_s5_meets_the_8_of_255_rule_and_todays_2_of_255_figure() {
     // llvmpipe's defaults is asserted so that a change either way is seen.
     assert!(over2 <= S5_OVER_2, "bench-s5: {:.4} % of pixels differ by more than 2/255", over2 * 100.0);
 }
+
+#[test]
+fn bench_s0_is_the_clear_on_both_sides_and_time_bench_returns_its_last_frame() {
+    let (w, h) = (64, 36);
+    let built = softgpu_scene::builtin::builtin("bench-s0", Some((w, h))).expect("registered built-in");
+    let (target, stats) = built.render(&Renderer::new(1).expect("renderer")).expect("softgpu renders");
+    let softgpu = target.read_rgba8_top_down().expect("colour buffer");
+    assert_eq!(covered(&softgpu), 0, "softgpu: only the clear colour");
+    assert_eq!(stats.total().primitives_submitted, 0);
+    for scene in [BenchScene::S0, BenchScene::S5] {
+        let timing = ref_gl::with_reference(|gl| gl.time_bench(scene, w, h, 1, 3))
+            .expect("OSMesa opens")
+            .unwrap_or_else(|e| panic!("{scene:?} through Mesa: {e}"));
+        assert_eq!(timing.frame_ms.len(), 3);
+        assert!(timing.frame_ms.iter().all(|&t| t > 0.0 && t.is_finite()), "{:?}", timing.frame_ms);
+        let single = ref_gl::with_reference(|gl| gl.render_bench(scene, w, h)).expect("OSMesa opens").expect("renders");
+        assert_eq!(timing.last_frame, single, "{scene:?}: the last timed frame is the scene's frame");
+    }
+    let mesa = ref_gl::with_reference(|gl| gl.render_bench(BenchScene::S0, w, h)).expect("OSMesa opens").expect("S0");
+    assert_eq!(mesa.rgba, softgpu, "S0: the same clear on both sides");
+}
