@@ -90,7 +90,12 @@ pub(crate) fn bench(options: BenchOptions, renderer: &Renderer) -> Result<(), Us
     }
     let reference = ref_gl::with_reference(|gl| gl.renderer_string()).map_err(|e| e.to_string());
     match &reference {
-        Ok(name) => eprintln!("llvmpipe: {name}"),
+        Ok(name) => {
+            eprintln!("llvmpipe: {name}");
+            if let Ok(n) = std::env::var("LP_NUM_THREADS") {
+                eprintln!("note: LP_NUM_THREADS={n} is set; SCENES.md's figures leave it unset (a thread per core)");
+            }
+        }
         Err(e) => eprintln!(
             "warning: llvmpipe is missing ({e}); timing softgpu only, the llvmpipe columns are empty (null in JSON)"
         ),
