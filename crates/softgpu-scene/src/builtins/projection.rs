@@ -421,11 +421,43 @@ pub fn shade_first_scene(width: u32, height: u32, reference: bool) -> Option<Sce
     shade_first_scene_with(width, height, reference, &setup)
 }
 
-/// The shade-first scenes for a given setup (another texture size, tessellation target, ...).
-pub fn shade_first_scene_with(width: u32, height: u32, reference: bool, setup: &ShadeFirstSetup) -> Option<Scene> {
-    let name = if reference { "shade-first-reference" } else { "shade-first" };
-    let mut scene = empty_scene(name, width, height, [0.08, 0.1, 0.16, 1.0]);
-    let tessellation = setup.tessellation()?;
+/// One shade-first surface as a scene draws it: the texture-space pass and the warp, or the
+/// image-space reference.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadeFirstDraw<S> {
+    /// The surface.
+    pub surface: S,
+    /// The lighting (its `world_from_object` places the surface).
+    pub shading: SurfaceShading,
+    /// Eye from object space of the final view.
+    pub eye_from_object: Mat4,
+    /// Clip from eye space of the final view.
+    pub clip_from_eye: Mat4,
+    /// The shaded texture's size.
+    pub texture_size: (u32, u32),
+    /// Shade per pixel in image space instead (the reference).
+    pub reference: bool,
+    /// The final pass's state.
+    pub state: RenderState,
+}
+
+/// The steps of one shade-first draw.
+#[derive(Clone, Debug)]
+pub struct ShadeFirstSteps {
+    /// The offscreen pass shading the surface in its (u, v) domain (`None` for the reference); it
+    /// depends on nothing else drawn, so it may run anywhere before `draw`.
+    pub texture_pass: Option<Step>,
+    /// The warp (the shaded texture REPLACEd onto the surface) or the image-space shading.
+    pub draw: Step,
+}
+
+/// Adds `tessellation` (as a mesh), the shaded texture and the warp's program to `scene` and
+/// returns the steps that draw `draw` (`None` when the texture cannot be made).
+pub fn shade_first_steps<S: ParametricSurface + Copy + 'static>(
+    scene: &mut Scene,
+    tessellation: &Tessellation,
+    draw: &ShadeFirstDraw<S>,
+) -> Option<ShadeFirstSteps> {
     let mesh = push(
         &mut scene.meshes,
         Mesh {
@@ -435,24 +467,18 @@ pub fn shade_first_scene_with(width: u32, height: u32, reference: bool, setup: &
         },
     );
     let shade: Arc<dyn FragmentProgram + Send> =
-        Arc::new(ShadeProgram { surface: setup.torus, shading: setup.shading });
-    let eye_from_object = setup.camera.eye_from_world * setup.world_from_object;
-    if reference {
-        scene.steps.push(Step::Pass("shade in image space".to_string()));
+        Arc::new(ShadeProgram { surface: draw.surface, shading: draw.shading });
+    if draw.reference {
         let vertex: Arc<dyn VertexProgram + Send> =
-            Arc::new(SurfaceVertexProgram { eye_from_object, clip_from_eye: setup.camera.clip_from_eye });
-        scene.steps.push(Step::ProgramDraw {
-            mesh,
-            vertex: Shared::new(vertex),
-            fragment: Shared::new(shade),
-            state: opaque(),
-        });
-        return Some(scene);
+            Arc::new(SurfaceVertexProgram { eye_from_object: draw.eye_from_object, clip_from_eye: draw.clip_from_eye });
+        let draw =
+            Step::ProgramDraw { mesh, vertex: Shared::new(vertex), fragment: Shared::new(shade), state: draw.state };
+        return Some(ShadeFirstSteps { texture_pass: None, draw });
     }
-    let (tw, th) = setup.texture_size;
+    let (tw, th) = draw.texture_size;
     let shaded = push(&mut scene.textures, Texture::new(TextureTarget::D2, TextureFormat::Rgba8, tw, th, 1).ok()?);
     let uv_pass: Arc<dyn VertexProgram + Send> = Arc::new(UvDomainVertexProgram);
-    scene.steps.push(Step::Offscreen(OffscreenPass {
+    let texture_pass = Step::Offscreen(OffscreenPass {
         framebuffer: texture_space_framebuffer(tw, th),
         steps: vec![
             Step::Pass("shade in texture space".to_string()),
@@ -467,28 +493,49 @@ pub fn shade_first_scene_with(width: u32, height: u32, reference: bool, setup: &
         texture: shaded,
         face: 0,
         depth: false,
-    }));
-    scene.steps.push(Step::Pass("warp to image space".to_string()));
+    });
     let program = push(
         &mut scene.programs,
         FixedFunction {
-            eye_from_object,
-            clip_from_eye: setup.camera.clip_from_eye,
+            eye_from_object: draw.eye_from_object,
+            clip_from_eye: draw.clip_from_eye,
             texture_units: vec![TexCoordUnit::default()],
             ..Default::default()
         },
     );
     let unit = SceneTextureUnit {
         texture: shaded,
-        sampler: shaded_texture_sampler(setup.torus.periodic()),
+        sampler: shaded_texture_sampler(draw.surface.periodic()),
         env: TexEnv { mode: TexEnvMode::Replace, ..Default::default() },
         shader: TextureShader::Standard,
     };
-    scene.steps.push(Step::Draw {
+    let draw = Step::Draw {
         mesh,
         program,
-        state: opaque(),
+        state: draw.state,
         texturing: Some(SceneTexturing { units: vec![Some(unit)], ..Default::default() }),
-    });
+    };
+    Some(ShadeFirstSteps { texture_pass: Some(texture_pass), draw })
+}
+
+/// The shade-first scenes for a given setup (another texture size, tessellation target, ...).
+pub fn shade_first_scene_with(width: u32, height: u32, reference: bool, setup: &ShadeFirstSetup) -> Option<Scene> {
+    let name = if reference { "shade-first-reference" } else { "shade-first" };
+    let mut scene = empty_scene(name, width, height, [0.08, 0.1, 0.16, 1.0]);
+    let tessellation = setup.tessellation()?;
+    let draw = ShadeFirstDraw {
+        surface: setup.torus,
+        shading: setup.shading,
+        eye_from_object: setup.camera.eye_from_world * setup.world_from_object,
+        clip_from_eye: setup.camera.clip_from_eye,
+        texture_size: setup.texture_size,
+        reference,
+        state: opaque(),
+    };
+    let steps = shade_first_steps(&mut scene, &tessellation, &draw)?;
+    scene.steps.extend(steps.texture_pass);
+    let pass = if reference { "shade in image space" } else { "warp to image space" };
+    scene.steps.push(Step::Pass(pass.to_string()));
+    scene.steps.push(steps.draw);
     Some(scene)
 }
