@@ -432,6 +432,45 @@ fn rows() -> Vec<Row> {
             token("\"texture_shader\""),
             vec!["ball", "plane", "program"],
         ),
+        // Shade-first materials.
+        scene(
+            "shade_first on a sphere",
+            &format!(
+                "{BUMP_BASE}[materials.sf]\nshade_first = {{}}\n\n[[objects]]\nname = \"ball\"\nmesh.sphere = {{}}\nmaterial = \"sf\"\n"
+            ),
+            token("\"sf\"\n"),
+            vec!["ball", "'sf'", "torus", "sphere"],
+        ),
+        scene(
+            "shade_first texture_size 0",
+            &format!("{BUMP_BASE}[materials.sf]\nshade_first = {{ texture_size = [0, 256] }}\n"),
+            token("[0, 256]"),
+            vec!["'sf'", "texture_size", "0x256", "4096"],
+        ),
+        scene(
+            "shade_first texture_size above 4096",
+            &format!("{BUMP_BASE}[materials.sf]\nshade_first = {{ texture_size = [1024, 8192] }}\n"),
+            token("[1024, 8192]"),
+            vec!["texture_size", "1024x8192", "4096"],
+        ),
+        scene(
+            "shade_first max_edge_pixels nan",
+            &format!("{BUMP_BASE}[materials.sf]\nshade_first = {{ max_edge_pixels = nan }}\n"),
+            token("nan"),
+            vec!["max_edge_pixels", "NaN"],
+        ),
+        scene(
+            "shade_first max_edge_pixels 0",
+            &format!("{BUMP_BASE}[materials.sf]\nshade_first = {{ max_edge_pixels = 0.0 }}\n"),
+            token("0.0 }"),
+            vec!["max_edge_pixels", "got 0"],
+        ),
+        scene(
+            "shade_first lit by a directional light",
+            "[[lights]]\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\n\n[materials.sf]\nshade_first = {}\n",
+            token("[materials.sf]"),
+            vec!["'sf'", "first light", "point"],
+        ),
         // Command-line values.
         with_valid(Row {
             args: vec!["render", "{dir}/scene.toml", "--frames", "0", "-o", "{dir}/f_%04d.png"],

@@ -1,6 +1,7 @@
 //! The step-4 material techniques of scene files, measured through the file path: the bump
 //! material's three shading spaces agree, the normalization choice, Blinn–Phong per vertex against
-//! per fragment, the two forms of reflective bump mapping, and emboss against normal-index maps.
+//! per fragment, the two forms of reflective bump mapping, emboss against normal-index maps, and
+//! shade-first against its image-space reference.
 
 use std::path::PathBuf;
 
@@ -169,4 +170,79 @@ fn emboss_and_normal_index_shade_the_same_bricks() {
     // the normal-index path quantizes normals and clamps DOT3 (measured: mean 11.5 against 22.9
     // for flat shading). A reversed shift would light the far bevels: twice flat's error.
     assert!(e_mean < 0.6 * f_mean, "emboss {e_mean} against flat {f_mean}");
+}
+
+/// A shade-first torus lit by a point light; `extra` adds keys to its material.
+fn shade_first_scene(extra: &str) -> String {
+    format!(
+        "[camera]\nposition = [0.0, 1.1, 2.7]\ntarget = [0.0, -0.15, 0.0]\nfov_y = 52.0\n\n\
+         [[lights]]\ntype = \"point\"\nposition = [1.5, 3.0, 2.5]\n\n\
+         [materials.m]\nshade_first = {{ texture_size = [1024, 256], max_edge_pixels = 8.0{extra} }}\n\n\
+         [[objects]]\nname = \"ring\"\nmesh.torus = {{ major_radius = 1.0, minor_radius = 0.42 }}\n\
+         material = \"m\"\nrotate = [25.0, 17.0, 0.0]\n"
+    )
+}
+
+#[test]
+fn shade_first_material_matches_its_image_space_reference() {
+    let (w, h) = (320, 180);
+    let renderer = Renderer::new(2).unwrap();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/test.toml");
+    let build = |extra: &str| {
+        let document = SceneDocument::parse(&shade_first_scene(extra), &path).unwrap_or_else(|e| panic!("{e}"));
+        document.scene(Some((w, h)), 0).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let first = build("");
+    // The texture-space pass is an offscreen step into a 1024x256 texture; the reference has none.
+    let offscreen: Vec<_> = first
+        .steps
+        .iter()
+        .filter_map(|s| match s {
+            softgpu_scene::Step::Offscreen(p) => Some((p.framebuffer.width, p.framebuffer.height)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(offscreen, vec![(1024, 256)]);
+    let reference = build(", image_space = true");
+    assert!(!reference.steps.iter().any(|s| matches!(s, softgpu_scene::Step::Offscreen(_))));
+    for (name, a, b) in [
+        ("adaptive", first, reference),
+        ("uniform 2^8 x 2^7", build(", tessellation = \"uniform\", levels = [8, 7]"), {
+            build(", tessellation = \"uniform\", levels = [8, 7], image_space = true")
+        }),
+    ] {
+        let (ta, _) = a.render(&renderer).unwrap();
+        let (tb, _) = b.render(&renderer).unwrap();
+        let (ca, cb) = (ta.read_rgba8_top_down().unwrap(), tb.read_rgba8_top_down().unwrap());
+        let (da, db) = (ta.read_depth_raw_bottom_up().unwrap(), tb.read_depth_raw_bottom_up().unwrap());
+        let (mut covered, mut coverage_differs, mut sum, mut max) = (0usize, 0usize, [0u64; 3], [0u8; 3]);
+        for k in 0..(w * h) as usize {
+            let bottom_up = (h as usize - 1 - k / w as usize) * w as usize + k % w as usize;
+            let (ba, bb) = (da[bottom_up] == (1 << 24) - 1, db[bottom_up] == (1 << 24) - 1);
+            coverage_differs += usize::from(ba != bb);
+            if ba && bb {
+                continue;
+            }
+            covered += 1;
+            for c in 0..3 {
+                let d = ca[4 * k + c].abs_diff(cb[4 * k + c]);
+                sum[c] += d as u64;
+                max[c] = max[c].max(d);
+            }
+        }
+        let mean = sum.map(|s| s as f64 / covered.max(1) as f64);
+        println!(
+            "scene-file shade_first ({name}, 1024x256 texture) vs image_space = true over {covered} torus pixels: \
+             mean |diff| (R, G, B) = [{:.3}, {:.3}, {:.3}] /255, max = {max:?} /255, {coverage_differs} pixels \
+             covered by one only",
+            mean[0], mean[1], mean[2]
+        );
+        assert!(covered > 10_000, "{name}: {covered}");
+        assert_eq!(coverage_differs, 0, "{name}");
+        // The technique's own tolerance (softgpu-techniques tests/projection.rs).
+        for c in 0..3 {
+            assert!(mean[c] < 0.5, "{name}: channel {c}: mean {}", mean[c]);
+            assert!(max[c] <= 12, "{name}: channel {c}: max {}", max[c]);
+        }
+    }
 }

@@ -14,6 +14,7 @@ use softgpu::{
 use super::resources::{projector_of, ObjectResource, PartMaterial, Resources};
 use super::schema::*;
 use super::{SceneFileError, Source};
+use crate::builtins::projection::{shade_first_steps, ShadeFirstDraw};
 use crate::shadow_volume::{self, OpenEdges, StencilCounting, StencilSides, VolumeMethod, VolumeTest};
 use crate::SampledFragmentProgram;
 use crate::{Mesh, OffscreenPass, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
@@ -29,6 +30,7 @@ use softgpu_techniques::normalize::{Normalization, Normalizer};
 use softgpu_techniques::reflective_bump::{
     eye_vector_texgen, reflect_cube_shader, world_space_normal_map, ReflectiveBumpProgram, ReflectiveBumpVertexProgram,
 };
+use softgpu_techniques::shade_first::{tessellate_adaptive, tessellate_uniform, AdaptiveTarget, SurfaceShading, Torus};
 use softgpu_techniques::shading_frequency::{BlinnPhongFragment, BlinnPhongVertex, ShadingFrequency};
 use softgpu_techniques::shading_space::{NormalMapInput, ShadingSpace, ShadingSpacePrograms, SpaceLight};
 use softgpu_techniques::{emboss, normal_index};
@@ -42,6 +44,8 @@ mod shadow_map;
 struct View {
     eye_from_world: Mat4,
     clip_from_eye: Mat4,
+    /// The target's size in pixels (adaptive tessellation measures in it).
+    viewport: (u32, u32),
 }
 
 impl View {
@@ -127,6 +131,9 @@ struct Builder<'a> {
     mesh_cache: HashMap<(usize, usize, Vec<u32>), usize>,
     /// World-space lights: (homogeneous position, the GL light with world-space vectors).
     lights: Vec<(Vec4, Light)>,
+    /// Offscreen passes at the start of `scene.steps` that later steps' textures come from
+    /// (shade-first's texture-space shading), in the order they were made.
+    texture_passes: usize,
 }
 
 /// Builds frame `frame` of `file`.
@@ -170,6 +177,7 @@ pub(crate) fn build(
         },
         mesh_cache: HashMap::new(),
         lights: file.lights.iter().map(|l| world_light(l.get_ref())).collect(),
+        texture_passes: 0,
     };
     let volume_lights: Vec<usize> = file
         .lights
@@ -184,6 +192,7 @@ pub(crate) fn build(
     let view = View {
         eye_from_world: camera_view(camera, frame),
         clip_from_eye: perspective(*camera.fov_y.get_ref(), width as f32 / height as f32, *camera.near.get_ref(), far),
+        viewport: (width, height),
     };
     if let Some(env) = res.environment {
         if let Some(dynamic) = env.dynamic {
@@ -388,6 +397,7 @@ impl Builder<'_> {
             (Some(MaterialDef::DerivativeMap(d)), _) => lit_albedo(d.albedo, d.specular, *d.shininess.get_ref()),
             (Some(MaterialDef::Emboss(e)), _) => lit_albedo(e.color, [0.0; 3], 0.0),
             (Some(MaterialDef::NormalIndex(n)), _) => lit_albedo(n.color, [0.0; 3], 0.0),
+            (Some(MaterialDef::ShadeFirst(f)), _) => lit_albedo(f.albedo[0], [f.specular; 3], *f.shininess.get_ref()),
             (Some(MaterialDef::ReflectiveBump(_)), _) => Shading {
                 material: Material {
                     ambient: [0.0, 0.0, 0.0, 1.0],
@@ -851,6 +861,60 @@ impl Builder<'_> {
                 });
                 Some(steps)
             }
+            MaterialDef::ShadeFirst(f) => {
+                let Some((position, gl_light)) = light.filter(|_| ambient) else { return Some(Vec::new()) };
+                let MeshDef::Torus(t) = &file.objects[object].get_ref().mesh else {
+                    return None; // checked: shade_first objects are tori
+                };
+                let torus = Torus { major: t.major_radius, minor: t.minor_radius };
+                let eye_from_object = view.eye_from_world * world;
+                let [lu, lv] = *f.levels.get_ref();
+                let tessellation = match f.tessellation.get_ref() {
+                    TessellationDef::Uniform => tessellate_uniform(&torus, [lu, lv]),
+                    TessellationDef::Adaptive => tessellate_adaptive(
+                        &torus,
+                        &AdaptiveTarget {
+                            clip_from_object: view.clip_from_eye * eye_from_object,
+                            viewport: view.viewport,
+                            max_edge_pixels: *f.max_edge_pixels.get_ref(),
+                            min_levels: *f.min_levels.get_ref(),
+                            max_levels: [lu, lv],
+                        },
+                    )
+                    .ok()?, // checked: a positive edge bound and a non-empty target
+                };
+                let shading = SurfaceShading {
+                    world_from_object: world,
+                    light_position: position.truncate() / position.w,
+                    light_color: Vec3::new(gl_light.diffuse[0], gl_light.diffuse[1], gl_light.diffuse[2]),
+                    eye: view.eye_position(),
+                    ambient: f.ambient,
+                    albedo: f.albedo.map(Vec3::from),
+                    pattern: f.pattern,
+                    specular: f.specular,
+                    shininess: *f.shininess.get_ref(),
+                };
+                let [tw, th] = *f.texture_size.get_ref();
+                let draw = ShadeFirstDraw {
+                    surface: torus,
+                    shading,
+                    eye_from_object,
+                    clip_from_eye: view.clip_from_eye,
+                    texture_size: (tw, th),
+                    reference: f.image_space,
+                    state: opaque,
+                };
+                let steps = shade_first_steps(&mut self.scene, &tessellation, &draw)?;
+                if let Some(mut pass) = steps.texture_pass {
+                    if let Step::Offscreen(offscreen) = &mut pass {
+                        let object_name = &self.res.objects[object].name;
+                        offscreen.steps[0] = Step::Pass(format!("shade-first texture: {object_name}"));
+                    }
+                    self.scene.steps.insert(self.texture_passes, pass);
+                    self.texture_passes += 1;
+                }
+                Some(vec![steps.draw])
+            }
             MaterialDef::NormalIndex(n) => {
                 let Some((position, gl_light)) = light.filter(|_| ambient) else { return Some(Vec::new()) };
                 let heights = &self.scene.textures[self.res.texture_index[n.height.name.get_ref()]];
@@ -1001,6 +1065,7 @@ impl Builder<'_> {
                     *self.file.camera.near.get_ref(),
                     *self.file.camera.far.get_ref(),
                 ),
+                viewport: (dynamic.size, dynamic.size),
             };
             let mut steps = vec![
                 Step::Pass(format!("environment face {face}")),

@@ -730,6 +730,7 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
                     ));
                 }
             }
+            MaterialDef::ShadeFirst(f) => check_shade_first(source, file, name, def.span(), f)?,
             MaterialDef::Reflect(r) => {
                 if file.environment.is_none() {
                     return Err(source.error(
@@ -747,6 +748,86 @@ fn check_materials(source: &Source, file: &SceneFile, resources: &Resources) -> 
         }
     }
     Ok(())
+}
+
+/// The shaded texture's largest side.
+const MAX_SHADE_FIRST_TEXTURE: u32 = 4096;
+
+/// The most cells (2^levels[0] · 2^levels[1]) a shade-first tessellation may reach.
+const MAX_SHADE_FIRST_LEVELS: u32 = 20;
+
+fn check_shade_first(
+    source: &Source,
+    file: &SceneFile,
+    name: &str,
+    span: Range<usize>,
+    f: &ShadeFirstDef,
+) -> Result<(), SceneFileError> {
+    let [tw, th] = *f.texture_size.get_ref();
+    if !(1..=MAX_SHADE_FIRST_TEXTURE).contains(&tw) || !(1..=MAX_SHADE_FIRST_TEXTURE).contains(&th) {
+        return Err(source.error(
+            f.texture_size.span(),
+            format!(
+                "material '{name}': shade_first texture_size {tw}x{th} is out of range: each side must be \
+                 1..={MAX_SHADE_FIRST_TEXTURE}"
+            ),
+        ));
+    }
+    let edge = *f.max_edge_pixels.get_ref();
+    if !(edge > 0.0 && edge.is_finite()) {
+        return Err(source.error(
+            f.max_edge_pixels.span(),
+            format!("material '{name}': max_edge_pixels must be a positive, finite number of pixels, got {edge}"),
+        ));
+    }
+    let max = softgpu_techniques::shade_first::MAX_LEVEL;
+    for (levels, key) in [(&f.levels, "levels"), (&f.min_levels, "min_levels")] {
+        let [lu, lv] = *levels.get_ref();
+        if lu > max || lv > max || lu + lv > MAX_SHADE_FIRST_LEVELS {
+            return Err(source.error(
+                levels.span(),
+                format!(
+                    "material '{name}': {key} [{lu}, {lv}] is out of range: each 0..={max}, together at most \
+                     {MAX_SHADE_FIRST_LEVELS} (2^{MAX_SHADE_FIRST_LEVELS} cells)"
+                ),
+            ));
+        }
+    }
+    let s = *f.shininess.get_ref();
+    if !(0.0..=128.0).contains(&s) {
+        return Err(source.error(f.shininess.span(), format!("shininess must be 0..=128, got {s}")));
+    }
+    let values = f.albedo.iter().flatten().chain(&f.pattern).chain([&f.ambient, &f.specular]);
+    if !values.into_iter().all(|v| v.is_finite()) {
+        return Err(source.error(span, format!("material '{name}': colours and pattern must be finite")));
+    }
+    match file.lights.first().map(|l| l.get_ref()) {
+        Some(l)
+            if l.kind == LightKind::Point
+                && l.shadow.as_ref().map_or(ShadowDef::None, |s| *s.get_ref()) == ShadowDef::None =>
+        {
+            Ok(())
+        }
+        _ => Err(source.error(
+            span,
+            format!(
+                "material '{name}' (shade_first) is lit by the scene's first light, which must be a point light \
+                 without shadows"
+            ),
+        )),
+    }
+}
+
+fn mesh_kind(mesh: &MeshDef) -> &'static str {
+    match mesh {
+        MeshDef::Plane(_) => "plane",
+        MeshDef::Cube(_) => "cube",
+        MeshDef::Sphere(_) => "sphere",
+        MeshDef::Torus(_) => "torus",
+        MeshDef::Cylinder(_) => "cylinder",
+        MeshDef::Teapot(_) => "teapot",
+        MeshDef::File(_) => "model file",
+    }
 }
 
 fn names<'a>(it: impl Iterator<Item = &'a String>) -> String {
@@ -884,6 +965,19 @@ fn load_object(
                 span.clone(),
                 format!("object '{name}' has a bump material but its mesh has no texture coordinates"),
             ));
+        }
+        if let (Some(MaterialDef::ShadeFirst(_)), Some(m)) = (material, &o.material) {
+            if !matches!(o.mesh, MeshDef::Torus(_)) {
+                return Err(source.error(
+                    m.span(),
+                    format!(
+                        "object '{name}': material '{}' is shade_first, which shades a parametric surface in its \
+                         (u, v) domain: only mesh.torus objects can use it, not a {}",
+                        m.get_ref(),
+                        mesh_kind(&o.mesh)
+                    ),
+                ));
+            }
         }
         if let Some(MaterialDef::ReflectiveBump(r)) = material {
             if *r.form.get_ref() == ReflectiveBumpForm::TextureShader && !matches!(o.mesh, MeshDef::Plane(_)) {

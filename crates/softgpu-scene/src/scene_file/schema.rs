@@ -580,6 +580,87 @@ pub enum MaterialDef {
     /// Reflective bump mapping: the normal map's normal in world space, R = 2N(N·E) − E, the
     /// environment cube at R.
     ReflectiveBump(ReflectiveBump),
+    /// Shade-first (Catmull): a torus tessellated uniformly or adaptively, shaded in its (u, v)
+    /// domain into a texture by an offscreen pass, then that texture warped onto it.
+    ShadeFirst(ShadeFirstDef),
+}
+
+/// How `shade_first` tessellates the surface.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TessellationDef {
+    /// A 2^levels[0] × 2^levels[1] grid.
+    Uniform,
+    /// Cells split until their lines are at most `max_edge_pixels` on screen.
+    #[default]
+    Adaptive,
+}
+
+/// `shade_first = { ... }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadeFirstDef {
+    /// The shaded texture's width and height in texels (1..=4096 each).
+    #[serde(default = "shade_first_texture_size")]
+    pub texture_size: Spanned<[u32; 2]>,
+    /// Uniform or adaptive.
+    #[serde(default = "default_spanned")]
+    pub tessellation: Spanned<TessellationDef>,
+    /// Adaptive: a cell line longer than this on screen splits the cell (pixels, > 0).
+    #[serde(default = "shade_first_edge")]
+    pub max_edge_pixels: Spanned<f32>,
+    /// Uniform: the grid's levels in u and v; adaptive: the finest levels.
+    #[serde(default = "shade_first_levels")]
+    pub levels: Spanned<[u32; 2]>,
+    /// Adaptive: the levels every cell reaches before measuring.
+    #[serde(default = "shade_first_min_levels")]
+    pub min_levels: Spanned<[u32; 2]>,
+    /// Shade per pixel in image space instead (the reference shade-first is compared with).
+    #[serde(default)]
+    pub image_space: bool,
+    /// The two albedos of the smooth (u, v) pattern.
+    #[serde(default = "shade_first_albedo")]
+    pub albedo: [[f32; 3]; 2],
+    /// Cycles of the pattern over u and v.
+    #[serde(default = "shade_first_pattern")]
+    pub pattern: [f32; 2],
+    /// Ambient light as a fraction of the albedo.
+    #[serde(default = "shade_first_ambient")]
+    pub ambient: f32,
+    /// Specular reflectance.
+    #[serde(default = "shade_first_specular")]
+    pub specular: f32,
+    /// Blinn–Phong exponent.
+    #[serde(default = "shade_first_shininess")]
+    pub shininess: Spanned<f32>,
+}
+
+fn shade_first_texture_size() -> Spanned<[u32; 2]> {
+    Spanned::new(0..0, [1024, 256])
+}
+fn shade_first_edge() -> Spanned<f32> {
+    Spanned::new(0..0, 8.0)
+}
+fn shade_first_levels() -> Spanned<[u32; 2]> {
+    Spanned::new(0..0, [10, 9])
+}
+fn shade_first_min_levels() -> Spanned<[u32; 2]> {
+    Spanned::new(0..0, [3, 2])
+}
+fn shade_first_albedo() -> [[f32; 3]; 2] {
+    [[0.85, 0.3, 0.12], [0.15, 0.45, 0.55]]
+}
+fn shade_first_pattern() -> [f32; 2] {
+    [12.0, 4.0]
+}
+fn shade_first_ambient() -> f32 {
+    0.12
+}
+fn shade_first_specular() -> f32 {
+    0.6
+}
+fn shade_first_shininess() -> Spanned<f32> {
+    Spanned::new(0..0, 40.0)
 }
 
 /// The space a bump material lights in (the "Shading space" slide).
