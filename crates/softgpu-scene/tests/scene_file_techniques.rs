@@ -246,3 +246,62 @@ fn shade_first_material_matches_its_image_space_reference() {
         }
     }
 }
+
+/// The scene file draws the built-in's technique: set up as `shade_first_scene` is (same torus,
+/// world matrix, camera, light and adaptive target), the built-in gives the same image.
+#[test]
+fn shade_first_material_draws_what_the_builtin_draws() {
+    use glam::{Mat4, Vec3};
+    use softgpu_scene::builtins::projection::{shade_first_scene_with, shade_first_setup, Camera, ShadeFirstSetup};
+    let (w, h) = (320u32, 180u32);
+    let renderer = Renderer::new(2).unwrap();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/test.toml");
+    let document = SceneDocument::parse(&shade_first_scene(""), &path).unwrap_or_else(|e| panic!("{e}"));
+    let file = document.scene(Some((w, h)), 0).unwrap();
+    // The file's transform (rotate = [25, 17, 0]: about x, then y) and camera.
+    let world = Mat4::from_rotation_z(0.0)
+        * Mat4::from_rotation_y(17f32.to_radians())
+        * Mat4::from_rotation_x(25f32.to_radians());
+    let (eye, target) = (Vec3::new(0.0, 1.1, 2.7), Vec3::new(0.0, -0.15, 0.0));
+    let camera = Camera {
+        eye,
+        eye_from_world: Mat4::look_at_rh(eye, target, Vec3::Y),
+        clip_from_eye: Mat4::perspective_rh_gl(52f32.to_radians(), w as f32 / h as f32, 0.1, 100.0),
+    };
+    let base = shade_first_setup(w, h);
+    let setup = ShadeFirstSetup {
+        world_from_object: world,
+        camera,
+        shading: softgpu_techniques::shade_first::SurfaceShading {
+            world_from_object: world,
+            light_position: Vec3::new(1.5, 3.0, 2.5),
+            eye,
+            ..base.shading
+        },
+        adaptive: softgpu_techniques::shade_first::AdaptiveTarget {
+            clip_from_object: camera.clip_from_eye * camera.eye_from_world * world,
+            max_levels: [10, 9],
+            ..base.adaptive
+        },
+        ..base
+    };
+    let builtin = shade_first_scene_with(w, h, false, &setup).unwrap();
+    let (a, _) = file.render(&renderer).unwrap();
+    let (b, _) = builtin.render(&renderer).unwrap();
+    let (ca, cb) = (a.read_rgba8_top_down().unwrap(), b.read_rgba8_top_down().unwrap());
+    let (da, db) = (a.read_depth_raw_bottom_up().unwrap(), b.read_depth_raw_bottom_up().unwrap());
+    let coverage_differs = da.iter().zip(&db).filter(|(x, y)| (**x == (1 << 24) - 1) != (**y == (1 << 24) - 1)).count();
+    let covered = da.iter().filter(|&&d| d != (1 << 24) - 1).count();
+    // Over the torus (depth rows are bottom-up, colour rows top-down; the backgrounds differ).
+    let max = (0..(w * h) as usize)
+        .filter(|k| da[(h as usize - 1 - k / w as usize) * w as usize + k % w as usize] != (1 << 24) - 1)
+        .flat_map(|k| (0..3).map(move |c| (k, c)))
+        .map(|(k, c)| ca[4 * k + c].abs_diff(cb[4 * k + c]))
+        .max()
+        .unwrap();
+    println!("scene-file shade_first vs the built-in set up alike: {covered} torus pixels, max |diff| {max}/255, {coverage_differs} pixels covered by one only");
+    assert!(covered > 10_000);
+    assert_eq!(coverage_differs, 0);
+    // The file recovers the eye from the inverted view matrix: allow one 8-bit step.
+    assert!(max <= 1, "max {max}");
+}
