@@ -1,6 +1,7 @@
 //! The step-4 material techniques of scene files, measured through the file path: the bump
 //! material's three shading spaces agree, the normalization choice, Blinn–Phong per vertex against
-//! per fragment, the two forms of reflective bump mapping, and emboss against normal-index maps.
+//! per fragment, the two forms of reflective bump mapping, emboss against normal-index maps, and
+//! shade-first against its image-space reference.
 
 use std::path::PathBuf;
 
@@ -169,4 +170,138 @@ fn emboss_and_normal_index_shade_the_same_bricks() {
     // the normal-index path quantizes normals and clamps DOT3 (measured: mean 11.5 against 22.9
     // for flat shading). A reversed shift would light the far bevels: twice flat's error.
     assert!(e_mean < 0.6 * f_mean, "emboss {e_mean} against flat {f_mean}");
+}
+
+/// A shade-first torus lit by a point light; `extra` adds keys to its material.
+fn shade_first_scene(extra: &str) -> String {
+    format!(
+        "[camera]\nposition = [0.0, 1.1, 2.7]\ntarget = [0.0, -0.15, 0.0]\nfov_y = 52.0\n\n\
+         [[lights]]\ntype = \"point\"\nposition = [1.5, 3.0, 2.5]\n\n\
+         [materials.m]\nshade_first = {{ texture_size = [1024, 256], max_edge_pixels = 8.0{extra} }}\n\n\
+         [[objects]]\nname = \"ring\"\nmesh.torus = {{ major_radius = 1.0, minor_radius = 0.42 }}\n\
+         material = \"m\"\nrotate = [25.0, 17.0, 0.0]\n"
+    )
+}
+
+#[test]
+fn shade_first_material_matches_its_image_space_reference() {
+    let (w, h) = (320, 180);
+    let renderer = Renderer::new(2).unwrap();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/test.toml");
+    let build = |extra: &str| {
+        let document = SceneDocument::parse(&shade_first_scene(extra), &path).unwrap_or_else(|e| panic!("{e}"));
+        document.scene(Some((w, h)), 0).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let first = build("");
+    // The texture-space pass is an offscreen step into a 1024x256 texture; the reference has none.
+    let offscreen: Vec<_> = first
+        .steps
+        .iter()
+        .filter_map(|s| match s {
+            softgpu_scene::Step::Offscreen(p) => Some((p.framebuffer.width, p.framebuffer.height)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(offscreen, vec![(1024, 256)]);
+    let reference = build(", image_space = true");
+    assert!(!reference.steps.iter().any(|s| matches!(s, softgpu_scene::Step::Offscreen(_))));
+    for (name, a, b) in [
+        ("adaptive", first, reference),
+        ("uniform 2^8 x 2^7", build(", tessellation = \"uniform\", levels = [8, 7]"), {
+            build(", tessellation = \"uniform\", levels = [8, 7], image_space = true")
+        }),
+    ] {
+        let (ta, _) = a.render(&renderer).unwrap();
+        let (tb, _) = b.render(&renderer).unwrap();
+        let (ca, cb) = (ta.read_rgba8_top_down().unwrap(), tb.read_rgba8_top_down().unwrap());
+        let (da, db) = (ta.read_depth_raw_bottom_up().unwrap(), tb.read_depth_raw_bottom_up().unwrap());
+        let (mut covered, mut coverage_differs, mut sum, mut max) = (0usize, 0usize, [0u64; 3], [0u8; 3]);
+        for k in 0..(w * h) as usize {
+            let bottom_up = (h as usize - 1 - k / w as usize) * w as usize + k % w as usize;
+            let (ba, bb) = (da[bottom_up] == (1 << 24) - 1, db[bottom_up] == (1 << 24) - 1);
+            coverage_differs += usize::from(ba != bb);
+            if ba && bb {
+                continue;
+            }
+            covered += 1;
+            for c in 0..3 {
+                let d = ca[4 * k + c].abs_diff(cb[4 * k + c]);
+                sum[c] += d as u64;
+                max[c] = max[c].max(d);
+            }
+        }
+        let mean = sum.map(|s| s as f64 / covered.max(1) as f64);
+        println!(
+            "scene-file shade_first ({name}, 1024x256 texture) vs image_space = true over {covered} torus pixels: \
+             mean |diff| (R, G, B) = [{:.3}, {:.3}, {:.3}] /255, max = {max:?} /255, {coverage_differs} pixels \
+             covered by one only",
+            mean[0], mean[1], mean[2]
+        );
+        assert!(covered > 10_000, "{name}: {covered}");
+        assert_eq!(coverage_differs, 0, "{name}");
+        // The technique's own tolerance (softgpu-techniques tests/projection.rs).
+        for c in 0..3 {
+            assert!(mean[c] < 0.5, "{name}: channel {c}: mean {}", mean[c]);
+            assert!(max[c] <= 12, "{name}: channel {c}: max {}", max[c]);
+        }
+    }
+}
+
+/// The scene file draws the built-in's technique: set up as `shade_first_scene` is (same torus,
+/// world matrix, camera, light and adaptive target), the built-in gives the same image.
+#[test]
+fn shade_first_material_draws_what_the_builtin_draws() {
+    use glam::{Mat4, Vec3};
+    use softgpu_scene::builtins::projection::{shade_first_scene_with, shade_first_setup, Camera, ShadeFirstSetup};
+    let (w, h) = (320u32, 180u32);
+    let renderer = Renderer::new(2).unwrap();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/test.toml");
+    let document = SceneDocument::parse(&shade_first_scene(""), &path).unwrap_or_else(|e| panic!("{e}"));
+    let file = document.scene(Some((w, h)), 0).unwrap();
+    // The file's transform (rotate = [25, 17, 0]: about x, then y) and camera.
+    let world = Mat4::from_rotation_z(0.0)
+        * Mat4::from_rotation_y(17f32.to_radians())
+        * Mat4::from_rotation_x(25f32.to_radians());
+    let (eye, target) = (Vec3::new(0.0, 1.1, 2.7), Vec3::new(0.0, -0.15, 0.0));
+    let camera = Camera {
+        eye,
+        eye_from_world: Mat4::look_at_rh(eye, target, Vec3::Y),
+        clip_from_eye: Mat4::perspective_rh_gl(52f32.to_radians(), w as f32 / h as f32, 0.1, 100.0),
+    };
+    let base = shade_first_setup(w, h);
+    let setup = ShadeFirstSetup {
+        world_from_object: world,
+        camera,
+        shading: softgpu_techniques::shade_first::SurfaceShading {
+            world_from_object: world,
+            light_position: Vec3::new(1.5, 3.0, 2.5),
+            eye,
+            ..base.shading
+        },
+        adaptive: softgpu_techniques::shade_first::AdaptiveTarget {
+            clip_from_object: camera.clip_from_eye * camera.eye_from_world * world,
+            max_levels: [10, 9],
+            ..base.adaptive
+        },
+        ..base
+    };
+    let builtin = shade_first_scene_with(w, h, false, &setup).unwrap();
+    let (a, _) = file.render(&renderer).unwrap();
+    let (b, _) = builtin.render(&renderer).unwrap();
+    let (ca, cb) = (a.read_rgba8_top_down().unwrap(), b.read_rgba8_top_down().unwrap());
+    let (da, db) = (a.read_depth_raw_bottom_up().unwrap(), b.read_depth_raw_bottom_up().unwrap());
+    let coverage_differs = da.iter().zip(&db).filter(|(x, y)| (**x == (1 << 24) - 1) != (**y == (1 << 24) - 1)).count();
+    let covered = da.iter().filter(|&&d| d != (1 << 24) - 1).count();
+    // Over the torus (depth rows are bottom-up, colour rows top-down; the backgrounds differ).
+    let max = (0..(w * h) as usize)
+        .filter(|k| da[(h as usize - 1 - k / w as usize) * w as usize + k % w as usize] != (1 << 24) - 1)
+        .flat_map(|k| (0..3).map(move |c| (k, c)))
+        .map(|(k, c)| ca[4 * k + c].abs_diff(cb[4 * k + c]))
+        .max()
+        .unwrap();
+    println!("scene-file shade_first vs the built-in set up alike: {covered} torus pixels, max |diff| {max}/255, {coverage_differs} pixels covered by one only");
+    assert!(covered > 10_000);
+    assert_eq!(coverage_differs, 0);
+    // The file recovers the eye from the inverted view matrix: allow one 8-bit step.
+    assert!(max <= 1, "max {max}");
 }
