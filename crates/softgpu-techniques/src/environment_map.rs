@@ -17,6 +17,17 @@ use softgpu::{
     WrapMode, STAMP_LANES,
 };
 
+/// The (forward, up) of GL's cube faces +X, −X, +Y, −Y, +Z, −Z as seen from the centre: a 90°
+/// view along `forward` with `up` renders the face in its texture orientation.
+pub const CUBE_FACE_VIEWS: [(Vec3, Vec3); 6] = [
+    (Vec3::X, Vec3::NEG_Y),
+    (Vec3::NEG_X, Vec3::NEG_Y),
+    (Vec3::Y, Vec3::Z),
+    (Vec3::NEG_Y, Vec3::NEG_Z),
+    (Vec3::Z, Vec3::NEG_Y),
+    (Vec3::NEG_Z, Vec3::NEG_Y),
+];
+
 /// Clamp-to-edge, seamless, linear (trilinear with `mipmaps`) sampling of an environment cube.
 pub fn cube_sampler(mipmaps: bool) -> SamplerState {
     SamplerState {

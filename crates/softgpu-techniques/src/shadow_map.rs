@@ -56,16 +56,7 @@ pub const TEXTURE_FROM_CLIP: Mat4 = Mat4::from_cols_array(&[
     0.5, 0.5, 0.5, 1.0,
 ]);
 
-/// The (forward, up) of GL's cube faces +X, −X, +Y, −Y, +Z, −Z as seen from the centre: a 90°
-/// view along `forward` with `up` renders the face in its texture orientation.
-pub const CUBE_FACE_VIEWS: [(Vec3, Vec3); 6] = [
-    (Vec3::X, Vec3::NEG_Y),
-    (Vec3::NEG_X, Vec3::NEG_Y),
-    (Vec3::Y, Vec3::Z),
-    (Vec3::NEG_Y, Vec3::NEG_Z),
-    (Vec3::Z, Vec3::NEG_Y),
-    (Vec3::NEG_Z, Vec3::NEG_Y),
-];
+pub use crate::environment_map::CUBE_FACE_VIEWS;
 
 /// Errors making a shadow map.
 #[derive(Debug, Error)]

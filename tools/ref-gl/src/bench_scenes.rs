@@ -826,15 +826,9 @@ impl<'a> BenchRun<'a> {
             let mut ok = 0;
             gl.get_programiv(program, gl::LINK_STATUS, &mut ok);
             if ok == 0 {
-                let mut log = vec![0u8; 4096];
-                let mut len = 0;
-                gl.get_program_info_log(program, log.len() as GLsizei, &mut len, log.as_mut_ptr().cast());
+                let log = info_log(|size, len, buf| gl.get_program_info_log(program, size, len, buf));
                 gl.delete_program(program);
-                log.truncate(len.max(0) as usize);
-                return Err(RefGlError::Unsupported(format!(
-                    "benchmark program does not link: {}",
-                    String::from_utf8_lossy(&log)
-                )));
+                return Err(RefGlError::Unsupported(format!("benchmark program does not link: {log}")));
             }
             Ok(program)
         }
@@ -980,6 +974,19 @@ fn uniform_location(gl: &Gl, program: GLuint, name: &str) -> GLint {
     unsafe { gl.get_uniform_location(program, name.as_ptr()) }
 }
 
+/// A shader's or program's info log, read through `get` (glGetShaderInfoLog or
+/// glGetProgramInfoLog with the object bound in).
+///
+/// # Safety
+/// The context is current and `get` names a live object.
+unsafe fn info_log(get: impl FnOnce(GLsizei, &mut GLsizei, *mut std::ffi::c_char)) -> String {
+    let mut log = vec![0u8; 4096];
+    let mut len = 0;
+    get(log.len() as GLsizei, &mut len, log.as_mut_ptr().cast());
+    log.truncate(len.max(0) as usize);
+    String::from_utf8_lossy(&log).into_owned()
+}
+
 fn compile(gl: &Gl, ty: GLenum, source: &str) -> Result<GLuint, RefGlError> {
     let source = CString::new(source).map_err(|_| RefGlError::InvalidCase("shader source holds NUL".into()))?;
     // SAFETY: the context is current; the source is NUL-terminated (length pointer null).
@@ -991,15 +998,9 @@ fn compile(gl: &Gl, ty: GLenum, source: &str) -> Result<GLuint, RefGlError> {
         let mut ok = 0;
         gl.get_shaderiv(shader, gl::COMPILE_STATUS, &mut ok);
         if ok == 0 {
-            let mut log = vec![0u8; 4096];
-            let mut len = 0;
-            gl.get_shader_info_log(shader, log.len() as GLsizei, &mut len, log.as_mut_ptr().cast());
+            let log = info_log(|size, len, buf| gl.get_shader_info_log(shader, size, len, buf));
             gl.delete_shader(shader);
-            log.truncate(len.max(0) as usize);
-            return Err(RefGlError::Unsupported(format!(
-                "benchmark shader does not compile: {}",
-                String::from_utf8_lossy(&log)
-            )));
+            return Err(RefGlError::Unsupported(format!("benchmark shader does not compile: {log}")));
         }
         Ok(shader)
     }

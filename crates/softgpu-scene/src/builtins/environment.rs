@@ -4,19 +4,19 @@
 //! nothing outside the repository; they are decoded from memory and go through the same cube
 //! builders as files ([`crate::environment`]'s `*_image` functions).
 
+use super::opaque;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use softgpu::{
-    Attribute, ClearCommand, ColorFormat, CompareFunction, CullMode, DepthFormat, DepthState, FixedFunction,
-    FragmentProgram, FramebufferDescriptor, Light, LightingState, MagFilter, Material, MinFilter, RenderState,
-    SamplerState, TexCoordUnit, TexEnv, TexEnvMode, Texture, TextureFormat, TextureShader, TextureTarget, Topology,
-    VertexAttributes, VertexProgram, WrapMode,
+    Attribute, ClearCommand, ColorFormat, DepthFormat, FixedFunction, FragmentProgram, FramebufferDescriptor, Light,
+    LightingState, MagFilter, Material, MinFilter, RenderState, SamplerState, TexCoordUnit, TexEnv, TexEnvMode,
+    Texture, TextureFormat, TextureShader, TextureTarget, Topology, VertexAttributes, VertexProgram, WrapMode,
 };
 use softgpu_techniques::environment_map::{
     cube_sampler, reflection_map_texgen, sphere_map_from_cube, sphere_map_sampler, sphere_map_texgen,
-    world_from_eye_rotation, ReflectFragmentProgram, ReflectVertexProgram,
+    world_from_eye_rotation, ReflectFragmentProgram, ReflectVertexProgram, CUBE_FACE_VIEWS,
 };
 use softgpu_techniques::reflective_bump::{
     eye_vector_texgen, reflect_cube_shader, world_space_normal_map, ReflectiveBumpProgram, ReflectiveBumpVertexProgram,
@@ -244,14 +244,6 @@ impl View {
 
 struct Builder {
     scene: Scene,
-}
-
-fn opaque() -> RenderState {
-    RenderState {
-        depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
-        cull: CullMode::Back,
-        ..Default::default()
-    }
 }
 
 fn replace() -> TexEnv {
@@ -542,15 +534,7 @@ pub fn dynamic_scene(width: u32, height: u32, frame: u32) -> Option<Scene> {
         (&cylinder, orbit(1.2, 1.7, 0.6), [0.1, 0.8, 0.2, 1.0]),
         (&small_ball, orbit(2.4, 1.9, 0.9), [0.95, 0.8, 0.1, 1.0]),
     ];
-    let faces = [
-        (Vec3::X, Vec3::NEG_Y),
-        (Vec3::NEG_X, Vec3::NEG_Y),
-        (Vec3::Y, Vec3::Z),
-        (Vec3::NEG_Y, Vec3::NEG_Z),
-        (Vec3::Z, Vec3::NEG_Y),
-        (Vec3::NEG_Z, Vec3::NEG_Y),
-    ];
-    for (face, (forward, up)) in faces.into_iter().enumerate() {
+    for (face, &(forward, up)) in CUBE_FACE_VIEWS.iter().enumerate() {
         let view = View::new(centre, centre + forward, up, 90.0, 1.0);
         let mut steps = vec![
             Step::Pass(format!("environment face {face}")),

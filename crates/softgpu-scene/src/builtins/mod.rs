@@ -13,6 +13,8 @@ pub mod shading_space;
 pub mod shadow_maps;
 pub mod shadow_volumes;
 
+use softgpu::{CompareFunction, CullMode, DepthState, RenderState};
+
 use crate::builtin::BuiltinInfo;
 use crate::Scene;
 
@@ -31,6 +33,15 @@ pub(crate) const FAMILIES: &[Family] = &[
     (bench::INFOS, bench::scene),
     (bench_shadows::INFOS, bench_shadows::scene),
 ];
+
+/// Opaque surfaces: depth test LESS with writes, back faces culled.
+pub(crate) fn opaque() -> RenderState {
+    RenderState {
+        depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
+        cull: CullMode::Back,
+        ..Default::default()
+    }
+}
 
 /// Appends `item` to `list` and returns its index (scenes refer to their meshes, programs and
 /// textures by index).

@@ -5,13 +5,14 @@
 //! so the right wall and the ceiling lie behind it, where an ungated point lamp would throw the
 //! mirrored slide ([`overview_camera`] sees them).
 
+use super::opaque;
 use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use softgpu::{
-    ClearCommand, ColorFormat, CompareFunction, CullMode, DepthFormat, DepthState, FixedFunction, FragmentProgram,
-    FramebufferDescriptor, Light, LightingState, MagFilter, Material, MinFilter, RenderState, SamplerState,
-    TexCoordUnit, TexEnv, TexEnvMode, Texture, TextureFormat, TextureShader, TextureTarget, Topology, VertexProgram,
+    ClearCommand, ColorFormat, DepthFormat, FixedFunction, FragmentProgram, FramebufferDescriptor, Light,
+    LightingState, MagFilter, Material, MinFilter, RenderState, SamplerState, TexCoordUnit, TexEnv, TexEnvMode,
+    Texture, TextureFormat, TextureShader, TextureTarget, Topology, VertexProgram,
 };
 use softgpu_techniques::projector::{
     depth_pass_state, gate_sampler, gate_texture, pass_state, shadow_map_texture, shadow_sampler, slide_sampler,
@@ -199,14 +200,6 @@ fn room() -> Vec<(TriangleMesh, Mat4, [f32; 4])> {
         (mesh_tools::uv_sphere(0.55, 48, 24), t(-1.6, 1.15, -1.4), [0.95, 0.95, 0.95, 1.0]),
         (mesh_tools::teapot(1.8, 8), t(-1.3, 0.0, -0.15) * Mat4::from_rotation_y(0.8), [0.95, 0.92, 0.85, 1.0]),
     ]
-}
-
-fn opaque() -> RenderState {
-    RenderState {
-        depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
-        cull: CullMode::Back,
-        ..Default::default()
-    }
 }
 
 fn modulate() -> TexEnv {

@@ -11,12 +11,13 @@
 //! (The lecture's other form, copying the depth buffer into the texture with glCopyTexSubImage, is
 //! `shadow_map::render_depth_map`, tested against this one.)
 
+use super::opaque;
 use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3};
 use softgpu::{
-    Attribute, ClearCommand, CompareFunction, CullMode, DepthState, FixedFunction, FramebufferDescriptor, Light,
-    LightingState, Material, RenderState, SamplerState, TexCoordUnit, TexEnv, TextureShader, VertexProgram,
+    Attribute, ClearCommand, CompareFunction, FixedFunction, FramebufferDescriptor, Light, LightingState, Material,
+    SamplerState, TexCoordUnit, TexEnv, TextureShader, VertexProgram,
 };
 use softgpu_techniques::shadow_map::{
     ambient_of, depth_cube_texture, depth_map_texture, depth_pass_program, depth_pass_state, gated_env, matte_env,
@@ -361,14 +362,6 @@ fn lighting(world: &ShadowWorld, object: &ShadowObject, lit: bool) -> LightingSt
         normalize: true,
         front: material,
         back: material,
-        ..Default::default()
-    }
-}
-
-fn opaque() -> RenderState {
-    RenderState {
-        depth: DepthState { test_enabled: true, compare: CompareFunction::Less, write_enabled: true },
-        cull: CullMode::Back,
         ..Default::default()
     }
 }

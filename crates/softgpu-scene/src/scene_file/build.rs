@@ -26,6 +26,7 @@ use softgpu_techniques::bump_filter::normals_from_height;
 use softgpu_techniques::bump_tangent::{TangentSpaceBump, TangentSpaceVertex, TangentView};
 use softgpu_techniques::derivative_map::{tangent_attributes, NormalSource, TangentVertex};
 use softgpu_techniques::displacement::bump_program;
+use softgpu_techniques::environment_map::CUBE_FACE_VIEWS;
 use softgpu_techniques::normalize::{Normalization, Normalizer};
 use softgpu_techniques::reflective_bump::{
     eye_vector_texgen, reflect_cube_shader, world_space_normal_map, ReflectiveBumpProgram, ReflectiveBumpVertexProgram,
@@ -1046,17 +1047,9 @@ impl Builder<'_> {
     /// environment cube, each face with GL's cube orientation (Table 3.19).
     fn dynamic_environment(&mut self, texture: usize, dynamic: DynamicEnvironment) -> Result<(), SceneFileError> {
         let eye = Vec3::from(dynamic.position);
-        let faces = [
-            (Vec3::X, Vec3::NEG_Y),
-            (Vec3::NEG_X, Vec3::NEG_Y),
-            (Vec3::Y, Vec3::Z),
-            (Vec3::NEG_Y, Vec3::NEG_Z),
-            (Vec3::Z, Vec3::NEG_Y),
-            (Vec3::NEG_Z, Vec3::NEG_Y),
-        ];
         let objects: Vec<usize> = (0..self.res.objects.len()).collect();
         let lights: Vec<usize> = (0..self.lights.len()).collect();
-        for (face, (forward, up)) in faces.into_iter().enumerate() {
+        for (face, &(forward, up)) in CUBE_FACE_VIEWS.iter().enumerate() {
             let view = View {
                 eye_from_world: Mat4::look_at_rh(eye, eye + forward, up),
                 clip_from_eye: perspective(
