@@ -1,6 +1,7 @@
-//! The `softgpu` command: render, list, gallery, info, stats and bench (contract: shared CLI.md).
+//! The `softgpu` command: render, list, gallery, info, stats, bench and view (contract: shared CLI.md).
 
 mod bench;
+mod view;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -101,6 +102,36 @@ enum Commands {
         #[arg(long, default_value_t = 5)]
         warmup: u32,
     },
+    /// Shows a scene in a window in real time (X11: a desktop or Xvfb).
+    ///
+    /// Keys: Tab / PageDown next variant of the built-in's family, PageUp previous; S shadow volumes ↔
+    /// shadow maps; B bias, F filter (PCF size), N normalization, Z stencil counting variants; arrows or
+    /// drag orbit, +/- or wheel dolly, Home reset; L / K move the light; H HUD; P or F12 screenshot
+    /// (softgpu-view-NNNN.png); Esc or Q quit.
+    View {
+        /// A scene: a scene file (.toml), a model (.gltf, .glb, .obj) or builtin:NAME.
+        scene: String,
+        /// Size as WxH (default: the scene's own size).
+        #[arg(long)]
+        size: Option<String>,
+        /// After --frames frames, save the presented window buffer (read back from the X server) as
+        /// this PNG and exit.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Frames to show before --screenshot.
+        #[arg(long)]
+        frames: Option<u32>,
+        /// Comma-separated X key names (Tab, Left, p, ...) sent to the window through the X server
+        /// after the first frame; they reach the same handler as typed keys.
+        #[arg(long)]
+        keys: Option<String>,
+        /// Hide the HUD (frame time, counters, help).
+        #[arg(long)]
+        no_hud: bool,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 /// A user error, printed as `error: ...` with exit status 1.
@@ -167,6 +198,11 @@ fn run(cli: Cli) -> Result<(), UserError> {
             let size = parse_size(size.as_deref())?;
             let renderer = renderer(threads)?;
             bench::bench(bench::BenchOptions { json, png, scenes, size, frames, warmup }, &renderer)
+        }
+        Commands::View { scene, size, screenshot, frames, keys, no_hud, threads } => {
+            let options =
+                view::ViewOptions { scene, size: parse_size(size.as_deref())?, screenshot, frames, keys, no_hud };
+            view::view(options, &renderer(threads)?)
         }
         Commands::Stats { scene, json, size, threads } => {
             let scene = load_scene(&scene, parse_size(size.as_deref())?)?;

@@ -31,6 +31,15 @@ pub fn builtins() -> Vec<BuiltinInfo> {
     all
 }
 
+/// The technique variants of built-in `name`: the names of its family (itself included), in
+/// gallery order, or `None` for an unknown name. The step 1–2 scenes form one family.
+pub fn builtin_variants(name: &str) -> Option<Vec<&'static str>> {
+    let family = std::iter::once(CORE)
+        .chain(crate::builtins::FAMILIES.iter().map(|(infos, _)| *infos))
+        .find(|infos| infos.iter().any(|b| b.name == name))?;
+    Some(family.iter().map(|b| b.name).collect())
+}
+
 /// The step 1–2 scenes.
 const CORE: &[BuiltinInfo] = &[
     BuiltinInfo {

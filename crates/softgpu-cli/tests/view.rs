@@ -1,0 +1,215 @@
+//! `softgpu view` under Xvfb: its screenshot (read back from the X server) shows what `softgpu
+//! render` renders, keys sent through the X server switch variants, orbit the camera and move the
+//! light, the HUD stays in its corner; and without a display it exits 1 at once.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use softgpu_scene::image::read_png_rgba8;
+
+const SIZE: &str = "320x180";
+
+fn softgpu() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_softgpu"))
+}
+
+/// An Xvfb server on a display number it picked itself (-displayfd), killed on drop (also when a
+/// test fails).
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start() -> Xvfb {
+        let mut child = Command::new("Xvfb")
+            .args(["-displayfd", "1", "-screen", "0", "800x600x24", "-nolisten", "tcp"])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb runs (Debian package xvfb; scripts/test.sh installs it)");
+        let stdout = child.stdout.take().expect("piped stdout");
+        let (send, receive) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let _ = BufReader::new(stdout).read_line(&mut line);
+            let _ = send.send(line);
+        });
+        // Xvfb writes its display number once it accepts connections.
+        let line = receive.recv_timeout(Duration::from_secs(30)).unwrap_or_default();
+        let number = line.trim();
+        let guard = Xvfb { child, display: format!(":{number}") };
+        assert!(!number.is_empty() && number.chars().all(|c| c.is_ascii_digit()), "Xvfb gave no display: {line:?}");
+        guard
+    }
+
+    /// `softgpu view` on this display.
+    fn view(&self, dir: &Path, args: &[&str]) -> Output {
+        let output = softgpu()
+            .arg("view")
+            .args(args)
+            .current_dir(dir)
+            .env("DISPLAY", &self.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .expect("softgpu runs");
+        assert!(output.status.success(), "view {args:?} failed: {}", String::from_utf8_lossy(&output.stderr));
+        output
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// A fresh directory under the system's temporary directory, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> TempDir {
+        let dir = std::env::temp_dir().join(format!("softgpu-view-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        TempDir(dir)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn pixels(path: &Path) -> (u32, u32, Vec<u8>) {
+    read_png_rgba8(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `softgpu render builtin:NAME` at SIZE, as RGB with alpha 255 (the window has no alpha).
+fn rendered(dir: &Path, name: &str) -> Vec<u8> {
+    let out = dir.join(format!("render-{name}.png"));
+    let status = softgpu()
+        .args(["render", &format!("builtin:{name}"), "--size", SIZE, "-o"])
+        .arg(&out)
+        .status()
+        .expect("softgpu runs");
+    assert!(status.success());
+    let (_, _, mut rgba) = pixels(&out);
+    for p in rgba.chunks_exact_mut(4) {
+        p[3] = 255;
+    }
+    rgba
+}
+
+/// The view screenshot of `args` (which must not hold --screenshot or --frames) after `frames`.
+fn screenshot(x: &Xvfb, dir: &Path, label: &str, frames: u32, args: &[&str]) -> Vec<u8> {
+    let file = format!("{label}.png");
+    let frames = frames.to_string();
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--size", SIZE, "--screenshot", &file, "--frames", &frames]);
+    x.view(dir, &all);
+    let (w, h, rgba) = pixels(&dir.join(&file));
+    assert_eq!((w, h), (320, 180));
+    rgba
+}
+
+fn differing_pixels(a: &[u8], b: &[u8]) -> Vec<(usize, usize)> {
+    a.chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .enumerate()
+        .filter(|(_, (p, q))| p != q)
+        .map(|(i, _)| (i % 320, i / 320))
+        .collect()
+}
+
+#[test]
+fn without_a_display_view_exits_1_at_once() {
+    let start = Instant::now();
+    let output = softgpu()
+        .args(["view", "builtin:sv-zfail", "--screenshot", "never.png", "--frames", "2"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("softgpu runs");
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.starts_with("error: no display"), "{stderr}");
+    assert!(start.elapsed() < Duration::from_secs(5), "took {:?}", start.elapsed());
+    assert!(!Path::new("never.png").exists());
+}
+
+#[test]
+fn an_unreachable_display_is_a_clear_error() {
+    let output = softgpu()
+        .args(["view", "builtin:sv-zfail"])
+        .env("DISPLAY", ":64999")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("softgpu runs");
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("cannot open display ':64999'"), "{stderr}");
+}
+
+#[test]
+fn the_window_shows_the_scene_and_a_tab_switches_to_the_next_variant() {
+    let x = Xvfb::start();
+    let dir = TempDir::new("variant");
+    let shown = screenshot(&x, &dir.0, "shown", 2, &["builtin:sv-zfail", "--no-hud"]);
+    let reference = rendered(&dir.0, "sv-zfail");
+    assert_eq!(differing_pixels(&shown, &reference).len(), 0, "the window does not show `softgpu render`'s image");
+
+    // Tab: the next scene of the family, in `softgpu list` order.
+    let list = softgpu().arg("list").output().expect("softgpu runs");
+    let names: Vec<String> = String::from_utf8_lossy(&list.stdout)
+        .lines()
+        .filter_map(|l| l.split('\t').next())
+        .filter(|n| n.starts_with("sv-"))
+        .map(str::to_string)
+        .collect();
+    let next = &names[names.iter().position(|n| n == "sv-zfail").expect("listed") + 1];
+    let switched = screenshot(&x, &dir.0, "tab", 3, &["builtin:sv-zfail", "--no-hud", "--keys", "Tab"]);
+    assert!(differing_pixels(&switched, &shown).len() > 320 * 180 / 20, "Tab did not change the image");
+    assert_eq!(differing_pixels(&switched, &rendered(&dir.0, next)).len(), 0, "Tab did not show {next}");
+
+    // A dedicated variant key: s switches shadow volumes to shadow maps.
+    let maps = screenshot(&x, &dir.0, "maps", 3, &["builtin:sv-zfail", "--no-hud", "--keys", "s"]);
+    assert_eq!(differing_pixels(&maps, &rendered(&dir.0, "sm-williams")).len(), 0, "s did not show sm-williams");
+}
+
+#[test]
+fn orbit_and_light_keys_move_the_view_and_return_home() {
+    let x = Xvfb::start();
+    let dir = TempDir::new("orbit");
+    let reference = rendered(&dir.0, "sv-zfail");
+    let turned = screenshot(&x, &dir.0, "left", 3, &["builtin:sv-zfail", "--no-hud", "--keys", "Left"]);
+    assert!(differing_pixels(&turned, &reference).len() > 320 * 180 / 20, "Left did not orbit the camera");
+    let lit = screenshot(&x, &dir.0, "light", 3, &["builtin:sv-zfail", "--no-hud", "--keys", "l,l"]);
+    assert!(differing_pixels(&lit, &reference).len() > 320 * 180 / 50, "l did not move the light");
+    assert!(differing_pixels(&lit, &turned).len() > 320 * 180 / 50);
+    let home = screenshot(&x, &dir.0, "home", 3, &["builtin:sv-zfail", "--no-hud", "--keys", "Left,Up,Right,Down,l,k"]);
+    assert_eq!(differing_pixels(&home, &reference).len(), 0, "orbit and light did not come back");
+}
+
+#[test]
+fn the_hud_stays_in_its_corner_and_the_screenshot_key_saves_the_window() {
+    let x = Xvfb::start();
+    let dir = TempDir::new("hud");
+    let reference = rendered(&dir.0, "sm-pcf-2x2");
+    let with_hud = screenshot(&x, &dir.0, "hud", 2, &["builtin:sm-pcf-2x2"]);
+    let changed = differing_pixels(&with_hud, &reference);
+    assert!(changed.len() > 2000, "no HUD drawn ({} pixels differ)", changed.len());
+    // At most 9 lines of 9 pixels and 2-pixel margins: the HUD keeps to the top 85 rows.
+    assert!(changed.iter().all(|&(_, y)| y < 85), "the HUD spills to row {:?}", changed.iter().map(|p| p.1).max());
+
+    let shot = screenshot(&x, &dir.0, "after-p", 3, &["builtin:sm-pcf-2x2", "--no-hud", "--keys", "p"]);
+    let (w, h, saved) = pixels(&dir.0.join("softgpu-view-0000.png"));
+    assert_eq!((w, h), (320, 180));
+    assert_eq!(differing_pixels(&saved, &reference).len(), 0, "the P screenshot is not the scene");
+    assert_eq!(differing_pixels(&shot, &reference).len(), 0);
+}
