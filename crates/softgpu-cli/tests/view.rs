@@ -204,12 +204,24 @@ fn the_hud_stays_in_its_corner_and_the_screenshot_key_saves_the_window() {
     let with_hud = screenshot(&x, &dir.0, "hud", 2, &["builtin:sm-pcf-2x2"]);
     let changed = differing_pixels(&with_hud, &reference);
     assert!(changed.len() > 2000, "no HUD drawn ({} pixels differ)", changed.len());
-    // At most 9 lines of 9 pixels and 2-pixel margins: the HUD keeps to the top 85 rows.
-    assert!(changed.iter().all(|&(_, y)| y < 85), "the HUD spills to row {:?}", changed.iter().map(|p| p.1).max());
+    // 8 lines (no message, no forced filter) of 9 pixels and 2-pixel margins: the top 76 rows.
+    assert!(changed.iter().all(|&(_, y)| y < 76), "the HUD spills to row {:?}", changed.iter().map(|p| p.1).max());
 
     let shot = screenshot(&x, &dir.0, "after-p", 3, &["builtin:sm-pcf-2x2", "--no-hud", "--keys", "p"]);
     let (w, h, saved) = pixels(&dir.0.join("softgpu-view-0000.png"));
     assert_eq!((w, h), (320, 180));
     assert_eq!(differing_pixels(&saved, &reference).len(), 0, "the P screenshot is not the scene");
     assert_eq!(differing_pixels(&shot, &reference).len(), 0);
+}
+
+#[test]
+fn the_m_key_forces_a_texture_filter_and_cycles_back() {
+    let x = Xvfb::start();
+    let dir = TempDir::new("filter");
+    let reference = rendered(&dir.0, "bump-tangent-dot3");
+    let nearest = screenshot(&x, &dir.0, "nearest", 3, &["builtin:bump-tangent-dot3", "--no-hud", "--keys", "m"]);
+    assert!(differing_pixels(&nearest, &reference).len() > 320 * 180 / 50, "m did not change the filters");
+    let presses = ["m"; 6].join(",");
+    let own = screenshot(&x, &dir.0, "own", 3, &["builtin:bump-tangent-dot3", "--no-hud", "--keys", &presses]);
+    assert_eq!(differing_pixels(&own, &reference).len(), 0, "six presses did not come back to the scene's filters");
 }

@@ -8,6 +8,7 @@
 mod hud;
 mod light;
 mod orbit;
+mod texture_filter;
 mod x11_window;
 
 use std::path::{Path, PathBuf};
@@ -21,6 +22,7 @@ use softgpu_scene::Scene;
 use crate::{SceneSource, UserError};
 use light::{light_hook, scene_with_light, LightHook};
 use orbit::{Orbit, OrbitRig};
+use texture_filter::{force_filter, FILTER_MODES};
 use x11_window::{Input, Window};
 
 /// The options of `softgpu view`.
@@ -59,7 +61,7 @@ const VARIANT_KEYS: &[(&str, &str, &[&[&str]])] = &[
 /// The key help lines of the HUD.
 const HELP: [&str; 2] = [
     "TAB/PGUP VARIANT  S SV-SM  B BIAS  F FILTER  N NORMALIZE  Z COUNT",
-    "ARROWS/DRAG ORBIT  +- DOLLY  HOME  L/K LIGHT  H HUD  P SHOT  ESC",
+    "ARROWS/DRAG ORBIT  +- DOLLY  HOME  L/K LIGHT  M TEX FILTER  H HUD  P SHOT",
 ];
 
 /// What the keys control.
@@ -71,6 +73,8 @@ pub struct ViewState {
     pub orbit: Orbit,
     /// Light steps (see [`LightHook`]).
     pub light_step: i32,
+    /// The forced texture filter (an index into [`FILTER_MODES`]), or `None` for the scene's own.
+    pub filter: Option<usize>,
     /// HUD shown.
     pub hud: bool,
     /// Screenshots asked for by the screenshot key, not yet written.
@@ -100,6 +104,7 @@ impl ViewState {
             variant,
             orbit: Orbit::default(),
             light_step: 0,
+            filter: None,
             hud,
             screenshots_due: 0,
             quit: false,
@@ -168,6 +173,14 @@ impl ViewState {
                 self.light_step += if key == "l" { 1 } else { -1 };
                 self.rebuild = true;
             }
+            "m" => {
+                self.filter = match self.filter {
+                    None => Some(0),
+                    Some(i) if i + 1 < FILTER_MODES.len() => Some(i + 1),
+                    Some(_) => None,
+                };
+                self.rebuild = true;
+            }
             "h" => self.hud = !self.hud,
             "p" | "F12" => self.screenshots_due += 1,
             _ => {
@@ -202,12 +215,15 @@ fn display_name() -> Result<String, UserError> {
 struct Built {
     scene: Scene,
     orbit: Result<OrbitRig, &'static str>,
+    /// Texture units whose filter the viewer forced.
+    filtered_units: usize,
 }
 
-fn build(source: &SceneSource, size: (u32, u32), light_step: i32) -> Result<Built, UserError> {
-    let scene = scene_with_light(source, size, light_step)?;
+fn build(source: &SceneSource, size: (u32, u32), state: &ViewState) -> Result<Built, UserError> {
+    let mut scene = scene_with_light(source, size, state.light_step)?;
+    let filtered_units = state.filter.map_or(0, |i| force_filter(&mut scene, FILTER_MODES[i]));
     let orbit = OrbitRig::of(&scene);
-    Ok(Built { scene, orbit })
+    Ok(Built { scene, orbit, filtered_units })
 }
 
 /// The first unused `softgpu-view-NNNN.png` in the current directory.
@@ -273,6 +289,9 @@ fn hud_lines(
         LightHook::AnimationFrame => format!("LIGHT: FRAME {}", state.light_step.max(0)),
         LightHook::Fixed => "LIGHT FIXED (NO BUILDER PARAMETER)".into(),
     });
+    if let Some(i) = state.filter {
+        lines.push(format!("TEX FILTER {} ON {} UNITS", FILTER_MODES[i].name, built.filtered_units));
+    }
     if !state.message.is_empty() {
         lines.push(state.message.clone());
     }
@@ -317,6 +336,8 @@ pub fn view(options: ViewOptions, renderer: &Renderer) -> Result<(), UserError> 
     let mut hook = light_hook(&source);
     let mut frame_ms = 0.0f64;
     let mut presented = 0u32;
+    // Frame and render times after the first frame (which builds the scene), for the summary.
+    let (mut timed_frames, mut timed_ms, mut timed_render_ms) = (0u32, 0.0f64, 0.0f64);
     let mut last_frame: Option<Vec<u8>> = None;
     loop {
         for input in window.poll() {
@@ -343,7 +364,7 @@ pub fn view(options: ViewOptions, renderer: &Renderer) -> Result<(), UserError> 
                 None => &source,
             };
             hook = light_hook(current);
-            built = Some(build(current, size, state.light_step)?);
+            built = Some(build(current, size, &state)?);
             state.rebuild = false;
         }
         let frame = built.as_mut().expect("built above");
@@ -367,6 +388,11 @@ pub fn view(options: ViewOptions, renderer: &Renderer) -> Result<(), UserError> 
         last_frame = Some(rgba);
         let ms = start.elapsed().as_secs_f64() * 1000.0;
         frame_ms = if frame_ms == 0.0 { ms } else { 0.8 * frame_ms + 0.2 * ms };
+        if presented > 1 {
+            timed_frames += 1;
+            timed_ms += ms;
+            timed_render_ms += stats.wall_ms;
+        }
         if presented == 1 {
             for key in &keys {
                 window.send_key(key).map_err(|e| UserError(format!("--keys: {e}")))?;
@@ -383,6 +409,17 @@ pub fn view(options: ViewOptions, renderer: &Renderer) -> Result<(), UserError> 
                     save(&next_screenshot_path(), size, &pixels)?;
                 }
                 save(path, size, &pixels)?;
+                if timed_frames > 0 {
+                    let n = f64::from(timed_frames);
+                    eprintln!(
+                        "view: {} {}x{}: {timed_frames} frames after the first, {:.2} ms a frame, {:.2} ms of it rendering",
+                        built.as_ref().map_or("", |b| b.scene.name.as_str()),
+                        size.0,
+                        size.1,
+                        timed_ms / n,
+                        timed_render_ms / n
+                    );
+                }
                 return Ok(());
             }
         }
@@ -440,6 +477,12 @@ mod tests {
         assert!(!state.rebuild || state.variant.is_none());
         key(&mut state, "Home");
         assert!(state.orbit.is_home());
+        for expected in (0..FILTER_MODES.len()).map(Some).chain([None]) {
+            state.rebuild = false;
+            key(&mut state, "m");
+            assert_eq!(state.filter, expected);
+            assert!(state.rebuild);
+        }
         key(&mut state, "p");
         key(&mut state, "h");
         assert_eq!(state.screenshots_due, 1);
