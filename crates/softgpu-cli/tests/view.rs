@@ -118,6 +118,18 @@ fn screenshot(x: &Xvfb, dir: &Path, label: &str, frames: u32, args: &[&str]) -> 
     rgba
 }
 
+/// The `sv-*` built-in after `name` in `softgpu list` order (Tab's next variant).
+fn next_sv_variant(name: &str) -> String {
+    let list = softgpu().arg("list").output().expect("softgpu runs");
+    let names: Vec<String> = String::from_utf8_lossy(&list.stdout)
+        .lines()
+        .filter_map(|l| l.split('\t').next())
+        .filter(|n| n.starts_with("sv-"))
+        .map(str::to_string)
+        .collect();
+    names[names.iter().position(|n| n == name).expect("listed") + 1].clone()
+}
+
 fn differing_pixels(a: &[u8], b: &[u8]) -> Vec<(usize, usize)> {
     a.chunks_exact(4)
         .zip(b.chunks_exact(4))
@@ -165,17 +177,10 @@ fn the_window_shows_the_scene_and_a_tab_switches_to_the_next_variant() {
     assert_eq!(differing_pixels(&shown, &reference).len(), 0, "the window does not show `softgpu render`'s image");
 
     // Tab: the next scene of the family, in `softgpu list` order.
-    let list = softgpu().arg("list").output().expect("softgpu runs");
-    let names: Vec<String> = String::from_utf8_lossy(&list.stdout)
-        .lines()
-        .filter_map(|l| l.split('\t').next())
-        .filter(|n| n.starts_with("sv-"))
-        .map(str::to_string)
-        .collect();
-    let next = &names[names.iter().position(|n| n == "sv-zfail").expect("listed") + 1];
+    let next = next_sv_variant("sv-zfail");
     let switched = screenshot(&x, &dir.0, "tab", 3, &["builtin:sv-zfail", "--no-hud", "--keys", "Tab"]);
     assert!(differing_pixels(&switched, &shown).len() > 320 * 180 / 20, "Tab did not change the image");
-    assert_eq!(differing_pixels(&switched, &rendered(&dir.0, next)).len(), 0, "Tab did not show {next}");
+    assert_eq!(differing_pixels(&switched, &rendered(&dir.0, &next)).len(), 0, "Tab did not show {next}");
 
     // A dedicated variant key: s switches shadow volumes to shadow maps.
     let maps = screenshot(&x, &dir.0, "maps", 3, &["builtin:sv-zfail", "--no-hud", "--keys", "s"]);
@@ -224,4 +229,168 @@ fn the_m_key_forces_a_texture_filter_and_cycles_back() {
     let presses = ["m"; 6].join(",");
     let own = screenshot(&x, &dir.0, "own", 3, &["builtin:bump-tangent-dot3", "--no-hud", "--keys", &presses]);
     assert_eq!(differing_pixels(&own, &reference).len(), 0, "six presses did not come back to the scene's filters");
+}
+
+/// A running interactive viewer, killed on drop if it has not exited.
+struct Viewer(Child);
+
+impl Drop for Viewer {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// A client of the test's own on the Xvfb display that finds the viewer's window and types into
+/// it with XTest (as a keyboard and mouse would).
+struct Typist {
+    xlib: x11_dl::xlib::Xlib,
+    xtest: x11_dl::xtest::Xf86vmode,
+    display: *mut x11_dl::xlib::Display,
+}
+
+impl Typist {
+    fn open(display: &str) -> Typist {
+        let xlib = x11_dl::xlib::Xlib::open().expect("libX11");
+        let xtest = x11_dl::xtest::Xf86vmode::open().expect("libXtst (Debian: libxtst6)");
+        let name = std::ffi::CString::new(display).expect("no NUL");
+        // SAFETY: opening a display by name; checked for null.
+        let display = unsafe { (xlib.XOpenDisplay)(name.as_ptr()) };
+        assert!(!display.is_null(), "cannot open {display:?}");
+        Typist { xlib, xtest, display }
+    }
+
+    /// The viewable top-level window titled `title`, waiting up to 60 s for it.
+    fn window(&self, title: &str) -> std::os::raw::c_ulong {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            // SAFETY: XQueryTree/XFetchName results are read within their lengths and freed.
+            unsafe {
+                let root = (self.xlib.XDefaultRootWindow)(self.display);
+                let (mut r, mut p, mut children, mut n) = (0, 0, std::ptr::null_mut(), 0);
+                (self.xlib.XQueryTree)(self.display, root, &mut r, &mut p, &mut children, &mut n);
+                let windows =
+                    if children.is_null() { &[][..] } else { std::slice::from_raw_parts(children, n as usize) };
+                for &w in windows {
+                    let mut name = std::ptr::null_mut();
+                    (self.xlib.XFetchName)(self.display, w, &mut name);
+                    if name.is_null() {
+                        continue;
+                    }
+                    let matches = std::ffi::CStr::from_ptr(name).to_string_lossy() == title;
+                    (self.xlib.XFree)(name.cast());
+                    let mut attributes: x11_dl::xlib::XWindowAttributes = std::mem::zeroed();
+                    (self.xlib.XGetWindowAttributes)(self.display, w, &mut attributes);
+                    if matches && attributes.map_state == x11_dl::xlib::IsViewable {
+                        (self.xlib.XFree)(children.cast());
+                        return w;
+                    }
+                }
+                if !children.is_null() {
+                    (self.xlib.XFree)(children.cast());
+                }
+            }
+            assert!(Instant::now() < deadline, "no window titled {title:?}");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Gives `window` the keyboard focus and puts the pointer over its pixel (x, y).
+    fn focus(&self, window: std::os::raw::c_ulong, x: i32, y: i32) {
+        // SAFETY: plain requests on our display.
+        unsafe {
+            (self.xlib.XSetInputFocus)(self.display, window, x11_dl::xlib::RevertToParent, x11_dl::xlib::CurrentTime);
+            (self.xtest.XTestFakeMotionEvent)(self.display, -1, x, y, 0);
+            (self.xlib.XSync)(self.display, 0);
+        }
+    }
+
+    /// Presses and releases the key named `name`.
+    fn key(&self, name: &str) {
+        let c = std::ffi::CString::new(name).expect("no NUL");
+        // SAFETY: plain requests on our display.
+        unsafe {
+            let keycode = (self.xlib.XKeysymToKeycode)(self.display, (self.xlib.XStringToKeysym)(c.as_ptr()));
+            assert_ne!(keycode, 0, "{name} has no keycode");
+            (self.xtest.XTestFakeKeyEvent)(self.display, u32::from(keycode), 1, 0);
+            (self.xtest.XTestFakeKeyEvent)(self.display, u32::from(keycode), 0, 0);
+            (self.xlib.XSync)(self.display, 0);
+        }
+    }
+
+    /// Drags with button 1 from (x0, y) to (x1, y) in steps.
+    fn drag(&self, x0: i32, x1: i32, y: i32) {
+        // SAFETY: plain requests on our display.
+        unsafe {
+            (self.xtest.XTestFakeMotionEvent)(self.display, -1, x0, y, 0);
+            (self.xtest.XTestFakeButtonEvent)(self.display, 1, 1, 0);
+            for k in 1..=4 {
+                (self.xtest.XTestFakeMotionEvent)(self.display, -1, x0 + (x1 - x0) * k / 4, y, 0);
+            }
+            (self.xtest.XTestFakeButtonEvent)(self.display, 1, 0, 0);
+            (self.xlib.XSync)(self.display, 0);
+        }
+    }
+}
+
+impl Drop for Typist {
+    fn drop(&mut self) {
+        // SAFETY: closing the display opened in `open`.
+        unsafe { (self.xlib.XCloseDisplay)(self.display) };
+    }
+}
+
+/// Waits up to 60 s for `path` (written whole: a temporary name, then renamed).
+fn wait_for(path: &Path) -> Vec<u8> {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !path.exists() {
+        assert!(Instant::now() < deadline, "{} was never written", path.display());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    pixels(path).2
+}
+
+#[test]
+fn typed_keys_and_a_mouse_drag_reach_the_interactive_viewer() {
+    let x = Xvfb::start();
+    let dir = TempDir::new("typed");
+    let viewer = Viewer(
+        softgpu()
+            .args(["view", "builtin:sv-zfail", "--size", SIZE, "--no-hud"])
+            .current_dir(&dir.0)
+            .env("DISPLAY", &x.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("softgpu runs"),
+    );
+    let typist = Typist::open(&x.display);
+    let window = typist.window("softgpu view builtin:sv-zfail");
+    typist.focus(window, 160, 90);
+
+    typist.key("p");
+    let home = wait_for(&dir.0.join("softgpu-view-0000.png"));
+    assert_eq!(differing_pixels(&home, &rendered(&dir.0, "sv-zfail")).len(), 0);
+
+    typist.key("Tab");
+    typist.key("p");
+    let next = wait_for(&dir.0.join("softgpu-view-0001.png"));
+    assert_eq!(differing_pixels(&next, &rendered(&dir.0, &next_sv_variant("sv-zfail"))).len(), 0, "typed Tab");
+
+    typist.drag(100, 180, 90);
+    typist.key("p");
+    let dragged = wait_for(&dir.0.join("softgpu-view-0002.png"));
+    assert!(differing_pixels(&dragged, &next).len() > 320 * 180 / 20, "the drag did not orbit");
+
+    typist.key("Escape");
+    let mut viewer = viewer;
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let status = loop {
+        if let Some(status) = viewer.0.try_wait().expect("wait") {
+            break status;
+        }
+        assert!(Instant::now() < deadline, "Escape did not close the viewer");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(status.success(), "{status}");
 }

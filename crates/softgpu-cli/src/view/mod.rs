@@ -338,20 +338,12 @@ pub fn view(options: ViewOptions, renderer: &Renderer) -> Result<(), UserError> 
     let mut presented = 0u32;
     // Frame and render times after the first frame (which builds the scene), for the summary.
     let (mut timed_frames, mut timed_ms, mut timed_render_ms) = (0u32, 0.0f64, 0.0f64);
-    let mut last_frame: Option<Vec<u8>> = None;
     loop {
         for input in window.poll() {
             state.handle(&input);
         }
         if state.quit {
             return Ok(());
-        }
-        while state.screenshots_due > 0 && last_frame.is_some() {
-            state.screenshots_due -= 1;
-            let path = next_screenshot_path();
-            save(&path, size, &window.read_back().map_err(|e| UserError(format!("view: {e}")))?)?;
-            state.message = format!("saved {}", path.display());
-            eprintln!("view: saved {}", path.display());
         }
         let start = Instant::now();
         if state.rebuild || built.is_none() {
@@ -385,7 +377,14 @@ pub fn view(options: ViewOptions, renderer: &Renderer) -> Result<(), UserError> 
         }
         window.present(&rgba).map_err(|e| UserError(format!("view: {e}")))?;
         presented += 1;
-        last_frame = Some(rgba);
+        // The screenshot key saves the window once the keys before it have taken effect.
+        while state.screenshots_due > 0 {
+            state.screenshots_due -= 1;
+            let path = next_screenshot_path();
+            save(&path, size, &window.read_back().map_err(|e| UserError(format!("view: {e}")))?)?;
+            state.message = format!("saved {}", path.display());
+            eprintln!("view: saved {}", path.display());
+        }
         let ms = start.elapsed().as_secs_f64() * 1000.0;
         frame_ms = if frame_ms == 0.0 { ms } else { 0.8 * frame_ms + 0.2 * ms };
         if presented > 1 {
