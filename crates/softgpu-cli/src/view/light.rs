@@ -1,11 +1,11 @@
 //! The viewer's movable light, through the hooks the scene builders expose: shadow-volume rigs
-//! are rebuilt with their lights turned about the vertical axis (volumes and lit passes follow);
-//! animated built-ins and scene files step their animation frame (the shadow-map field's
-//! circling sun); any other scene keeps its light.
+//! and shadow-map worlds are rebuilt with their lights turned about the vertical axis (volumes,
+//! maps and lit passes follow); other animated built-ins and scene files step their animation
+//! frame; any other scene keeps its light.
 
 use glam::{Mat3, Vec3};
 use softgpu_scene::builtin::{builtins, is_animated_builtin};
-use softgpu_scene::builtins::shadow_volumes;
+use softgpu_scene::builtins::{shadow_maps, shadow_volumes};
 use softgpu_scene::Scene;
 
 use crate::{SceneSource, UserError};
@@ -15,6 +15,8 @@ use crate::{SceneSource, UserError};
 pub enum LightHook {
     /// A shadow-volume rig: lights turn about the world's y axis.
     RigTurn,
+    /// A shadow-map world: the light and its map's view turn about the world's y axis.
+    WorldTurn,
     /// An animation whose frame moves the light.
     AnimationFrame,
     /// The builder has no light parameter.
@@ -25,13 +27,16 @@ pub enum LightHook {
 pub fn light_hook(source: &SceneSource) -> LightHook {
     match source {
         SceneSource::Builtin(name) if shadow_volumes::rig(name).is_some() => LightHook::RigTurn,
+        SceneSource::Builtin(name) if name != "sm-omni" && shadow_maps::INFOS.iter().any(|b| b.name == name) => {
+            LightHook::WorldTurn
+        }
         SceneSource::Builtin(name) if is_animated_builtin(name) => LightHook::AnimationFrame,
         SceneSource::File(_) => LightHook::AnimationFrame,
         _ => LightHook::Fixed,
     }
 }
 
-/// Degrees a light turns per step of [`LightHook::RigTurn`].
+/// Degrees a light turns per step of [`LightHook::RigTurn`] and [`LightHook::WorldTurn`].
 pub const TURN_DEGREES: f32 = 15.0;
 
 /// `source` built at `size` with its light moved `step` steps (see [`LightHook`]; a fixed light
@@ -47,6 +52,10 @@ pub fn scene_with_light(source: &SceneSource, size: (u32, u32), step: i32) -> Re
             let description = builtins().iter().find(|b| b.name == name).map(|b| b.description).unwrap_or_default();
             shadow_volumes::rig_scene(&rig, name, description, size.0, size.1, shadow_volumes::Shading::Lit)
                 .map_err(|e| UserError(format!("built-in scene '{name}': {e}")))
+        }
+        (LightHook::WorldTurn, SceneSource::Builtin(name)) => {
+            shadow_maps::scene_with_light_turn(name, size.0, size.1, 0, TURN_DEGREES * step as f32)
+                .ok_or_else(|| UserError(format!("built-in scene '{name}' could not be built at this size")))
         }
         (LightHook::AnimationFrame, _) => source.frame(Some(size), step.max(0) as u32),
         _ => source.frame(Some(size), 0),
@@ -65,7 +74,7 @@ mod tests {
 
     #[test]
     fn step_zero_is_the_builtin_itself() {
-        for name in ["sv-zfail", "sm-bias-right", "raster-smoke"] {
+        for name in ["sv-zfail", "sm-bias-right", "sm-soft", "raster-smoke"] {
             let source = SceneSource::Builtin(name.into());
             let ours = scene_with_light(&source, (96, 54), 0).ok().expect("builds");
             let theirs = softgpu_scene::builtin::builtin(name, Some((96, 54))).expect("builds");
@@ -82,6 +91,34 @@ mod tests {
         let changed = home.chunks(4).zip(turned.chunks(4)).filter(|(a, b)| a != b).count();
         assert!(changed > 96 * 54 / 50, "only {changed} pixels changed");
         assert_eq!(light_hook(&SceneSource::Builtin("raster-smoke".into())), LightHook::Fixed);
-        assert_eq!(light_hook(&SceneSource::Builtin("sm-bias-acne".into())), LightHook::AnimationFrame);
+        assert_eq!(light_hook(&SceneSource::Builtin("sm-bias-acne".into())), LightHook::WorldTurn);
+        assert_eq!(light_hook(&SceneSource::Builtin("sm-omni".into())), LightHook::Fixed);
+    }
+
+    #[test]
+    fn a_turned_shadow_map_light_keeps_its_map_on_the_light() {
+        use glam::Vec3;
+        use softgpu_scene::builtins::shadow_maps::{yard_world, ShadowLight};
+        let home = yard_world(16.0 / 9.0);
+        let mut turned = home.clone();
+        turned.turn_light(40.0);
+        let (ShadowLight::Spot { position: p0, .. }, ShadowLight::Spot { position: p1, .. }) =
+            (home.light, turned.light)
+        else {
+            panic!("the yard has a spot light")
+        };
+        assert!((p0.length() - p1.length()).abs() < 1e-4 && p0.distance(p1) > 1.0, "{p0} → {p1}");
+        // The map's view sees the turned light's world as it saw the home one.
+        let turn = glam::Mat4::from_rotation_y(40f32.to_radians());
+        let q = Vec3::new(0.7, 0.2, -0.4);
+        let a = home.light_view.light_from_world.transform_point3(q);
+        let b = turned.light_view.light_from_world.transform_point3(turn.transform_point3(q));
+        assert!(a.abs_diff_eq(b, 1e-4), "{a} vs {b}");
+        // Its shadows move.
+        let source = SceneSource::Builtin("sm-williams".into());
+        let before = pixels(&scene_with_light(&source, (96, 54), 0).ok().expect("builds"));
+        let after = pixels(&scene_with_light(&source, (96, 54), 3).ok().expect("builds"));
+        let changed = before.chunks(4).zip(after.chunks(4)).filter(|(a, b)| a != b).count();
+        assert!(changed > 96 * 54 / 50, "only {changed} pixels changed");
     }
 }

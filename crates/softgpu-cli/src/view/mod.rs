@@ -285,7 +285,9 @@ fn hud_lines(
         Err(why) => why.to_string(),
     });
     lines.push(match hook {
-        LightHook::RigTurn => format!("LIGHT TURN {:.0}", light::TURN_DEGREES * state.light_step as f32),
+        LightHook::RigTurn | LightHook::WorldTurn => {
+            format!("LIGHT TURN {:.0}", light::TURN_DEGREES * state.light_step as f32)
+        }
         LightHook::AnimationFrame => format!("LIGHT: FRAME {}", state.light_step.max(0)),
         LightHook::Fixed => "LIGHT FIXED (NO BUILDER PARAMETER)".into(),
     });

@@ -130,26 +130,48 @@ pub fn is_animated(name: &str) -> bool {
 
 /// Builds frame `frame` of scene `name` (only the field's scenes but sm-pcf-2x2 move).
 pub fn scene_at_frame(name: &str, width: u32, height: u32, frame: u32) -> Option<Scene> {
+    scene_with_light_turn(name, width, height, frame, 0.0)
+}
+
+/// Frame `frame` of scene `name` with its world's light turned `degrees` about the world's y axis
+/// ([`ShadowWorld::turn_light`]; 0 builds [`scene_at_frame`]'s scene). The viewer's movable light.
+pub fn scene_with_light_turn(name: &str, width: u32, height: u32, frame: u32, degrees: f32) -> Option<Scene> {
     let info = INFOS.iter().find(|i| i.name == name)?;
     let aspect = width.max(1) as f32 / height.max(1) as f32;
+    let turned = |mut world: ShadowWorld| {
+        if degrees != 0.0 {
+            world.turn_light(degrees);
+        }
+        world
+    };
     let hard = ShadowBias { slope: 1.5, units: 4.0, ..ShadowBias::NONE };
     match name {
-        "sm-williams" => fixed_scene(info, width, height, &yard_world(aspect), Form::Williams, 1024, hard),
-        "sm-gated" => fixed_scene(info, width, height, &yard_world(aspect), Form::Gated, 1024, hard),
-        "sm-stencil" => fixed_scene(info, width, height, &yard_world(aspect), Form::Stencil, 1024, hard),
+        "sm-williams" => fixed_scene(info, width, height, &turned(yard_world(aspect)), Form::Williams, 1024, hard),
+        "sm-gated" => fixed_scene(info, width, height, &turned(yard_world(aspect)), Form::Gated, 1024, hard),
+        "sm-stencil" => fixed_scene(info, width, height, &turned(yard_world(aspect)), Form::Stencil, 1024, hard),
         "sm-bias-acne" => {
-            fixed_scene(info, width, height, &field_world(aspect, frame), Form::Gated, 1024, ShadowBias::NONE)
+            fixed_scene(info, width, height, &turned(field_world(aspect, frame)), Form::Gated, 1024, ShadowBias::NONE)
         }
         "sm-bias-peter-pan" => {
-            fixed_scene(info, width, height, &field_world(aspect, frame), Form::Gated, 1024, PETER_PAN_BIAS)
+            fixed_scene(info, width, height, &turned(field_world(aspect, frame)), Form::Gated, 1024, PETER_PAN_BIAS)
         }
-        "sm-bias-right" => fixed_scene(info, width, height, &field_world(aspect, frame), Form::Gated, 1024, RIGHT_BIAS),
-        "sm-pcf-2x2" => fixed_scene(info, width, height, &field_world(aspect, 0), Form::Linear, 256, RIGHT_BIAS),
-        "sm-pcf-4x4" => {
-            program_scene(info, width, height, &field_world(aspect, frame), ProgramKind::Pcf4, 256, PCF_4X4_BIAS)
+        "sm-bias-right" => {
+            fixed_scene(info, width, height, &turned(field_world(aspect, frame)), Form::Gated, 1024, RIGHT_BIAS)
         }
-        "sm-omni" => omni_scene(info, width, height, &ring_world(aspect)),
-        "sm-soft" => program_scene(info, width, height, &yard_world(aspect), ProgramKind::Pcss, 1024, hard),
+        "sm-pcf-2x2" => {
+            fixed_scene(info, width, height, &turned(field_world(aspect, 0)), Form::Linear, 256, RIGHT_BIAS)
+        }
+        "sm-pcf-4x4" => program_scene(
+            info,
+            width,
+            height,
+            &turned(field_world(aspect, frame)),
+            ProgramKind::Pcf4,
+            256,
+            PCF_4X4_BIAS,
+        ),
+        "sm-omni" => omni_scene(info, width, height, &ring_world(aspect)), // its light is on the axis
+        "sm-soft" => program_scene(info, width, height, &turned(yard_world(aspect)), ProgramKind::Pcss, 1024, hard),
         _ => None,
     }
 }
@@ -217,6 +239,26 @@ pub struct ShadowWorld {
     pub light_view: LightView,
     /// The sky.
     pub clear: [f32; 4],
+}
+
+impl ShadowWorld {
+    /// Turns the light, and the view its map is rendered with, by `degrees` about the world's y
+    /// axis (a point light on the axis stays where it is).
+    pub fn turn_light(&mut self, degrees: f32) {
+        let turn = Mat4::from_rotation_y(degrees.to_radians());
+        self.light = match self.light {
+            ShadowLight::Spot { position, target, cutoff } => ShadowLight::Spot {
+                position: turn.transform_point3(position),
+                target: turn.transform_point3(target),
+                cutoff,
+            },
+            ShadowLight::Directional { towards_light } => {
+                ShadowLight::Directional { towards_light: turn.transform_vector3(towards_light) }
+            }
+            ShadowLight::Point { position } => ShadowLight::Point { position: turn.transform_point3(position) },
+        };
+        self.light_view.light_from_world *= turn.inverse();
+    }
 }
 
 fn translate(x: f32, y: f32, z: f32) -> Mat4 {
