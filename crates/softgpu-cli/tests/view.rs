@@ -394,3 +394,46 @@ fn typed_keys_and_a_mouse_drag_reach_the_interactive_viewer() {
     };
     assert!(status.success(), "{status}");
 }
+
+#[test]
+fn bad_view_options_are_clear_errors() {
+    let no_display = |args: &[&str]| {
+        let output = softgpu()
+            .arg("view")
+            .args(args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .expect("softgpu runs");
+        assert_eq!(output.status.code(), Some(1), "{args:?}");
+        String::from_utf8_lossy(&output.stderr).into_owned()
+    };
+    let stderr = no_display(&["builtin:sv-zfail", "--frames", "3"]);
+    assert!(stderr.contains("--screenshot FILE and --frames N go together"), "{stderr}");
+    let stderr = no_display(&["builtin:sv-zfail", "--screenshot", "a.jpg", "--frames", "3"]);
+    assert!(stderr.contains("a.jpg: the screenshot must be a .png file"), "{stderr}");
+    let stderr = no_display(&["builtin:sv-zfail", "--screenshot", "a.png", "--frames", "0"]);
+    assert!(stderr.contains("--frames must be at least 1 (got 0)"), "{stderr}");
+    let stderr = no_display(&["builtin:sv-zfail", "--screenshot", "a.png", "--frames", "1", "--keys", "Tab"]);
+    assert!(stderr.contains("--frames must be at least 2"), "{stderr}");
+
+    let x = Xvfb::start();
+    let dir = TempDir::new("bad");
+    let with_display = |args: &[&str]| {
+        let output = softgpu()
+            .arg("view")
+            .args(args)
+            .current_dir(&dir.0)
+            .env("DISPLAY", &x.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .expect("softgpu runs");
+        assert_eq!(output.status.code(), Some(1), "{args:?}");
+        String::from_utf8_lossy(&output.stderr).into_owned()
+    };
+    let stderr = with_display(&["builtin:no-such-scene", "--screenshot", "a.png", "--frames", "2"]);
+    assert!(stderr.contains("unknown built-in scene 'no-such-scene'"), "{stderr}");
+    let stderr = with_display(&["builtin:sv-zfail", "--screenshot", "a.png", "--frames", "2", "--keys", "NoSuchKey"]);
+    assert!(stderr.contains("unknown key name 'NoSuchKey'"), "{stderr}");
+    assert!(!dir.0.join("a.png").exists());
+}
