@@ -256,13 +256,13 @@ fn hud_lines(
         Some((i, n)) => format!("{name}  ({i}/{n})"),
         None => name.to_string(),
     }];
-    lines.push(format!(
-        "{:.1} MS  {:.0} FPS  RENDER {:.1} MS  {} PASSES",
-        frame_ms,
-        1000.0 / frame_ms.max(1e-3),
-        stats.wall_ms,
-        stats.passes.len()
-    ));
+    // The frame time is the smoothed time of the frames before this one (none before the first).
+    let timing = if frame_ms > 0.0 {
+        format!("{:.1} MS  {:.0} FPS", frame_ms, 1000.0 / frame_ms)
+    } else {
+        "FIRST FRAME".to_string()
+    };
+    lines.push(format!("{timing}  RENDER {:.1} MS  {} PASSES", stats.wall_ms, stats.passes.len()));
     lines.push(format!(
         "TRIS {}  CULLED {}  FRAGS {}  PASSED {}",
         total.primitives_submitted, total.primitives_culled, total.fragments_rasterized, total.fragments_passed
@@ -275,7 +275,7 @@ fn hud_lines(
         total.texel_fetches.iter().sum::<u64>()
     ));
     lines.push(match &built.orbit {
-        Ok(_) if state.orbit.is_home() => "CAMERA: THE SCENE'S OWN".to_string(),
+        Ok(_) if state.orbit.is_home() => "CAMERA AS BUILT (ARROWS ORBIT)".to_string(),
         Ok(_) => format!(
             "CAMERA YAW {:.0} PITCH {:.0} DOLLY {:.1}",
             state.orbit.yaw.to_degrees(),
