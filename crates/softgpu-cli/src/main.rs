@@ -170,7 +170,8 @@ fn run(cli: Cli) -> Result<(), UserError> {
         }
         Commands::Stats { scene, json, size, threads } => {
             let scene = load_scene(&scene, parse_size(size.as_deref())?)?;
-            let renderer = renderer(threads)?;
+            let mut renderer = renderer(threads)?;
+            renderer.set_measure_stages(true);
             let (_, stats) = scene.render(&renderer)?;
             if json {
                 println!("{}", stats_json(&scene, &stats));
@@ -352,24 +353,53 @@ fn gallery(out: &Path, size: Option<(u32, u32)>, threads: Option<usize>) -> Resu
         eprintln!("{}: {} ms", b.name, format_ms(stats.wall_ms));
         rows.push_str(&format!(
             "<figure><img src=\"{name}.png\" alt=\"{name}\"><figcaption><b>{name}</b> — {desc}<br><small>\
-             {tris} triangles, {frags} fragments rasterized, {passed} passed, {ms} ms</small></figcaption></figure>\n",
+             {tris} triangles, {frags} fragments rasterized, {passed} passed, {ms} ms</small>\n{table}</figcaption></figure>\n",
             name = b.name,
             desc = html_escape(b.description),
             tris = total.primitives_submitted,
             frags = total.fragments_rasterized,
             passed = total.fragments_passed,
             ms = format_ms(stats.wall_ms),
+            table = gallery_stats_table(&stats),
         ));
     }
     let html = format!(
         "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>softgpu gallery</title>\
          <style>body{{font-family:sans-serif;background:#222;color:#eee}}figure{{display:inline-block;\
-         max-width:660px;vertical-align:top}}img{{image-rendering:pixelated}}</style></head><body>\n\
+         max-width:660px;vertical-align:top}}img{{image-rendering:pixelated}}table.stats{{font-size:11px;\
+         border-collapse:collapse;margin-top:4px}}table.stats td,table.stats th{{padding:0 5px;text-align:right}}\
+         table.stats td:first-child,table.stats th:first-child{{text-align:left}}table.stats tr.frame{{\
+         border-top:1px solid #888;font-weight:bold}}</style></head><body>\n\
          <h1>softgpu gallery</h1>\n{rows}</body></html>\n"
     );
     std::fs::write(out.join("index.html"), html)
         .map_err(|e| UserError(format!("{}: cannot write index.html: {e}", out.display())))?;
     Ok(())
+}
+
+/// The compact per-pass statistics table of a gallery figure (the frame's totals last).
+fn gallery_stats_table(stats: &FrameStats) -> String {
+    let mut html = String::from(
+        "<table class=\"stats\"><tr><th>pass</th><th>prims</th><th>rasterized</th><th>passed</th>\
+         <th>texels</th><th>target MB r/w</th><th>texture MB</th><th>ms</th></tr>\n",
+    );
+    let total = stats.total();
+    for (p, class) in stats.passes.iter().map(|p| (p, "")).chain([(&total, " class=\"frame\"")]) {
+        html.push_str(&format!(
+            "<tr{class}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} / {}</td><td>{}</td><td>{}</td></tr>\n",
+            html_escape(&p.name),
+            p.primitives_submitted,
+            p.fragments_rasterized,
+            p.fragments_passed,
+            p.texel_fetches.iter().sum::<u64>(),
+            format_mb(p.bytes_read),
+            format_mb(p.bytes_written),
+            format_mb(p.texture_bytes_read),
+            format_ms(p.ms),
+        ));
+    }
+    html.push_str("</table>");
+    html
 }
 
 fn html_escape(s: &str) -> String {
@@ -400,7 +430,16 @@ pub(crate) fn pass_json(p: &PassStats) -> serde_json::Value {
         "dependent_fetches": p.dependent_fetches,
         "bytes_read": p.bytes_read,
         "bytes_written": p.bytes_written,
+        "target_bytes_read": p.bytes_read,
+        "target_bytes_written": p.bytes_written,
+        "texture_bytes_read": p.texture_bytes_read,
         "ms": p.ms,
+        "stage_ms": {
+            "front_end": p.stage_ms.front_end,
+            "clear": p.stage_ms.clear,
+            "raster": p.stage_ms.raster,
+            "fragment": p.stage_ms.fragment,
+        },
     })
 }
 
@@ -414,6 +453,7 @@ fn stats_json(scene: &Scene, stats: &FrameStats) -> serde_json::Value {
         "passes": stats.passes.iter().map(pass_json).collect::<Vec<_>>(),
         "frame": pass_json(&stats.total()),
         "wall_ms": stats.wall_ms,
+        "stages_measured": stats.stages_measured,
     })
 }
 
@@ -427,8 +467,11 @@ fn print_stats_table(scene: &Scene, stats: &FrameStats) {
         stats.tiles_per_worker,
         format_ms(stats.wall_ms)
     );
+    let mut rows: Vec<PassStats> = stats.passes.clone();
+    rows.push(stats.total());
+    let width = rows.iter().map(|p| p.name.len()).max().unwrap_or(4).max(5);
     println!(
-        "{:<16} {:>8} {:>7} {:>7} {:>10} {:>9} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8}",
+        "{:<width$} {:>8} {:>7} {:>7} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9}",
         "pass",
         "prims",
         "culled",
@@ -440,13 +483,11 @@ fn print_stats_table(scene: &Scene, stats: &FrameStats) {
         "depth-fail",
         "stencil-w",
         "blended",
-        "ms"
+        "texels"
     );
-    let mut rows: Vec<PassStats> = stats.passes.clone();
-    rows.push(stats.total());
     for p in &rows {
         println!(
-            "{:<16} {:>8} {:>7} {:>7} {:>10} {:>9} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8}",
+            "{:<width$} {:>8} {:>7} {:>7} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9}",
             p.name,
             p.primitives_submitted,
             p.primitives_culled,
@@ -458,7 +499,31 @@ fn print_stats_table(scene: &Scene, stats: &FrameStats) {
             p.depth_fail,
             p.stencil_writes,
             p.blended_writes,
+            p.texel_fetches.iter().sum::<u64>()
+        );
+    }
+    println!();
+    println!("bytes in MB (10^6); worker ms summed over workers, per stage:");
+    println!(
+        "{:<width$} {:>11} {:>11} {:>11} {:>10} {:>8} {:>8} {:>8} {:>9}",
+        "pass", "target-read", "target-writ", "texture-rd", "front-end", "clear", "raster", "fragment", "ms"
+    );
+    for p in &rows {
+        println!(
+            "{:<width$} {:>11} {:>11} {:>11} {:>10} {:>8} {:>8} {:>8} {:>9}",
+            p.name,
+            format_mb(p.bytes_read),
+            format_mb(p.bytes_written),
+            format_mb(p.texture_bytes_read),
+            format_ms(p.stage_ms.front_end),
+            format_ms(p.stage_ms.clear),
+            format_ms(p.stage_ms.raster),
+            format_ms(p.stage_ms.fragment),
             format_ms(p.ms)
         );
     }
+}
+
+fn format_mb(bytes: u64) -> String {
+    format!("{:.2}", bytes as f64 / 1e6)
 }

@@ -161,6 +161,11 @@ impl FragmentProgram for BoundProgram<'_> {
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
         self.program.shade(&self.textures, stamp, out);
     }
+
+    /// The largest format size among the bound textures (exact when they share a format).
+    fn bytes_per_texel(&self) -> u32 {
+        self.textures.iter().map(|t| t.format().bytes_per_texel()).max().unwrap_or(4)
+    }
 }
 
 /// A program shared by the steps that use it; equal when it is the same program.

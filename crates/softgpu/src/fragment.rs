@@ -87,4 +87,9 @@ pub trait FragmentProgram: Sync {
     }
     /// Shades the covered lanes of `stamp` into `out` (uncovered lanes are ignored).
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput);
+    /// Bytes one of its texel fetches reads, for the texture-bytes statistic: the format size of
+    /// the textures it samples (default 4, an RGBA8 or 24-bit depth texel).
+    fn bytes_per_texel(&self) -> u32 {
+        4
+    }
 }

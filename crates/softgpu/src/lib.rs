@@ -21,6 +21,7 @@ pub mod error;
 pub mod fog;
 pub mod fragment;
 pub mod lighting;
+mod measure;
 pub mod raster;
 pub mod register_combiners;
 mod renderer;
@@ -43,7 +44,7 @@ pub use lighting::{ColorMaterial, ColorMaterialMode, Face, Light, LightingState,
 pub use renderer::Renderer;
 pub use sampler::{DepthTextureMode, MagFilter, MinFilter, SamplerState, WrapMode};
 pub use state::*;
-pub use stats::{FrameStats, PassStats};
+pub use stats::{FrameStats, PassStats, StageTimes};
 pub use target::{
     ColorBuffer, ColorFormat, DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor, Surface, MAX_STENCIL_BITS,
     MAX_TARGET_SIZE, TILE_SIZE,

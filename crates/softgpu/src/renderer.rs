@@ -29,6 +29,8 @@ const BATCH_TRIANGLES: usize = 512;
 pub struct Renderer {
     pool: rayon::ThreadPool,
     threads: usize,
+    /// Time the back-end stages (clear, raster, fragment) of every tile: `softgpu stats`.
+    measure_stages: bool,
 }
 
 impl Renderer {
@@ -41,7 +43,13 @@ impl Renderer {
             .thread_name(|i| format!("softgpu-worker-{i}"))
             .build()
             .map_err(|e| RenderError::Threads { threads, reason: e.to_string() })?;
-        Ok(Renderer { pool, threads })
+        Ok(Renderer { pool, threads, measure_stages: false })
+    }
+
+    /// Times the back-end stages (clear, raster, fragment: [`crate::stats::StageTimes`]) of every
+    /// tile, at the price of two clock reads per stamp; off by default.
+    pub fn set_measure_stages(&mut self, measure: bool) {
+        self.measure_stages = measure;
     }
 
     /// Number of worker threads.
@@ -69,7 +77,9 @@ impl Renderer {
             tiles
                 .into_par_iter()
                 .enumerate()
-                .map(|(index, mut tile)| run_back_end(&plan, &batch_outputs, index, &mut tile, pass_count))
+                .map(|(index, mut tile)| {
+                    run_back_end(&plan, &batch_outputs, index, &mut tile, pass_count, self.measure_stages)
+                })
                 .collect()
         });
 
@@ -91,6 +101,7 @@ impl Renderer {
             tiles_per_worker,
             passes,
             wall_ms: start.elapsed().as_secs_f64() * 1000.0,
+            stages_measured: self.measure_stages,
         })
     }
 }
@@ -443,6 +454,7 @@ fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32
         }
     }
     out.stats.ms = start.elapsed().as_secs_f64() * 1000.0;
+    out.stats.stage_ms.front_end = out.stats.ms;
     out
 }
 
@@ -542,6 +554,7 @@ fn run_back_end(
     tile: usize,
     targets: &mut TileTargets<'_>,
     pass_count: usize,
+    measure_stages: bool,
 ) -> TileResult {
     let mut passes = vec![PassStats::default(); pass_count];
     let mut scratch = Scratch::new();
@@ -559,18 +572,38 @@ fn run_back_end(
             }
             PlannedCommand::Clear(clear, p) => {
                 current = *p;
-                clear_tile(clear, targets, &mut passes[current]);
+                let stats = &mut passes[current];
+                let mut ms = 0.0;
+                crate::measure::timed(measure_stages, &mut ms, || clear_tile(clear, targets, stats));
+                stats.stage_ms.clear += ms;
             }
             PlannedCommand::Draw { draw, batches: range } => {
                 let d = &plan.draws[*draw];
                 current = d.pass;
                 let stats = &mut passes[current];
+                let fetches = crate::measure::fetch_snapshot(stats);
                 for out in &batches[range.clone()] {
                     let bin = &out.bins[tile];
-                    if !bin.is_empty() {
+                    if bin.is_empty() {
+                        continue;
+                    }
+                    if measure_stages {
+                        let (tris, planes) = (&out.triangles, &out.planes);
+                        crate::measure::draw_bin_timed(
+                            &d.context,
+                            tris,
+                            planes,
+                            bin,
+                            &region,
+                            targets,
+                            &mut scratch,
+                            stats,
+                        );
+                    } else {
                         draw_bin(&d.context, out, bin, &region, targets, &mut scratch, stats);
                     }
                 }
+                crate::measure::add_texture_bytes(&d.context.fragment, &fetches, stats);
             }
         }
     }

@@ -38,12 +38,45 @@ pub struct PassStats {
     pub texel_fetches: Vec<u64>,
     /// Texture reads whose coordinates came from an earlier texture read.
     pub dependent_fetches: u64,
-    /// Framebuffer bytes read (depth, stencil, and colour for blending).
+    /// Framebuffer (target) bytes read: depth, stencil, and colour for blending.
     pub bytes_read: u64,
-    /// Framebuffer bytes written.
+    /// Framebuffer (target) bytes written.
     pub bytes_written: u64,
+    /// Texture bytes read: each texel fetch costs its texture format's
+    /// [`crate::TextureFormat::bytes_per_texel`] (a fragment program's fetches cost its
+    /// [`crate::FragmentProgram::bytes_per_texel`]).
+    pub texture_bytes_read: u64,
     /// Worker time spent on the pass, summed over workers, in milliseconds.
     pub ms: f64,
+    /// Worker time per pipeline stage, in milliseconds (the back-end stages only when the
+    /// renderer measures stages: [`crate::Renderer::set_measure_stages`]).
+    pub stage_ms: StageTimes,
+}
+
+/// Worker time per pipeline stage, summed over workers, in milliseconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct StageTimes {
+    /// The front end, per batch: vertex stage, assembly, clipping, setup and binning (always
+    /// measured: one clock read per batch).
+    pub front_end: f64,
+    /// Clears, per tile (measured stages only).
+    pub clear: f64,
+    /// Rasterization, per bin: walking the tile in stamps and their coverage masks (measured
+    /// stages only; includes the clock reads around each stamp).
+    pub raster: f64,
+    /// The fragment pipeline, per covered stamp: depth and stencil, interpolation, texturing or
+    /// the program, blending and the writes (measured stages only).
+    pub fragment: f64,
+}
+
+impl StageTimes {
+    fn accumulate(&mut self, other: &StageTimes) {
+        self.front_end += other.front_end;
+        self.clear += other.clear;
+        self.raster += other.raster;
+        self.fragment += other.fragment;
+    }
 }
 
 impl PassStats {
@@ -76,7 +109,9 @@ impl PassStats {
         self.dependent_fetches += other.dependent_fetches;
         self.bytes_read += other.bytes_read;
         self.bytes_written += other.bytes_written;
+        self.texture_bytes_read += other.texture_bytes_read;
         self.ms += other.ms;
+        self.stage_ms.accumulate(&other.stage_ms);
     }
 }
 
@@ -92,6 +127,8 @@ pub struct FrameStats {
     pub passes: Vec<PassStats>,
     /// Wall-clock time of the frame in milliseconds.
     pub wall_ms: f64,
+    /// Whether the back-end stages were timed ([`StageTimes`]: clear, raster, fragment).
+    pub stages_measured: bool,
 }
 
 impl FrameStats {
