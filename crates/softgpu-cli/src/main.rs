@@ -11,6 +11,7 @@ use softgpu_scene::builtin::{builtin_frame, builtins, is_animated_builtin};
 use softgpu_scene::image::write_png_rgba8;
 use softgpu_scene::image_io::write_exr_rgba32f;
 use softgpu_scene::scene_file::{SceneDocument, MAX_FRAMES};
+use softgpu_scene::visualize::{visualize, Show};
 use softgpu_scene::Scene;
 
 #[derive(Parser)]
@@ -39,6 +40,15 @@ enum Commands {
         /// Worker threads (default: one per core).
         #[arg(long)]
         threads: Option<usize>,
+        /// Write a visualization instead of the image (one frame, PNG), with a legend:
+        /// overdraw (fragments rasterized per pixel, every draw counted with depth/stencil tests
+        /// off, colour-masked passes included), stencil (the stencil buffer at the end of the frame,
+        /// signed: shadow-volume counts), shadow-texels (each shadow map replaced by a depth checker of
+        /// 64 squares across the map: its texel density on screen), mip-level (2D textures of
+        /// fixed-function draws replaced by one colour per mipmap level), tangent-frames
+        /// (T red, B green, N blue at mesh vertices over the image).
+        #[arg(long, value_name = "KIND")]
+        show: Option<String>,
     },
     /// Lists the built-in scenes, one `NAME<TAB>description` a line.
     List,
@@ -125,10 +135,13 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), UserError> {
     match cli.command {
-        Commands::Render { scene, output, frames, size, threads } => {
+        Commands::Render { scene, output, frames, size, threads, show } => {
             let source = SceneSource::open(&scene)?;
             let size = parse_size(size.as_deref())?;
             let renderer = renderer(threads)?;
+            if let Some(kind) = show {
+                return render_visualization(&source.frame(size, 0)?, &kind, frames, &renderer, &output);
+            }
             match frames {
                 None => {
                     render_to_file(&source.frame(size, 0)?, &renderer, &output)?;
@@ -282,6 +295,28 @@ fn render_to_file(scene: &Scene, renderer: &Renderer, output: &Path) -> Result<F
     };
     written.map_err(|e| UserError(format!("{}: cannot write: {e}", output.display())))?;
     Ok(stats)
+}
+
+/// `render --show KIND`: one frame's visualization as a PNG.
+fn render_visualization(
+    scene: &Scene,
+    kind: &str,
+    frames: Option<u32>,
+    renderer: &Renderer,
+    output: &Path,
+) -> Result<(), UserError> {
+    let names: Vec<&str> = Show::ALL.iter().map(|s| s.name()).collect();
+    let show =
+        Show::parse(kind).ok_or_else(|| UserError(format!("unknown --show '{kind}'; known: {}", names.join(", "))))?;
+    if frames.is_some() {
+        return Err(UserError("--show draws one frame; leave out --frames".into()));
+    }
+    if output_format(output)? != OutputFormat::Png {
+        return Err(UserError(format!("{}: --show writes a .png file", output.display())));
+    }
+    let v = visualize(scene, show, renderer)?;
+    write_png_rgba8(output, v.width, v.height, &v.rgba)
+        .map_err(|e| UserError(format!("{}: cannot write: {e}", output.display())))
 }
 
 /// The file name of frame `frame` of `pattern`: its `%0Nd` (or `%d`) replaced by the number.

@@ -19,6 +19,7 @@ pub mod sampled_shadow;
 mod scene;
 pub mod scene_file;
 pub mod shadow_volume;
+pub mod visualize;
 
 pub use scene::{
     BoundProgram, Mesh, OffscreenPass, SampledFragmentProgram, Scene, SceneError, SceneTextureUnit, SceneTexturing,
