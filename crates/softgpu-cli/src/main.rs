@@ -12,6 +12,7 @@ use softgpu_scene::builtin::{builtin_frame, builtins, is_animated_builtin};
 use softgpu_scene::image::write_png_rgba8;
 use softgpu_scene::image_io::write_exr_rgba32f;
 use softgpu_scene::scene_file::{SceneDocument, MAX_FRAMES};
+use softgpu_scene::visualize::{visualize, Show};
 use softgpu_scene::Scene;
 
 #[derive(Parser)]
@@ -40,6 +41,15 @@ enum Commands {
         /// Worker threads (default: one per core).
         #[arg(long)]
         threads: Option<usize>,
+        /// Write a visualization instead of the image (one frame, PNG), with a legend:
+        /// overdraw (fragments rasterized per pixel, every draw counted with depth/stencil tests
+        /// off, colour-masked passes included), stencil (the stencil buffer at the end of the frame,
+        /// signed: shadow-volume counts), shadow-texels (each shadow map replaced by a depth checker of
+        /// 64 squares across the map: its texel density on screen), mip-level (2D textures of
+        /// fixed-function draws replaced by one colour per mipmap level), tangent-frames
+        /// (T red, B green, N blue at mesh vertices over the image).
+        #[arg(long, value_name = "KIND")]
+        show: Option<String>,
     },
     /// Lists the built-in scenes, one `NAME<TAB>description` a line.
     List,
@@ -156,10 +166,13 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), UserError> {
     match cli.command {
-        Commands::Render { scene, output, frames, size, threads } => {
+        Commands::Render { scene, output, frames, size, threads, show } => {
             let source = SceneSource::open(&scene)?;
             let size = parse_size(size.as_deref())?;
             let renderer = renderer(threads)?;
+            if let Some(kind) = show {
+                return render_visualization(&source.frame(size, 0)?, &kind, frames, &renderer, &output);
+            }
             match frames {
                 None => {
                     render_to_file(&source.frame(size, 0)?, &renderer, &output)?;
@@ -206,7 +219,8 @@ fn run(cli: Cli) -> Result<(), UserError> {
         }
         Commands::Stats { scene, json, size, threads } => {
             let scene = load_scene(&scene, parse_size(size.as_deref())?)?;
-            let renderer = renderer(threads)?;
+            let mut renderer = renderer(threads)?;
+            renderer.set_measure_stages(true);
             let (_, stats) = scene.render(&renderer)?;
             if json {
                 println!("{}", stats_json(&scene, &stats));
@@ -319,6 +333,28 @@ fn render_to_file(scene: &Scene, renderer: &Renderer, output: &Path) -> Result<F
     Ok(stats)
 }
 
+/// `render --show KIND`: one frame's visualization as a PNG.
+fn render_visualization(
+    scene: &Scene,
+    kind: &str,
+    frames: Option<u32>,
+    renderer: &Renderer,
+    output: &Path,
+) -> Result<(), UserError> {
+    let names: Vec<&str> = Show::ALL.iter().map(|s| s.name()).collect();
+    let show =
+        Show::parse(kind).ok_or_else(|| UserError(format!("unknown --show '{kind}'; known: {}", names.join(", "))))?;
+    if frames.is_some() {
+        return Err(UserError("--show draws one frame; leave out --frames".into()));
+    }
+    if output_format(output)? != OutputFormat::Png {
+        return Err(UserError(format!("{}: --show writes a .png file", output.display())));
+    }
+    let v = visualize(scene, show, renderer)?;
+    write_png_rgba8(output, v.width, v.height, &v.rgba)
+        .map_err(|e| UserError(format!("{}: cannot write: {e}", output.display())))
+}
+
 /// The file name of frame `frame` of `pattern`: its `%0Nd` (or `%d`) replaced by the number.
 fn frame_path(pattern: &Path, frame: u32) -> Result<PathBuf, UserError> {
     let text = pattern.to_string_lossy();
@@ -388,24 +424,53 @@ fn gallery(out: &Path, size: Option<(u32, u32)>, threads: Option<usize>) -> Resu
         eprintln!("{}: {} ms", b.name, format_ms(stats.wall_ms));
         rows.push_str(&format!(
             "<figure><img src=\"{name}.png\" alt=\"{name}\"><figcaption><b>{name}</b> — {desc}<br><small>\
-             {tris} triangles, {frags} fragments rasterized, {passed} passed, {ms} ms</small></figcaption></figure>\n",
+             {tris} triangles, {frags} fragments rasterized, {passed} passed, {ms} ms</small>\n{table}</figcaption></figure>\n",
             name = b.name,
             desc = html_escape(b.description),
             tris = total.primitives_submitted,
             frags = total.fragments_rasterized,
             passed = total.fragments_passed,
             ms = format_ms(stats.wall_ms),
+            table = gallery_stats_table(&stats),
         ));
     }
     let html = format!(
         "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>softgpu gallery</title>\
          <style>body{{font-family:sans-serif;background:#222;color:#eee}}figure{{display:inline-block;\
-         max-width:660px;vertical-align:top}}img{{image-rendering:pixelated}}</style></head><body>\n\
+         max-width:660px;vertical-align:top}}img{{image-rendering:pixelated}}table.stats{{font-size:11px;\
+         border-collapse:collapse;margin-top:4px}}table.stats td,table.stats th{{padding:0 5px;text-align:right}}\
+         table.stats td:first-child,table.stats th:first-child{{text-align:left}}table.stats tr.frame{{\
+         border-top:1px solid #888;font-weight:bold}}</style></head><body>\n\
          <h1>softgpu gallery</h1>\n{rows}</body></html>\n"
     );
     std::fs::write(out.join("index.html"), html)
         .map_err(|e| UserError(format!("{}: cannot write index.html: {e}", out.display())))?;
     Ok(())
+}
+
+/// The compact per-pass statistics table of a gallery figure (the frame's totals last).
+fn gallery_stats_table(stats: &FrameStats) -> String {
+    let mut html = String::from(
+        "<table class=\"stats\"><tr><th>pass</th><th>prims</th><th>rasterized</th><th>passed</th>\
+         <th>texels</th><th>target MB r/w</th><th>texture MB</th><th>ms</th></tr>\n",
+    );
+    let total = stats.total();
+    for (p, class) in stats.passes.iter().map(|p| (p, "")).chain([(&total, " class=\"frame\"")]) {
+        html.push_str(&format!(
+            "<tr{class}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} / {}</td><td>{}</td><td>{}</td></tr>\n",
+            html_escape(&p.name),
+            p.primitives_submitted,
+            p.fragments_rasterized,
+            p.fragments_passed,
+            p.texel_fetches.iter().sum::<u64>(),
+            format_mb(p.bytes_read),
+            format_mb(p.bytes_written),
+            format_mb(p.texture_bytes_read),
+            format_ms(p.ms),
+        ));
+    }
+    html.push_str("</table>");
+    html
 }
 
 fn html_escape(s: &str) -> String {
@@ -436,7 +501,16 @@ pub(crate) fn pass_json(p: &PassStats) -> serde_json::Value {
         "dependent_fetches": p.dependent_fetches,
         "bytes_read": p.bytes_read,
         "bytes_written": p.bytes_written,
+        "target_bytes_read": p.bytes_read,
+        "target_bytes_written": p.bytes_written,
+        "texture_bytes_read": p.texture_bytes_read,
         "ms": p.ms,
+        "stage_ms": {
+            "front_end": p.stage_ms.front_end,
+            "clear": p.stage_ms.clear,
+            "raster": p.stage_ms.raster,
+            "fragment": p.stage_ms.fragment,
+        },
     })
 }
 
@@ -450,6 +524,7 @@ fn stats_json(scene: &Scene, stats: &FrameStats) -> serde_json::Value {
         "passes": stats.passes.iter().map(pass_json).collect::<Vec<_>>(),
         "frame": pass_json(&stats.total()),
         "wall_ms": stats.wall_ms,
+        "stages_measured": stats.stages_measured,
     })
 }
 
@@ -463,8 +538,11 @@ fn print_stats_table(scene: &Scene, stats: &FrameStats) {
         stats.tiles_per_worker,
         format_ms(stats.wall_ms)
     );
+    let mut rows: Vec<PassStats> = stats.passes.clone();
+    rows.push(stats.total());
+    let width = rows.iter().map(|p| p.name.len()).max().unwrap_or(4).max(5);
     println!(
-        "{:<16} {:>8} {:>7} {:>7} {:>10} {:>9} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8}",
+        "{:<width$} {:>8} {:>7} {:>7} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9}",
         "pass",
         "prims",
         "culled",
@@ -476,13 +554,11 @@ fn print_stats_table(scene: &Scene, stats: &FrameStats) {
         "depth-fail",
         "stencil-w",
         "blended",
-        "ms"
+        "texels"
     );
-    let mut rows: Vec<PassStats> = stats.passes.clone();
-    rows.push(stats.total());
     for p in &rows {
         println!(
-            "{:<16} {:>8} {:>7} {:>7} {:>10} {:>9} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8}",
+            "{:<width$} {:>8} {:>7} {:>7} {:>10} {:>9} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9}",
             p.name,
             p.primitives_submitted,
             p.primitives_culled,
@@ -494,7 +570,31 @@ fn print_stats_table(scene: &Scene, stats: &FrameStats) {
             p.depth_fail,
             p.stencil_writes,
             p.blended_writes,
+            p.texel_fetches.iter().sum::<u64>()
+        );
+    }
+    println!();
+    println!("bytes in MB (10^6); worker ms summed over workers, per stage:");
+    println!(
+        "{:<width$} {:>11} {:>11} {:>11} {:>10} {:>8} {:>8} {:>8} {:>9}",
+        "pass", "target-read", "target-writ", "texture-rd", "front-end", "clear", "raster", "fragment", "ms"
+    );
+    for p in &rows {
+        println!(
+            "{:<width$} {:>11} {:>11} {:>11} {:>10} {:>8} {:>8} {:>8} {:>9}",
+            p.name,
+            format_mb(p.bytes_read),
+            format_mb(p.bytes_written),
+            format_mb(p.texture_bytes_read),
+            format_ms(p.stage_ms.front_end),
+            format_ms(p.stage_ms.clear),
+            format_ms(p.stage_ms.raster),
+            format_ms(p.stage_ms.fragment),
             format_ms(p.ms)
         );
     }
+}
+
+fn format_mb(bytes: u64) -> String {
+    format!("{:.2}", bytes as f64 / 1e6)
 }
