@@ -100,6 +100,22 @@ enum Commands {
         /// Untimed warm-up frames per scene and side.
         #[arg(long, default_value_t = 5)]
         warmup: u32,
+        /// Times the whole protocol runs (run1, run2, ...; default 1).
+        #[arg(long)]
+        runs: Option<u32>,
+        /// LP_NUM_THREADS settings for llvmpipe, comma-separated: `default` (unset) or a count
+        /// (default: this process's environment).
+        #[arg(long)]
+        lp_threads: Option<String>,
+        /// `full`: SCENES.md's timing protocol, `--runs 2 --lp-threads default,1`.
+        #[arg(long)]
+        protocol: Option<String>,
+        /// Internal: run one side (softgpu or llvmpipe) of one scene in this process.
+        #[arg(long, hide = true)]
+        internal_side: Option<String>,
+        /// Internal: where the one side writes its results.
+        #[arg(long, hide = true)]
+        internal_out: Option<PathBuf>,
     },
 }
 
@@ -163,10 +179,36 @@ fn run(cli: Cli) -> Result<(), UserError> {
             println!("passes: {}", passes.join(", "));
             Ok(())
         }
-        Commands::Bench { json, png, scenes, size, threads, frames, warmup } => {
+        Commands::Bench {
+            json,
+            png,
+            scenes,
+            size,
+            threads,
+            frames,
+            warmup,
+            runs,
+            lp_threads,
+            protocol,
+            internal_side,
+            internal_out,
+        } => {
             let size = parse_size(size.as_deref())?;
             let renderer = renderer(threads)?;
-            bench::bench(bench::BenchOptions { json, png, scenes, size, frames, warmup }, &renderer)
+            let options = bench::BenchOptions {
+                json,
+                png,
+                scenes,
+                size,
+                frames,
+                warmup,
+                runs,
+                lp_threads,
+                protocol,
+                internal_side,
+                internal_out,
+            };
+            bench::bench(options, &renderer)
         }
         Commands::Stats { scene, json, size, threads } => {
             let scene = load_scene(&scene, parse_size(size.as_deref())?)?;

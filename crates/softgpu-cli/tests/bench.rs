@@ -1,4 +1,4 @@
-//! `softgpu bench`: the JSON schema and values of a short run on both sides (OSMesa needed, as for the ref-gl tests), the run without llvmpipe, and bad input.
+//! `softgpu bench`: the JSON schema and values of a short run on both sides (OSMesa needed, as for the ref-gl tests), the full protocol (runs, LP_NUM_THREADS, hashes, peak memory, S6's triangle rate), the run without llvmpipe, and bad input.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -124,15 +124,83 @@ fn without_osmesa_the_softgpu_side_runs_and_llvmpipe_is_null() {
     assert_eq!(scenes[1]["counters"]["texel_fetches"].as_array().unwrap().len(), 3);
 }
 
+/// FNV-1a (64 bit), written out here from its definition.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut hash: u64 = 0xcbf29ce484222325;
+    for &b in bytes {
+        hash ^= u64::from(b);
+        hash = hash.wrapping_mul(0x100000001b3);
+    }
+    hash
+}
+
+#[test]
+fn the_protocol_runs_twice_with_both_lp_settings_and_reports_hashes_memory_and_triangle_rates() {
+    let dir = temp_dir("protocol");
+    let png = dir.join("png");
+    let args = ["bench", "--scenes", "S0,S6", "--size", "64x36", "--frames", "1", "--warmup", "0", "--threads", "2"];
+    let mut args: Vec<&str> = args.to_vec();
+    args.extend(["--protocol", "full", "--png", png.to_str().unwrap()]);
+    let (out, scenes) = run_json(&dir, &args, &[("LP_NUM_THREADS", "3")]);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    // run 1 unset, run 1 LP_NUM_THREADS=1, run 2 unset, run 2 = 1; S0 then S6 in each.
+    assert_eq!(scenes.len(), 8);
+    for (k, v) in scenes.iter().enumerate() {
+        let (run, lp, id) = (1 + k / 4, (k / 2) % 2, ["S0", "S6"][k % 2]);
+        for field in FIELDS {
+            assert!(v.get(field).is_some(), "{id}: no {field}: {v}");
+        }
+        assert_eq!((v["scene"].as_str(), v["run"].as_u64()), (Some(id), Some(run as u64)), "{v}");
+        // `full` sets the variable for each side: unset (null), then 1; never the inherited 3.
+        let expected_lp = if lp == 0 { Value::Null } else { Value::from(1) };
+        assert_eq!(v["lp_num_threads"], expected_lp, "{v}");
+        for side in ["softgpu", "llvmpipe"] {
+            let hash = v[format!("hash_{side}")].as_str().unwrap_or_else(|| panic!("hash_{side}: {v}"));
+            assert!(hash.len() == 16 && hash.chars().all(|c| c.is_ascii_hexdigit()), "{hash}");
+            let mb = number(v, &format!("{side}_peak_mb"));
+            assert!(mb > 1.0 && mb < 65536.0, "{id} {side}: {mb} MB");
+        }
+        let median = number(v, "softgpu_ms_median");
+        let triangles = v["triangles"].as_u64().expect("triangles");
+        assert_eq!(Some(triangles), v["counters"]["primitives_submitted"].as_u64());
+        let rate = number(v, "mtri_per_s");
+        assert!((rate - triangles as f64 / median / 1000.0).abs() <= 1e-9 * rate.max(1.0), "{v}");
+        assert!(number(v, "softgpu_cpu_ms_median") >= 0.0);
+        // Every run and thread setting gives the same image as the first.
+        assert_eq!(v["hash_softgpu"], scenes[k % 2]["hash_softgpu"], "{id}: softgpu hash of run {run}");
+        assert_eq!(v["hash_llvmpipe"], scenes[k % 2]["hash_llvmpipe"], "{id}: llvmpipe hash of run {run}");
+    }
+    let (s0, s6) = (&scenes[0], &scenes[1]);
+    // S6: the million-triangle field, the same image on both sides.
+    assert_eq!(s6["triangles"], 1_048_576);
+    assert!(number(s6, "mtri_per_s") > 0.0 && number(s6, "llvmpipe_mtri_per_s") > 0.0);
+    assert_eq!(s6["images_match"], true, "{s6}");
+    // S0 is the clear alone: the same pixels, so the same hash on both sides.
+    assert_eq!(s0["hash_softgpu"], s0["hash_llvmpipe"]);
+    assert_eq!(s0["triangles"], 0);
+    // The hash is FNV-1a of the RGBA buffer written as PNG (row 0 at the top).
+    let image = image::open(png.join("S6_softgpu.png")).unwrap().to_rgba8();
+    assert_eq!(format!("{:016x}", fnv1a(image.as_raw())), s6["hash_softgpu"].as_str().unwrap());
+    assert!(stdout.contains("(all 4 equal)"), "{stdout}");
+    let header = stdout.lines().next().unwrap();
+    for column in ["run", "LP", "sg MB", "lp MB", "sg Mtri/s"] {
+        assert!(header.contains(column), "{header}");
+    }
+}
+
 #[test]
 fn bad_bench_arguments_exit_1_with_a_clear_error() {
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 10] = [
         (&["bench", "--scenes", "S0,S9"], "unknown scene id 'S9'"),
         (&["bench", "--scenes", "s1"], "unknown scene id 's1'"),
         (&["bench", "--frames", "0"], "--frames must be 1..="),
         (&["bench", "--warmup", "100001"], "--warmup must be 0..="),
         (&["bench", "--size", "0x10"], "invalid --size '0x10'"),
         (&["bench", "--threads", "0"], "--threads must be at least 1"),
+        (&["bench", "--runs", "0"], "--runs must be 1..="),
+        (&["bench", "--lp-threads", "default,0"], "--lp-threads: '0'"),
+        (&["bench", "--protocol", "fast"], "unknown protocol 'fast'"),
+        (&["bench", "--internal-side", "gpu", "--scenes", "S0", "--internal-out", "/tmp"], "unknown side 'gpu'"),
     ];
     for (args, message) in cases {
         let out = softgpu(args, &[]);

@@ -1,4 +1,4 @@
-//! Benchmark scenes S0, S1, S1_2pass, S2a, S2b, S3, S4 and S5 of ../shared/bench/SCENES.md in OpenGL on Mesa (OSMesa), drawing the data softgpu-scene's `builtins::bench` and `builtins::bench_shadows` generate.
+//! Benchmark scenes S0, S1, S1_2pass, S2a, S2b, S3, S4 and S5 of ../shared/bench/SCENES.md and S6 of docs/bench/S6.md in OpenGL on Mesa (OSMesa), drawing the data softgpu-scene's `builtins::bench`, `builtins::bench_shadows` and `builtins::bench_geometry` generate.
 //!
 //! Each scene is set up once (static VBOs, textures, GLSL programs) and drawn by
 //! [`BenchRun::frame`], which does the per-frame work SCENES.md describes (S1 extrudes the shadow
@@ -39,6 +39,8 @@ pub enum BenchScene {
     S2b,
     /// S5 fill_overdraw: 16 full-screen premultiplied quads.
     S5,
+    /// S6 geometry_field (docs/bench/S6.md): 256 tori, 1,048,576 triangles in one draw.
+    S6,
 }
 
 impl BenchScene {
@@ -53,6 +55,7 @@ impl BenchScene {
             "bench-s2a" => Some(BenchScene::S2a),
             "bench-s2b" => Some(BenchScene::S2b),
             "bench-s5" => Some(BenchScene::S5),
+            "bench-s6" => Some(BenchScene::S6),
             _ => None,
         }
     }
@@ -197,6 +200,38 @@ float shadowFactor() {
 }
 ";
 
+/// S6's vertex shader: world P, N and the per-vertex albedo (`gl_Color`).
+const S6_VERTEX_SHADER: &str = "#version 120
+varying vec3 P;
+varying vec3 Nw;
+varying vec3 albedo;
+void main() {
+    P = gl_Vertex.xyz;
+    Nw = gl_Normal;
+    albedo = gl_Color.rgb;
+    gl_Position = gl_ModelViewProjectionMatrix * gl_Vertex;
+}
+";
+
+/// S6's fragment shader: `ambient + direct` of SCENES.md's lighting model.
+const S6_FRAGMENT_SHADER: &str = "#version 120
+uniform vec3 lightPos;
+uniform vec3 eye;
+varying vec3 P;
+varying vec3 Nw;
+varying vec3 albedo;
+void main() {
+    vec3 N = normalize(Nw);
+    vec3 L = normalize(lightPos - P);
+    vec3 V = normalize(eye - P);
+    vec3 H = normalize(L + V);
+    float d = max(dot(N, L), 0.0);
+    float s = d > 0.0 ? pow(max(dot(N, H), 0.0), 48.0) : 0.0;
+    vec3 direct = 0.9 * d * albedo + 0.5 * s;
+    gl_FragColor = vec4(0.2 * albedo + direct, 1.0);
+}
+";
+
 /// The fragment shader of S1's volume pass (colour writes are off).
 const VOLUME_FRAGMENT_SHADER: &str = "#version 120
 void main() { gl_FragColor = vec4(1.0); }
@@ -235,7 +270,7 @@ pub struct BenchRun<'a> {
     /// S2's shadow map and its framebuffer object.
     shadow_map: GLuint,
     shadow_framebuffer: GLuint,
-    /// S5's index count.
+    /// S5's (and S6's) index count.
     quad_indices: GLsizei,
     /// S1's instrumented frame: GL_SAMPLES_PASSED queries (volumes z-pass, volumes rasterized,
     /// lit pass), or none.
@@ -327,6 +362,7 @@ impl<'a> BenchRun<'a> {
             BenchScene::S3 | BenchScene::S4 => self.setup_torus()?,
             BenchScene::S1 | BenchScene::S1TwoPass | BenchScene::S2a | BenchScene::S2b => self.setup_shadows()?,
             BenchScene::S5 => self.setup_fill()?,
+            BenchScene::S6 => self.setup_field()?,
             BenchScene::S0 => {}
         }
         check(gl, || format!("{:?} setup", self.scene))
@@ -565,6 +601,47 @@ impl<'a> BenchRun<'a> {
             gl.disable(gl::CULL_FACE);
             gl.enable(gl::BLEND);
             gl.blend_func_separate(gl::ONE, gl::ONE_MINUS_SRC_ALPHA, gl::ONE, gl::ONE_MINUS_SRC_ALPHA);
+        }
+        Ok(())
+    }
+
+    /// S6: the field in one static VBO (pos3, nrm3, rgb3) and index buffer, its program and
+    /// matrices.
+    fn setup_field(&mut self) -> Result<(), RefGlError> {
+        use softgpu_scene::builtins::bench_geometry as field;
+        let gl = self.gl();
+        let geometry = field::geometry_field();
+        let vbo = self.buffer(gl::ARRAY_BUFFER, &geometry.interleaved(), gl::STATIC_DRAW);
+        let ibo = self.buffer(gl::ELEMENT_ARRAY_BUFFER, &geometry.indices, gl::STATIC_DRAW);
+        self.quad_indices = geometry.indices.len() as GLsizei;
+        self.program = self.link_program(S6_VERTEX_SHADER, &[S6_FRAGMENT_SHADER])?;
+        let program = self.program;
+        let uniform = |name: &str| uniform_location(gl, program, name);
+        let stride = (field::VERTEX_FLOATS * 4) as GLsizei;
+        let (eye, light) = (field::EYE, field::LIGHT);
+        // SAFETY: the context is current; the pointers are offsets into the bound VBO and local
+        // matrices of 16 floats.
+        unsafe {
+            gl.bind_buffer(gl::ARRAY_BUFFER, vbo);
+            gl.bind_buffer(gl::ELEMENT_ARRAY_BUFFER, ibo);
+            gl.enable_client_state(gl::VERTEX_ARRAY);
+            gl.vertex_pointer(3, gl::FLOAT, stride, std::ptr::null());
+            gl.enable_client_state(gl::NORMAL_ARRAY);
+            gl.normal_pointer(gl::FLOAT, stride, 12 as *const c_void);
+            gl.enable_client_state(gl::COLOR_ARRAY);
+            gl.color_pointer(3, gl::FLOAT, stride, 24 as *const c_void);
+            gl.matrix_mode(gl::PROJECTION);
+            gl.load_matrixf(field::projection_matrix(self.width, self.height).as_ptr());
+            gl.matrix_mode(gl::MODELVIEW);
+            gl.load_matrixf(field::view_matrix().as_ptr());
+            gl.enable(gl::CULL_FACE);
+            gl.cull_face(gl::BACK);
+            gl.enable(gl::DEPTH_TEST);
+            gl.depth_func(gl::LESS);
+            gl.depth_mask(1);
+            gl.use_program(program);
+            gl.uniform_3f(uniform("eye"), eye[0], eye[1], eye[2]);
+            gl.uniform_3f(uniform("lightPos"), light[0], light[1], light[2]);
         }
         Ok(())
     }
@@ -881,7 +958,7 @@ impl<'a> BenchRun<'a> {
                 unsafe { gl.bind_texture(gl::TEXTURE_2D, 0) };
             }
             BenchScene::S0 => {}
-            BenchScene::S5 => {
+            BenchScene::S5 | BenchScene::S6 => {
                 let count = self.quad_indices;
                 // SAFETY: the context is current; indices come from the bound element buffer.
                 unsafe { gl.draw_elements(gl::TRIANGLES, count, gl::UNSIGNED_INT, std::ptr::null()) }
@@ -947,6 +1024,7 @@ impl Drop for BenchRun<'_> {
                 gl.client_active_texture(gl::TEXTURE0 + unit);
                 gl.disable_client_state(gl::TEXTURE_COORD_ARRAY);
             }
+            gl.disable_client_state(gl::COLOR_ARRAY);
             gl.disable_client_state(gl::NORMAL_ARRAY);
             gl.disable_client_state(gl::VERTEX_ARRAY);
             gl.bind_buffer(gl::ARRAY_BUFFER, 0);

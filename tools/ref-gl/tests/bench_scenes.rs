@@ -1,4 +1,4 @@
-//! Benchmark scenes S1, S1_2pass, S2a, S2b, S3, S4 and S5 (../shared/bench/SCENES.md) rendered by softgpu (`bench-s1`, ..) and by Mesa llvmpipe, checked by SCENES.md's acceptance rule (images and counters).
+//! Benchmark scenes S1, S1_2pass, S2a, S2b, S3, S4, S5 (../shared/bench/SCENES.md) and S6 (docs/bench/S6.md) rendered by softgpu (`bench-s1`, ..) and by Mesa llvmpipe, checked by SCENES.md's acceptance rule (images and counters).
 //!
 //! Writes `target/bench_scenes/NAME.{softgpu,mesa,diff}.png` for looking at.
 
@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use ref_gl::bench_scenes::{compare_images, BenchScene, ACCEPTANCE_RULE};
 use softgpu::{FrameStats, PassStats, Renderer};
 use softgpu_scene::builtins::bench::{CLEAR_COLOR, TORUS_COVERED_PIXELS};
+use softgpu_scene::builtins::bench_geometry::{FIELD_COVERED_PIXELS, FIELD_TRIANGLES};
 use softgpu_scene::builtins::bench_shadows::{COVERED_PIXELS, LIT_FRAGMENTS, VOLUME_DEPTH_FAIL, VOLUME_FRAGMENTS};
 use softgpu_scene::image::write_png_rgba8;
 
@@ -261,6 +262,29 @@ fn bench_s2a_and_s2b_match_mesa_by_the_acceptance_rule() {
     let a = check_shadow_map("bench-s2a", BenchScene::S2a, 1);
     let b = check_shadow_map("bench-s2b", BenchScene::S2b, 16);
     assert_eq!(a.fragments_shaded, b.fragments_shaded, "S2a and S2b shade the same fragments");
+}
+
+#[test]
+fn bench_s6_draws_a_million_triangles_and_matches_mesa_by_the_acceptance_rule() {
+    let r = render_both("bench-s6", BenchScene::S6);
+    let (over8, over2, _) = compare(&r.softgpu, &r.mesa);
+    println!(
+        "bench-s6: {:.4} % > 8/255, {:.4} % > 2/255; {} triangles, {} culled, {} fragments shaded, {} covered (Mesa)",
+        over8 * 100.0,
+        over2 * 100.0,
+        r.frame.primitives_submitted,
+        r.frame.primitives_culled,
+        r.frame.fragments_shaded,
+        covered(&r.mesa)
+    );
+    assert!(over8 <= RULE.0 && over2 <= RULE.1, "bench-s6: {over8} over 8/255, {over2} over 2/255");
+    assert_eq!(r.frame.primitives_submitted, FIELD_TRIANGLES as u64);
+    assert!(FIELD_TRIANGLES >= 1_000_000);
+    assert!(within_half_percent(covered(&r.softgpu), FIELD_COVERED_PIXELS), "softgpu {}", covered(&r.softgpu));
+    assert!(within_half_percent(covered(&r.mesa), FIELD_COVERED_PIXELS), "Mesa {}", covered(&r.mesa));
+    // Most triangles are culled or smaller than a pixel: fewer fragments than front faces.
+    let front = r.frame.primitives_submitted - r.frame.primitives_culled;
+    assert!(r.frame.fragments_rasterized < front, "{} fragments, {front} triangles", r.frame.fragments_rasterized);
 }
 
 /// bench-s5's share of pixels over 2/255 today (SCENES.md's limit is 5 %): see the test.

@@ -31,6 +31,7 @@ use softgpu::{
     TextureShader, TextureTarget, Topology, VertexAttributes, WrapMode,
 };
 
+use super::bench_lanes as lanes;
 use crate::builtin::BuiltinInfo;
 use crate::{Mesh, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
 
@@ -613,38 +614,38 @@ impl FragmentProgram for S4Fragment {
         let v = stamp.varyings;
         let covered = stamp.coverage;
         let helpers = quad_lanes(covered) & !covered;
-        // Samples covered lanes (counted) and helper lanes (not counted: they write nothing).
-        let sample_all = |texture: &Texture, sampler: &SamplerState, coords: &[[f32; STAMP_LANES]; 3]| {
+        let sample_lanes = |texture: &Texture, sampler: &SamplerState, coords: &[[f32; STAMP_LANES]; 3], lanes| {
             let mut counted = 0;
-            let request = SampleRequest { coords, lanes: covered, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
-            let mut color = sample(texture, sampler, &request, &mut counted);
-            if helpers != 0 {
-                let request = SampleRequest { lanes: helpers, ..request };
-                let helper = sample(texture, sampler, &request, &mut 0);
-                for lane in (0..STAMP_LANES).filter(|l| helpers & (1 << l) != 0) {
-                    for c in 0..4 {
-                        color[c][lane] = helper[c][lane];
-                    }
+            let request = SampleRequest { coords, lanes, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
+            (sample(texture, sampler, &request, &mut counted), counted)
+        };
+        // The normal map for covered lanes (counted) and helper lanes (not counted: they write
+        // nothing, but their reflection vectors give the covered lanes' cube derivatives).
+        let uv = [v[12], v[13], [0.0; STAMP_LANES]];
+        let (mut texel, normal_fetches) = sample_lanes(&self.normal_map, &self.normal_sampler, &uv, covered);
+        if helpers != 0 {
+            let (helper, _) = sample_lanes(&self.normal_map, &self.normal_sampler, &uv, helpers);
+            for lane in (0..STAMP_LANES).filter(|l| helpers & (1 << l) != 0) {
+                for c in 0..3 {
+                    texel[c][lane] = helper[c][lane];
                 }
             }
-            (color, counted)
-        };
-        let uv = [v[12], v[13], [0.0; STAMP_LANES]];
-        let (texel, normal_fetches) = sample_all(&self.normal_map, &self.normal_sampler, &uv);
+        }
+        // Structure of arrays over the stamp, branch-free per lane.
         let mut r = [[0.0f32; STAMP_LANES]; 3];
         for lane in 0..STAMP_LANES {
-            let at = |k: usize| [v[k][lane], v[k + 1][lane], v[k + 2][lane]];
-            let (p, n, t, b) = (at(0), at(3), at(6), at(9));
-            let m = [0, 1, 2].map(|c| texel[c][lane] * 2.0 - 1.0);
-            let world: [f32; 3] = std::array::from_fn(|c| m[0] * t[c] + m[1] * b[c] + m[2] * n[c]);
-            let nn = normalize_f32(world);
-            let e = normalize_f32(std::array::from_fn(|c| self.eye[c] - p[c]));
+            let m = [texel[0][lane] * 2.0 - 1.0, texel[1][lane] * 2.0 - 1.0, texel[2][lane] * 2.0 - 1.0];
+            let world = |c: usize| m[0] * v[6 + c][lane] + m[1] * v[9 + c][lane] + m[2] * v[3 + c][lane];
+            let nn = lanes::normalize3(world(0), world(1), world(2));
+            let e = lanes::normalize3(self.eye[0] - v[0][lane], self.eye[1] - v[1][lane], self.eye[2] - v[2][lane]);
             let ne = nn[0] * e[0] + nn[1] * e[1] + nn[2] * e[2];
             for c in 0..3 {
                 r[c][lane] = 2.0 * ne * nn[c] - e[c];
             }
         }
-        let (color, env_fetches) = sample_all(&self.environment, &self.environment_sampler, &r);
+        // Helper lanes' colours are never written, so the environment is sampled for the covered
+        // lanes only (the quad derivatives still read every lane's R).
+        let (color, env_fetches) = sample_lanes(&self.environment, &self.environment_sampler, &r, covered);
         out.color = color;
         out.texel_fetches += normal_fetches + env_fetches;
         out.dependent_fetches += env_fetches;

@@ -10,11 +10,12 @@
 use softgpu::{Attribute, VertexAttributes};
 
 use super::bench::{self, s3_light_vectors, vec4s, BenchTorus};
+use super::bench_geometry;
 use super::bench_shadows::{self, occluders, shadow_scene_objects, shadow_volumes, Occluder, LIGHT};
 use crate::Scene;
 
 /// The benchmark scenes: SCENES.md id and built-in name, in SCENES.md order (S0 first, the floor).
-pub const BENCH_SCENES: [(&str, &str); 8] = [
+pub const BENCH_SCENES: [(&str, &str); 9] = [
     ("S0", "bench-s0"),
     ("S1", "bench-s1"),
     ("S1_2pass", "bench-s1-2pass"),
@@ -23,6 +24,7 @@ pub const BENCH_SCENES: [(&str, &str); 8] = [
     ("S3", "bench-s3"),
     ("S4", "bench-s4"),
     ("S5", "bench-s5"),
+    ("S6", "bench-s6"),
 ];
 
 /// The built-in name of SCENES.md id `id` (exact spelling, e.g. `S1_2pass`).
@@ -32,7 +34,7 @@ pub fn builtin_of_id(id: &str) -> Option<&'static str> {
 
 /// The CPU work each frame redoes.
 enum PerFrame {
-    /// Nothing (S0, S2, S4, S5: their per-frame work is passes only).
+    /// Nothing (S0, S2, S4, S5, S6: their per-frame work is passes only).
     None,
     /// S1: extrude the volumes of the occluders (adjacency and face normals static) into mesh `mesh`.
     Volumes { occluders: Vec<Occluder>, mesh: usize },
@@ -56,7 +58,9 @@ impl BenchFrames {
     /// Sets built-in `name` (`bench-s0` .. `bench-s5`) up at `width`×`height`; `None` for another
     /// name or a size the built-in cannot be built at.
     pub fn new(name: &str, width: u32, height: u32) -> Option<BenchFrames> {
-        let scene = bench::scene(name, width, height).or_else(|| bench_shadows::scene(name, width, height))?;
+        let scene = bench::scene(name, width, height)
+            .or_else(|| bench_shadows::scene(name, width, height))
+            .or_else(|| bench_geometry::scene(name, width, height))?;
         let per_frame = match name {
             "bench-s1" | "bench-s1-2pass" => {
                 // The built-in puts the volume mesh after the six objects.

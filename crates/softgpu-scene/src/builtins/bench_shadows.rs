@@ -42,6 +42,7 @@ use softgpu::{
 use softgpu_techniques::shadow_map::{self, clamped_to_edge, depth_map_texture, ShadowFilter};
 
 use super::bench::{clear, framebuffer, normalize_f32, quantize, texture_2d, Rgba8Level};
+use super::bench_lanes as lanes;
 use super::light_pass::depth_pass_step;
 use crate::builtin::BuiltinInfo;
 use crate::{Mesh, SampledFragmentProgram, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
@@ -182,13 +183,14 @@ fn apply3(m: Mat3d, v: [f64; 3]) -> [f64; 3] {
 }
 
 /// A mesh in object space (f64) before its model matrix.
-struct ObjectMesh {
-    positions: Vec<[f64; 3]>,
-    normals: Vec<[f64; 3]>,
-    indices: Vec<u32>,
+pub(crate) struct ObjectMesh {
+    pub(crate) positions: Vec<[f64; 3]>,
+    pub(crate) normals: Vec<[f64; 3]>,
+    pub(crate) indices: Vec<u32>,
 }
 
-fn welded_torus(big_r: f64, r: f64, nu: u32, nv: u32) -> ObjectMesh {
+/// SCENES.md's welded torus (axis +z): vertex (i, j) is `j·nu + i`, quads for i, then j inside.
+pub(crate) fn welded_torus(big_r: f64, r: f64, nu: u32, nv: u32) -> ObjectMesh {
     let mut m = ObjectMesh { positions: Vec::new(), normals: Vec::new(), indices: Vec::new() };
     for j in 0..nv {
         for i in 0..nu {
@@ -542,16 +544,22 @@ pub struct LitFragment {
     checker: bool,
     term: LitTerm,
     shadow_sampler: SamplerState,
-}
-
-fn smoothstep_f32(e0: f32, e1: f32, x: f32) -> f32 {
-    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
+    /// `normalize(aim − Lpos)` of S2's spot light.
+    spot_dir: [f32; 3],
+    /// (cos 36°, cos 28°): the spot's outer and inner cone.
+    spot_cos: (f32, f32),
 }
 
 impl LitFragment {
     fn new(object: &ShadowObject, term: LitTerm) -> Self {
-        LitFragment { albedo: object.albedo, checker: object.ground, term, shadow_sampler: shadow_sampler() }
+        LitFragment {
+            albedo: object.albedo,
+            checker: object.ground,
+            term,
+            shadow_sampler: shadow_sampler(),
+            spot_dir: normalize_f32(sub(SPOT_AIM, LIGHT)),
+            spot_cos: (36f32.to_radians().cos(), 28f32.to_radians().cos()),
+        }
     }
 
     /// The shadow factor per lane (1 where lit), and the texels read.
@@ -603,42 +611,56 @@ impl SampledFragmentProgram for LitFragment {
     }
 
     fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        const N: usize = STAMP_LANES;
         let v = stamp.varyings;
         let (shadow, fetches) = match (self.term, textures.first()) {
             (LitTerm::Shadowed(taps), Some(map)) => self.shadow(map, taps, stamp),
-            _ => ([1.0; STAMP_LANES], 0),
+            _ => ([1.0; N], 0),
         };
         out.texel_fetches += fetches;
-        let spot_dir = normalize_f32(sub(SPOT_AIM, LIGHT));
-        let (cos_outer, cos_inner) = (36f32.to_radians().cos(), 28f32.to_radians().cos());
-        for lane in 0..STAMP_LANES {
-            let at = |k: usize| [v[k][lane], v[k + 1][lane], v[k + 2][lane]];
-            let (p, n) = (at(0), normalize_f32(at(3)));
-            let mut albedo = self.albedo;
-            if self.checker {
-                let parity = (p[0].floor() + p[2].floor()).rem_euclid(2.0);
-                albedo = albedo.map(|a| a * (1.0 - 0.3 * parity));
-            }
-            let ambient = albedo.map(|a| 0.2 * a);
-            let color = if self.term == LitTerm::Ambient {
-                ambient
-            } else {
-                let l = normalize_f32(sub(LIGHT, p));
-                let e = normalize_f32(sub(EYE, p));
-                let h = normalize_f32([l[0] + e[0], l[1] + e[1], l[2] + e[2]]);
-                let d = dot(n, l).max(0.0);
-                let s = if d > 0.0 { dot(n, h).max(0.0).powf(48.0) } else { 0.0 };
-                let direct = albedo.map(|a| 0.9 * d * a + 0.5 * s);
-                match self.term {
-                    LitTerm::Shadowed(_) => {
-                        let spot = smoothstep_f32(cos_outer, cos_inner, -dot(l, spot_dir));
-                        std::array::from_fn(|c| ambient[c] + direct[c] * spot * shadow[lane])
-                    }
-                    _ => direct,
+        // Structure of arrays over the stamp: every loop below is branch-free per lane.
+        let mut albedo = [[0.0f32; N]; 3];
+        for (c, channel) in albedo.iter_mut().enumerate() {
+            *channel = [self.albedo[c]; N];
+        }
+        if self.checker {
+            for lane in 0..N {
+                let factor = 1.0 - 0.3 * lanes::checker_parity(v[0][lane], v[2][lane]);
+                for channel in albedo.iter_mut() {
+                    channel[lane] *= factor;
                 }
-            };
-            for (channel, value) in out.color.iter_mut().zip(color.iter().chain(&[1.0])) {
-                channel[lane] = *value;
+            }
+        }
+        out.color[3] = [1.0; N];
+        if self.term == LitTerm::Ambient {
+            for (color, albedo) in out.color.iter_mut().zip(&albedo) {
+                *color = albedo.map(|a| 0.2 * a);
+            }
+            return;
+        }
+        let (mut diffuse, mut specular, mut spot) = ([0.0f32; N], [0.0f32; N], [1.0f32; N]);
+        let shadowed = matches!(self.term, LitTerm::Shadowed(_));
+        let (spot_dir, (cos_outer, cos_inner)) = (self.spot_dir, self.spot_cos);
+        for lane in 0..N {
+            let (px, py, pz) = (v[0][lane], v[1][lane], v[2][lane]);
+            let n = lanes::normalize3(v[3][lane], v[4][lane], v[5][lane]);
+            let l = lanes::normalize3(LIGHT[0] - px, LIGHT[1] - py, LIGHT[2] - pz);
+            let e = lanes::normalize3(EYE[0] - px, EYE[1] - py, EYE[2] - pz);
+            let h = lanes::normalize3(l[0] + e[0], l[1] + e[1], l[2] + e[2]);
+            let d = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]).max(0.0);
+            let nh = (n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0);
+            diffuse[lane] = d;
+            specular[lane] = if d > 0.0 { lanes::pow48(nh) } else { 0.0 };
+            if shadowed {
+                let cos_axis = -(l[0] * spot_dir[0] + l[1] * spot_dir[1] + l[2] * spot_dir[2]);
+                spot[lane] = lanes::smoothstep(cos_outer, cos_inner, cos_axis);
+            }
+        }
+        for (color, albedo) in out.color.iter_mut().zip(&albedo) {
+            for lane in 0..N {
+                let a = albedo[lane];
+                let direct = 0.9 * diffuse[lane] * a + 0.5 * specular[lane];
+                color[lane] = if shadowed { 0.2 * a + direct * spot[lane] * shadow[lane] } else { direct };
             }
         }
     }

@@ -3,6 +3,8 @@
 
 pub mod bench;
 pub mod bench_frames;
+pub mod bench_geometry;
+mod bench_lanes;
 pub mod bench_shadows;
 pub mod bump;
 pub mod bump_variants;
@@ -32,6 +34,7 @@ pub(crate) const FAMILIES: &[Family] = &[
     (projection::INFOS, projection::scene),
     (bench::INFOS, bench::scene),
     (bench_shadows::INFOS, bench_shadows::scene),
+    (bench_geometry::INFOS, bench_geometry::scene),
 ];
 
 /// Opaque surfaces: depth test LESS with writes, back faces culled.
