@@ -279,7 +279,7 @@ fn bench_s6_draws_a_million_triangles_and_matches_mesa_by_the_acceptance_rule() 
     );
     assert!(over8 <= RULE.0 && over2 <= RULE.1, "bench-s6: {over8} over 8/255, {over2} over 2/255");
     assert_eq!(r.frame.primitives_submitted, FIELD_TRIANGLES as u64);
-    assert!(FIELD_TRIANGLES >= 1_000_000);
+    assert!(r.frame.primitives_submitted >= 1_000_000, "S6 is a million-triangle scene");
     assert!(within_half_percent(covered(&r.softgpu), FIELD_COVERED_PIXELS), "softgpu {}", covered(&r.softgpu));
     assert!(within_half_percent(covered(&r.mesa), FIELD_COVERED_PIXELS), "Mesa {}", covered(&r.mesa));
     // Most triangles are culled or smaller than a pixel: fewer fragments than front faces.

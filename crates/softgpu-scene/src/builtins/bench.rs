@@ -632,12 +632,14 @@ impl FragmentProgram for S4Fragment {
             }
         }
         // Structure of arrays over the stamp, branch-free per lane.
+        // The rows as fixed-size arrays: no bounds checks inside the lane loop, which vectorizes.
+        let (p, n, t, b) = (&v[0..3], &v[3..6], &v[6..9], &v[9..12]);
         let mut r = [[0.0f32; STAMP_LANES]; 3];
         for lane in 0..STAMP_LANES {
             let m = [texel[0][lane] * 2.0 - 1.0, texel[1][lane] * 2.0 - 1.0, texel[2][lane] * 2.0 - 1.0];
-            let world = |c: usize| m[0] * v[6 + c][lane] + m[1] * v[9 + c][lane] + m[2] * v[3 + c][lane];
+            let world = |c: usize| m[0] * t[c][lane] + m[1] * b[c][lane] + m[2] * n[c][lane];
             let nn = lanes::normalize3(world(0), world(1), world(2));
-            let e = lanes::normalize3(self.eye[0] - v[0][lane], self.eye[1] - v[1][lane], self.eye[2] - v[2][lane]);
+            let e = lanes::normalize3(self.eye[0] - p[0][lane], self.eye[1] - p[1][lane], self.eye[2] - p[2][lane]);
             let ne = nn[0] * e[0] + nn[1] * e[1] + nn[2] * e[2];
             for c in 0..3 {
                 r[c][lane] = 2.0 * ne * nn[c] - e[c];

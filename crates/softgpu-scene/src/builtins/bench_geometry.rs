@@ -178,22 +178,23 @@ impl FragmentProgram for FieldFragment {
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
         let v = stamp.varyings;
+        // The rows as fixed-size arrays: no bounds checks inside the lane loops, which vectorize.
+        let (px, py, pz, nx, ny, nz) = (&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]);
         let (mut diffuse, mut specular) = ([0.0f32; STAMP_LANES], [0.0f32; STAMP_LANES]);
         for lane in 0..STAMP_LANES {
-            let (px, py, pz) = (v[0][lane], v[1][lane], v[2][lane]);
-            let n = lanes::normalize3(v[3][lane], v[4][lane], v[5][lane]);
-            let l = lanes::normalize3(LIGHT[0] - px, LIGHT[1] - py, LIGHT[2] - pz);
-            let e = lanes::normalize3(EYE[0] - px, EYE[1] - py, EYE[2] - pz);
+            let n = lanes::normalize3(nx[lane], ny[lane], nz[lane]);
+            let l = lanes::normalize3(LIGHT[0] - px[lane], LIGHT[1] - py[lane], LIGHT[2] - pz[lane]);
+            let e = lanes::normalize3(EYE[0] - px[lane], EYE[1] - py[lane], EYE[2] - pz[lane]);
             let h = lanes::normalize3(l[0] + e[0], l[1] + e[1], l[2] + e[2]);
             let d = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]).max(0.0);
-            let nh = (n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0);
+            let highlight = lanes::pow48((n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0));
             diffuse[lane] = d;
-            specular[lane] = if d > 0.0 { lanes::pow48(nh) } else { 0.0 };
+            specular[lane] = if d > 0.0 { highlight } else { 0.0 };
         }
-        for c in 0..3 {
+        for (color, albedo) in out.color.iter_mut().zip(&v[6..9]) {
             for lane in 0..STAMP_LANES {
-                let a = v[6 + c][lane];
-                out.color[c][lane] = 0.2 * a + (0.9 * diffuse[lane] * a + 0.5 * specular[lane]);
+                let a = albedo[lane];
+                color[lane] = 0.2 * a + (0.9 * diffuse[lane] * a + 0.5 * specular[lane]);
             }
         }
         out.color[3] = [1.0; STAMP_LANES];

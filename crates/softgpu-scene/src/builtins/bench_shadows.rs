@@ -624,8 +624,9 @@ impl SampledFragmentProgram for LitFragment {
             *channel = [self.albedo[c]; N];
         }
         if self.checker {
+            let (x, z) = (&v[0], &v[2]);
             for lane in 0..N {
-                let factor = 1.0 - 0.3 * lanes::checker_parity(v[0][lane], v[2][lane]);
+                let factor = 1.0 - 0.3 * lanes::checker_parity(x[lane], z[lane]);
                 for channel in albedo.iter_mut() {
                     channel[lane] *= factor;
                 }
@@ -638,29 +639,36 @@ impl SampledFragmentProgram for LitFragment {
             }
             return;
         }
-        let (mut diffuse, mut specular, mut spot) = ([0.0f32; N], [0.0f32; N], [1.0f32; N]);
         let shadowed = matches!(self.term, LitTerm::Shadowed(_));
         let (spot_dir, (cos_outer, cos_inner)) = (self.spot_dir, self.spot_cos);
+        // The rows as fixed-size arrays: no bounds checks inside the lane loops, which vectorize.
+        let (px, py, pz, nx, ny, nz) = (&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]);
+        let (mut diffuse, mut specular, mut cos_axis) = ([0.0f32; N], [0.0f32; N], [0.0f32; N]);
         for lane in 0..N {
-            let (px, py, pz) = (v[0][lane], v[1][lane], v[2][lane]);
-            let n = lanes::normalize3(v[3][lane], v[4][lane], v[5][lane]);
-            let l = lanes::normalize3(LIGHT[0] - px, LIGHT[1] - py, LIGHT[2] - pz);
-            let e = lanes::normalize3(EYE[0] - px, EYE[1] - py, EYE[2] - pz);
+            let n = lanes::normalize3(nx[lane], ny[lane], nz[lane]);
+            let l = lanes::normalize3(LIGHT[0] - px[lane], LIGHT[1] - py[lane], LIGHT[2] - pz[lane]);
+            let e = lanes::normalize3(EYE[0] - px[lane], EYE[1] - py[lane], EYE[2] - pz[lane]);
             let h = lanes::normalize3(l[0] + e[0], l[1] + e[1], l[2] + e[2]);
             let d = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]).max(0.0);
-            let nh = (n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0);
+            let highlight = lanes::pow48((n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0));
             diffuse[lane] = d;
-            specular[lane] = if d > 0.0 { lanes::pow48(nh) } else { 0.0 };
-            if shadowed {
-                let cos_axis = -(l[0] * spot_dir[0] + l[1] * spot_dir[1] + l[2] * spot_dir[2]);
-                spot[lane] = lanes::smoothstep(cos_outer, cos_inner, cos_axis);
+            specular[lane] = if d > 0.0 { highlight } else { 0.0 };
+            cos_axis[lane] = -(l[0] * spot_dir[0] + l[1] * spot_dir[1] + l[2] * spot_dir[2]);
+        }
+        let mut spot = [1.0f32; N];
+        if shadowed {
+            for lane in 0..N {
+                spot[lane] = lanes::smoothstep(cos_outer, cos_inner, cos_axis[lane]);
             }
         }
         for (color, albedo) in out.color.iter_mut().zip(&albedo) {
-            for lane in 0..N {
-                let a = albedo[lane];
-                let direct = 0.9 * diffuse[lane] * a + 0.5 * specular[lane];
-                color[lane] = if shadowed { 0.2 * a + direct * spot[lane] * shadow[lane] } else { direct };
+            let direct = |lane: usize| 0.9 * diffuse[lane] * albedo[lane] + 0.5 * specular[lane];
+            if shadowed {
+                for lane in 0..N {
+                    color[lane] = 0.2 * albedo[lane] + direct(lane) * spot[lane] * shadow[lane];
+                }
+            } else {
+                *color = std::array::from_fn(direct);
             }
         }
     }
