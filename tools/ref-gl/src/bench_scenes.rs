@@ -676,7 +676,7 @@ impl<'a> BenchRun<'a> {
     fn frame_volumes(&mut self) {
         let gl = self.gl();
         let volumes = shadows::shadow_volumes(&self.occluders, shadows::LIGHT);
-        let vertices: Vec<f32> = volumes.vertices.iter().flatten().copied().collect();
+        let vertices = &volumes.vertices[..];
         // SAFETY: the context is current; buffers and pointers are valid for the sizes given.
         unsafe {
             gl.matrix_mode(gl::PROJECTION);
@@ -700,7 +700,7 @@ impl<'a> BenchRun<'a> {
             gl.bind_buffer(gl::ARRAY_BUFFER, self.volume_buffer);
             gl.buffer_data(
                 gl::ARRAY_BUFFER,
-                std::mem::size_of_val(&vertices[..]) as GLsizeiptr,
+                std::mem::size_of_val(vertices) as GLsizeiptr,
                 vertices.as_ptr().cast(),
                 gl::STREAM_DRAW,
             );

@@ -180,16 +180,26 @@ fn torus(big_r: f64, r: f64, nu: u32, nv: u32, rep_s: f64, rep_t: f64, rx_degree
 
 /// S3's per-frame CPU work: `Lts = (l·T, l·B, l·N)` with `l = S3_LIGHT − P`, unnormalized.
 pub fn s3_light_vectors(torus: &BenchTorus) -> Vec<[f32; 3]> {
+    (0..torus.positions.len()).map(|k| s3_light_vector(torus, k)).collect()
+}
+
+/// [`s3_light_vectors`] as texture coordinates (s, t, r, 1), written into `out` (its buffer
+/// reused from frame to frame).
+pub fn s3_light_texcoords_into(torus: &BenchTorus, out: &mut Vec<[f32; 4]>) {
+    out.clear();
+    out.extend((0..torus.positions.len()).map(|k| {
+        let l = s3_light_vector(torus, k);
+        [l[0], l[1], l[2], 1.0]
+    }));
+}
+
+/// `Lts` of vertex `k`.
+#[inline]
+fn s3_light_vector(torus: &BenchTorus, k: usize) -> [f32; 3] {
     let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    torus
-        .positions
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let l = [S3_LIGHT[0] - p[0], S3_LIGHT[1] - p[1], S3_LIGHT[2] - p[2]];
-            [dot(l, torus.tangents[k]), dot(l, torus.bitangents[k]), dot(l, torus.normals[k])]
-        })
-        .collect()
+    let p = torus.positions[k];
+    let l = [S3_LIGHT[0] - p[0], S3_LIGHT[1] - p[1], S3_LIGHT[2] - p[2]];
+    [dot(l, torus.tangents[k]), dot(l, torus.bitangents[k]), dot(l, torus.normals[k])]
 }
 
 /// One RGBA8 texture level, row 0 (t = 0) first, 4 bytes per texel.

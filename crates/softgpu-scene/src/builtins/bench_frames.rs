@@ -7,11 +7,13 @@
 //! same functions and into the same mesh attributes as the built-in: the scene it returns is the
 //! built-in scene, drawn through [`Scene::render`] as `softgpu render builtin:bench-...` does.
 
-use softgpu::{Attribute, VertexAttributes};
+use softgpu::Attribute;
 
-use super::bench::{self, s3_light_vectors, vec4s, BenchTorus};
+use super::bench::{self, s3_light_texcoords_into, BenchTorus};
 use super::bench_geometry;
-use super::bench_shadows::{self, occluders, shadow_scene_objects, shadow_volumes, Occluder, LIGHT};
+use super::bench_shadows::{
+    self, occluders, shadow_scene_objects, shadow_volumes_into, Occluder, VolumeGeometry, LIGHT,
+};
 use crate::Scene;
 
 /// The benchmark scenes: SCENES.md id and built-in name, in SCENES.md order (S0 first, the floor).
@@ -70,7 +72,13 @@ impl BenchFrames {
                 }
                 PerFrame::Volumes { occluders: occluders(&shadow_scene_objects()), mesh }
             }
-            "bench-s3" => PerFrame::LightVectors { torus: bench::bench_torus() },
+            "bench-s3" => {
+                let lts = scene.meshes.first().and_then(|m| m.attributes.texcoords.first());
+                if !matches!(lts, Some(Attribute::PerVertex(_))) {
+                    return None;
+                }
+                PerFrame::LightVectors { torus: bench::bench_torus() }
+            }
             _ => PerFrame::None,
         };
         Some(BenchFrames { scene, per_frame })
@@ -87,12 +95,19 @@ impl BenchFrames {
         match &self.per_frame {
             PerFrame::None => {}
             PerFrame::Volumes { occluders, mesh } => {
-                let volumes = shadow_volumes(occluders, LIGHT);
-                self.scene.meshes[*mesh].attributes = VertexAttributes::from_positions(volumes.vertices);
+                // The positions buffer is refilled in place (the built-in's volume mesh holds
+                // positions only).
+                let attributes = &mut self.scene.meshes[*mesh].attributes;
+                let mut volumes =
+                    VolumeGeometry { vertices: std::mem::take(&mut attributes.positions), ..Default::default() };
+                shadow_volumes_into(occluders, LIGHT, &mut volumes);
+                attributes.positions = volumes.vertices;
             }
             PerFrame::LightVectors { torus } => {
-                let lts: Attribute<[f32; 4]> = vec4s(&s3_light_vectors(torus));
-                self.scene.meshes[0].attributes.texcoords[0] = lts;
+                // `new` checked that unit 0 holds a per-vertex buffer: refilled in place.
+                if let Some(Attribute::PerVertex(lts)) = self.scene.meshes[0].attributes.texcoords.get_mut(0) {
+                    s3_light_texcoords_into(torus, lts);
+                }
             }
         }
         &self.scene

@@ -346,7 +346,7 @@ pub fn occluders(objects: &[ShadowObject]) -> Vec<Occluder> {
 }
 
 /// S1's per-frame volume array: non-indexed homogeneous triangles.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct VolumeGeometry {
     /// Three vertices per triangle, w = 1 on the occluder and 0 at infinity.
     pub vertices: Vec<[f32; 4]>,
@@ -368,7 +368,17 @@ impl VolumeGeometry {
 /// S1's per-frame CPU work: the z-fail volumes of `occluders` for a point light at `light`, as
 /// SCENES.md builds them (front caps, side quads of silhouette edges, dark caps at infinity).
 pub fn shadow_volumes(occluders: &[Occluder], light: [f32; 3]) -> VolumeGeometry {
-    let mut g = VolumeGeometry { vertices: Vec::new(), cap_triangles: 0, side_triangles: 0, silhouette_edges: 0 };
+    let mut g = VolumeGeometry::default();
+    shadow_volumes_into(occluders, light, &mut g);
+    g
+}
+
+/// [`shadow_volumes`] into `g`, reusing its vertex buffer (a frame loop allocates nothing once
+/// the buffer has grown to the volume's size).
+pub fn shadow_volumes_into(occluders: &[Occluder], light: [f32; 3], g: &mut VolumeGeometry) {
+    g.vertices.clear();
+    (g.cap_triangles, g.side_triangles, g.silhouette_edges) = (0, 0, 0);
+    let mut lit = Vec::new();
     for o in occluders {
         let p = |i: u32| o.positions[i as usize];
         let finite = |i: u32| {
@@ -379,8 +389,8 @@ pub fn shadow_volumes(occluders: &[Occluder], light: [f32; 3]) -> VolumeGeometry
             let v = sub(p(i), light);
             [v[0], v[1], v[2], 0.0]
         };
-        let lit: Vec<bool> =
-            o.indices.chunks_exact(3).zip(&o.face_normals).map(|(t, n)| dot(*n, sub(light, p(t[0]))) > 0.0).collect();
+        lit.clear();
+        lit.extend(o.indices.chunks_exact(3).zip(&o.face_normals).map(|(t, n)| dot(*n, sub(light, p(t[0]))) > 0.0));
         for (f, t) in o.indices.chunks_exact(3).enumerate() {
             if !lit[f] {
                 continue;
@@ -405,7 +415,6 @@ pub fn shadow_volumes(occluders: &[Occluder], light: [f32; 3]) -> VolumeGeometry
             }
         }
     }
-    g
 }
 
 /// The eye's view matrix (`gluLookAt(EYE, TARGET, +y)`), column-major.
