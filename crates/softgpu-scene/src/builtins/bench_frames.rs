@@ -7,14 +7,17 @@
 //! same functions and into the same mesh attributes as the built-in: the scene it returns is the
 //! built-in scene, drawn through [`Scene::render`] as `softgpu render builtin:bench-...` does.
 
-use softgpu::{Attribute, VertexAttributes};
+use softgpu::Attribute;
 
-use super::bench::{self, s3_light_vectors, vec4s, BenchTorus};
-use super::bench_shadows::{self, occluders, shadow_scene_objects, shadow_volumes, Occluder, LIGHT};
+use super::bench::{self, s3_light_texcoords_into, BenchTorus};
+use super::bench_geometry;
+use super::bench_shadows::{
+    self, occluders, shadow_scene_objects, shadow_volumes_into, Occluder, VolumeGeometry, LIGHT,
+};
 use crate::Scene;
 
 /// The benchmark scenes: SCENES.md id and built-in name, in SCENES.md order (S0 first, the floor).
-pub const BENCH_SCENES: [(&str, &str); 8] = [
+pub const BENCH_SCENES: [(&str, &str); 9] = [
     ("S0", "bench-s0"),
     ("S1", "bench-s1"),
     ("S1_2pass", "bench-s1-2pass"),
@@ -23,6 +26,7 @@ pub const BENCH_SCENES: [(&str, &str); 8] = [
     ("S3", "bench-s3"),
     ("S4", "bench-s4"),
     ("S5", "bench-s5"),
+    ("S6", "bench-s6"),
 ];
 
 /// The built-in name of SCENES.md id `id` (exact spelling, e.g. `S1_2pass`).
@@ -32,7 +36,7 @@ pub fn builtin_of_id(id: &str) -> Option<&'static str> {
 
 /// The CPU work each frame redoes.
 enum PerFrame {
-    /// Nothing (S0, S2, S4, S5: their per-frame work is passes only).
+    /// Nothing (S0, S2, S4, S5, S6: their per-frame work is passes only).
     None,
     /// S1: extrude the volumes of the occluders (adjacency and face normals static) into mesh `mesh`.
     Volumes { occluders: Vec<Occluder>, mesh: usize },
@@ -56,7 +60,9 @@ impl BenchFrames {
     /// Sets built-in `name` (`bench-s0` .. `bench-s5`) up at `width`×`height`; `None` for another
     /// name or a size the built-in cannot be built at.
     pub fn new(name: &str, width: u32, height: u32) -> Option<BenchFrames> {
-        let scene = bench::scene(name, width, height).or_else(|| bench_shadows::scene(name, width, height))?;
+        let scene = bench::scene(name, width, height)
+            .or_else(|| bench_shadows::scene(name, width, height))
+            .or_else(|| bench_geometry::scene(name, width, height))?;
         let per_frame = match name {
             "bench-s1" | "bench-s1-2pass" => {
                 // The built-in puts the volume mesh after the six objects.
@@ -66,7 +72,13 @@ impl BenchFrames {
                 }
                 PerFrame::Volumes { occluders: occluders(&shadow_scene_objects()), mesh }
             }
-            "bench-s3" => PerFrame::LightVectors { torus: bench::bench_torus() },
+            "bench-s3" => {
+                let lts = scene.meshes.first().and_then(|m| m.attributes.texcoords.first());
+                if !matches!(lts, Some(Attribute::PerVertex(_))) {
+                    return None;
+                }
+                PerFrame::LightVectors { torus: bench::bench_torus() }
+            }
             _ => PerFrame::None,
         };
         Some(BenchFrames { scene, per_frame })
@@ -83,12 +95,19 @@ impl BenchFrames {
         match &self.per_frame {
             PerFrame::None => {}
             PerFrame::Volumes { occluders, mesh } => {
-                let volumes = shadow_volumes(occluders, LIGHT);
-                self.scene.meshes[*mesh].attributes = VertexAttributes::from_positions(volumes.vertices);
+                // The positions buffer is refilled in place (the built-in's volume mesh holds
+                // positions only).
+                let attributes = &mut self.scene.meshes[*mesh].attributes;
+                let mut volumes =
+                    VolumeGeometry { vertices: std::mem::take(&mut attributes.positions), ..Default::default() };
+                shadow_volumes_into(occluders, LIGHT, &mut volumes);
+                attributes.positions = volumes.vertices;
             }
             PerFrame::LightVectors { torus } => {
-                let lts: Attribute<[f32; 4]> = vec4s(&s3_light_vectors(torus));
-                self.scene.meshes[0].attributes.texcoords[0] = lts;
+                // `new` checked that unit 0 holds a per-vertex buffer: refilled in place.
+                if let Some(Attribute::PerVertex(lts)) = self.scene.meshes[0].attributes.texcoords.get_mut(0) {
+                    s3_light_texcoords_into(torus, lts);
+                }
             }
         }
         &self.scene

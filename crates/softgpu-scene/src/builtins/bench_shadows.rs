@@ -42,6 +42,7 @@ use softgpu::{
 use softgpu_techniques::shadow_map::{self, clamped_to_edge, depth_map_texture, ShadowFilter};
 
 use super::bench::{clear, framebuffer, normalize_f32, quantize, texture_2d, Rgba8Level};
+use super::bench_lanes as lanes;
 use super::light_pass::depth_pass_step;
 use crate::builtin::BuiltinInfo;
 use crate::{Mesh, SampledFragmentProgram, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
@@ -182,13 +183,14 @@ fn apply3(m: Mat3d, v: [f64; 3]) -> [f64; 3] {
 }
 
 /// A mesh in object space (f64) before its model matrix.
-struct ObjectMesh {
-    positions: Vec<[f64; 3]>,
-    normals: Vec<[f64; 3]>,
-    indices: Vec<u32>,
+pub(crate) struct ObjectMesh {
+    pub(crate) positions: Vec<[f64; 3]>,
+    pub(crate) normals: Vec<[f64; 3]>,
+    pub(crate) indices: Vec<u32>,
 }
 
-fn welded_torus(big_r: f64, r: f64, nu: u32, nv: u32) -> ObjectMesh {
+/// SCENES.md's welded torus (axis +z): vertex (i, j) is `j·nu + i`, quads for i, then j inside.
+pub(crate) fn welded_torus(big_r: f64, r: f64, nu: u32, nv: u32) -> ObjectMesh {
     let mut m = ObjectMesh { positions: Vec::new(), normals: Vec::new(), indices: Vec::new() };
     for j in 0..nv {
         for i in 0..nu {
@@ -344,7 +346,7 @@ pub fn occluders(objects: &[ShadowObject]) -> Vec<Occluder> {
 }
 
 /// S1's per-frame volume array: non-indexed homogeneous triangles.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct VolumeGeometry {
     /// Three vertices per triangle, w = 1 on the occluder and 0 at infinity.
     pub vertices: Vec<[f32; 4]>,
@@ -366,7 +368,17 @@ impl VolumeGeometry {
 /// S1's per-frame CPU work: the z-fail volumes of `occluders` for a point light at `light`, as
 /// SCENES.md builds them (front caps, side quads of silhouette edges, dark caps at infinity).
 pub fn shadow_volumes(occluders: &[Occluder], light: [f32; 3]) -> VolumeGeometry {
-    let mut g = VolumeGeometry { vertices: Vec::new(), cap_triangles: 0, side_triangles: 0, silhouette_edges: 0 };
+    let mut g = VolumeGeometry::default();
+    shadow_volumes_into(occluders, light, &mut g);
+    g
+}
+
+/// [`shadow_volumes`] into `g`, reusing its vertex buffer (a frame loop allocates nothing once
+/// the buffer has grown to the volume's size).
+pub fn shadow_volumes_into(occluders: &[Occluder], light: [f32; 3], g: &mut VolumeGeometry) {
+    g.vertices.clear();
+    (g.cap_triangles, g.side_triangles, g.silhouette_edges) = (0, 0, 0);
+    let mut lit = Vec::new();
     for o in occluders {
         let p = |i: u32| o.positions[i as usize];
         let finite = |i: u32| {
@@ -377,8 +389,8 @@ pub fn shadow_volumes(occluders: &[Occluder], light: [f32; 3]) -> VolumeGeometry
             let v = sub(p(i), light);
             [v[0], v[1], v[2], 0.0]
         };
-        let lit: Vec<bool> =
-            o.indices.chunks_exact(3).zip(&o.face_normals).map(|(t, n)| dot(*n, sub(light, p(t[0]))) > 0.0).collect();
+        lit.clear();
+        lit.extend(o.indices.chunks_exact(3).zip(&o.face_normals).map(|(t, n)| dot(*n, sub(light, p(t[0]))) > 0.0));
         for (f, t) in o.indices.chunks_exact(3).enumerate() {
             if !lit[f] {
                 continue;
@@ -403,7 +415,6 @@ pub fn shadow_volumes(occluders: &[Occluder], light: [f32; 3]) -> VolumeGeometry
             }
         }
     }
-    g
 }
 
 /// The eye's view matrix (`gluLookAt(EYE, TARGET, +y)`), column-major.
@@ -542,16 +553,22 @@ pub struct LitFragment {
     checker: bool,
     term: LitTerm,
     shadow_sampler: SamplerState,
-}
-
-fn smoothstep_f32(e0: f32, e1: f32, x: f32) -> f32 {
-    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
+    /// `normalize(aim − Lpos)` of S2's spot light.
+    spot_dir: [f32; 3],
+    /// (cos 36°, cos 28°): the spot's outer and inner cone.
+    spot_cos: (f32, f32),
 }
 
 impl LitFragment {
     fn new(object: &ShadowObject, term: LitTerm) -> Self {
-        LitFragment { albedo: object.albedo, checker: object.ground, term, shadow_sampler: shadow_sampler() }
+        LitFragment {
+            albedo: object.albedo,
+            checker: object.ground,
+            term,
+            shadow_sampler: shadow_sampler(),
+            spot_dir: normalize_f32(sub(SPOT_AIM, LIGHT)),
+            spot_cos: (36f32.to_radians().cos(), 28f32.to_radians().cos()),
+        }
     }
 
     /// The shadow factor per lane (1 where lit), and the texels read.
@@ -603,42 +620,64 @@ impl SampledFragmentProgram for LitFragment {
     }
 
     fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        const N: usize = STAMP_LANES;
         let v = stamp.varyings;
         let (shadow, fetches) = match (self.term, textures.first()) {
             (LitTerm::Shadowed(taps), Some(map)) => self.shadow(map, taps, stamp),
-            _ => ([1.0; STAMP_LANES], 0),
+            _ => ([1.0; N], 0),
         };
         out.texel_fetches += fetches;
-        let spot_dir = normalize_f32(sub(SPOT_AIM, LIGHT));
-        let (cos_outer, cos_inner) = (36f32.to_radians().cos(), 28f32.to_radians().cos());
-        for lane in 0..STAMP_LANES {
-            let at = |k: usize| [v[k][lane], v[k + 1][lane], v[k + 2][lane]];
-            let (p, n) = (at(0), normalize_f32(at(3)));
-            let mut albedo = self.albedo;
-            if self.checker {
-                let parity = (p[0].floor() + p[2].floor()).rem_euclid(2.0);
-                albedo = albedo.map(|a| a * (1.0 - 0.3 * parity));
-            }
-            let ambient = albedo.map(|a| 0.2 * a);
-            let color = if self.term == LitTerm::Ambient {
-                ambient
-            } else {
-                let l = normalize_f32(sub(LIGHT, p));
-                let e = normalize_f32(sub(EYE, p));
-                let h = normalize_f32([l[0] + e[0], l[1] + e[1], l[2] + e[2]]);
-                let d = dot(n, l).max(0.0);
-                let s = if d > 0.0 { dot(n, h).max(0.0).powf(48.0) } else { 0.0 };
-                let direct = albedo.map(|a| 0.9 * d * a + 0.5 * s);
-                match self.term {
-                    LitTerm::Shadowed(_) => {
-                        let spot = smoothstep_f32(cos_outer, cos_inner, -dot(l, spot_dir));
-                        std::array::from_fn(|c| ambient[c] + direct[c] * spot * shadow[lane])
-                    }
-                    _ => direct,
+        // Structure of arrays over the stamp: every loop below is branch-free per lane.
+        let mut albedo = [[0.0f32; N]; 3];
+        for (c, channel) in albedo.iter_mut().enumerate() {
+            *channel = [self.albedo[c]; N];
+        }
+        if self.checker {
+            let (x, z) = (&v[0], &v[2]);
+            for lane in 0..N {
+                let factor = 1.0 - 0.3 * lanes::checker_parity(x[lane], z[lane]);
+                for channel in albedo.iter_mut() {
+                    channel[lane] *= factor;
                 }
-            };
-            for (channel, value) in out.color.iter_mut().zip(color.iter().chain(&[1.0])) {
-                channel[lane] = *value;
+            }
+        }
+        out.color[3] = [1.0; N];
+        if self.term == LitTerm::Ambient {
+            for (color, albedo) in out.color.iter_mut().zip(&albedo) {
+                *color = albedo.map(|a| 0.2 * a);
+            }
+            return;
+        }
+        let shadowed = matches!(self.term, LitTerm::Shadowed(_));
+        let (spot_dir, (cos_outer, cos_inner)) = (self.spot_dir, self.spot_cos);
+        // The rows as fixed-size arrays: no bounds checks inside the lane loops, which vectorize.
+        let (px, py, pz, nx, ny, nz) = (&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]);
+        let (mut diffuse, mut specular, mut cos_axis) = ([0.0f32; N], [0.0f32; N], [0.0f32; N]);
+        for lane in 0..N {
+            let n = lanes::normalize3(nx[lane], ny[lane], nz[lane]);
+            let l = lanes::normalize3(LIGHT[0] - px[lane], LIGHT[1] - py[lane], LIGHT[2] - pz[lane]);
+            let e = lanes::normalize3(EYE[0] - px[lane], EYE[1] - py[lane], EYE[2] - pz[lane]);
+            let h = lanes::normalize3(l[0] + e[0], l[1] + e[1], l[2] + e[2]);
+            let d = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]).max(0.0);
+            let highlight = lanes::pow48((n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0));
+            diffuse[lane] = d;
+            specular[lane] = if d > 0.0 { highlight } else { 0.0 };
+            cos_axis[lane] = -(l[0] * spot_dir[0] + l[1] * spot_dir[1] + l[2] * spot_dir[2]);
+        }
+        let mut spot = [1.0f32; N];
+        if shadowed {
+            for lane in 0..N {
+                spot[lane] = lanes::smoothstep(cos_outer, cos_inner, cos_axis[lane]);
+            }
+        }
+        for (color, albedo) in out.color.iter_mut().zip(&albedo) {
+            let direct = |lane: usize| 0.9 * diffuse[lane] * albedo[lane] + 0.5 * specular[lane];
+            if shadowed {
+                for lane in 0..N {
+                    color[lane] = 0.2 * albedo[lane] + direct(lane) * spot[lane] * shadow[lane];
+                }
+            } else {
+                *color = std::array::from_fn(direct);
             }
         }
     }
