@@ -199,6 +199,13 @@ fn orbit_and_light_keys_move_the_view_and_return_home() {
     assert!(differing_pixels(&lit, &turned).len() > 320 * 180 / 50);
     let home = screenshot(&x, &dir.0, "home", 3, &["builtin:sv-zfail", "--no-hud", "--keys", "Left,Up,Right,Down,l,k"]);
     assert_eq!(differing_pixels(&home, &reference).len(), 0, "orbit and light did not come back");
+
+    // A shadow-map world orbits through its builder, programmed vertex stages and all.
+    let reference = rendered(&dir.0, "sm-pcf-4x4");
+    let turned = screenshot(&x, &dir.0, "pcf-left", 3, &["builtin:sm-pcf-4x4", "--no-hud", "--keys", "Left"]);
+    assert!(differing_pixels(&turned, &reference).len() > 320 * 180 / 20, "Left did not orbit sm-pcf-4x4");
+    let home = screenshot(&x, &dir.0, "pcf-home", 3, &["builtin:sm-pcf-4x4", "--no-hud", "--keys", "Left,Right"]);
+    assert_eq!(differing_pixels(&home, &reference).len(), 0, "sm-pcf-4x4 did not come back");
 }
 
 #[test]

@@ -5,8 +5,8 @@
 //! render, draw the [`hud`], present it to the window ([`x11_window`]); screenshots read the
 //! presented pixels back from the X server.
 
+mod hooks;
 mod hud;
-mod light;
 mod orbit;
 mod texture_filter;
 mod x11_window;
@@ -20,7 +20,7 @@ use softgpu_scene::image::write_png_rgba8;
 use softgpu_scene::Scene;
 
 use crate::{SceneSource, UserError};
-use light::{light_hook, scene_with_light, LightHook};
+use hooks::{builder_takes_camera, light_hook, scene_with_light, LightHook};
 use orbit::{Orbit, OrbitRig};
 use texture_filter::{force_filter, FILTER_MODES};
 use x11_window::{Input, Window};
@@ -211,19 +211,37 @@ fn display_name() -> Result<String, UserError> {
     }
 }
 
-/// A built frame and what it needs to move its camera.
+/// How a built scene's camera follows the orbit.
+enum Camera {
+    /// Its main pass's fixed-function programs are moved each frame.
+    Programs(OrbitRig),
+    /// Its builder took this orbit (shadow-map worlds); another orbit rebuilds it.
+    Builder(Orbit),
+    /// It cannot move, and why.
+    Fixed(&'static str),
+}
+
+/// A built frame and how its camera moves.
 struct Built {
     scene: Scene,
-    orbit: Result<OrbitRig, &'static str>,
+    camera: Camera,
     /// Texture units whose filter the viewer forced.
     filtered_units: usize,
 }
 
 fn build(source: &SceneSource, size: (u32, u32), state: &ViewState) -> Result<Built, UserError> {
-    let mut scene = scene_with_light(source, size, state.light_step)?;
+    let (mut scene, camera) = if builder_takes_camera(source) {
+        (scene_with_light(source, size, state.light_step, state.orbit)?, Camera::Builder(state.orbit))
+    } else {
+        let scene = scene_with_light(source, size, state.light_step, Orbit::default())?;
+        let camera = match OrbitRig::of(&scene) {
+            Ok(rig) => Camera::Programs(rig),
+            Err(why) => Camera::Fixed(why),
+        };
+        (scene, camera)
+    };
     let filtered_units = state.filter.map_or(0, |i| force_filter(&mut scene, FILTER_MODES[i]));
-    let orbit = OrbitRig::of(&scene);
-    Ok(Built { scene, orbit, filtered_units })
+    Ok(Built { scene, camera, filtered_units })
 }
 
 /// The first unused `softgpu-view-NNNN.png` in the current directory.
@@ -274,19 +292,19 @@ fn hud_lines(
         total.blended_writes,
         total.texel_fetches.iter().sum::<u64>()
     ));
-    lines.push(match &built.orbit {
-        Ok(_) if state.orbit.is_home() => "CAMERA AS BUILT (ARROWS ORBIT)".to_string(),
-        Ok(_) => format!(
+    lines.push(match &built.camera {
+        Camera::Fixed(why) => why.to_string(),
+        _ if state.orbit.is_home() => "CAMERA AS BUILT (ARROWS ORBIT)".to_string(),
+        _ => format!(
             "CAMERA YAW {:.0} PITCH {:.0} DOLLY {:.1}",
             state.orbit.yaw.to_degrees(),
             state.orbit.pitch.to_degrees(),
             state.orbit.dolly
         ),
-        Err(why) => why.to_string(),
     });
     lines.push(match hook {
         LightHook::RigTurn | LightHook::WorldTurn => {
-            format!("LIGHT TURN {:.0}", light::TURN_DEGREES * state.light_step as f32)
+            format!("LIGHT TURN {:.0}", hooks::TURN_DEGREES * state.light_step as f32)
         }
         LightHook::AnimationFrame => format!("LIGHT: FRAME {}", state.light_step.max(0)),
         LightHook::Fixed => "LIGHT FIXED (NO BUILDER PARAMETER)".into(),
@@ -348,7 +366,8 @@ pub fn view(options: ViewOptions, renderer: &Renderer) -> Result<(), UserError> 
             return Ok(());
         }
         let start = Instant::now();
-        if state.rebuild || built.is_none() {
+        let camera_rebuild = matches!(&built, Some(Built { camera: Camera::Builder(o), .. }) if *o != state.orbit);
+        if state.rebuild || built.is_none() || camera_rebuild {
             let variant_source;
             let current = match &state.variant {
                 Some(name) => {
@@ -362,7 +381,7 @@ pub fn view(options: ViewOptions, renderer: &Renderer) -> Result<(), UserError> 
             state.rebuild = false;
         }
         let frame = built.as_mut().expect("built above");
-        if let Ok(rig) = &frame.orbit {
+        if let Camera::Programs(rig) = &frame.camera {
             rig.apply(&mut frame.scene, state.orbit);
         }
         let (target, stats) = frame.scene.render(renderer)?;

@@ -96,6 +96,12 @@ impl OrbitRig {
         Ok(OrbitRig { base: movable.into_iter().map(|i| (i, scene.programs[i].clone())).collect(), pivot, up })
     }
 
+    /// A rig with no programs that turns about `pivot` and `up` (eye coordinates): for builders
+    /// that take the camera themselves.
+    pub fn about(pivot: Vec3, up: Vec3) -> OrbitRig {
+        OrbitRig { base: Vec::new(), pivot, up: up.normalize_or(Vec3::Y) }
+    }
+
     /// The eye-space transform of `orbit`: new eye from the scene's eye coordinates.
     pub fn eye_motion(&self, orbit: Orbit) -> Mat4 {
         let p = self.pivot;

@@ -130,18 +130,23 @@ pub fn is_animated(name: &str) -> bool {
 
 /// Builds frame `frame` of scene `name` (only the field's scenes but sm-pcf-2x2 move).
 pub fn scene_at_frame(name: &str, width: u32, height: u32, frame: u32) -> Option<Scene> {
-    scene_with_light_turn(name, width, height, frame, 0.0)
+    scene_in_world(name, width, height, frame, &|_| {})
 }
 
-/// Frame `frame` of scene `name` with its world's light turned `degrees` about the world's y axis
-/// ([`ShadowWorld::turn_light`]; 0 builds [`scene_at_frame`]'s scene). The viewer's movable light.
-pub fn scene_with_light_turn(name: &str, width: u32, height: u32, frame: u32, degrees: f32) -> Option<Scene> {
+/// Frame `frame` of scene `name` with its world changed by `adjust` before it is built (the
+/// viewer moves the camera, `eye_from_world`, and turns the light, [`ShadowWorld::turn_light`]);
+/// an `adjust` that changes nothing builds [`scene_at_frame`]'s scene.
+pub fn scene_in_world(
+    name: &str,
+    width: u32,
+    height: u32,
+    frame: u32,
+    adjust: &dyn Fn(&mut ShadowWorld),
+) -> Option<Scene> {
     let info = INFOS.iter().find(|i| i.name == name)?;
     let aspect = width.max(1) as f32 / height.max(1) as f32;
     let turned = |mut world: ShadowWorld| {
-        if degrees != 0.0 {
-            world.turn_light(degrees);
-        }
+        adjust(&mut world);
         world
     };
     let hard = ShadowBias { slope: 1.5, units: 4.0, ..ShadowBias::NONE };
@@ -170,7 +175,7 @@ pub fn scene_with_light_turn(name: &str, width: u32, height: u32, frame: u32, de
             256,
             PCF_4X4_BIAS,
         ),
-        "sm-omni" => omni_scene(info, width, height, &ring_world(aspect)), // its light is on the axis
+        "sm-omni" => omni_scene(info, width, height, &turned(ring_world(aspect))),
         "sm-soft" => program_scene(info, width, height, &turned(yard_world(aspect)), ProgramKind::Pcss, 1024, hard),
         _ => None,
     }
