@@ -221,7 +221,7 @@ mod tests {
 
     #[test]
     fn scenes_with_programmed_vertex_stages_say_why_they_cannot_orbit() {
-        let scene = softgpu_scene::builtin::builtin("sm-soft", Some((64, 36))).expect("a built-in");
+        let scene = softgpu_scene::builtin::builtin("bump-tangent-program", Some((64, 36))).expect("a built-in");
         assert_eq!(OrbitRig::of(&scene).err(), Some("camera fixed: programmed vertex stage"));
         let grid = softgpu_scene::builtin::builtin("stencil-ops", Some((64, 36))).expect("a built-in");
         assert!(OrbitRig::of(&grid).is_err());
