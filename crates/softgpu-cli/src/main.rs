@@ -106,7 +106,7 @@ enum Commands {
     ///
     /// Keys: Tab / PageDown next variant of the built-in's family, PageUp previous; S shadow volumes ↔
     /// shadow maps; B bias, F filter (PCF size), N normalization, Z stencil counting variants; arrows or
-    /// drag orbit, +/- or wheel dolly, Home reset; L / K move the light; H HUD; P or F12 screenshot
+    /// drag orbit, +/- or wheel dolly, Home reset; L / K move the light; M texture filter; H HUD; P or F12 screenshot
     /// (softgpu-view-NNNN.png); Esc or Q quit.
     View {
         /// A scene: a scene file (.toml), a model (.gltf, .glb, .obj) or builtin:NAME.
