@@ -96,6 +96,12 @@ impl OrbitRig {
         Ok(OrbitRig { base: movable.into_iter().map(|i| (i, scene.programs[i].clone())).collect(), pivot, up })
     }
 
+    /// A rig with no programs that turns about `pivot` and `up` (eye coordinates): for builders
+    /// that take the camera themselves.
+    pub fn about(pivot: Vec3, up: Vec3) -> OrbitRig {
+        OrbitRig { base: Vec::new(), pivot, up: up.normalize_or(Vec3::Y) }
+    }
+
     /// The eye-space transform of `orbit`: new eye from the scene's eye coordinates.
     pub fn eye_motion(&self, orbit: Orbit) -> Mat4 {
         let p = self.pivot;
@@ -215,7 +221,7 @@ mod tests {
 
     #[test]
     fn scenes_with_programmed_vertex_stages_say_why_they_cannot_orbit() {
-        let scene = softgpu_scene::builtin::builtin("sm-soft", Some((64, 36))).expect("a built-in");
+        let scene = softgpu_scene::builtin::builtin("bump-tangent-program", Some((64, 36))).expect("a built-in");
         assert_eq!(OrbitRig::of(&scene).err(), Some("camera fixed: programmed vertex stage"));
         let grid = softgpu_scene::builtin::builtin("stencil-ops", Some((64, 36))).expect("a built-in");
         assert!(OrbitRig::of(&grid).is_err());
