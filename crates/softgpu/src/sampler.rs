@@ -253,7 +253,7 @@ struct Taps {
 /// ⌊x⌋ for the coordinate range of texturing (|x| < 2^31, NaN → 0), without a libm call: the
 /// baseline x86-64 target has no `roundss`, so `f32::floor` is a function call.
 #[inline(always)]
-fn floor_fast(x: f32) -> f32 {
+pub(crate) fn floor_fast(x: f32) -> f32 {
     if x.is_nan() {
         return 0.0;
     }
@@ -335,20 +335,102 @@ fn fetch(level: &Level, i: i32, j: i32, k: i32, border: &[f32; 4]) -> [f32; 4] {
 
 /// What one lane's lookup computes before filtering.
 #[derive(Clone, Copy)]
-struct LaneLookup {
-    face: usize,
-    coords: [f32; 3],
-    lambda: f32,
+pub(crate) struct LaneLookup {
+    pub(crate) face: usize,
+    pub(crate) coords: [f32; 3],
+    pub(crate) lambda: f32,
     /// Anisotropic probes (1: isotropic) and the major axis of the footprint in coordinates.
-    probes: u32,
+    pub(crate) probes: u32,
     axis: [f32; 3],
+}
+
+/// The mipmap levels one lane's λ selects (3.8.8–3.8.9): `first`, and with `blend` > 0 only where
+/// `two`, `second` mixed in as (1 − blend)·first + blend·second; `linear` is the filter on them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct LevelChoice {
+    pub(crate) first: u32,
+    pub(crate) second: u32,
+    pub(crate) blend: f32,
+    pub(crate) two: bool,
+    pub(crate) linear: bool,
+}
+
+/// Magnification or minification and mipmap selection for λ (`c`: the switch point, `base` and
+/// `q`: the first and last levels).
+#[inline(always)]
+pub(crate) fn select_levels(sampler: &SamplerState, lambda: f32, base: u32, q: u32, c: f32) -> LevelChoice {
+    let one = |level: u32, linear: bool| LevelChoice { first: level, second: level, blend: 0.0, two: false, linear };
+    if lambda <= c {
+        return one(base, sampler.mag_filter == MagFilter::Linear);
+    }
+    let linear = matches!(
+        sampler.min_filter,
+        MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear
+    );
+    match sampler.min_filter {
+        MinFilter::Nearest | MinFilter::Linear => one(base, linear),
+        MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
+            // Eq. 3.27: d = base if λ ≤ ½, else ⌈base + λ + ½⌉ − 1, at most q.
+            let level = if lambda <= 0.5 {
+                base
+            } else {
+                let dl = (base as f32 + lambda + 0.5).ceil() - 1.0;
+                (dl.min(q as f32) as u32).max(base)
+            };
+            one(level, linear)
+        }
+        MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {
+            let bl = base as f32 + lambda;
+            if bl >= q as f32 {
+                one(q, linear)
+            } else {
+                // floor_fast is ⌊x⌋ (NaN → 0, where max and the difference give what floor does).
+                let floor = floor_fast(bl);
+                let d1 = floor.max(base as f32) as u32;
+                let d2 = (d1 + 1).min(q);
+                let f = bl - floor;
+                LevelChoice { first: d1, second: d2, blend: f, two: true, linear }
+            }
+        }
+    }
+}
+
+/// True when the result cannot depend on λ: no mipmaps, the same filter for magnification and
+/// minification, no anisotropy. λ is then not computed at all.
+fn lod_free(sampler: &SamplerState) -> bool {
+    !sampler.min_filter.uses_mipmaps()
+        && (sampler.min_filter == MinFilter::Linear) == (sampler.mag_filter == MagFilter::Linear)
+        && sampler.max_anisotropy <= 1.0
 }
 
 /// The largest TEXTURE_MAX_ANISOTROPY_EXT (MAX_TEXTURE_MAX_ANISOTROPY_EXT).
 pub const MAX_ANISOTROPY: f32 = 16.0;
 
 /// Samples `texture` over a stamp; returns RGBA per lane and adds the texels read to `fetches`.
+/// Inactive lanes return 0. The common configurations run through the stamp-wide kernels of
+/// [`crate::sampler_stamp`], which give the same bits as [`sample_general`].
 pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest<'_>, fetches: &mut u64) -> [Lanes; 4] {
+    sample_with(texture, sampler, request, fetches, true)
+}
+
+/// [`sample`] through the general per-lane path only (the reference the stamp kernels are tested
+/// against).
+pub fn sample_general(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    sample_with(texture, sampler, request, fetches, false)
+}
+
+fn sample_with(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    fetches: &mut u64,
+    stamp_kernels: bool,
+) -> [Lanes; 4] {
     let mut out = [[0.0f32; STAMP_LANES]; 4];
     if !is_complete(texture, sampler) {
         // The unit is disabled; callers check completeness, but be safe.
@@ -382,7 +464,9 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
         TextureTarget::D2 | TextureTarget::Cube => 2,
         TextureTarget::D3 => 3,
     };
-    for quad in 0..4 {
+    // Without λ, lanes keep λ = 0: the base level with the (single) filter, as λ would give.
+    let quads = if lod_free(sampler) { 0 } else { 4 };
+    for quad in 0..quads {
         let b = quad * 4;
         let lambda = match request.lod {
             LodSource::Explicit(l) => [l[b] + bias, l[b + 1] + bias, l[b + 2] + bias, l[b + 3] + bias],
@@ -465,7 +549,8 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
         for k in 0..4 {
             let l = lambda[k];
             let l = if l.is_nan() { 0.0 } else { l };
-            lookups[b + k].lambda = l.clamp(sampler.min_lod, sampler.max_lod);
+            // max then min: no panic where TEXTURE_MIN_LOD > TEXTURE_MAX_LOD (the maximum wins).
+            lookups[b + k].lambda = l.max(sampler.min_lod).min(sampler.max_lod);
         }
     }
 
@@ -479,6 +564,12 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
     };
 
     let q = top;
+    if stamp_kernels {
+        if let Some(out) = crate::sampler_stamp::sample_stamp(texture, sampler, &lookups, request, base, q, c, fetches)
+        {
+            return out;
+        }
+    }
     for (lane, look) in lookups.iter().enumerate() {
         if request.lanes & (1 << lane) == 0 {
             continue;
@@ -523,51 +614,14 @@ fn sample_lane(
     lane: usize,
     fetches: &mut u64,
 ) -> [f32; 4] {
-    let lambda = look.lambda;
-    if lambda <= c {
-        return filter_level(
-            texture,
-            sampler,
-            look,
-            base,
-            sampler.mag_filter == MagFilter::Linear,
-            coords,
-            lane,
-            fetches,
-        );
+    let choice = select_levels(sampler, look.lambda, base, q, c);
+    let t1 = filter_level(texture, sampler, look, choice.first, choice.linear, coords, lane, fetches);
+    if !choice.two {
+        return t1;
     }
-    let linear = matches!(
-        sampler.min_filter,
-        MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear
-    );
-    match sampler.min_filter {
-        MinFilter::Nearest | MinFilter::Linear => {
-            filter_level(texture, sampler, look, base, linear, coords, lane, fetches)
-        }
-        MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
-            // Eq. 3.27: d = base if λ ≤ ½, else ⌈base + λ + ½⌉ − 1, at most q.
-            let level = if lambda <= 0.5 {
-                base
-            } else {
-                let dl = (base as f32 + lambda + 0.5).ceil() - 1.0;
-                (dl.min(q as f32) as u32).max(base)
-            };
-            filter_level(texture, sampler, look, level, linear, coords, lane, fetches)
-        }
-        MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {
-            let bl = base as f32 + lambda;
-            if bl >= q as f32 {
-                filter_level(texture, sampler, look, q, linear, coords, lane, fetches)
-            } else {
-                let d1 = bl.floor().max(base as f32) as u32;
-                let d2 = (d1 + 1).min(q);
-                let f = bl - bl.floor();
-                let t1 = filter_level(texture, sampler, look, d1, linear, coords, lane, fetches);
-                let t2 = filter_level(texture, sampler, look, d2, linear, coords, lane, fetches);
-                std::array::from_fn(|ch| (1.0 - f) * t1[ch] + f * t2[ch])
-            }
-        }
-    }
+    let f = choice.blend;
+    let t2 = filter_level(texture, sampler, look, choice.second, choice.linear, coords, lane, fetches);
+    std::array::from_fn(|ch| (1.0 - f) * t1[ch] + f * t2[ch])
 }
 
 /// Filters one level for one lane: NEAREST or LINEAR, with depth comparison and the depth mode.

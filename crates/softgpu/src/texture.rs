@@ -106,6 +106,13 @@ impl TextureFormat {
         self.base() == BaseFormat::Depth
     }
 
+    /// True for the 8-bit unsigned normalized colour formats, whose stored channels are all
+    /// k / 255 (sRGB is decoded before storage, so it is not one of them).
+    pub fn is_unorm8(self) -> bool {
+        use TextureFormat::*;
+        matches!(self, Rgba8 | Rgb8 | Luminance8 | LuminanceAlpha8 | Alpha8 | Intensity8)
+    }
+
     /// Bytes one texel occupies in the GL format (for statistics).
     pub fn bytes_per_texel(self) -> u32 {
         use TextureFormat::*;
@@ -256,6 +263,10 @@ pub struct Level {
     pub depth: u32,
     /// Stored texels (unused while the level is a render target's surface).
     pub texels: Vec<[f32; 4]>,
+    /// The same texels packed as RGBA8 (red in the low byte) for unorm8 formats, so the sampler's
+    /// stamp kernels read 4 bytes a texel instead of 16; empty for other formats and while the
+    /// level is a render target. `k as f32 / 255.0` gives back the stored value bit for bit.
+    pub(crate) packed: Vec<u32>,
     /// A render target's surface this level reads in place (render to texture, no copy).
     pub(crate) target: Option<TargetTexels>,
 }
@@ -286,6 +297,28 @@ impl TargetTexels {
 }
 
 impl Level {
+    /// Rebuilds [`Level::packed`] from the texels after they changed: packed only when the format
+    /// is unorm8 and every channel round-trips exactly (otherwise the kernels read the f32 texels).
+    fn repack(&mut self, format: TextureFormat) {
+        self.packed.clear();
+        if !format.is_unorm8() || self.target.is_some() {
+            return;
+        }
+        let mut packed = Vec::with_capacity(self.texels.len());
+        for t in &self.texels {
+            let mut word = 0u32;
+            for (c, &v) in t.iter().enumerate() {
+                let k = (v * 255.0).round();
+                if !(0.0..=255.0).contains(&k) || (k / 255.0).to_bits() != v.to_bits() {
+                    return;
+                }
+                word |= (k as u32) << (8 * c);
+            }
+            packed.push(word);
+        }
+        self.packed = packed;
+    }
+
     /// The texel at (i, j, k), which must be inside the level.
     #[inline(always)]
     pub fn texel(&self, i: u32, j: u32, k: u32) -> [f32; 4] {
@@ -308,6 +341,7 @@ impl Level {
                 .flat_map(|j| (0..self.width).map(move |i| (i, j)))
                 .map(|(i, j)| format.store(target.texel(i, j)))
                 .collect();
+            self.repack(format);
         }
     }
 }
@@ -360,7 +394,9 @@ impl Texture {
         let chain = (0..levels)
             .map(|l| {
                 let (w, h, d) = ((width >> l).max(1), (height >> l).max(1), (depth >> l).max(1));
-                Level { width: w, height: h, depth: d, texels: vec![[0.0; 4]; (w * h * d) as usize], target: None }
+                let n = (w * h * d) as usize;
+                let packed = if format.is_unorm8() { vec![0; n] } else { Vec::new() };
+                Level { width: w, height: h, depth: d, texels: vec![[0.0; 4]; n], packed, target: None }
             })
             .collect::<Vec<_>>();
         Ok(Texture {
@@ -433,6 +469,7 @@ impl Texture {
         for (dst, src) in l.texels.iter_mut().zip(texels) {
             *dst = format.store(*src);
         }
+        l.repack(format);
         self.defined[face as usize][level as usize] = true;
         Ok(())
     }
@@ -458,6 +495,7 @@ impl Texture {
         let mut texture = Texture::new(TextureTarget::D2, format, w, h, 1)?;
         let level = &mut texture.faces[0][0];
         level.texels = Vec::new();
+        level.packed = Vec::new();
         level.target = Some(storage);
         texture.defined[0][0] = true;
         Ok(texture)
@@ -492,6 +530,7 @@ impl Texture {
             return Err(bad(" (no such face)"));
         };
         chain[0].texels = Vec::new();
+        chain[0].packed = Vec::new();
         chain[0].target = Some(storage);
         self.defined[face as usize][0] = true;
         Ok(())
@@ -565,6 +604,7 @@ impl Texture {
                 l.texels[index] = format.store(value);
             }
         }
+        l.repack(format);
         Ok(())
     }
 
@@ -622,6 +662,7 @@ impl Texture {
                         }
                     }
                 }
+                dst.repack(format);
             }
         }
     }

@@ -1,0 +1,524 @@
+//! Stamp-wide sampler kernels: all 16 lanes' taps, weights, gathers and filters at once (structure
+//! of arrays) for the common configurations — 2D and non-seamless cube textures, REPEAT or
+//! CLAMP_TO_EDGE, NEAREST/LINEAR with any mipmap filter, no anisotropy, colour textures (unorm8
+//! ones read from their packed RGBA8 copy) and depth textures with comparison (2×2 PCF with
+//! LINEAR), stored or render targets read in place. The arithmetic is the general path's, operation
+//! for operation (no fused multiply-add), so the result is the same bits; the SIMD variants
+//! (AVX-512, AVX2, runtime-detected) and the scalar reference compile the same code.
+
+// Lane loops index several per-lane arrays at once (structure of arrays).
+#![allow(clippy::needless_range_loop)]
+
+use std::sync::atomic::{AtomicU8, Ordering};
+
+use crate::fragment::{Lanes, STAMP_LANES};
+use crate::sampler::{select_levels, DepthTextureMode, LaneLookup, SampleRequest, SamplerState, WrapMode};
+use crate::texture::{Level, TargetTexels, Texture, TextureFormat, TextureTarget};
+
+const N: usize = STAMP_LANES;
+
+/// Below this many active lanes the general per-lane path is faster (same result either way).
+const MIN_LANES: u32 = 4;
+
+/// Which compiled variant of the stamp kernels runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelPath {
+    /// The best the CPU supports (AVX-512, then AVX2 + FMA, then scalar), detected at run time.
+    Detect,
+    /// The portable build, as a reference (also set by `SOFTGPU_SAMPLER_SCALAR=1`).
+    Scalar,
+}
+
+/// 0: not yet read, 1: detect, 2: scalar.
+static KERNEL_PATH: AtomicU8 = AtomicU8::new(0);
+
+/// Chooses the compiled variant of the stamp kernels for the whole process (tests compare them).
+pub fn set_kernel_path(path: KernelPath) {
+    KERNEL_PATH.store(if path == KernelPath::Scalar { 2 } else { 1 }, Ordering::Relaxed);
+}
+
+fn kernel_path() -> KernelPath {
+    match KERNEL_PATH.load(Ordering::Relaxed) {
+        1 => KernelPath::Detect,
+        2 => KernelPath::Scalar,
+        _ => {
+            let scalar = std::env::var_os("SOFTGPU_SAMPLER_SCALAR").is_some_and(|v| v != "0" && !v.is_empty());
+            let path = if scalar { KernelPath::Scalar } else { KernelPath::Detect };
+            set_kernel_path(path);
+            path
+        }
+    }
+}
+
+/// How one level's texels are read.
+#[derive(Clone, Copy)]
+enum View<'a> {
+    /// Decoded RGBA f32, row-major.
+    F32(&'a [[f32; 4]]),
+    /// Packed RGBA8 (unorm8 formats), row-major.
+    U8(&'a [u32]),
+    /// A render target's surface, in its tiled layout.
+    Target(&'a TargetTexels),
+}
+
+impl<'a> View<'a> {
+    #[inline(always)]
+    fn of(level: &'a Level) -> Self {
+        if let Some(target) = &level.target {
+            View::Target(target)
+        } else if !level.packed.is_empty() {
+            View::U8(&level.packed)
+        } else {
+            View::F32(&level.texels)
+        }
+    }
+}
+
+#[inline(always)]
+fn unpack(word: u32) -> [f32; 4] {
+    // k / 255 in one 4-wide conversion and division (the stored values, bit for bit).
+    word.to_le_bytes().map(|k| k as f32 / 255.0)
+}
+
+/// Reads texel (i, j) of a level of `width` texels (inside it) as the general path's
+/// `Level::texel` does.
+#[inline(always)]
+fn read(view: View<'_>, width: usize, i: i32, j: i32) -> [f32; 4] {
+    let index = j as usize * width + i as usize;
+    match view {
+        View::F32(t) => t[index],
+        View::U8(p) => unpack(p[index]),
+        View::Target(target) => match target {
+            TargetTexels::Rgba8(s) => s.get(i as u32, j as u32).map(|c| c as f32 / 255.0),
+            TargetTexels::Rgba32F(s) => s.get(i as u32, j as u32),
+            TargetTexels::D24(s) => [s.get(i as u32, j as u32) as f32 / 16_777_215.0, 0.0, 0.0, 1.0],
+            TargetTexels::D32F(s) => [s.get(i as u32, j as u32), 0.0, 0.0, 1.0],
+        },
+    }
+}
+
+/// Reads the depth (red) of texel (i, j).
+#[inline(always)]
+fn read_depth(view: View<'_>, width: usize, i: i32, j: i32) -> f32 {
+    match view {
+        View::Target(TargetTexels::D24(s)) => s.get(i as u32, j as u32) as f32 / 16_777_215.0,
+        View::Target(TargetTexels::D32F(s)) => s.get(i as u32, j as u32),
+        _ => read(view, width, i, j)[0],
+    }
+}
+
+/// Whether the stamp kernels cover this texture and sampler (lanes with NaN or huge coordinates
+/// and anisotropic probes still take the general path).
+pub fn covers(texture: &Texture, sampler: &SamplerState) -> bool {
+    covered(texture, sampler)
+}
+
+fn covered(texture: &Texture, sampler: &SamplerState) -> bool {
+    let wrap = |m: WrapMode| matches!(m, WrapMode::Repeat | WrapMode::ClampToEdge);
+    let target_ok = match texture.target() {
+        TextureTarget::D2 => true,
+        TextureTarget::Cube => !sampler.seamless_cube,
+        TextureTarget::D1 | TextureTarget::D3 => false,
+    };
+    let format_ok = if texture.format().is_depth() {
+        sampler.compare.is_some()
+    } else {
+        texture.format() != TextureFormat::Index16
+    };
+    target_ok && format_ok && wrap(sampler.wrap_s) && wrap(sampler.wrap_t)
+}
+
+/// One level per lane, read by one filter per lane.
+struct Pass {
+    level: [u32; N],
+    linear: [bool; N],
+}
+
+/// The stamp-wide lookup, or None where the general path must run (configuration not covered,
+/// anisotropic probes, coordinates beyond ±2^23 or NaN in an active lane).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sample_stamp(
+    texture: &Texture,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    request: &SampleRequest<'_>,
+    base: u32,
+    q: u32,
+    c: f32,
+    fetches: &mut u64,
+) -> Option<[Lanes; 4]> {
+    if !covered(texture, sampler) {
+        return None;
+    }
+    const LIMIT: f32 = 8_388_608.0;
+    let lanes = request.lanes;
+    if lanes == 0 {
+        return Some([[0.0; N]; 4]);
+    }
+    if lanes.count_ones() < MIN_LANES {
+        // A few lanes (helper lanes sampled on their own, stamp edges) cost less one by one.
+        return None;
+    }
+    for (lane, look) in lookups.iter().enumerate() {
+        if lanes & (1 << lane) != 0
+            && !(look.probes == 1 && look.coords[0].abs() < LIMIT && look.coords[1].abs() < LIMIT)
+        {
+            return None;
+        }
+    }
+    let choices: [_; N] = std::array::from_fn(|lane| select_levels(sampler, lookups[lane].lambda, base, q, c));
+    let first =
+        Pass { level: std::array::from_fn(|l| choices[l].first), linear: std::array::from_fn(|l| choices[l].linear) };
+    let reference: [f32; N] = std::array::from_fn(|l| request.coords[2][l].clamp(0.0, 1.0));
+    let mut out = run_pass(texture, sampler, lookups, &first, lanes, &reference, fetches);
+    let two = (0..N).fold(0u16, |m, l| if choices[l].two { m | (1 << l) } else { m }) & lanes;
+    if two != 0 {
+        let second = Pass {
+            level: std::array::from_fn(|l| choices[l].second),
+            linear: std::array::from_fn(|l| choices[l].linear),
+        };
+        let t2 = run_pass(texture, sampler, lookups, &second, two, &reference, fetches);
+        let f: [f32; N] = std::array::from_fn(|l| choices[l].blend);
+        for ch in 0..4 {
+            for l in 0..N {
+                let mixed = (1.0 - f[l]) * out[ch][l] + f[l] * t2[ch][l];
+                out[ch][l] = if two & (1 << l) != 0 { mixed } else { out[ch][l] };
+            }
+        }
+    }
+    Some(out)
+}
+
+fn run_pass(
+    texture: &Texture,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    pass: &Pass,
+    lanes: u16,
+    reference: &[f32; N],
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    let detect = kernel_path() == KernelPath::Detect;
+    #[cfg(target_arch = "x86_64")]
+    if detect {
+        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
+            // SAFETY: the CPU supports the enabled features (checked just above).
+            return unsafe { pass_avx512(texture, sampler, lookups, pass, lanes, reference, fetches) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: as above.
+            return unsafe { pass_avx2(texture, sampler, lookups, pass, lanes, reference, fetches) };
+        }
+    }
+    let _ = detect;
+    pass_body(texture, sampler, lookups, pass, lanes, reference, fetches)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+unsafe fn pass_avx512(
+    texture: &Texture,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    pass: &Pass,
+    lanes: u16,
+    reference: &[f32; N],
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    pass_body(texture, sampler, lookups, pass, lanes, reference, fetches)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn pass_avx2(
+    texture: &Texture,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    pass: &Pass,
+    lanes: u16,
+    reference: &[f32; N],
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    pass_body(texture, sampler, lookups, pass, lanes, reference, fetches)
+}
+
+/// Texel indices and weights along one axis for all lanes, as `sampler::taps` computes them.
+struct AxisTaps {
+    i0: [i32; N],
+    i1: [i32; N],
+    alpha: [f32; N],
+    nearest: [i32; N],
+}
+
+/// x truncated to an integer, for finite |x| < 2^31 (without the saturating cast's NaN and range
+/// handling, so it vectorizes).
+#[inline(always)]
+fn trunc_in_range(x: f32) -> i32 {
+    debug_assert!(x.abs() < 2_147_483_520.0);
+    // SAFETY: the kernels' values are finite and below 2^31: coordinates are below 2^23 (checked
+    // by `sample_stamp` for active lanes, zero for the others) and u, u − ½ lie in [−½, 16384].
+    unsafe { x.to_int_unchecked::<i32>() }
+}
+
+/// ⌊x⌋ for finite |x| < 2^31: `floor_fast` without its NaN and range branches.
+#[inline(always)]
+fn floor_in_range(x: f32) -> f32 {
+    let t = trunc_in_range(x) as f32;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+#[inline(always)]
+fn max_f(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn min_f(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The wrapped taps; equal to `sampler::taps` for finite coordinates below 2^23 (checked by the
+/// caller) and REPEAT or CLAMP_TO_EDGE. `clamp` of non-NaN values is max then min, and REPEAT's
+/// u ∈ [0, n] puts i0 in [−1, n − 1] and i1 in [0, n], so one conditional step is the Euclidean
+/// remainder (or the power-of-two mask) there.
+#[inline(always)]
+fn axis_taps(mode: WrapMode, coord: &[f32; N], size: &[i32; N]) -> AxisTaps {
+    if mode == WrapMode::Repeat {
+        axis_taps_for::<true>(coord, size)
+    } else {
+        axis_taps_for::<false>(coord, size)
+    }
+}
+
+#[inline(always)]
+fn axis_taps_for<const REPEAT: bool>(coord: &[f32; N], size: &[i32; N]) -> AxisTaps {
+    let mut t = AxisTaps { i0: [0; N], i1: [0; N], alpha: [0.0; N], nearest: [0; N] };
+    let repeat = REPEAT;
+    for l in 0..N {
+        let n = size[l] as f32;
+        let s = coord[l];
+        let u = if repeat { (s - floor_in_range(s)) * n } else { min_f(max_f(s, 0.0), 1.0) * n };
+        let last = size[l] - 1;
+        // LINEAR: the taps either side of u − ½.
+        let uu = if repeat { u } else { min_f(max_f(u, 0.5), n - 0.5) } - 0.5;
+        let i0f = floor_in_range(uu);
+        let i0 = trunc_in_range(i0f);
+        let i1 = i0 + 1;
+        t.alpha[l] = uu - i0f;
+        // NEAREST: the texel under u, at most the last (u ∈ [0, n], so at least 0).
+        let near = trunc_in_range(floor_in_range(u)).min(last);
+        if repeat {
+            t.i0[l] = if i0 < 0 { i0 + size[l] } else { i0 };
+            t.i1[l] = if i1 > last { i1 - size[l] } else { i1 };
+            t.nearest[l] = near;
+        } else {
+            // i32::clamp's min ≤ max assertion would keep the loop scalar.
+            t.i0[l] = i0.max(0).min(last);
+            t.i1[l] = i1.max(0).min(last);
+            t.nearest[l] = near.max(0);
+        }
+    }
+    t
+}
+
+/// Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads corner 0 only.
+#[inline(always)]
+fn corner_taps(ts: &AxisTaps, tt: &AxisTaps, linear: bool, l: usize) -> ([(i32, i32); 4], usize) {
+    if linear {
+        ([(ts.i0[l], tt.i0[l]), (ts.i1[l], tt.i0[l]), (ts.i0[l], tt.i1[l]), (ts.i1[l], tt.i1[l])], 4)
+    } else {
+        ([(ts.nearest[l], tt.nearest[l]); 4], 1)
+    }
+}
+
+/// Gathers every active lane's corners through `read(lane, i, j)`; returns the texels read.
+#[inline(always)]
+fn gather<F: Fn(usize, i32, i32) -> [f32; 4]>(
+    read: F,
+    ts: &AxisTaps,
+    tt: &AxisTaps,
+    pass: &Pass,
+    lanes: u16,
+    corner: &mut [[[f32; 4]; N]; 4],
+) -> u64 {
+    let mut count = 0;
+    for l in 0..N {
+        if lanes & (1 << l) == 0 {
+            continue;
+        }
+        let (taps, used) = corner_taps(ts, tt, pass.linear[l], l);
+        count += used as u64;
+        for (k, &(i, j)) in taps.iter().enumerate().take(used) {
+            corner[k][l] = read(l, i, j);
+        }
+    }
+    count
+}
+
+#[inline(always)]
+fn pass_body(
+    texture: &Texture,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    pass: &Pass,
+    lanes: u16,
+    reference: &[f32; N],
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    // One level for every active lane (2D without mipmaps, or quads alike) reads through one view.
+    let first_lane = lanes.trailing_zeros() as usize;
+    let key = |l: usize| (lookups[l].face, pass.level[l]);
+    let uniform = (0..N).all(|l| lanes & (1 << l) == 0 || key(l) == key(first_lane));
+    let mut width = [1i32; N];
+    let mut height = [1i32; N];
+    let mut views: [Option<View<'_>>; N] = [None; N];
+    if uniform {
+        let level = texture.level(lookups[first_lane].face, pass.level[first_lane]);
+        width = [level.width as i32; N];
+        height = [level.height as i32; N];
+    } else {
+        for l in 0..N {
+            if lanes & (1 << l) != 0 {
+                let level = texture.level(lookups[l].face, pass.level[l]);
+                width[l] = level.width as i32;
+                height[l] = level.height as i32;
+                views[l] = Some(View::of(level));
+            }
+        }
+    }
+    // Inactive lanes may hold anything: they compute at 0.
+    let active = |l: usize, v: f32| if lanes & (1 << l) != 0 { v } else { 0.0 };
+    let s: [f32; N] = std::array::from_fn(|l| active(l, lookups[l].coords[0]));
+    let t: [f32; N] = std::array::from_fn(|l| active(l, lookups[l].coords[1]));
+    let ts = axis_taps(sampler.wrap_s, &s, &width);
+    let tt = axis_taps(sampler.wrap_t, &t, &height);
+
+    // Texels as read (corner, lane, channel): one store a texel.
+    let mut corner = [[[0.0f32; 4]; N]; 4];
+    // covered() admits depth textures only with a comparison.
+    let compare = if texture.format().is_depth() { sampler.compare } else { None };
+    let count = if let Some(compare) = compare {
+        // The comparison result replaces the depth (before filtering), as the depth mode expands it.
+        let expand = |l: usize, depth: f32| {
+            let d = if compare.test(reference[l], depth) { 1.0 } else { 0.0 };
+            match sampler.depth_mode {
+                DepthTextureMode::Luminance => [d, d, d, 1.0],
+                DepthTextureMode::Intensity => [d; 4],
+                DepthTextureMode::Alpha => [0.0, 0.0, 0.0, d],
+            }
+        };
+        if uniform {
+            let view = View::of(texture.level(lookups[first_lane].face, pass.level[first_lane]));
+            let w = width[0] as usize;
+            match view {
+                View::Target(TargetTexels::D24(surface)) => gather(
+                    |l, i, j| expand(l, surface.get(i as u32, j as u32) as f32 / 16_777_215.0),
+                    &ts,
+                    &tt,
+                    pass,
+                    lanes,
+                    &mut corner,
+                ),
+                View::Target(TargetTexels::D32F(surface)) => {
+                    gather(|l, i, j| expand(l, surface.get(i as u32, j as u32)), &ts, &tt, pass, lanes, &mut corner)
+                }
+                View::F32(texels) => gather(
+                    |l, i, j| expand(l, texels[j as usize * w + i as usize][0]),
+                    &ts,
+                    &tt,
+                    pass,
+                    lanes,
+                    &mut corner,
+                ),
+                _ => gather(|l, i, j| expand(l, read_depth(view, w, i, j)), &ts, &tt, pass, lanes, &mut corner),
+            }
+        } else {
+            gather(
+                |l, i, j| {
+                    let view = views[l].unwrap_or(View::F32(&[]));
+                    expand(l, read_depth(view, width[l] as usize, i, j))
+                },
+                &ts,
+                &tt,
+                pass,
+                lanes,
+                &mut corner,
+            )
+        }
+    } else if uniform {
+        let view = View::of(texture.level(lookups[first_lane].face, pass.level[first_lane]));
+        let w = width[0] as usize;
+        match view {
+            View::U8(packed) => {
+                gather(|_, i, j| unpack(packed[j as usize * w + i as usize]), &ts, &tt, pass, lanes, &mut corner)
+            }
+            View::F32(texels) => {
+                gather(|_, i, j| texels[j as usize * w + i as usize], &ts, &tt, pass, lanes, &mut corner)
+            }
+            _ => gather(|_, i, j| read(view, w, i, j), &ts, &tt, pass, lanes, &mut corner),
+        }
+    } else {
+        // Levels differ per lane: one dispatch on the storage per lane, then its corners.
+        let mut count = 0;
+        for l in 0..N {
+            let Some(view) = views[l] else { continue };
+            let (taps, used) = corner_taps(&ts, &tt, pass.linear[l], l);
+            count += used as u64;
+            let w = width[l] as usize;
+            let mut put = |k: usize, texel: [f32; 4]| corner[k][l] = texel;
+            match view {
+                View::U8(packed) => {
+                    for (k, &(i, j)) in taps.iter().enumerate().take(used) {
+                        put(k, unpack(packed[j as usize * w + i as usize]));
+                    }
+                }
+                View::F32(texels) => {
+                    for (k, &(i, j)) in taps.iter().enumerate().take(used) {
+                        put(k, texels[j as usize * w + i as usize]);
+                    }
+                }
+                View::Target(_) => {
+                    for (k, &(i, j)) in taps.iter().enumerate().take(used) {
+                        put(k, read(view, w, i, j));
+                    }
+                }
+            }
+        }
+        count
+    };
+    *fetches += count;
+
+    // Filter: (1 − a)·t00 + a·t10, (1 − a)·t01 + a·t11, then the same in t (the general path's
+    // order). Inactive lanes stay 0.
+    let mut out = [[0.0f32; N]; 4];
+    for l in 0..N {
+        if lanes & (1 << l) == 0 {
+            continue;
+        }
+        let v = if pass.linear[l] {
+            let (a, b) = (ts.alpha[l], tt.alpha[l]);
+            let c = |k: usize| corner[k][l];
+            let bottom: [f32; 4] = std::array::from_fn(|ch| (1.0 - a) * c(0)[ch] + a * c(1)[ch]);
+            let top: [f32; 4] = std::array::from_fn(|ch| (1.0 - a) * c(2)[ch] + a * c(3)[ch]);
+            std::array::from_fn(|ch| (1.0 - b) * bottom[ch] + b * top[ch])
+        } else {
+            corner[0][l]
+        };
+        for ch in 0..4 {
+            out[ch][l] = v[ch];
+        }
+    }
+    out
+}

@@ -1,0 +1,280 @@
+//! The stamp-wide sampler kernels against the general per-lane path on random inputs: for every
+//! covered configuration (2D and cube, every filter, REPEAT and CLAMP_TO_EDGE, unorm8, float and
+//! depth textures, stored or render targets, every comparison and depth mode) `sample` must give
+//! the bits and the fetch counts of `sample_general`, on the detected SIMD variant and on the
+//! scalar one; configurations the kernels leave to the general path must agree too.
+
+use softgpu::sampler::{sample, sample_general, LodSource, SampleRequest};
+use softgpu::sampler_stamp::{covers, set_kernel_path, KernelPath};
+use softgpu::target::{ColorBuffer, ColorFormat, DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor};
+use softgpu::{
+    CompareFunction, DepthTextureMode, Lanes, MagFilter, MinFilter, SamplerState, Texture, TextureFormat,
+    TextureTarget, WrapMode, STAMP_LANES,
+};
+
+/// Deterministic pseudo-random numbers (SplitMix64).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    fn unit(&mut self) -> f32 {
+        (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn pick<T: Copy>(&mut self, items: &[T]) -> T {
+        items[self.below(items.len() as u64) as usize]
+    }
+}
+
+const MINS: [MinFilter; 6] = [
+    MinFilter::Nearest,
+    MinFilter::Linear,
+    MinFilter::NearestMipmapNearest,
+    MinFilter::LinearMipmapNearest,
+    MinFilter::NearestMipmapLinear,
+    MinFilter::LinearMipmapLinear,
+];
+const COMPARES: [CompareFunction; 8] = [
+    CompareFunction::Never,
+    CompareFunction::Less,
+    CompareFunction::Equal,
+    CompareFunction::LessEqual,
+    CompareFunction::Greater,
+    CompareFunction::NotEqual,
+    CompareFunction::GreaterEqual,
+    CompareFunction::Always,
+];
+
+/// How the texture under test is made.
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    Stored(TextureFormat),
+    /// A framebuffer's depth (D24 or D32F) or colour (RGBA8, RGBA32F) buffer read in place.
+    DepthTarget(DepthFormat),
+    ColorTarget(ColorFormat),
+}
+
+fn random_texel(rng: &mut Rng, format: TextureFormat) -> [f32; 4] {
+    match format {
+        // Values beyond [0, 1] and a few exactly representable depths that ties can hit.
+        TextureFormat::Rgba32F | TextureFormat::Rgba16F => std::array::from_fn(|_| rng.range(-2.0, 3.0)),
+        _ if format.is_depth() && rng.below(4) == 0 => [rng.pick(&[0.0, 0.25, 0.5, 1.0]); 4],
+        _ => std::array::from_fn(|_| rng.unit()),
+    }
+}
+
+fn framebuffer(rng: &mut Rng, size: u32, source: Source) -> Framebuffer {
+    let descriptor = match source {
+        Source::DepthTarget(d) => {
+            FramebufferDescriptor { width: size, height: size, color: None, depth: Some(d), stencil_bits: 0 }
+        }
+        Source::ColorTarget(c) => {
+            FramebufferDescriptor { width: size, height: size, color: Some(c), depth: None, stencil_bits: 0 }
+        }
+        Source::Stored(_) => unreachable!("stored textures have no framebuffer"),
+    };
+    let mut fb = Framebuffer::new(descriptor).expect("valid framebuffer");
+    for y in 0..size {
+        for x in 0..size {
+            match (&mut fb.depth, &mut fb.color) {
+                (Some(DepthBuffer::D24(s)), _) => s.set(x, y, rng.below(1 << 24) as u32),
+                (Some(DepthBuffer::D32F(s)), _) => s.set(x, y, rng.unit()),
+                (_, Some(ColorBuffer::Rgba8(s))) => s.set(x, y, std::array::from_fn(|_| rng.below(256) as u8)),
+                (_, Some(ColorBuffer::Rgba32F(s))) => s.set(x, y, std::array::from_fn(|_| rng.range(-1.0, 2.0))),
+                _ => unreachable!("one buffer was asked for"),
+            }
+        }
+    }
+    fb
+}
+
+fn make_texture(rng: &mut Rng, target: TextureTarget, source: Source, width: u32, height: u32) -> Texture {
+    let faces = if target == TextureTarget::Cube { 6 } else { 1 };
+    match source {
+        Source::Stored(format) => {
+            let mut t = Texture::new(target, format, width, height, 1).expect("valid texture");
+            for face in 0..faces {
+                let texels: Vec<[f32; 4]> = (0..width * height).map(|_| random_texel(rng, format)).collect();
+                t.upload_face(face, 0, &texels).expect("level 0 fits");
+            }
+            t.generate_mipmaps(false);
+            t
+        }
+        Source::DepthTarget(_) | Source::ColorTarget(_) => {
+            let depth = matches!(source, Source::DepthTarget(_));
+            if target == TextureTarget::D2 {
+                Texture::from_render_target(framebuffer(rng, width, source), depth).expect("render target")
+            } else {
+                let format = match source {
+                    Source::DepthTarget(DepthFormat::D24) => TextureFormat::Depth24,
+                    Source::DepthTarget(_) => TextureFormat::Depth32F,
+                    Source::ColorTarget(ColorFormat::Rgba8) => TextureFormat::Rgba8,
+                    Source::ColorTarget(_) => TextureFormat::Rgba32F,
+                    Source::Stored(_) => unreachable!(),
+                };
+                let mut t = Texture::new(TextureTarget::Cube, format, width, width, 1).expect("valid cube");
+                for face in 0..6 {
+                    t.set_face_from_render_target(face, framebuffer(rng, width, source), depth).expect("face");
+                }
+                t
+            }
+        }
+    }
+}
+
+/// Coordinates of a stamp: each quad a smooth patch of random scale (so λ spans magnification to
+/// the coarsest levels), with now and then a lane far outside, at a huge value, or NaN.
+fn random_coords(rng: &mut Rng, target: TextureTarget) -> [Lanes; 3] {
+    let mut c = [[0.0f32; STAMP_LANES]; 3];
+    for quad in 0..4 {
+        let scale = 2f32.powf(rng.range(-9.0, 3.0));
+        let origin: [f32; 3] = std::array::from_fn(|_| rng.range(-2.5, 3.5));
+        let dx: [f32; 3] = std::array::from_fn(|_| rng.range(-1.0, 1.0) * scale);
+        let dy: [f32; 3] = std::array::from_fn(|_| rng.range(-1.0, 1.0) * scale);
+        for k in 0..4 {
+            let (x, y) = ((k & 1) as f32, (k >> 1) as f32);
+            for a in 0..3 {
+                c[a][quad * 4 + k] = origin[a] + x * dx[a] + y * dy[a];
+            }
+        }
+    }
+    if target == TextureTarget::D2 {
+        // r is the depth reference: mostly within [0, 1].
+        for r in c[2].iter_mut() {
+            *r = rng.range(-0.1, 1.1);
+        }
+    }
+    if rng.below(3) == 0 {
+        let lane = rng.below(STAMP_LANES as u64) as usize;
+        let axis = rng.below(3) as usize;
+        c[axis][lane] = rng.pick(&[f32::NAN, f32::INFINITY, -1e9, 3e7, 8_388_607.5, -0.0, 1.0, 0.0]);
+    }
+    c
+}
+
+fn random_sampler(rng: &mut Rng, depth: bool, levels: u32) -> SamplerState {
+    let wraps = [WrapMode::Repeat, WrapMode::ClampToEdge];
+    SamplerState {
+        wrap_s: rng.pick(&wraps),
+        wrap_t: rng.pick(&wraps),
+        wrap_r: rng.pick(&wraps),
+        min_filter: rng.pick(&MINS),
+        mag_filter: rng.pick(&[MagFilter::Nearest, MagFilter::Linear]),
+        min_lod: if rng.below(4) == 0 { rng.range(-1.0, 2.0) } else { -1000.0 },
+        max_lod: if rng.below(4) == 0 { rng.range(0.0, 4.0) } else { 1000.0 },
+        lod_bias: if rng.below(3) == 0 { rng.range(-2.0, 2.0) } else { 0.0 },
+        base_level: if rng.below(4) == 0 { rng.below(levels as u64) as u32 } else { 0 },
+        max_level: if rng.below(4) == 0 { rng.below(levels as u64) as u32 } else { 1000 },
+        compare: if depth { Some(rng.pick(&COMPARES)) } else { None },
+        depth_mode: rng.pick(&[DepthTextureMode::Luminance, DepthTextureMode::Intensity, DepthTextureMode::Alpha]),
+        ..Default::default()
+    }
+}
+
+fn bits(v: &[Lanes; 4]) -> Vec<u32> {
+    v.iter().flat_map(|ch| ch.iter().map(|x| x.to_bits())).collect()
+}
+
+/// Runs `stamps` random lookups per texture and sampler and checks the three paths agree.
+fn check(rng: &mut Rng, target: TextureTarget, source: Source, width: u32, height: u32, samplers: usize) {
+    let texture = make_texture(rng, target, source, width, height);
+    let depth = texture.format().is_depth();
+    for _ in 0..samplers {
+        let sampler = random_sampler(rng, depth, texture.levels());
+        assert!(covers(&texture, &sampler), "{target:?} {source:?} {sampler:?} must take the stamp kernels");
+        for _ in 0..12 {
+            let coords = random_coords(rng, target);
+            let lanes = if rng.below(2) == 0 { u16::MAX } else { rng.next() as u16 };
+            let explicit: Lanes = std::array::from_fn(|_| rng.range(-2.0, 6.0));
+            let lod = if rng.below(4) == 0 { LodSource::Explicit(&explicit) } else { LodSource::Implicit };
+            let unit_lod_bias = if rng.below(4) == 0 { rng.range(-1.0, 1.0) } else { 0.0 };
+            let request = SampleRequest { coords: &coords, lanes, lod, unit_lod_bias };
+            let (mut n_general, mut n_fast, mut n_scalar) = (0, 0, 0);
+            let general = sample_general(&texture, &sampler, &request, &mut n_general);
+            set_kernel_path(KernelPath::Detect);
+            let fast = sample(&texture, &sampler, &request, &mut n_fast);
+            set_kernel_path(KernelPath::Scalar);
+            let scalar = sample(&texture, &sampler, &request, &mut n_scalar);
+            set_kernel_path(KernelPath::Detect);
+            let context = || format!("{target:?} {source:?} {width}x{height} {sampler:?} lanes {lanes:#x} {coords:?}");
+            assert_eq!(bits(&fast), bits(&general), "stamp kernel vs general: {}\n{fast:?}\n{general:?}", context());
+            assert_eq!(bits(&scalar), bits(&general), "scalar kernel vs general: {}", context());
+            assert_eq!((n_fast, n_scalar), (n_general, n_general), "fetch counts: {}", context());
+        }
+    }
+}
+
+#[test]
+fn stamp_kernels_match_the_general_path_on_2d_colour_textures() {
+    let mut rng = Rng(0x5a3b1e);
+    for format in [TextureFormat::Rgba8, TextureFormat::Luminance8, TextureFormat::Alpha8, TextureFormat::Rgba32F] {
+        for (w, h) in [(16, 8), (13, 7), (1, 1), (64, 64)] {
+            check(&mut rng, TextureTarget::D2, Source::Stored(format), w, h, 40);
+        }
+    }
+    for color in [ColorFormat::Rgba8, ColorFormat::Rgba32F] {
+        check(&mut rng, TextureTarget::D2, Source::ColorTarget(color), 70, 70, 40);
+    }
+}
+
+#[test]
+fn stamp_kernels_match_the_general_path_on_cube_maps() {
+    let mut rng = Rng(0xc0be);
+    for format in [TextureFormat::Rgba8, TextureFormat::Rgb8, TextureFormat::Rgba16F, TextureFormat::Depth24] {
+        for size in [8, 5, 32] {
+            check(&mut rng, TextureTarget::Cube, Source::Stored(format), size, size, 40);
+        }
+    }
+    check(&mut rng, TextureTarget::Cube, Source::ColorTarget(ColorFormat::Rgba8), 16, 16, 40);
+    check(&mut rng, TextureTarget::Cube, Source::DepthTarget(DepthFormat::D24), 16, 16, 40);
+}
+
+#[test]
+fn stamp_kernels_match_the_general_path_on_depth_comparison() {
+    let mut rng = Rng(0xdeb7);
+    for format in [TextureFormat::Depth16, TextureFormat::Depth24, TextureFormat::Depth32F] {
+        for (w, h) in [(32, 32), (9, 12)] {
+            check(&mut rng, TextureTarget::D2, Source::Stored(format), w, h, 40);
+        }
+    }
+    for depth in [DepthFormat::D24, DepthFormat::D32F] {
+        for size in [64, 67, 130] {
+            check(&mut rng, TextureTarget::D2, Source::DepthTarget(depth), size, size, 60);
+        }
+    }
+}
+
+#[test]
+fn configurations_left_to_the_general_path_still_agree() {
+    // Mirrored repeat, clamp to border, anisotropy and seamless cubes fall back; the result must
+    // not change with the dispatch.
+    let mut rng = Rng(0xfa11);
+    let texture = make_texture(&mut rng, TextureTarget::D2, Source::Stored(TextureFormat::Rgba8), 16, 16);
+    for wrap in [WrapMode::MirroredRepeat, WrapMode::ClampToBorder, WrapMode::Clamp] {
+        let sampler = SamplerState { wrap_s: wrap, min_filter: MinFilter::LinearMipmapLinear, ..Default::default() };
+        let aniso = SamplerState { max_anisotropy: 8.0, ..sampler };
+        assert!(!covers(&texture, &sampler));
+        for s in [sampler, aniso] {
+            let coords = random_coords(&mut rng, TextureTarget::D2);
+            let request =
+                SampleRequest { coords: &coords, lanes: u16::MAX, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
+            let (mut a, mut b) = (0, 0);
+            assert_eq!(
+                bits(&sample(&texture, &s, &request, &mut a)),
+                bits(&sample_general(&texture, &s, &request, &mut b))
+            );
+            assert_eq!(a, b);
+        }
+    }
+}
