@@ -540,10 +540,11 @@ fn sample_with(
                         }
                     }
                 }
-                std::array::from_fn(|k| {
-                    let r = if per_quad { rho[0] } else { rho[k] };
-                    r.log2() + bias
-                })
+                if per_quad {
+                    [rho[0].log2() + bias; 4]
+                } else {
+                    rho.map(|r| r.log2() + bias)
+                }
             }
         };
         for k in 0..4 {

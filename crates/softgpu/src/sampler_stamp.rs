@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{select_levels, DepthTextureMode, LaneLookup, SampleRequest, SamplerState, WrapMode};
+use crate::state::CompareFunction;
 use crate::texture::{Level, TargetTexels, Texture, TextureFormat, TextureTarget};
 
 const N: usize = STAMP_LANES;
@@ -333,6 +334,113 @@ fn axis_taps_for<const REPEAT: bool>(coord: &[f32; N], size: &[i32; N]) -> AxisT
     t
 }
 
+/// Compared depth with one level for every lane: the loads, then conversion, comparison and the
+/// 2×2 filter 16 lanes wide (the general path's operations on each channel, so the same bits).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn depth_pass_uniform(
+    view: View<'_>,
+    w: usize,
+    ts: &AxisTaps,
+    tt: &AxisTaps,
+    pass: &Pass,
+    lanes: u16,
+    compare: CompareFunction,
+    mode: DepthTextureMode,
+    reference: &[f32; N],
+) -> ([Lanes; 4], u64) {
+    let mut ci = [[0i32; N]; 4];
+    let mut cj = [[0i32; N]; 4];
+    let mut count = 0;
+    for l in 0..N {
+        let (taps, used) = corner_taps(ts, tt, pass.linear[l], l);
+        if lanes & (1 << l) != 0 {
+            count += used as u64;
+        }
+        for k in 0..4 {
+            ci[k][l] = taps[k].0;
+            cj[k][l] = taps[k].1;
+        }
+    }
+    let active = |l: usize| lanes & (1 << l) != 0;
+    let mut depth = [[0.0f32; N]; 4];
+    match view {
+        View::Target(TargetTexels::D24(surface)) => {
+            let mut raw = [[0u32; N]; 4];
+            for l in (0..N).filter(|&l| active(l)) {
+                for k in 0..4 {
+                    raw[k][l] = surface.get(ci[k][l] as u32, cj[k][l] as u32);
+                }
+            }
+            for k in 0..4 {
+                for l in 0..N {
+                    depth[k][l] = raw[k][l] as f32 / 16_777_215.0;
+                }
+            }
+        }
+        View::Target(TargetTexels::D32F(surface)) => {
+            for l in (0..N).filter(|&l| active(l)) {
+                for k in 0..4 {
+                    depth[k][l] = surface.get(ci[k][l] as u32, cj[k][l] as u32);
+                }
+            }
+        }
+        _ => {
+            for l in (0..N).filter(|&l| active(l)) {
+                for k in 0..4 {
+                    depth[k][l] = read_depth(view, w, ci[k][l], cj[k][l]);
+                }
+            }
+        }
+    }
+    // The comparison, one loop per function.
+    let mut lit = [[0.0f32; N]; 4];
+    macro_rules! compare_all {
+        ($op:tt) => {
+            for k in 0..4 {
+                for l in 0..N {
+                    lit[k][l] = if reference[l] $op depth[k][l] { 1.0 } else { 0.0 };
+                }
+            }
+        };
+    }
+    match compare {
+        CompareFunction::Never => {}
+        CompareFunction::Less => compare_all!(<),
+        CompareFunction::Equal => compare_all!(==),
+        CompareFunction::LessEqual => compare_all!(<=),
+        CompareFunction::Greater => compare_all!(>),
+        CompareFunction::NotEqual => compare_all!(!=),
+        CompareFunction::GreaterEqual => compare_all!(>=),
+        CompareFunction::Always => lit = [[1.0; N]; 4],
+    }
+    // The filtered comparison and the filtered constant 1 (LUMINANCE's alpha), as the general
+    // path filters each channel of (d, d, d, 1).
+    let mut filtered = [0.0f32; N];
+    let mut one = [0.0f32; N];
+    for l in 0..N {
+        let (a, b) = (ts.alpha[l], tt.alpha[l]);
+        let bottom = (1.0 - a) * lit[0][l] + a * lit[1][l];
+        let top = (1.0 - a) * lit[2][l] + a * lit[3][l];
+        let bottom_one = (1.0 - a) * 1.0 + a * 1.0;
+        let top_one = (1.0 - a) * 1.0 + a * 1.0;
+        let (v, o) = if pass.linear[l] {
+            ((1.0 - b) * bottom + b * top, (1.0 - b) * bottom_one + b * top_one)
+        } else {
+            (lit[0][l], 1.0)
+        };
+        filtered[l] = if active(l) { v } else { 0.0 };
+        one[l] = if active(l) { o } else { 0.0 };
+    }
+    let zero = [0.0f32; N];
+    let out = match mode {
+        DepthTextureMode::Luminance => [filtered, filtered, filtered, one],
+        DepthTextureMode::Intensity => [filtered; 4],
+        DepthTextureMode::Alpha => [zero, zero, zero, filtered],
+    };
+    (out, count)
+}
+
 /// Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads corner 0 only.
 #[inline(always)]
 fn corner_taps(ts: &AxisTaps, tt: &AxisTaps, linear: bool, l: usize) -> ([(i32, i32); 4], usize) {
@@ -422,6 +530,12 @@ fn pass_body(
         if uniform {
             let view = View::of(texture.level(lookups[first_lane].face, pass.level[first_lane]));
             let w = width[0] as usize;
+            if !matches!(view, View::U8(_)) {
+                let (out, count) =
+                    depth_pass_uniform(view, w, &ts, &tt, pass, lanes, compare, sampler.depth_mode, reference);
+                *fetches += count;
+                return out;
+            }
             match view {
                 View::Target(TargetTexels::D24(surface)) => gather(
                     |l, i, j| expand(l, surface.get(i as u32, j as u32) as f32 / 16_777_215.0),
