@@ -4,7 +4,7 @@
 //! Early depth/stencil runs before the fragment stage whenever the result cannot change (no alpha
 //! test, no discarding program); otherwise the tests run after it.
 
-use crate::blend::{blend_f32, blend_rgba8_lanes};
+use crate::blend::{blend_additive, blend_f32, blend_premultiplied_over, blend_rgba8_lanes};
 use crate::color::{unorm8_bits, unorm8_from_f32};
 use crate::command::{ClearCommand, FragmentStage};
 use crate::depth::{d24_from_clear, d24_from_depth};
@@ -41,11 +41,18 @@ const LANE_Y: [f32; STAMP_LANES] = {
 pub(crate) struct Scratch {
     varyings: Box<[Lanes; MAX_VARYINGS]>,
     output: FragmentOutput,
+    /// The covered stamps of one triangle in a tile: (x, y, coverage).
+    pub stamps: Vec<(i32, i32, u16)>,
 }
 
 impl Scratch {
     pub fn new() -> Self {
-        Scratch { varyings: Box::new([[0.0; STAMP_LANES]; MAX_VARYINGS]), output: FragmentOutput::default() }
+        let stamps_per_tile = (TILE_SIZE as usize / 4) * (TILE_SIZE as usize / 4);
+        Scratch {
+            varyings: Box::new([[0.0; STAMP_LANES]; MAX_VARYINGS]),
+            output: FragmentOutput::default(),
+            stamps: Vec::with_capacity(stamps_per_tile),
+        }
     }
 }
 
@@ -72,6 +79,81 @@ pub(crate) struct TileTargets<'a> {
     pub depth: Option<DepthTile<'a>>,
     pub stencil: Option<&'a mut [u32]>,
     pub stencil_bits: u32,
+    /// The buffers' lazy fills of this tile ([`crate::target`]).
+    pub pending: PendingFills<'a>,
+}
+
+/// A tile's lazy fills: `Some(v)` while every pixel of that buffer's part of the tile is `v` and
+/// its storage is stale.
+pub(crate) struct PendingFills<'a> {
+    pub color: Option<PendingColor<'a>>,
+    pub depth: Option<PendingDepth<'a>>,
+    pub stencil: Option<&'a mut Option<u32>>,
+}
+
+/// The lazy fill of a colour tile.
+pub(crate) enum PendingColor<'a> {
+    Rgba8(&'a mut Option<[u8; 4]>),
+    Rgba32F(&'a mut Option<[f32; 4]>),
+}
+
+/// The lazy fill of a depth tile.
+pub(crate) enum PendingDepth<'a> {
+    D24(&'a mut Option<u32>),
+    D32F(&'a mut Option<f32>),
+}
+
+impl TileTargets<'_> {
+    /// Writes the colour tile's lazy fill into its storage.
+    pub fn materialize_color(&mut self) {
+        match (self.color.as_mut(), self.pending.color.as_mut()) {
+            (Some(ColorTile::Rgba8(px)), Some(PendingColor::Rgba8(fill))) => {
+                if let Some(v) = fill.take() {
+                    px.fill(v);
+                }
+            }
+            (Some(ColorTile::Rgba32F(px)), Some(PendingColor::Rgba32F(fill))) => {
+                if let Some(v) = fill.take() {
+                    px.fill(v);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Writes the depth tile's lazy fill into its storage.
+    pub fn materialize_depth(&mut self) {
+        match (self.depth.as_mut(), self.pending.depth.as_mut()) {
+            (Some(DepthTile::D24(d)), Some(PendingDepth::D24(fill))) => {
+                if let Some(v) = fill.take() {
+                    d.fill(v);
+                }
+            }
+            (Some(DepthTile::D32F(d)), Some(PendingDepth::D32F(fill))) => {
+                if let Some(v) = fill.take() {
+                    d.fill(v);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Writes the stencil tile's lazy fill into its storage.
+    pub fn materialize_stencil(&mut self) {
+        if let (Some(s), Some(fill)) = (self.stencil.as_mut(), self.pending.stencil.as_mut()) {
+            if let Some(v) = fill.take() {
+                s.fill(v);
+            }
+        }
+    }
+
+    /// Writes every lazy fill of the tile, before something draws into it.
+    #[inline(always)]
+    pub fn materialize(&mut self) {
+        self.materialize_color();
+        self.materialize_depth();
+        self.materialize_stencil();
+    }
 }
 
 /// Per-draw constants the back end needs, resolved once per frame.
@@ -89,6 +171,42 @@ pub(crate) struct DrawContext<'a> {
     pub early_tests: bool,
     pub stencil_enabled: bool,
     pub depth_enabled: bool,
+    /// The fragment stage's output cannot matter (no colour buffer or every channel masked, and
+    /// early tests): covered stamps run depth/stencil only, with no interpolation or shading.
+    pub depth_stencil_only: bool,
+    /// The blending kernel chosen for this draw's state.
+    pub blend_kernel: BlendKernel,
+}
+
+/// The kernel that blends RGBA8 stamps, chosen once per draw from the blend state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum BlendKernel {
+    /// Any state: factors and equations matched per stamp ([`blend_rgba8_lanes`]).
+    General,
+    /// FUNC_ADD with ONE, ONE_MINUS_SRC_ALPHA for RGB and alpha (premultiplied "over"): in u16
+    /// lanes, out = min(255, s + round(d·(255 − a_s)/255)), the same bits as the general kernel.
+    PremultipliedOver,
+    /// FUNC_ADD with ONE, ONE for RGB and alpha (additive): min(255, s + d).
+    Additive,
+}
+
+impl BlendKernel {
+    fn select(state: &crate::state::BlendState) -> Self {
+        use crate::state::{BlendComponent, BlendEquation, BlendFactor};
+        let over = BlendComponent {
+            equation: BlendEquation::Add,
+            src_factor: BlendFactor::One,
+            dst_factor: BlendFactor::OneMinusSrcAlpha,
+        };
+        let additive = BlendComponent::ADDITIVE;
+        if state.enabled && state.color == over && state.alpha == over {
+            BlendKernel::PremultipliedOver
+        } else if state.enabled && state.color == additive && state.alpha == additive {
+            BlendKernel::Additive
+        } else {
+            BlendKernel::General
+        }
+    }
 }
 
 impl<'a> DrawContext<'a> {
@@ -98,13 +216,16 @@ impl<'a> DrawContext<'a> {
         varyings: usize,
         flat: usize,
         z_range: (f32, f32),
-        targets: (bool, bool),
+        targets: (bool, bool, bool),
+        specialize: bool,
     ) -> Self {
         let discards = match fragment {
             FragmentStage::Color | FragmentStage::Textured(_) => false,
             FragmentStage::Program(p) => p.may_discard(),
         };
-        let (has_depth, has_stencil) = targets;
+        let (has_color, has_depth, has_stencil) = targets;
+        let early_tests = !state.alpha_test.enabled && !discards;
+        let color_written = has_color && state.color_mask.channels().iter().any(|&m| m);
         DrawContext {
             state,
             fragment,
@@ -113,9 +234,11 @@ impl<'a> DrawContext<'a> {
             z_min: z_range.0,
             z_max: z_range.1,
             blend_constant: crate::blend::constant_unorm8(&state.blend),
-            early_tests: !state.alpha_test.enabled && !discards,
+            early_tests,
             stencil_enabled: state.stencil.enabled && has_stencil,
             depth_enabled: state.depth.test_enabled && has_depth,
+            depth_stencil_only: specialize && early_tests && !color_written,
+            blend_kernel: if specialize { BlendKernel::select(&state.blend) } else { BlendKernel::General },
         }
     }
 }
@@ -138,30 +261,37 @@ pub(crate) fn clear_tile(clear: &ClearCommand, t: &mut TileTargets<'_>, stats: &
     let mask = clear.color_mask.channels();
     let pixels = ((region.max_x - region.min_x + 1) * (region.max_y - region.min_y + 1)) as u64;
     let (tx, ty) = (t.x, t.y);
-    // A clear of the whole tile storage (the padding outside the target included) is a fill.
-    let whole_tile = region.min_x == tx
-        && region.min_y == ty
-        && region.max_x - tx + 1 >= TILE_SIZE as i32
-        && region.max_y - ty + 1 >= TILE_SIZE as i32;
-    if whole_tile {
-        // Fast fills for the unmasked parts of the clear; the rest goes the general way.
+    // A clear of every pixel of the tile inside the target becomes the tile's lazy fill.
+    if region == t.bounds {
+        // Lazy fills for the unmasked parts of the clear; the rest goes the general way.
         let mut rest = *clear;
-        if let (Some(ColorTile::Rgba8(px)), Some(c)) = (t.color.as_mut(), clear.color) {
+        if let (Some(pending), Some(c)) = (t.pending.color.as_mut(), clear.color) {
             if mask == [true; 4] {
-                px.fill(c.map(unorm8_from_f32));
-                stats.bytes_written += pixels * 4;
+                match pending {
+                    PendingColor::Rgba8(fill) => {
+                        **fill = Some(c.map(unorm8_from_f32));
+                        stats.bytes_written += pixels * 4;
+                    }
+                    PendingColor::Rgba32F(fill) => {
+                        **fill = Some(c);
+                        stats.bytes_written += pixels * 16;
+                    }
+                }
                 rest.color = None;
             }
         }
-        if let (Some(DepthTile::D24(d)), Some(z)) = (t.depth.as_mut(), clear.depth) {
-            d.fill(d24_from_clear(z));
+        if let (Some(pending), Some(z)) = (t.pending.depth.as_mut(), clear.depth) {
+            match pending {
+                PendingDepth::D24(fill) => **fill = Some(d24_from_clear(z)),
+                PendingDepth::D32F(fill) => **fill = Some(z.clamp(0.0, 1.0)),
+            }
             stats.bytes_written += pixels * 4;
             rest.depth = None;
         }
-        if let (Some(s), Some(value)) = (t.stencil.as_mut(), clear.stencil) {
+        if let (Some(fill), Some(value)) = (t.pending.stencil.as_mut(), clear.stencil) {
             let max = stencil::max_value(t.stencil_bits);
             if clear.stencil_write_mask & max == max {
-                s.fill(value & max);
+                **fill = Some(value & max);
                 stats.bytes_written += pixels * stencil_bytes(t.stencil_bits);
                 rest.stencil = None;
             }
@@ -181,6 +311,15 @@ pub(crate) fn clear_tile(clear: &ClearCommand, t: &mut TileTargets<'_>, stats: &
             }
         }
     };
+    if clear.color.is_some() && mask.iter().any(|&m| m) {
+        t.materialize_color();
+    }
+    if clear.depth.is_some() {
+        t.materialize_depth();
+    }
+    if clear.stencil.is_some() {
+        t.materialize_stencil();
+    }
     if let (Some(color), Some(c)) = (t.color.as_mut(), clear.color) {
         if mask.iter().any(|&m| m) {
             match color {
@@ -276,6 +415,11 @@ pub(crate) fn shade_stamp(
         live = depth_stencil(ctx, face, t, base, &z, live, stats);
         stats.fragments_early_rejected += (coverage.count_ones() - live.count_ones()) as u64;
         if live == 0 {
+            return;
+        }
+        if ctx.depth_stencil_only {
+            // Nothing the fragment stage computes can reach a buffer.
+            stats.fragments_passed += live.count_ones() as u64;
             return;
         }
     }
@@ -606,7 +750,11 @@ fn write_color(
                     }
                 }
                 stats.bytes_read += n * 4;
-                let blended = blend_rgba8_lanes(blend, &s8, &dst, ctx.blend_constant);
+                let blended = match ctx.blend_kernel {
+                    BlendKernel::PremultipliedOver => blend_premultiplied_over(&s8, &dst),
+                    BlendKernel::Additive => blend_additive(&s8, &dst),
+                    BlendKernel::General => blend_rgba8_lanes(blend, &s8, &dst, ctx.blend_constant),
+                };
                 packed_src(&blended.map(|c| c.map(u32::from)))
             } else {
                 packed_src(&src)

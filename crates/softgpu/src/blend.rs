@@ -80,6 +80,39 @@ pub fn blend_rgba8_lanes<const N: usize>(
     out
 }
 
+/// [`blend_rgba8_lanes`] specialized to FUNC_ADD with ONE, ONE_MINUS_SRC_ALPHA on every channel
+/// (premultiplied "over"), in u16 lanes: min(255, s + round(d·(255 − a_s)/255)). The same bits as
+/// the general kernel (ONE's term is s exactly); d·(255 − a) + 128 + its high byte stays below 2^16.
+#[inline(always)]
+pub fn blend_premultiplied_over<const N: usize>(src: &[[u8; N]; 4], dst: &[[u8; N]; 4]) -> [[u8; N]; 4] {
+    let mut inv_alpha = [0u16; N];
+    for i in 0..N {
+        inv_alpha[i] = 255 - src[3][i] as u16;
+    }
+    let mut out = [[0u8; N]; 4];
+    for ch in 0..4 {
+        for i in 0..N {
+            let t = dst[ch][i] as u16 * inv_alpha[i] + 128;
+            let term = (t + (t >> 8)) >> 8;
+            out[ch][i] = (src[ch][i] as u16 + term).min(255) as u8;
+        }
+    }
+    out
+}
+
+/// [`blend_rgba8_lanes`] specialized to FUNC_ADD with ONE, ONE on every channel (additive):
+/// min(255, s + d), the same bits as the general kernel (ONE's terms are exact).
+#[inline(always)]
+pub fn blend_additive<const N: usize>(src: &[[u8; N]; 4], dst: &[[u8; N]; 4]) -> [[u8; N]; 4] {
+    let mut out = [[0u8; N]; 4];
+    for ch in 0..4 {
+        for i in 0..N {
+            out[ch][i] = src[ch][i].saturating_add(dst[ch][i]);
+        }
+    }
+    out
+}
+
 /// Blends a source colour into a destination, both unorm8 (one lane of [`blend_rgba8_lanes`]).
 #[inline]
 pub fn blend_rgba8(state: &BlendState, src: [u8; 4], dst: [u8; 4], constant: [u8; 4]) -> [u8; 4] {
@@ -134,4 +167,48 @@ pub fn blend_f32(state: &BlendState, src: [f32; 4], dst: [f32; 4]) -> [f32; 4] {
         };
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::state::{BlendComponent, BlendEquation, BlendFactor};
+
+    #[test]
+    fn additive_gives_the_general_kernels_bits_for_every_input() {
+        let state = BlendState::uniform(BlendComponent::ADDITIVE);
+        for s in 0..=255u8 {
+            for d0 in (0..256).step_by(16) {
+                let dst_lanes: [u8; 16] = std::array::from_fn(|i| (d0 + i) as u8);
+                let src = [[s; 16], [255 - s; 16], [s / 3; 16], [s ^ 0x33; 16]];
+                let dst = [dst_lanes, dst_lanes.map(|d| 255 - d), dst_lanes, dst_lanes.map(|d| d ^ 0x5a)];
+                assert_eq!(blend_additive(&src, &dst), blend_rgba8_lanes(&state, &src, &dst, [0; 4]), "s {s} d {d0}..");
+            }
+        }
+    }
+
+    #[test]
+    fn premultiplied_over_gives_the_general_kernels_bits_for_every_input() {
+        let over = BlendComponent {
+            equation: BlendEquation::Add,
+            src_factor: BlendFactor::One,
+            dst_factor: BlendFactor::OneMinusSrcAlpha,
+        };
+        let state = BlendState::uniform(over);
+        // Every (source, source alpha, destination) triple, 16 destinations per call.
+        for a in 0..=255u8 {
+            for s in 0..=255u8 {
+                for d0 in (0..256).step_by(16) {
+                    let dst_lanes: [u8; 16] = std::array::from_fn(|i| (d0 + i) as u8);
+                    let src = [[s; 16], [s.wrapping_add(77); 16], [255 - s; 16], [a; 16]];
+                    let dst = [dst_lanes, dst_lanes.map(|d| 255 - d), dst_lanes.map(|d| d ^ 0x5a), dst_lanes];
+                    assert_eq!(
+                        blend_premultiplied_over(&src, &dst),
+                        blend_rgba8_lanes(&state, &src, &dst, [0; 4]),
+                        "s {s} a {a} d {d0}.."
+                    );
+                }
+            }
+        }
+    }
 }

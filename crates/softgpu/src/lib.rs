@@ -26,9 +26,11 @@ pub mod register_combiners;
 mod renderer;
 pub mod sampler;
 pub mod setup;
+pub mod simd;
 pub mod state;
 pub mod stats;
 pub mod stencil;
+mod storage_pool;
 pub mod target;
 pub mod texenv;
 pub mod texture;
@@ -42,6 +44,7 @@ pub use fragment::{FragmentOutput, FragmentProgram, FragmentStamp, Lanes, STAMP_
 pub use lighting::{ColorMaterial, ColorMaterialMode, Face, Light, LightingState, Material};
 pub use renderer::Renderer;
 pub use sampler::{DepthTextureMode, MagFilter, MinFilter, SamplerState, WrapMode};
+pub use simd::SimdPath;
 pub use state::*;
 pub use stats::{FrameStats, PassStats};
 pub use target::{

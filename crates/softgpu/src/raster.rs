@@ -1,8 +1,9 @@
 //! Coverage: walks a set-up triangle over one tile in 4×4 stamps and yields each stamp's
 //! 16-bit coverage mask (bit i = lane i, lanes as in [`crate::target::LANE_XY`]).
 //!
-//! A stamp is first tested at its corners against each edge: stamps wholly outside an edge are
-//! skipped, edges that hold for the whole stamp are not evaluated per lane.
+//! 16×16 blocks, then their stamps, are first tested at their corners against each edge: blocks and
+//! stamps wholly outside an edge are skipped, edges that hold for a whole block or stamp are not
+//! evaluated below it.
 
 use crate::setup::{PixelBounds, SetupTriangle, SUBPIXEL_ONE};
 use crate::target::LANE_XY;
@@ -52,28 +53,160 @@ pub fn stamp_coverage(tri: &SetupTriangle, sx: i32, sy: i32) -> u16 {
     mask
 }
 
+/// Side of the square blocks classified before their stamps, in pixels.
+const BLOCK: i32 = 16;
+
 /// Calls `visit(sx, sy, coverage)` for every stamp of `region` (a tile's pixels, inclusive) that
-/// the triangle covers, in row-major stamp order.
+/// the triangle covers. Stamps come in row-major order inside row-major 16×16 blocks: a block
+/// wholly outside an edge is skipped, and edges that hold for a whole block are not evaluated for
+/// its stamps (the same exact integer tests, so the same coverage as stamp by stamp).
 #[inline(always)]
 pub fn rasterize(tri: &SetupTriangle, region: &PixelBounds, mut visit: impl FnMut(i32, i32, u16)) {
     let Some(b) = tri.bounds.intersect(region) else {
         return;
     };
-    let x0 = b.min_x & !3;
-    let y0 = b.min_y & !3;
-    let mut sy = y0;
-    while sy <= b.max_y {
-        let mut sx = x0;
-        while sx <= b.max_x {
-            let coverage = stamp_coverage(tri, sx, sy);
-            if coverage != 0 {
-                let coverage = coverage & bounds_mask(sx, sy, &b);
-                if coverage != 0 {
-                    visit(sx, sy, coverage);
+    // Per edge: the value at each lane relative to the stamp's lower-left pixel centre, and the
+    // extremes over a stamp and over a block.
+    let mut lane_offsets = [[0i64; 16]; 3];
+    let mut stamp_lo = [0i64; 3];
+    let mut stamp_hi = [0i64; 3];
+    let mut block_lo = [0i64; 3];
+    let mut block_hi = [0i64; 3];
+    for (k, edge) in tri.edges.iter().enumerate() {
+        let step_x = edge.a * SUBPIXEL_ONE;
+        let step_y = edge.b * SUBPIXEL_ONE;
+        for (lane, &(lx, ly)) in LANE_XY.iter().enumerate() {
+            lane_offsets[k][lane] = step_x * lx as i64 + step_y * ly as i64;
+        }
+        stamp_lo[k] = (3 * step_x).min(0) + (3 * step_y).min(0);
+        stamp_hi[k] = (3 * step_x).max(0) + (3 * step_y).max(0);
+        let span = (BLOCK - 1) as i64;
+        block_lo[k] = (span * step_x).min(0) + (span * step_y).min(0);
+        block_hi[k] = (span * step_x).max(0) + (span * step_y).max(0);
+    }
+    let x0 = b.min_x & !(BLOCK - 1);
+    let y0 = b.min_y & !(BLOCK - 1);
+    let mut by = y0;
+    while by <= b.max_y {
+        let mut bx = x0;
+        while bx <= b.max_x {
+            // Which edges need testing inside this block (bit k), or none at all.
+            let mut partial = 0u32;
+            let mut outside = false;
+            for (k, edge) in tri.edges.iter().enumerate() {
+                let e = edge.at_pixel_center(bx, by);
+                if e + block_hi[k] < 0 {
+                    outside = true;
+                    break;
+                }
+                if e + block_lo[k] < 0 {
+                    partial |= 1 << k;
                 }
             }
-            sx += 4;
+            if !outside {
+                let sy_end = (by + BLOCK - 4).min(b.max_y);
+                let sx_end = (bx + BLOCK - 4).min(b.max_x);
+                let mut sy = by.max(b.min_y & !3);
+                while sy <= sy_end {
+                    let mut sx = bx.max(b.min_x & !3);
+                    'stamps: while sx <= sx_end {
+                        let mut coverage = bounds_mask(sx, sy, &b);
+                        let mut edges = partial;
+                        while edges != 0 && coverage != 0 {
+                            let k = edges.trailing_zeros() as usize;
+                            edges &= edges - 1;
+                            let e0 = tri.edges[k].at_pixel_center(sx, sy);
+                            if e0 + stamp_lo[k] >= 0 {
+                                continue;
+                            }
+                            if e0 + stamp_hi[k] < 0 {
+                                sx += 4;
+                                continue 'stamps;
+                            }
+                            let mut edge_mask = 0u16;
+                            for (lane, &offset) in lane_offsets[k].iter().enumerate() {
+                                edge_mask |= ((e0 + offset >= 0) as u16) << lane;
+                            }
+                            coverage &= edge_mask;
+                        }
+                        if coverage != 0 {
+                            visit(sx, sy, coverage);
+                        }
+                        sx += 4;
+                    }
+                    sy += 4;
+                }
+            }
+            bx += BLOCK;
         }
-        sy += 4;
+        by += BLOCK;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::setup::{edge_owns_boundary, Edge, Plane};
+
+    /// A counter-clockwise triangle over subpixel vertices, edges as setup builds them.
+    fn triangle(v: [(i64, i64); 3], bounds: PixelBounds) -> SetupTriangle {
+        let area = (v[1].0 - v[0].0) * (v[2].1 - v[0].1) - (v[2].0 - v[0].0) * (v[1].1 - v[0].1);
+        let v = if area >= 0 { v } else { [v[0], v[2], v[1]] };
+        let edges = std::array::from_fn(|k| {
+            let (p, q) = (v[k], v[(k + 1) % 3]);
+            let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+            let (a, b) = (-dy, dx);
+            let c = -(a * p.0 + b * p.1) - if edge_owns_boundary(dx, dy) { 0 } else { 1 };
+            Edge { a, b, c }
+        });
+        SetupTriangle {
+            edges,
+            bounds,
+            ref_x: 0.0,
+            ref_y: 0.0,
+            z: Plane::default(),
+            inv_w: Plane::default(),
+            front_facing: true,
+            varying_planes: 0,
+        }
+    }
+
+    #[test]
+    fn blocks_give_the_coverage_of_every_stamp_tested_alone() {
+        let mut seed = 12345u64;
+        let mut next = |range: i64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) as i64).rem_euclid(range)
+        };
+        let tile = PixelBounds { min_x: 64, min_y: 128, max_x: 127, max_y: 191 };
+        for i in 0..3000 {
+            // Small, tile-sized and huge triangles around the tile, in subpixels.
+            let reach = [8 * 256, 80 * 256, 40_000 * 256][i % 3];
+            let centre = (96 * 256 + next(64 * 256) - 32 * 256, 160 * 256 + next(64 * 256) - 32 * 256);
+            let v = std::array::from_fn(|_| (centre.0 + next(2 * reach) - reach, centre.1 + next(2 * reach) - reach));
+            // Bounds as setup clips them (here: a clipped box, sometimes narrower than the tile).
+            let bounds = PixelBounds {
+                min_x: 64 + next(3) as i32 * 5,
+                min_y: 128 + next(3) as i32 * 7,
+                max_x: 127 - next(3) as i32 * 6,
+                max_y: 191 - next(3) as i32 * 3,
+            };
+            let tri = triangle(v, bounds);
+            let mut blocks = Vec::new();
+            rasterize(&tri, &tile, |x, y, c| blocks.push((x, y, c)));
+            let mut stamps = Vec::new();
+            let b = bounds.intersect(&tile).unwrap();
+            for sy in (b.min_y & !3..=b.max_y).step_by(4) {
+                for sx in (b.min_x & !3..=b.max_x).step_by(4) {
+                    let c = stamp_coverage(&tri, sx, sy) & bounds_mask(sx, sy, &b);
+                    if c != 0 {
+                        stamps.push((sx, sy, c));
+                    }
+                }
+            }
+            blocks.sort_unstable();
+            stamps.sort_unstable();
+            assert_eq!(blocks, stamps, "triangle {i}: {v:?}");
+        }
     }
 }

@@ -6,7 +6,10 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::backend::{clear_tile, shade_stamp, ColorTile, DepthTile, DrawContext, Scratch, TileTargets};
+use crate::backend::{
+    clear_tile, shade_stamp, ColorTile, DepthTile, DrawContext, PendingColor, PendingDepth, PendingFills, Scratch,
+    TileTargets,
+};
 use crate::clip::{all_finite, ClipVolume, MAX_CLIPPED_VERTICES};
 use crate::command::{Command, Draw, FragmentStage};
 use crate::error::RenderError;
@@ -15,6 +18,7 @@ use crate::setup::{
     doubled_area, is_culled, is_front_facing, primitive_planes, project, setup_triangle, DepthResolution, PixelBounds,
     Plane, SetupParams, SetupTriangle, WindowTransform, WindowVertex, SUBPIXEL_ONE,
 };
+use crate::simd::SimdPath;
 use crate::state::{ShadeModel, Viewport};
 use crate::stats::{FrameStats, PassStats};
 use crate::target::{ColorBuffer, DepthBuffer, DepthFormat, Framebuffer, TILE_SIZE};
@@ -29,6 +33,11 @@ const BATCH_TRIANGLES: usize = 512;
 pub struct Renderer {
     pool: rayon::ThreadPool,
     threads: usize,
+    /// Kernels specialized per draw (depth/stencil-only stamps, fixed blend functions); off runs
+    /// every stamp through the general path, for tests that the kernels give the same bits.
+    specialized_kernels: bool,
+    /// The instruction-set path of the back end.
+    simd: SimdPath,
 }
 
 impl Renderer {
@@ -41,7 +50,30 @@ impl Renderer {
             .thread_name(|i| format!("softgpu-worker-{i}"))
             .build()
             .map_err(|e| RenderError::Threads { threads, reason: e.to_string() })?;
-        Ok(Renderer { pool, threads })
+        Ok(Renderer { pool, threads, specialized_kernels: true, simd: SimdPath::detect() })
+    }
+
+    /// The same renderer with the per-draw specialized kernels on (the default) or off. Off, every
+    /// stamp takes the general path; buffers come out identical, only `fragments_shaded` and the
+    /// texel counts of depth/stencil-only draws differ (the general path shades them).
+    #[must_use]
+    pub fn with_specialized_kernels(mut self, on: bool) -> Self {
+        self.specialized_kernels = on;
+        self
+    }
+
+    /// The same renderer with the back end on instruction-set path `path`, or on the fastest
+    /// supported one below it when this CPU lacks it. Every path gives the same bits.
+    #[must_use]
+    pub fn with_simd_path(mut self, path: SimdPath) -> Self {
+        self.simd =
+            SimdPath::ALL.into_iter().filter(|p| *p <= path && p.is_supported()).max().unwrap_or(SimdPath::Scalar);
+        self
+    }
+
+    /// The back end's instruction-set path.
+    pub fn simd_path(&self) -> SimdPath {
+        self.simd
     }
 
     /// Number of worker threads.
@@ -52,7 +84,7 @@ impl Renderer {
     /// Executes `commands` in order on `target` and returns the frame's statistics.
     pub fn render(&self, target: &mut Framebuffer, commands: &[Command<'_>]) -> Result<FrameStats, RenderError> {
         let start = Instant::now();
-        let plan = FramePlan::new(target, commands)?;
+        let plan = FramePlan::new(target, commands, self.specialized_kernels)?;
         let tiles_x = target.tiles_x();
         let tiles_y = target.tiles_y();
         let tile_count = (tiles_x * tiles_y) as usize;
@@ -69,7 +101,9 @@ impl Renderer {
             tiles
                 .into_par_iter()
                 .enumerate()
-                .map(|(index, mut tile)| run_back_end(&plan, &batch_outputs, index, &mut tile, pass_count))
+                .map(|(index, mut tile)| {
+                    run_back_end_on(self.simd, &plan, &batch_outputs, index, &mut tile, pass_count)
+                })
                 .collect()
         });
 
@@ -131,7 +165,7 @@ struct FramePlan<'a> {
 }
 
 impl<'a> FramePlan<'a> {
-    fn new(target: &Framebuffer, commands: &[Command<'a>]) -> Result<Self, RenderError> {
+    fn new(target: &Framebuffer, commands: &[Command<'a>], specialize: bool) -> Result<Self, RenderError> {
         let mut plan =
             FramePlan { pass_names: Vec::new(), commands: Vec::new(), draws: Vec::new(), batches: Vec::new() };
         let mut pass = None;
@@ -154,7 +188,7 @@ impl<'a> FramePlan<'a> {
                 }
                 Command::Draw(draw) => {
                     let p = current_pass(&mut plan, &mut pass);
-                    let draw_plan = DrawPlan::new(target, draw, p, index)?;
+                    let draw_plan = DrawPlan::new(target, draw, p, index, specialize)?;
                     let triangles = draw.topology.triangle_count(match draw.indices {
                         Some(indices) => indices.len(),
                         None => draw_plan.vertex_count,
@@ -177,7 +211,13 @@ impl<'a> FramePlan<'a> {
 }
 
 impl<'a> DrawPlan<'a> {
-    fn new(target: &Framebuffer, draw: &Draw<'a>, pass: usize, index: usize) -> Result<Self, RenderError> {
+    fn new(
+        target: &Framebuffer,
+        draw: &Draw<'a>,
+        pass: usize,
+        index: usize,
+        specialize: bool,
+    ) -> Result<Self, RenderError> {
         let invalid = |reason: String| RenderError::InvalidDraw { draw: index, reason };
         let layout = draw.vertex_program.layout();
         if layout.count > MAX_VARYINGS {
@@ -243,7 +283,8 @@ impl<'a> DrawPlan<'a> {
             fragment_varyings,
             flat,
             (transform.z_min, transform.z_max),
-            (target.depth.is_some(), target.stencil.is_some()),
+            (target.color.is_some(), target.depth.is_some(), target.stencil.is_some()),
+            specialize,
         );
         let depth_resolution = match target.depth_format() {
             Some(DepthFormat::D32F) => DepthResolution::Float,
@@ -480,18 +521,28 @@ fn split_tiles(
     height: u32,
     stencil_bits: u32,
 ) -> Vec<TileTargets<'_>> {
-    let mut colors: Vec<Option<ColorTile<'_>>> = match target.color.as_mut() {
-        Some(ColorBuffer::Rgba8(s)) => s.tiles_mut().map(|t| Some(ColorTile::Rgba8(t))).collect(),
-        Some(ColorBuffer::Rgba32F(s)) => s.tiles_mut().map(|t| Some(ColorTile::Rgba32F(t))).collect(),
+    type Color<'t> = Option<(ColorTile<'t>, PendingColor<'t>)>;
+    type Depth<'t> = Option<(DepthTile<'t>, PendingDepth<'t>)>;
+    let mut colors: Vec<Color<'_>> = match target.color.as_mut() {
+        Some(ColorBuffer::Rgba8(s)) => {
+            s.lazy_tiles_mut().map(|(t, f)| Some((ColorTile::Rgba8(t), PendingColor::Rgba8(f)))).collect()
+        }
+        Some(ColorBuffer::Rgba32F(s)) => {
+            s.lazy_tiles_mut().map(|(t, f)| Some((ColorTile::Rgba32F(t), PendingColor::Rgba32F(f)))).collect()
+        }
         None => (0..tile_count).map(|_| None).collect(),
     };
-    let mut depths: Vec<Option<DepthTile<'_>>> = match target.depth.as_mut() {
-        Some(DepthBuffer::D24(s)) => s.tiles_mut().map(|t| Some(DepthTile::D24(t))).collect(),
-        Some(DepthBuffer::D32F(s)) => s.tiles_mut().map(|t| Some(DepthTile::D32F(t))).collect(),
+    let mut depths: Vec<Depth<'_>> = match target.depth.as_mut() {
+        Some(DepthBuffer::D24(s)) => {
+            s.lazy_tiles_mut().map(|(t, f)| Some((DepthTile::D24(t), PendingDepth::D24(f)))).collect()
+        }
+        Some(DepthBuffer::D32F(s)) => {
+            s.lazy_tiles_mut().map(|(t, f)| Some((DepthTile::D32F(t), PendingDepth::D32F(f)))).collect()
+        }
         None => (0..tile_count).map(|_| None).collect(),
     };
-    let mut stencils: Vec<Option<&mut [u32]>> = match target.stencil.as_mut() {
-        Some(s) => s.tiles_mut().map(Some).collect(),
+    let mut stencils: Vec<Option<(&mut [u32], &mut Option<u32>)>> = match target.stencil.as_mut() {
+        Some(s) => s.lazy_tiles_mut().map(Some).collect(),
         None => (0..tile_count).map(|_| None).collect(),
     };
     let mut tiles = Vec::with_capacity(tile_count);
@@ -500,6 +551,9 @@ fn split_tiles(
         let ty = index as u32 / tiles_x;
         let x = (tx * TILE_SIZE) as i32;
         let y = (ty * TILE_SIZE) as i32;
+        let (color, pending_color) = colors[index].take().unzip();
+        let (depth, pending_depth) = depths[index].take().unzip();
+        let (stencil, pending_stencil) = stencils[index].take().unzip();
         tiles.push(TileTargets {
             x,
             y,
@@ -509,16 +563,18 @@ fn split_tiles(
                 max_x: (x + TILE_SIZE as i32).min(width as i32) - 1,
                 max_y: (y + TILE_SIZE as i32).min(height as i32) - 1,
             },
-            color: colors[index].take(),
-            depth: depths[index].take(),
-            stencil: stencils[index].take(),
+            color,
+            depth,
+            stencil,
             stencil_bits,
+            pending: PendingFills { color: pending_color, depth: pending_depth, stencil: pending_stencil },
         });
     }
     tiles
 }
 
 /// Rasterizes and shades one bin of triangles in a tile.
+#[inline(always)]
 fn draw_bin(
     ctx: &DrawContext<'_>,
     out: &BatchOutput,
@@ -528,14 +584,66 @@ fn draw_bin(
     scratch: &mut Scratch,
     stats: &mut PassStats,
 ) {
+    // Coverage first, into a list, then the stamps: shade_stamp is inlined here (in the back
+    // end's SIMD path), not in a closure compiled for the baseline target.
+    let mut stamps = std::mem::take(&mut scratch.stamps);
     for &ti in bin {
         let tri = &out.triangles[ti as usize];
-        rasterize(tri, region, |sx, sy, coverage| {
+        stamps.clear();
+        rasterize(tri, region, |sx, sy, coverage| stamps.push((sx, sy, coverage)));
+        for &(sx, sy, coverage) in &stamps {
             shade_stamp(ctx, tri, &out.planes, targets, sx, sy, coverage, scratch, stats);
-        });
+        }
+    }
+    scratch.stamps = stamps;
+}
+
+/// [`run_back_end`] compiled for instruction-set path `path` (supported by this CPU).
+fn run_back_end_on(
+    path: SimdPath,
+    plan: &FramePlan<'_>,
+    batches: &[BatchOutput],
+    tile: usize,
+    targets: &mut TileTargets<'_>,
+    pass_count: usize,
+) -> TileResult {
+    match path {
+        // SAFETY: `Renderer` only selects paths that `SimdPath::is_supported` confirmed.
+        #[cfg(target_arch = "x86_64")]
+        SimdPath::Avx512 => unsafe { run_back_end_avx512(plan, batches, tile, targets, pass_count) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        SimdPath::Avx2 => unsafe { run_back_end_avx2(plan, batches, tile, targets, pass_count) },
+        _ => run_back_end(plan, batches, tile, targets, pass_count),
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn run_back_end_avx2(
+    plan: &FramePlan<'_>,
+    batches: &[BatchOutput],
+    tile: usize,
+    targets: &mut TileTargets<'_>,
+    pass_count: usize,
+) -> TileResult {
+    run_back_end(plan, batches, tile, targets, pass_count)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn run_back_end_avx512(
+    plan: &FramePlan<'_>,
+    batches: &[BatchOutput],
+    tile: usize,
+    targets: &mut TileTargets<'_>,
+    pass_count: usize,
+) -> TileResult {
+    run_back_end(plan, batches, tile, targets, pass_count)
+}
+
+/// The back end of one tile: every command in API order.
+#[inline(always)]
 fn run_back_end(
     plan: &FramePlan<'_>,
     batches: &[BatchOutput],
@@ -568,6 +676,7 @@ fn run_back_end(
                 for out in &batches[range.clone()] {
                     let bin = &out.bins[tile];
                     if !bin.is_empty() {
+                        targets.materialize();
                         draw_bin(&d.context, out, bin, &region, targets, &mut scratch, stats);
                     }
                 }

@@ -5,8 +5,13 @@
 //! inside the tile; a block stores its 16 pixels in *stamp lane order* (four 2×2 quads, see
 //! [`lane_offset`]). A rasterizer stamp therefore reads and writes 16 consecutive elements, a tile
 //! is one contiguous slice that one worker owns, and a later pass can sample any surface in place.
+//!
+//! Tiles are filled lazily: a tile whose pixels all hold one value (a new surface, a tile a clear
+//! covered wholly) records that value instead of writing it, and its storage is written only when
+//! something draws into it (as llvmpipe clears). Reads see the value either way.
 
 use crate::error::TargetError;
+use crate::storage_pool::{self, Pooled};
 
 /// Width and height of a tile in pixels.
 pub const TILE_SIZE: u32 = 64;
@@ -57,24 +62,49 @@ pub struct Surface<T> {
     tiles_x: u32,
     tiles_y: u32,
     data: Vec<T>,
+    /// Per tile: `Some(v)` when every pixel of the tile is `v` and its storage is stale.
+    uniform: Vec<Option<T>>,
+    /// Hands the storage back to [`crate::storage_pool`] on drop.
+    recycle: fn(Vec<T>),
+}
+
+impl<T> Drop for Surface<T> {
+    fn drop(&mut self) {
+        (self.recycle)(std::mem::take(&mut self.data));
+    }
+}
+
+/// The lane of the first pixel of row `y_in_stamp` of a stamp; the row's four pixels are this
+/// lane, the next, and the two four lanes on (two quads side by side).
+#[inline(always)]
+const fn row_first_lane(y_in_stamp: u32) -> usize {
+    lane_offset(0, y_in_stamp)
 }
 
 impl<T: Copy + PartialEq> PartialEq for Surface<T> {
     fn eq(&self, other: &Self) -> bool {
-        // Equal sizes give equal layouts, so the storage compares directly.
-        self.width == other.width && self.height == other.height && self.data == other.data
+        // The pixels inside the surface compare; tile padding and lazy fills do not matter.
+        self.width == other.width && self.height == other.height && self.rows_bottom_up() == other.rows_bottom_up()
+    }
+}
+
+/// A surface of `width × height` filled with `value`. Sizes are checked by the caller.
+fn new_surface<T: Pooled>(width: u32, height: u32, value: T) -> Surface<T> {
+    let tiles_x = width.div_ceil(TILE_SIZE);
+    let tiles_y = height.div_ceil(TILE_SIZE);
+    let len = tiles_x as usize * tiles_y as usize * TILE_PIXELS;
+    Surface {
+        width,
+        height,
+        tiles_x,
+        tiles_y,
+        data: storage_pool::any(len, value),
+        uniform: vec![Some(value); tiles_x as usize * tiles_y as usize],
+        recycle: storage_pool::recycle::<T>,
     }
 }
 
 impl<T: Copy> Surface<T> {
-    /// A surface of `width × height` filled with `value`. Sizes are checked by the caller.
-    fn new(width: u32, height: u32, value: T) -> Self {
-        let tiles_x = width.div_ceil(TILE_SIZE);
-        let tiles_y = height.div_ceil(TILE_SIZE);
-        let len = tiles_x as usize * tiles_y as usize * TILE_PIXELS;
-        Surface { width, height, tiles_x, tiles_y, data: vec![value; len] }
-    }
-
     /// Width in pixels.
     pub fn width(&self) -> u32 {
         self.width
@@ -101,33 +131,80 @@ impl<T: Copy> Surface<T> {
     #[inline(always)]
     pub fn get(&self, x: u32, y: u32) -> T {
         debug_assert!(x < self.width && y < self.height);
-        self.data[self.index(x, y)]
+        let index = self.index(x, y);
+        match self.uniform[index / TILE_PIXELS] {
+            Some(v) => v,
+            None => self.data[index],
+        }
     }
 
     /// Sets the value at (x, y).
     #[inline(always)]
     pub fn set(&mut self, x: u32, y: u32, value: T) {
         let index = self.index(x, y);
+        self.materialize_tile(index / TILE_PIXELS);
         self.data[index] = value;
+    }
+
+    /// Writes a lazily filled tile's value into its storage.
+    fn materialize_tile(&mut self, tile: usize) {
+        if let Some(v) = self.uniform[tile].take() {
+            self.data[tile * TILE_PIXELS..(tile + 1) * TILE_PIXELS].fill(v);
+        }
     }
 
     /// The tiles as mutable slices of [`TILE_PIXELS`] elements, in tile order.
     pub fn tiles_mut(&mut self) -> std::slice::ChunksExactMut<'_, T> {
+        for tile in 0..self.uniform.len() {
+            self.materialize_tile(tile);
+        }
         self.data.chunks_exact_mut(TILE_PIXELS)
     }
 
+    /// The tiles as mutable slices, each with its lazy fill (`Some(v)`: the slice is stale and
+    /// every pixel is `v`), for workers that fill on first use.
+    pub(crate) fn lazy_tiles_mut(&mut self) -> impl Iterator<Item = (&mut [T], &mut Option<T>)> {
+        self.data.chunks_exact_mut(TILE_PIXELS).zip(self.uniform.iter_mut())
+    }
+
     /// The tile slice of tile index `tile`.
-    pub fn tile(&self, tile: usize) -> &[T] {
+    pub fn tile(&mut self, tile: usize) -> &[T] {
+        self.materialize_tile(tile);
         &self.data[tile * TILE_PIXELS..(tile + 1) * TILE_PIXELS]
+    }
+
+    /// Copies pixel row `y` (GL orientation) into `row` (`width` elements), four pixels of a
+    /// stamp row at a time.
+    pub fn copy_row(&self, y: u32, row: &mut [T]) {
+        let w = self.width as usize;
+        let row = &mut row[..w];
+        let tile_row = (y / TILE_SIZE * self.tiles_x) as usize;
+        let block_row = ((y % TILE_SIZE) / 4 * (TILE_SIZE / 4)) as usize;
+        let first = row_first_lane(y & 3);
+        for (tx, tile_row_pixels) in row.chunks_mut(TILE_SIZE as usize).enumerate() {
+            if let Some(v) = self.uniform[tile_row + tx] {
+                tile_row_pixels.fill(v);
+                continue;
+            }
+            let tile = &self.data[(tile_row + tx) * TILE_PIXELS..][..TILE_PIXELS];
+            for (bx, out) in tile_row_pixels.chunks_mut(4).enumerate() {
+                let b = &tile[(block_row + bx) * 16 + first..][..6];
+                let px = [b[0], b[1], b[4], b[5]];
+                out.copy_from_slice(&px[..out.len()]);
+            }
+        }
     }
 
     /// All values in GL row order: row 0 is the bottom of the image.
     pub fn rows_bottom_up(&self) -> Vec<T> {
-        let mut out = Vec::with_capacity(self.width as usize * self.height as usize);
-        for y in 0..self.height {
-            for x in 0..self.width {
-                out.push(self.get(x, y));
-            }
+        let w = self.width as usize;
+        let fill = match (self.uniform.first(), self.data.first()) {
+            (Some(Some(v)), _) | (_, Some(v)) => *v,
+            _ => return Vec::new(),
+        };
+        let mut out = vec![fill; w * self.height as usize];
+        for (y, row) in out.chunks_exact_mut(w).enumerate() {
+            self.copy_row(y as u32, row);
         }
         out
     }
@@ -230,14 +307,14 @@ impl Framebuffer {
             width,
             height,
             color: color.map(|format| match format {
-                ColorFormat::Rgba8 => ColorBuffer::Rgba8(Surface::new(width, height, [0; 4])),
-                ColorFormat::Rgba32F => ColorBuffer::Rgba32F(Surface::new(width, height, [0.0; 4])),
+                ColorFormat::Rgba8 => ColorBuffer::Rgba8(new_surface(width, height, [0; 4])),
+                ColorFormat::Rgba32F => ColorBuffer::Rgba32F(new_surface(width, height, [0.0; 4])),
             }),
             depth: depth.map(|format| match format {
-                DepthFormat::D24 => DepthBuffer::D24(Surface::new(width, height, 0x00ff_ffff)),
-                DepthFormat::D32F => DepthBuffer::D32F(Surface::new(width, height, 1.0)),
+                DepthFormat::D24 => DepthBuffer::D24(new_surface(width, height, 0x00ff_ffff)),
+                DepthFormat::D32F => DepthBuffer::D32F(new_surface(width, height, 1.0)),
             }),
-            stencil: (stencil_bits > 0).then(|| Surface::new(width, height, 0)),
+            stencil: (stencil_bits > 0).then(|| new_surface(width, height, 0)),
             stencil_bits,
         })
     }
@@ -287,15 +364,23 @@ impl Framebuffer {
     /// Float buffers are clamped and rounded. `None` without a colour buffer.
     pub fn read_rgba8_top_down(&self) -> Option<Vec<u8>> {
         let color = self.color.as_ref()?;
-        let (w, h) = (self.width, self.height);
-        let mut out = Vec::with_capacity(w as usize * h as usize * 4);
-        for y in (0..h).rev() {
-            for x in 0..w {
-                let px = match color {
-                    ColorBuffer::Rgba8(s) => s.get(x, y),
-                    ColorBuffer::Rgba32F(s) => s.get(x, y).map(crate::color::unorm8_from_f32),
-                };
-                out.extend_from_slice(&px);
+        let (w, h) = (self.width as usize, self.height as usize);
+        let mut out = vec![0u8; w * h * 4];
+        let rows = out.chunks_exact_mut(w * 4).zip((0..h as u32).rev());
+        match color {
+            ColorBuffer::Rgba8(s) => {
+                for (bytes, y) in rows {
+                    s.copy_row(y, bytes.as_chunks_mut::<4>().0);
+                }
+            }
+            ColorBuffer::Rgba32F(s) => {
+                let mut row = vec![[0f32; 4]; w];
+                for (bytes, y) in rows {
+                    s.copy_row(y, &mut row);
+                    for (o, px) in bytes.chunks_exact_mut(4).zip(&row) {
+                        o.copy_from_slice(&px.map(crate::color::unorm8_from_f32));
+                    }
+                }
             }
         }
         Some(out)
@@ -351,7 +436,7 @@ mod tests {
 
     #[test]
     fn every_pixel_has_its_own_storage() {
-        let s = Surface::new(130, 70, 0u8);
+        let s = new_surface(130, 70, 0u8);
         let mut used = vec![false; s.data.len()];
         for y in 0..70 {
             for x in 0..130 {
@@ -360,6 +445,58 @@ mod tests {
                 used[i] = true;
             }
         }
+    }
+
+    #[test]
+    fn rows_read_back_every_pixel_in_place() {
+        // Sizes that end mid-stamp and mid-tile.
+        for (w, h) in [(130u32, 70u32), (1, 1), (67, 5), (64, 64)] {
+            let mut s = new_surface(w, h, 0u32);
+            for y in 0..h {
+                for x in 0..w {
+                    s.set(x, y, y * 1000 + x);
+                }
+            }
+            let rows = s.rows_bottom_up();
+            for y in 0..h {
+                for x in 0..w {
+                    assert_eq!(rows[(y * w + x) as usize], y * 1000 + x, "({x},{y}) of {w}x{h}");
+                }
+            }
+            let mut fb = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(w, h)).unwrap();
+            let Some(ColorBuffer::Rgba8(c)) = fb.color.as_mut() else { unreachable!() };
+            for y in 0..h {
+                for x in 0..w {
+                    c.set(x, y, [x as u8, y as u8, (x + y) as u8, 255]);
+                }
+            }
+            let top_down = fb.read_rgba8_top_down().unwrap();
+            for y in 0..h {
+                for x in 0..w {
+                    let i = (((h - 1 - y) * w + x) * 4) as usize;
+                    assert_eq!(&top_down[i..i + 4], &[x as u8, y as u8, (x + y) as u8, 255], "({x},{y}) of {w}x{h}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lazy_tiles_read_their_value_until_written() {
+        let mut s = new_surface(130, 70, 5u32);
+        assert!(s.uniform.iter().all(|u| *u == Some(5)));
+        assert_eq!(s.get(129, 69), 5);
+        s.set(70, 3, 9);
+        // Only the written tile has storage now; its other pixels kept the value.
+        assert_eq!(s.uniform.iter().filter(|u| u.is_none()).count(), 1);
+        assert_eq!((s.get(70, 3), s.get(71, 3), s.get(0, 0)), (9, 5, 5));
+        let rows = s.rows_bottom_up();
+        assert_eq!(rows.iter().filter(|&&v| v == 9).count(), 1);
+        assert_eq!(rows.iter().filter(|&&v| v == 5).count(), 130 * 70 - 1);
+        let mut t = new_surface(130, 70, 5u32);
+        assert!(s != t);
+        t.set(70, 3, 9);
+        assert_eq!(t.tiles_mut().count(), 6);
+        assert!(s == t, "lazy and written tiles compare by their pixels");
     }
 
     #[test]

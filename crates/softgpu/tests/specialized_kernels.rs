@@ -1,0 +1,227 @@
+//! The kernels specialized per draw (depth/stencil-only stamps, the premultiplied-over blend, ...)
+//! and every instruction-set path (scalar, AVX2, AVX-512) give the same bits as the general scalar
+//! path: random frames rendered with them on and off, with 1, 2 and 3 workers, compare every
+//! buffer and every counter but the shading ones.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use softgpu::*;
+
+const W: u32 = 150;
+const H: u32 = 110;
+
+fn ortho_pixels() -> FixedFunction {
+    let projection = glam::Mat4::orthographic_rh_gl(0.0, W as f32, 0.0, H as f32, -1.0, 1.0);
+    FixedFunction::new(glam::Mat4::IDENTITY, projection)
+}
+
+fn pick<T: Copy>(rng: &mut ChaCha8Rng, values: &[T]) -> T {
+    values[rng.gen_range(0..values.len())]
+}
+
+fn random_face(rng: &mut ChaCha8Rng) -> StencilFaceState {
+    StencilFaceState {
+        compare: pick(rng, &CompareFunction::ALL),
+        reference: rng.gen_range(0..6),
+        read_mask: pick(rng, &[u32::MAX, 0x3, 0xfe]),
+        write_mask: pick(rng, &[u32::MAX, 0x1, 0xf0, 0]),
+        fail_op: pick(rng, &StencilOperation::ALL),
+        depth_fail_op: pick(rng, &StencilOperation::ALL),
+        pass_op: pick(rng, &StencilOperation::ALL),
+    }
+}
+
+fn random_component(rng: &mut ChaCha8Rng) -> BlendComponent {
+    BlendComponent {
+        equation: pick(rng, &BlendEquation::ALL),
+        src_factor: pick(rng, &BlendFactor::ALL),
+        dst_factor: pick(rng, &BlendFactor::ALL),
+    }
+}
+
+/// A random state, biased to the combinations the specialized kernels take.
+fn random_state(rng: &mut ChaCha8Rng) -> RenderState {
+    let mut s =
+        RenderState { cull: pick(rng, &[CullMode::None, CullMode::None, CullMode::Back]), ..Default::default() };
+    s.depth.test_enabled = rng.gen_bool(0.8);
+    s.depth.compare = pick(rng, &CompareFunction::ALL);
+    s.depth.write_enabled = rng.gen_bool(0.6);
+    s.stencil.enabled = rng.gen_bool(0.6);
+    s.stencil.front = random_face(rng);
+    s.stencil.back = if rng.gen_bool(0.5) { s.stencil.front } else { random_face(rng) };
+    s.color_mask = pick(
+        rng,
+        &[ColorMask::NONE, ColorMask::NONE, ColorMask::ALL, ColorMask { r: true, g: false, b: true, a: false }],
+    );
+    let premultiplied_over = BlendComponent {
+        equation: BlendEquation::Add,
+        src_factor: BlendFactor::One,
+        dst_factor: BlendFactor::OneMinusSrcAlpha,
+    };
+    s.blend = match rng.gen_range(0..5) {
+        0 => BlendState::default(),
+        1 | 2 => BlendState::uniform(premultiplied_over),
+        3 => BlendState::uniform(BlendComponent::ADDITIVE),
+        _ => BlendState {
+            enabled: true,
+            color: random_component(rng),
+            alpha: random_component(rng),
+            constant: [rng.gen(), rng.gen(), rng.gen(), rng.gen()],
+        },
+    };
+    if rng.gen_bool(0.15) {
+        s.alpha_test = AlphaTestState { enabled: true, compare: CompareFunction::Greater, reference: 0.4 };
+    }
+    if rng.gen_bool(0.3) {
+        s.polygon_offset = PolygonOffsetState { enabled: true, factor: 1.5, units: 2.0, clamp: 0.0 };
+    }
+    s
+}
+
+struct Frame {
+    attributes: Vec<VertexAttributes>,
+    states: Vec<RenderState>,
+}
+
+fn random_frame(seed: u64) -> Frame {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let draws = rng.gen_range(2..6);
+    let mut attributes = Vec::new();
+    let mut states = Vec::new();
+    for _ in 0..draws {
+        let triangles = rng.gen_range(1..60);
+        let mut positions = Vec::new();
+        let mut colors = Vec::new();
+        for _ in 0..triangles {
+            // Large and small triangles, some over the whole target.
+            let scale = pick(&mut rng, &[0.2f32, 0.6, 1.5]);
+            let (cx, cy) = (rng.gen_range(0.0..W as f32), rng.gen_range(0.0..H as f32));
+            for _ in 0..3 {
+                positions.push([
+                    cx + rng.gen_range(-1.0..1.0) * scale * W as f32,
+                    cy + rng.gen_range(-1.0..1.0) * scale * H as f32,
+                    rng.gen_range(-1.0..1.0),
+                    1.0,
+                ]);
+                colors.push([rng.gen(), rng.gen(), rng.gen(), rng.gen()]);
+            }
+        }
+        let mut a = VertexAttributes::from_positions(positions);
+        a.colors = Attribute::PerVertex(colors);
+        attributes.push(a);
+        states.push(random_state(&mut rng));
+    }
+    Frame { attributes, states }
+}
+
+fn descriptors() -> [FramebufferDescriptor; 4] {
+    let base = FramebufferDescriptor::rgba8_d24_s8(W, H);
+    [
+        base,
+        FramebufferDescriptor { color: None, stencil_bits: 3, ..base },
+        FramebufferDescriptor { color: Some(ColorFormat::Rgba32F), depth: Some(DepthFormat::D32F), ..base },
+        FramebufferDescriptor { depth: Some(DepthFormat::D32F), stencil_bits: 0, ..base },
+    ]
+}
+
+type Buffers = (Option<Vec<[f32; 4]>>, Option<Vec<u32>>, Option<Vec<u32>>);
+
+fn render(frame: &Frame, descriptor: FramebufferDescriptor, renderer: &Renderer) -> (Buffers, FrameStats) {
+    let program = ortho_pixels();
+    let mut commands = vec![Command::Clear(ClearCommand::all([0.2, 0.3, 0.4, 0.5], 0.7, 1))];
+    for (i, (a, s)) in frame.attributes.iter().zip(&frame.states).enumerate() {
+        if i == 2 {
+            commands.push(Command::Pass("second"));
+        }
+        commands.push(Command::Draw(Draw {
+            state: *s,
+            vertex_program: &program,
+            fragment: FragmentStage::Color,
+            attributes: a,
+            topology: Topology::TriangleList,
+            indices: None,
+        }));
+    }
+    let mut fb = Framebuffer::new(descriptor).unwrap();
+    let stats = renderer.render(&mut fb, &commands).unwrap();
+    let buffers = (fb.read_rgba_f32_bottom_up(), fb.read_depth_raw_bottom_up(), fb.read_stencil_bottom_up());
+    (buffers, stats)
+}
+
+/// The counters that must agree whichever kernel ran: all but shading work and times.
+fn comparable(stats: &FrameStats) -> Vec<PassStats> {
+    stats
+        .passes
+        .iter()
+        .map(|p| PassStats { fragments_shaded: 0, texel_fetches: Vec::new(), ms: 0.0, ..p.clone() })
+        .collect()
+}
+
+#[test]
+fn specialized_kernels_give_the_general_paths_bits() {
+    let general = Renderer::new(2).unwrap().with_specialized_kernels(false).with_simd_path(SimdPath::Scalar);
+    let mut specialized: Vec<Renderer> = [1, 2, 3].map(|t| Renderer::new(t).unwrap()).into();
+    for (threads, path) in [(2, SimdPath::Scalar), (1, SimdPath::Avx2), (3, SimdPath::Avx512)] {
+        specialized.push(Renderer::new(threads).unwrap().with_simd_path(path));
+        specialized.push(Renderer::new(threads).unwrap().with_simd_path(path).with_specialized_kernels(false));
+    }
+    let mut depth_only_draws_skipped_shading = 0;
+    for seed in 0..40 {
+        let frame = random_frame(seed);
+        for descriptor in descriptors() {
+            let (expected, expected_stats) = render(&frame, descriptor, &general);
+            for renderer in &specialized {
+                let (buffers, stats) = render(&frame, descriptor, renderer);
+                let threads = (renderer.threads(), renderer.simd_path());
+                assert!(buffers.0 == expected.0, "seed {seed} {descriptor:?} threads {threads:?}: colour differs");
+                assert!(buffers.1 == expected.1, "seed {seed} {descriptor:?} threads {threads:?}: depth differs");
+                assert!(buffers.2 == expected.2, "seed {seed} {descriptor:?} threads {threads:?}: stencil differs");
+                assert_eq!(comparable(&stats), comparable(&expected_stats), "seed {seed} {descriptor:?}");
+                let shaded: u64 = stats.passes.iter().map(|p| p.fragments_shaded).sum();
+                let general_shaded: u64 = expected_stats.passes.iter().map(|p| p.fragments_shaded).sum();
+                assert!(shaded <= general_shaded);
+                if shaded < general_shaded {
+                    depth_only_draws_skipped_shading += 1;
+                }
+            }
+        }
+    }
+    // The depth/stencil-only kernel ran (and so was compared) in many frames.
+    assert!(depth_only_draws_skipped_shading > 50, "{depth_only_draws_skipped_shading}");
+    println!("SIMD paths supported here: {:?}", SimdPath::ALL.map(|p| (p, p.is_supported())));
+}
+
+#[test]
+fn a_depth_only_pass_shades_nothing_and_counts_its_tests() {
+    let program = ortho_pixels();
+    let quad = VertexAttributes::from_positions(vec![
+        [0.0, 0.0, 0.0, 1.0],
+        [W as f32, 0.0, 0.0, 1.0],
+        [0.0, H as f32, 0.0, 1.0],
+        [W as f32, H as f32, 0.0, 1.0],
+    ]);
+    let mut state = RenderState::default();
+    state.depth.test_enabled = true;
+    state.color_mask = ColorMask::NONE;
+    let draw = Command::Draw(Draw {
+        state,
+        vertex_program: &program,
+        fragment: FragmentStage::Color,
+        attributes: &quad,
+        topology: Topology::TriangleStrip,
+        indices: None,
+    });
+    for specialized in [true, false] {
+        let renderer = Renderer::new(2).unwrap().with_specialized_kernels(specialized);
+        let mut fb = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(W, H)).unwrap();
+        let stats = renderer.render(&mut fb, &[Command::Clear(ClearCommand::all([0.0; 4], 1.0, 0)), draw]).unwrap();
+        let total = stats.total();
+        let pixels = (W * H) as u64;
+        assert_eq!(total.fragments_rasterized, pixels);
+        assert_eq!(total.fragments_passed, pixels);
+        assert_eq!(total.fragments_shaded, if specialized { 0 } else { pixels });
+        // Depth 0.5 everywhere: 0x800000 after the clear to 1.0.
+        let depth = fb.read_depth_raw_bottom_up().unwrap();
+        assert!(depth.iter().all(|&d| d == 0x80_0000), "specialized {specialized}");
+    }
+}
