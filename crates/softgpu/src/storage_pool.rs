@@ -7,6 +7,8 @@ use std::sync::Mutex;
 
 /// Buffers smaller than this many elements are left to the allocator.
 const MIN_POOLED_ELEMENTS: usize = 1 << 16;
+/// Buffers larger than this many elements (a 4096 × 4096 target) are freed, not kept.
+const MAX_POOLED_ELEMENTS: usize = 1 << 24;
 /// Buffers kept per element type; the oldest is freed when another arrives.
 const MAX_POOLED_BUFFERS: usize = 8;
 
@@ -30,7 +32,7 @@ pooled!(u8, u32, f32, [u8; 4], [f32; 4]);
 /// A buffer of `len` elements: a recycled one, holding whatever it held, when the pool has one of
 /// that length, otherwise a new one filled with `value`.
 pub(crate) fn any<T: Pooled>(len: usize, value: T) -> Vec<T> {
-    if len >= MIN_POOLED_ELEMENTS {
+    if is_pooled(len) {
         let mut pool = T::pool().lock().unwrap_or_else(|e| e.into_inner());
         if let Some(i) = pool.iter().rposition(|v| v.len() == len) {
             return pool.swap_remove(i);
@@ -41,7 +43,7 @@ pub(crate) fn any<T: Pooled>(len: usize, value: T) -> Vec<T> {
 
 /// Takes back a buffer that is no longer used.
 pub(crate) fn recycle<T: Pooled>(buffer: Vec<T>) {
-    if buffer.len() < MIN_POOLED_ELEMENTS {
+    if !is_pooled(buffer.len()) {
         return;
     }
     let mut pool = T::pool().lock().unwrap_or_else(|e| e.into_inner());
@@ -49,6 +51,11 @@ pub(crate) fn recycle<T: Pooled>(buffer: Vec<T>) {
         pool.remove(0);
     }
     pool.push(buffer);
+}
+
+/// Whether buffers of `len` elements go through the pool.
+fn is_pooled(len: usize) -> bool {
+    (MIN_POOLED_ELEMENTS..=MAX_POOLED_ELEMENTS).contains(&len)
 }
 
 #[cfg(test)]
@@ -67,5 +74,6 @@ mod tests {
         let other = any(len, [0.5f32; 4]);
         assert!(again.as_ptr() != other.as_ptr());
         assert_eq!(any(4, 9u8), vec![9u8; 4]);
+        assert!(!is_pooled(MIN_POOLED_ELEMENTS - 1) && !is_pooled(MAX_POOLED_ELEMENTS + 1));
     }
 }
