@@ -19,10 +19,14 @@ pub fn write_png_rgba8(path: &Path, width: u32, height: u32, rgba: &[u8]) -> std
 }
 
 /// Writes `bytes` to a temporary name beside `path` and renames it into place, so a failed write
-/// never leaves a partial file under the requested name.
+/// never leaves a partial file under the requested name. The temporary name is unique per process
+/// and call, so concurrent writers of the same path (threads or processes) never share it: the
+/// last rename wins with a whole file.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{file_name}.partial"));
+    let tmp = path.with_file_name(format!(".{file_name}.{}-{n}.partial", std::process::id()));
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
         file.write_all(bytes)?;
@@ -48,4 +52,28 @@ pub fn read_png_rgba8(path: &Path) -> std::io::Result<(u32, u32, Vec<u8>)> {
         other => return Err(std::io::Error::other(format!("{}: unsupported PNG layout {other:?}", path.display()))),
     };
     Ok((info.width, info.height, rgba))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn concurrent_writers_of_one_path_all_succeed_with_a_whole_file() {
+        let dir = std::env::temp_dir().join(format!("softgpu-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("same.bin");
+        let contents: Vec<Vec<u8>> = (0..8u8).map(|k| vec![k; 64 * 1024]).collect();
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = contents.iter().map(|c| scope.spawn(|| write_atomically(&path, c))).collect();
+            for h in handles {
+                h.join().unwrap().expect("every concurrent write succeeds");
+            }
+        });
+        let written = std::fs::read(&path).unwrap();
+        assert!(contents.contains(&written), "the file is one writer's bytes, whole");
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(left, vec![std::ffi::OsString::from("same.bin")], "no temporary files left");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

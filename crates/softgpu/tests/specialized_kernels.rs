@@ -153,7 +153,14 @@ fn comparable(stats: &FrameStats) -> Vec<PassStats> {
     stats
         .passes
         .iter()
-        .map(|p| PassStats { fragments_shaded: 0, texel_fetches: Vec::new(), ms: 0.0, ..p.clone() })
+        .map(|p| PassStats {
+            fragments_shaded: 0,
+            texel_fetches: Vec::new(),
+            texture_bytes_read: 0,
+            ms: 0.0,
+            stage_ms: Default::default(),
+            ..p.clone()
+        })
         .collect()
 }
 
