@@ -365,21 +365,22 @@ impl Framebuffer {
     pub fn read_rgba8_top_down(&self) -> Option<Vec<u8>> {
         let color = self.color.as_ref()?;
         let (w, h) = (self.width as usize, self.height as usize);
-        let mut out = vec![0u8; w * h * 4];
-        let rows = out.chunks_exact_mut(w * 4).zip((0..h as u32).rev());
+        // Rows go through a small buffer (in cache) and are appended, so the output is written
+        // once (no zeroing pass over megabytes first).
+        let mut out = Vec::with_capacity(w * h * 4);
         match color {
             ColorBuffer::Rgba8(s) => {
-                for (bytes, y) in rows {
-                    s.copy_row(y, bytes.as_chunks_mut::<4>().0);
+                let mut row = vec![[0u8; 4]; w];
+                for y in (0..h as u32).rev() {
+                    s.copy_row(y, &mut row);
+                    out.extend_from_slice(row.as_flattened());
                 }
             }
             ColorBuffer::Rgba32F(s) => {
                 let mut row = vec![[0f32; 4]; w];
-                for (bytes, y) in rows {
+                for y in (0..h as u32).rev() {
                     s.copy_row(y, &mut row);
-                    for (o, px) in bytes.chunks_exact_mut(4).zip(&row) {
-                        o.copy_from_slice(&px.map(crate::color::unorm8_from_f32));
-                    }
+                    out.extend(row.iter().flat_map(|px| px.map(crate::color::unorm8_from_f32)));
                 }
             }
         }
@@ -471,6 +472,18 @@ mod tests {
                 }
             }
             let top_down = fb.read_rgba8_top_down().unwrap();
+            let float = FramebufferDescriptor {
+                color: Some(ColorFormat::Rgba32F),
+                ..FramebufferDescriptor::rgba8_d24_s8(w, h)
+            };
+            let mut ff = Framebuffer::new(float).unwrap();
+            let Some(ColorBuffer::Rgba32F(f)) = ff.color.as_mut() else { unreachable!() };
+            for y in 0..h {
+                for x in 0..w {
+                    f.set(x, y, [x as u8 as f32 / 255.0, y as u8 as f32 / 255.0, (x + y) as u8 as f32 / 255.0, 2.0]);
+                }
+            }
+            assert_eq!(ff.read_rgba8_top_down().unwrap(), top_down, "{w}x{h}: float buffers convert alike");
             for y in 0..h {
                 for x in 0..w {
                     let i = (((h - 1 - y) * w + x) * 4) as usize;
