@@ -167,7 +167,26 @@ pub(crate) fn sample_stamp(
             return None;
         }
     }
-    let choices: [_; N] = std::array::from_fn(|lane| select_levels(sampler, lookups[lane].lambda, base, q, c));
+    // The kernels take stamps whose active lanes share the face and the levels (one λ, or all
+    // magnified): lanes on different levels or faces measured slower than the general path
+    // (bench-s4: 73 → 93 ms), and the check must cost little since such stamps then fall back.
+    let first_lane = lanes.trailing_zeros() as usize;
+    let (face, lambda) = (lookups[first_lane].face, lookups[first_lane].lambda);
+    let (mut same_lambda, mut magnified) = (true, true);
+    for (l, look) in lookups.iter().enumerate() {
+        if lanes & (1 << l) != 0 {
+            if look.face != face {
+                return None;
+            }
+            same_lambda &= look.lambda.to_bits() == lambda.to_bits();
+            magnified &= look.lambda <= c;
+        }
+    }
+    if !(same_lambda || magnified) {
+        return None;
+    }
+    // Every λ ≤ c selects the base level with the magnification filter, whatever its value.
+    let choices = [select_levels(sampler, lambda, base, q, c); N];
     let first =
         Pass { level: std::array::from_fn(|l| choices[l].first), linear: std::array::from_fn(|l| choices[l].linear) };
     let reference: [f32; N] = std::array::from_fn(|l| request.coords[2][l].clamp(0.0, 1.0));
