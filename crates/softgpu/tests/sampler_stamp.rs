@@ -137,13 +137,22 @@ fn make_texture(rng: &mut Rng, target: TextureTarget, source: Source, width: u32
 /// the coarsest levels), with now and then a lane far outside, at a huge value, or NaN.
 fn random_coords(rng: &mut Rng, target: TextureTarget) -> [Lanes; 3] {
     let mut c = [[0.0f32; STAMP_LANES]; 3];
-    for quad in 0..4 {
+    // Half the stamps are one patch (a face and often one level for every lane, as the stamp
+    // kernels take them), the others a patch per quad.
+    let coherent = rng.below(2) == 0;
+    let patch = |rng: &mut Rng| {
         let scale = 2f32.powf(rng.range(-9.0, 3.0));
         let origin: [f32; 3] = std::array::from_fn(|_| rng.range(-2.5, 3.5));
         let dx: [f32; 3] = std::array::from_fn(|_| rng.range(-1.0, 1.0) * scale);
         let dy: [f32; 3] = std::array::from_fn(|_| rng.range(-1.0, 1.0) * scale);
+        (origin, dx, dy)
+    };
+    let shared = patch(rng);
+    for quad in 0..4 {
+        let (origin, dx, dy) = if coherent { shared } else { patch(rng) };
+        let (qx, qy) = if coherent { ((quad & 1) as f32 * 2.0, (quad >> 1) as f32 * 2.0) } else { (0.0, 0.0) };
         for k in 0..4 {
-            let (x, y) = ((k & 1) as f32, (k >> 1) as f32);
+            let (x, y) = ((k & 1) as f32 + qx, (k >> 1) as f32 + qy);
             for a in 0..3 {
                 c[a][quad * 4 + k] = origin[a] + x * dx[a] + y * dy[a];
             }
