@@ -352,10 +352,23 @@ impl Scene {
                 scene: self.name.clone(),
                 message: format!("offscreen pass names texture {} of {}", pass.texture, self.textures.len()),
             })?;
-            texture
-                .to_mut()
-                .set_face_from_render_target(pass.face, offscreen, pass.depth)
-                .map_err(|e| SceneError::Texture { scene: self.name.clone(), message: e.to_string() })?;
+            let texture_error = |e: softgpu::texture::TextureError| SceneError::Texture {
+                scene: self.name.clone(),
+                message: e.to_string(),
+            };
+            match texture {
+                // The scene's own texture: a copy that does not clone the level being replaced.
+                Cow::Borrowed(original) => {
+                    *texture = Cow::Owned(
+                        original
+                            .with_face_from_render_target(pass.face, offscreen, pass.depth)
+                            .map_err(texture_error)?,
+                    );
+                }
+                Cow::Owned(owned) => {
+                    owned.set_face_from_render_target(pass.face, offscreen, pass.depth).map_err(texture_error)?
+                }
+            }
         }
         if !pending.is_empty() || total.is_none() {
             merge(&mut total, self.render_steps(renderer, &mut target, &pending, &|i| textures.get(i).map(|t| &**t))?);

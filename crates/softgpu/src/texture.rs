@@ -536,6 +536,38 @@ impl Texture {
         Ok(())
     }
 
+    /// [`Texture::set_face_from_render_target`] on a copy of this texture, without copying the
+    /// texels of the level the render target replaces (a shadow map's placeholder level is
+    /// megabytes that each frame's render-to-texture would otherwise clone and drop).
+    pub fn with_face_from_render_target(
+        &self,
+        face: u32,
+        target: crate::target::Framebuffer,
+        depth: bool,
+    ) -> Result<Texture, TextureError> {
+        let faces = self
+            .faces
+            .iter()
+            .enumerate()
+            .map(|(f, chain)| {
+                chain
+                    .iter()
+                    .enumerate()
+                    .map(|(l, level)| {
+                        if f == face as usize && l == 0 {
+                            Level { texels: Vec::new(), packed: Vec::new(), target: None, ..*level }
+                        } else {
+                            level.clone()
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut texture = Texture { target: self.target, format: self.format, faces, defined: self.defined.clone() };
+        texture.set_face_from_render_target(face, target, depth)?;
+        Ok(texture)
+    }
+
     /// glCopyTexSubImage: copies the `width × height` rectangle of `source`'s colour buffer at
     /// (x, y) (GL orientation, lower-left origin) into level `level` of `face` at texel
     /// (xoffset, yoffset), converted to the texture's format (4.3.2 read conversions: RGBA8 to
