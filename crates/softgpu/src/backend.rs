@@ -14,6 +14,7 @@ use crate::state::{CompareFunction, RenderState, StencilFaceState, StencilOperat
 use crate::stats::PassStats;
 use crate::stencil;
 use crate::target::{LANE_XY, TILE_SIZE};
+use crate::texturing::SingleUnitKernel;
 use crate::vertex::MAX_VARYINGS;
 
 /// Lane x offsets within a stamp, as floats.
@@ -162,6 +163,8 @@ pub(crate) struct DrawContext<'a> {
     pub fragment: FragmentStage<'a>,
     /// Varyings interpolated per fragment.
     pub varyings: usize,
+    /// Bit k: the fragment stage reads varying k (the others are not interpolated).
+    pub interpolated: u64,
     /// Leading varyings that are flat (not divided by w).
     pub flat: usize,
     pub z_min: f32,
@@ -171,11 +174,15 @@ pub(crate) struct DrawContext<'a> {
     pub early_tests: bool,
     pub stencil_enabled: bool,
     pub depth_enabled: bool,
+    /// Window z is read: by the depth test or by a fragment program.
+    pub needs_depth: bool,
     /// The fragment stage's output cannot matter (no colour buffer or every channel masked, and
     /// early tests): covered stamps run depth/stencil only, with no interpolation or shading.
     pub depth_stencil_only: bool,
     /// The blending kernel chosen for this draw's state.
     pub blend_kernel: BlendKernel,
+    /// The single-unit texturing kernel, when it covers this draw's texture stage.
+    pub texture_kernel: Option<SingleUnitKernel<'a>>,
 }
 
 /// The kernel that blends RGBA8 stamps, chosen once per draw from the blend state.
@@ -226,19 +233,33 @@ impl<'a> DrawContext<'a> {
         let (has_color, has_depth, has_stencil) = targets;
         let early_tests = !state.alpha_test.enabled && !discards;
         let color_written = has_color && state.color_mask.channels().iter().any(|&m| m);
+        let all_varyings = if varyings >= 64 { u64::MAX } else { (1u64 << varyings) - 1 };
+        // Specialized draws interpolate only what their texture stage reads.
+        let interpolated = match fragment {
+            FragmentStage::Textured(stages) if specialize => stages.varyings_used() & all_varyings,
+            _ => all_varyings,
+        };
+        let texture_kernel = match fragment {
+            FragmentStage::Textured(stages) if specialize => SingleUnitKernel::select(stages),
+            _ => None,
+        };
+        let depth_enabled = state.depth.test_enabled && has_depth;
         DrawContext {
             state,
             fragment,
             varyings,
+            interpolated,
             flat,
             z_min: z_range.0,
             z_max: z_range.1,
             blend_constant: crate::blend::constant_unorm8(&state.blend),
             early_tests,
             stencil_enabled: state.stencil.enabled && has_stencil,
-            depth_enabled: state.depth.test_enabled && has_depth,
+            depth_enabled,
+            needs_depth: depth_enabled || matches!(fragment, FragmentStage::Program(_)),
             depth_stencil_only: specialize && early_tests && !color_written,
             blend_kernel: if specialize { BlendKernel::select(&state.blend) } else { BlendKernel::General },
+            texture_kernel,
         }
     }
 }
@@ -404,9 +425,13 @@ pub(crate) fn shade_stamp(
         rx[lane] = ox + LANE_X[lane];
         ry[lane] = oy + LANE_Y[lane];
     }
+    // Window z, for the depth test and fragment programs (nothing else reads it).
     let mut z = [0.0f32; STAMP_LANES];
-    for lane in 0..STAMP_LANES {
-        z[lane] = tri.z.at(rx[lane], ry[lane]).max(ctx.z_min).min(ctx.z_max);
+    if ctx.needs_depth {
+        let plane = plane_lanes(tri.z, &rx, &ry);
+        for lane in 0..STAMP_LANES {
+            z[lane] = plane[lane].max(ctx.z_min).min(ctx.z_max);
+        }
     }
 
     let face = if tri.front_facing { &ctx.state.stencil.front } else { &ctx.state.stencil.back };
@@ -431,14 +456,20 @@ pub(crate) fn shade_stamp(
     let affine = tri.inv_w.dx == 0.0 && tri.inv_w.dy == 0.0;
     let mut w = [1.0 / tri.inv_w.c0; STAMP_LANES];
     if !affine {
+        let inv_w = plane_lanes(tri.inv_w, &rx, &ry);
         for lane in 0..STAMP_LANES {
-            w[lane] = 1.0 / tri.inv_w.at(rx[lane], ry[lane]);
+            w[lane] = 1.0 / inv_w[lane];
         }
     }
     let vary = &planes[tri.varying_planes as usize..tri.varying_planes as usize + ctx.varyings];
     // Bit k: varying k is the same in every lane of this stamp.
     let mut uniform_varyings = 0u64;
     for (k, plane) in vary.iter().enumerate() {
+        if ctx.interpolated & (1 << k) == 0 {
+            // The fragment stage does not read it: its slot keeps a stale value.
+            continue;
+        }
+        let plane = *plane;
         let out = &mut varyings[k];
         if k < ctx.flat {
             *out = [plane.c0; STAMP_LANES];
@@ -447,9 +478,14 @@ pub(crate) fn shade_stamp(
             *out = [plane.c0 * w[0]; STAMP_LANES];
             uniform_varyings |= 1 << k;
         } else {
+            // Into a local first: `out` could alias the plane for the compiler, which would then
+            // reload the plane for every lane instead of vectorizing.
+            let values = plane_lanes(plane, &rx, &ry);
+            let mut v = [0.0f32; STAMP_LANES];
             for lane in 0..STAMP_LANES {
-                out[lane] = plane.at(rx[lane], ry[lane]) * w[lane];
+                v[lane] = values[lane] * w[lane];
             }
+            *out = v;
         }
     }
     stats.fragments_shaded += live.count_ones() as u64;
@@ -465,13 +501,17 @@ pub(crate) fn shade_stamp(
             if stats.texel_fetches.len() < stages.units.len() {
                 stats.texel_fetches.resize(stages.units.len(), 0);
             }
-            output.color = crate::texturing::shade(
-                stages,
-                &varyings[..ctx.varyings],
-                live,
-                &mut stats.texel_fetches,
-                &mut stats.dependent_fetches,
-            );
+            if let Some(kernel) = &ctx.texture_kernel {
+                kernel.shade(&varyings[..ctx.varyings], live, &mut stats.texel_fetches[0], &mut output.color);
+            } else {
+                output.color = crate::texturing::shade(
+                    stages,
+                    &varyings[..ctx.varyings],
+                    live,
+                    &mut stats.texel_fetches,
+                    &mut stats.dependent_fetches,
+                );
+            }
         }
         FragmentStage::Program(program) => {
             let stamp = FragmentStamp {
@@ -555,10 +595,9 @@ fn store_lanes<T: Copy>(stored: &mut [T; STAMP_LANES], new: &[T; STAMP_LANES], l
     if lanes == 0xffff {
         *stored = *new;
     } else {
+        // A select per lane rather than a branch, so the loop becomes one masked blend.
         for lane in 0..STAMP_LANES {
-            if lanes & (1 << lane) != 0 {
-                stored[lane] = new[lane];
-            }
+            stored[lane] = if lanes & (1 << lane) != 0 { new[lane] } else { stored[lane] };
         }
     }
 }
@@ -715,60 +754,57 @@ fn write_color(
     let Some(target) = t.color.as_mut() else {
         return;
     };
-    let mut m = live;
     let n = live.count_ones() as u64;
     match target {
         ColorTile::Rgba8(px) => {
             let out: &mut [[u8; 4]; STAMP_LANES] = (&mut px[base..base + STAMP_LANES]).try_into().unwrap();
-            // Channel-major unorm8 source, converted in u32 lanes (which vectorize).
-            let mut src = [[0u32; STAMP_LANES]; 4];
-            if uniform {
-                for ch in 0..4 {
-                    src[ch] = [unorm8_bits(color[ch][0]); STAMP_LANES];
-                }
-            } else {
-                for ch in 0..4 {
-                    for lane in 0..STAMP_LANES {
-                        src[ch][lane] = unorm8_bits(color[ch][lane]);
-                    }
-                }
+            let mut old = [0u32; STAMP_LANES];
+            for lane in 0..STAMP_LANES {
+                old[lane] = u32::from_le_bytes(out[lane]);
             }
-            let packed_src = |src: &[[u32; STAMP_LANES]; 4]| {
-                let mut packed = [0u32; STAMP_LANES];
-                for lane in 0..STAMP_LANES {
-                    packed[lane] = src[0][lane] | src[1][lane] << 8 | src[2][lane] << 16 | src[3][lane] << 24;
-                }
-                packed
+            // Channel-major unorm8 source, converted in u32 lanes (which vectorize).
+            let src: [[u32; STAMP_LANES]; 4] = if uniform {
+                std::array::from_fn(|ch| [unorm8_bits(color[ch][0]); STAMP_LANES])
+            } else {
+                [unorm8_lanes(&color[0]), unorm8_lanes(&color[1]), unorm8_lanes(&color[2]), unorm8_lanes(&color[3])]
             };
             let packed = if blend.enabled {
-                let mut s8 = [[0u8; STAMP_LANES]; 4];
-                let mut dst = [[0u8; STAMP_LANES]; 4];
-                for ch in 0..4 {
-                    for lane in 0..STAMP_LANES {
-                        s8[ch][lane] = src[ch][lane] as u8;
-                        dst[ch][lane] = out[lane][ch];
+                stats.bytes_read += n * 4;
+                match ctx.blend_kernel {
+                    BlendKernel::PremultipliedOver => blend_premultiplied_over(&src, &old),
+                    BlendKernel::Additive => blend_additive(&pack_rgba8(&src), &old),
+                    BlendKernel::General => {
+                        let mut s8 = [[0u8; STAMP_LANES]; 4];
+                        let mut dst = [[0u8; STAMP_LANES]; 4];
+                        for ch in 0..4 {
+                            for lane in 0..STAMP_LANES {
+                                s8[ch][lane] = src[ch][lane] as u8;
+                                dst[ch][lane] = (old[lane] >> (8 * ch)) as u8;
+                            }
+                        }
+                        let blended = blend_rgba8_lanes(blend, &s8, &dst, ctx.blend_constant);
+                        let mut wide = [[0u32; STAMP_LANES]; 4];
+                        for ch in 0..4 {
+                            for lane in 0..STAMP_LANES {
+                                wide[ch][lane] = blended[ch][lane] as u32;
+                            }
+                        }
+                        pack_rgba8(&wide)
                     }
                 }
-                stats.bytes_read += n * 4;
-                let blended = match ctx.blend_kernel {
-                    BlendKernel::PremultipliedOver => blend_premultiplied_over(&s8, &dst),
-                    BlendKernel::Additive => blend_additive(&s8, &dst),
-                    BlendKernel::General => blend_rgba8_lanes(blend, &s8, &dst, ctx.blend_constant),
-                };
-                packed_src(&blended.map(|c| c.map(u32::from)))
             } else {
-                packed_src(&src)
+                pack_rgba8(&src)
             };
-            // Pack to little-endian u32 pixels and merge masked channels and lanes with bit masks.
+            // Merge masked channels and lanes with bit masks.
             let channel_bits = (0..4).fold(0u32, |m, ch| if mask[ch] { m | (0xff << (8 * ch)) } else { m });
             for lane in 0..STAMP_LANES {
-                let keep = if live & (1 << lane) != 0 { !channel_bits } else { u32::MAX };
-                let old = u32::from_le_bytes(out[lane]);
-                out[lane] = ((old & keep) | (packed[lane] & !keep)).to_le_bytes();
+                let write = channel_bits & ((live as u32 >> lane) & 1).wrapping_neg();
+                out[lane] = ((old[lane] & !write) | (packed[lane] & write)).to_le_bytes();
             }
             stats.bytes_written += n * 4;
         }
         ColorTile::Rgba32F(px) => {
+            let mut m = live;
             while m != 0 {
                 let lane = m.trailing_zeros() as usize;
                 m &= m - 1;
@@ -791,4 +827,34 @@ fn write_color(
     if blend.enabled {
         stats.blended_writes += n;
     }
+}
+
+/// Unorm8 values of one channel's lanes, in u32 lanes.
+#[inline(always)]
+fn unorm8_lanes(c: &Lanes) -> [u32; STAMP_LANES] {
+    let mut out = [0u32; STAMP_LANES];
+    for lane in 0..STAMP_LANES {
+        out[lane] = unorm8_bits(c[lane]);
+    }
+    out
+}
+
+/// Channel-major unorm8 lanes (each in 0..=255) packed into little-endian RGBA8 pixels.
+#[inline(always)]
+fn pack_rgba8(c: &[[u32; STAMP_LANES]; 4]) -> [u32; STAMP_LANES] {
+    let mut packed = [0u32; STAMP_LANES];
+    for lane in 0..STAMP_LANES {
+        packed[lane] = c[0][lane] | c[1][lane] << 8 | c[2][lane] << 16 | c[3][lane] << 24;
+    }
+    packed
+}
+
+/// A plane's value at every lane, `c0 + dx·rx + dy·ry` as [`Plane::at`] computes it.
+#[inline(always)]
+fn plane_lanes(plane: Plane, rx: &Lanes, ry: &Lanes) -> Lanes {
+    let mut out = [0.0f32; STAMP_LANES];
+    for lane in 0..STAMP_LANES {
+        out[lane] = plane.at(rx[lane], ry[lane]);
+    }
+    out
 }

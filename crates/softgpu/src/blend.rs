@@ -81,34 +81,37 @@ pub fn blend_rgba8_lanes<const N: usize>(
 }
 
 /// [`blend_rgba8_lanes`] specialized to FUNC_ADD with ONE, ONE_MINUS_SRC_ALPHA on every channel
-/// (premultiplied "over"), in u16 lanes: min(255, s + round(d·(255 − a_s)/255)). The same bits as
-/// the general kernel (ONE's term is s exactly); d·(255 − a) + 128 + its high byte stays below 2^16.
+/// (premultiplied "over"), on packed pixels: `src[channel][lane]` in 0..=255, `dst[lane]` and the
+/// result little-endian RGBA8 in a u32. Per channel min(255, s + round(d·(255 − a_s)/255)), the same
+/// bits as the general kernel (ONE's term is s exactly; Blinn's rounding needs no more than 16 bits).
 #[inline(always)]
-pub fn blend_premultiplied_over<const N: usize>(src: &[[u8; N]; 4], dst: &[[u8; N]; 4]) -> [[u8; N]; 4] {
-    let mut inv_alpha = [0u16; N];
+pub fn blend_premultiplied_over<const N: usize>(src: &[[u32; N]; 4], dst: &[u32; N]) -> [u32; N] {
+    let mut inv_alpha = [0u32; N];
     for i in 0..N {
-        inv_alpha[i] = 255 - src[3][i] as u16;
+        inv_alpha[i] = 255 - src[3][i];
     }
-    let mut out = [[0u8; N]; 4];
-    for ch in 0..4 {
+    let mut out = [0u32; N];
+    for (ch, s) in src.iter().enumerate() {
+        let shift = 8 * ch as u32;
         for i in 0..N {
-            let t = dst[ch][i] as u16 * inv_alpha[i] + 128;
+            let d = (dst[i] >> shift) & 0xff;
+            let t = d * inv_alpha[i] + 128;
             let term = (t + (t >> 8)) >> 8;
-            out[ch][i] = (src[ch][i] as u16 + term).min(255) as u8;
+            out[i] |= (s[i] + term).min(255) << shift;
         }
     }
     out
 }
 
-/// [`blend_rgba8_lanes`] specialized to FUNC_ADD with ONE, ONE on every channel (additive):
-/// min(255, s + d), the same bits as the general kernel (ONE's terms are exact).
+/// [`blend_rgba8_lanes`] specialized to FUNC_ADD with ONE, ONE on every channel (additive), on
+/// packed little-endian RGBA8 pixels: min(255, s + d) per byte, the same bits as the general kernel
+/// (ONE's terms are exact).
 #[inline(always)]
-pub fn blend_additive<const N: usize>(src: &[[u8; N]; 4], dst: &[[u8; N]; 4]) -> [[u8; N]; 4] {
-    let mut out = [[0u8; N]; 4];
-    for ch in 0..4 {
-        for i in 0..N {
-            out[ch][i] = src[ch][i].saturating_add(dst[ch][i]);
-        }
+pub fn blend_additive<const N: usize>(src: &[u32; N], dst: &[u32; N]) -> [u32; N] {
+    let mut out = [0u32; N];
+    for i in 0..N {
+        let (s, d) = (src[i].to_le_bytes(), dst[i].to_le_bytes());
+        out[i] = u32::from_le_bytes(std::array::from_fn(|b| s[b].saturating_add(d[b])));
     }
     out
 }
@@ -174,6 +177,11 @@ mod tests {
     use super::*;
     use crate::state::{BlendComponent, BlendEquation, BlendFactor};
 
+    /// Packs channel-major unorm8 lanes into little-endian RGBA8 words.
+    fn pack(c: &[[u8; 16]; 4]) -> [u32; 16] {
+        std::array::from_fn(|i| u32::from_le_bytes([c[0][i], c[1][i], c[2][i], c[3][i]]))
+    }
+
     #[test]
     fn additive_gives_the_general_kernels_bits_for_every_input() {
         let state = BlendState::uniform(BlendComponent::ADDITIVE);
@@ -182,7 +190,11 @@ mod tests {
                 let dst_lanes: [u8; 16] = std::array::from_fn(|i| (d0 + i) as u8);
                 let src = [[s; 16], [255 - s; 16], [s / 3; 16], [s ^ 0x33; 16]];
                 let dst = [dst_lanes, dst_lanes.map(|d| 255 - d), dst_lanes, dst_lanes.map(|d| d ^ 0x5a)];
-                assert_eq!(blend_additive(&src, &dst), blend_rgba8_lanes(&state, &src, &dst, [0; 4]), "s {s} d {d0}..");
+                assert_eq!(
+                    blend_additive(&pack(&src), &pack(&dst)),
+                    pack(&blend_rgba8_lanes(&state, &src, &dst, [0; 4])),
+                    "s {s} d {d0}.."
+                );
             }
         }
     }
@@ -202,9 +214,10 @@ mod tests {
                     let dst_lanes: [u8; 16] = std::array::from_fn(|i| (d0 + i) as u8);
                     let src = [[s; 16], [s.wrapping_add(77); 16], [255 - s; 16], [a; 16]];
                     let dst = [dst_lanes, dst_lanes.map(|d| 255 - d), dst_lanes.map(|d| d ^ 0x5a), dst_lanes];
+                    let src_lanes = src.map(|c| c.map(u32::from));
                     assert_eq!(
-                        blend_premultiplied_over(&src, &dst),
-                        blend_rgba8_lanes(&state, &src, &dst, [0; 4]),
+                        blend_premultiplied_over(&src_lanes, &pack(&dst)),
+                        pack(&blend_rgba8_lanes(&state, &src, &dst, [0; 4])),
                         "s {s} a {a} d {d0}.."
                     );
                 }

@@ -140,6 +140,70 @@ impl TextureStages<'_> {
         n
     }
 
+    /// The varyings the stage's result depends on, bit k for varying k (within
+    /// [`Self::varyings_read`]): the coordinates of the enabled units, the secondary colour for the
+    /// colour sum or the register combiners, the fog input of the fog source, and the primary colour
+    /// unless a unit replaces every channel of it before anything reads it (REPLACE of an RGBA,
+    /// LUMINANCE_ALPHA or INTENSITY texture). The back end interpolates only these.
+    pub fn varyings_used(&self) -> u64 {
+        let colour = |first: usize| 0xfu64 << first;
+        let mut used = 0u64;
+        for (i, unit) in self.units.iter().enumerate().take(MAX_TEXTURE_UNITS) {
+            if unit.is_some() {
+                used |= colour(TEXCOORD_VARYINGS + 4 * i);
+            }
+        }
+        if self.color_sum || self.register_combiners.is_some() {
+            used |= colour(SECONDARY_COLOR_VARYINGS);
+        }
+        if let Some(fog) = &self.fog {
+            used |= 1
+                << match fog.coordinate {
+                    FogCoordinate::FragmentDepth => fog_varyings(self.units.len()),
+                    FogCoordinate::Attribute => fog_varyings(self.units.len()) + 1,
+                };
+        }
+        if self.reads_primary() {
+            used |= colour(0);
+        }
+        used
+    }
+
+    /// False only when the result provably ignores the primary colour: the register combiners
+    /// are off, no combine source is PRIMARY_COLOR, and some unit replaces all of PREVIOUS with its
+    /// texel (a complete texture, standard coordinates, REPLACE of a base format with colour and
+    /// alpha).
+    fn reads_primary(&self) -> bool {
+        if self.register_combiners.is_some() {
+            return true;
+        }
+        let units = || self.units.iter().take(MAX_TEXTURE_UNITS).flatten();
+        let reads_primary_source = |unit: &TextureUnit<'_>| match unit.env.mode {
+            crate::texenv::TexEnvMode::Combine(combine) => combine
+                .rgb_sources
+                .iter()
+                .chain(&combine.alpha_sources)
+                .any(|s| *s == crate::texenv::CombineSource::PrimaryColor),
+            _ => false,
+        };
+        if units().any(reads_primary_source) {
+            return true;
+        }
+        for unit in units() {
+            let replaces_all = unit.env.mode == crate::texenv::TexEnvMode::Replace
+                && unit.shader == TextureShader::Standard
+                && is_complete(unit.texture, &unit.sampler)
+                && matches!(
+                    effective_base(unit),
+                    BaseFormat::Rgba | BaseFormat::LuminanceAlpha | BaseFormat::Intensity
+                );
+            if replaces_all {
+                return false;
+            }
+        }
+        true
+    }
+
     /// The fog coordinate c of each lane, for `fog`.
     fn fog_coordinates(&self, fog: &FogState, varyings: &[Lanes]) -> Lanes {
         let base = fog_varyings(self.units.len());
@@ -251,14 +315,7 @@ pub fn shade(
         if dependent {
             *dependent_fetches += n;
         }
-        bases[i] = match unit.texture.format().base() {
-            BaseFormat::Depth => match unit.sampler.depth_mode {
-                crate::sampler::DepthTextureMode::Luminance => BaseFormat::Luminance,
-                crate::sampler::DepthTextureMode::Intensity => BaseFormat::Intensity,
-                crate::sampler::DepthTextureMode::Alpha => BaseFormat::Alpha,
-            },
-            b => b,
-        };
+        bases[i] = effective_base(unit);
     }
     if let Some(rc) = &stages.register_combiners {
         let zero = [[0.0f32; STAMP_LANES]; 4];
@@ -334,6 +391,100 @@ pub fn shade(
     previous
 }
 
+/// The texture stage of the commonest draws, chosen once per draw: one unit with standard 2D (or
+/// 1D, 3D) coordinates, a complete texture and a REPLACE or MODULATE environment, no colour sum, no
+/// fog, f32 arithmetic, no register combiners. It repeats [`shade`]'s arithmetic for that case
+/// operation for operation (the same bits), inlined into the back end's instruction-set builds and
+/// writing the colour in place.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SingleUnitKernel<'a> {
+    unit: TextureUnit<'a>,
+    /// The unit's environment is MODULATE (else REPLACE).
+    modulate: bool,
+    base: BaseFormat,
+}
+
+impl<'a> SingleUnitKernel<'a> {
+    /// The kernel for `stages`, when it covers them.
+    pub fn select(stages: &TextureStages<'a>) -> Option<Self> {
+        let plain = stages.register_combiners.is_none()
+            && stages.fog.is_none()
+            && !stages.color_sum
+            && stages.precision == EnvPrecision::Float;
+        let [Some(unit)] = stages.units.as_slice() else {
+            return None;
+        };
+        let modulate = match unit.env.mode {
+            crate::texenv::TexEnvMode::Replace => false,
+            crate::texenv::TexEnvMode::Modulate => true,
+            _ => return None,
+        };
+        let covered = plain
+            && unit.shader == TextureShader::Standard
+            && unit.texture.target() != crate::texture::TextureTarget::Cube
+            && is_complete(unit.texture, &unit.sampler);
+        covered.then(|| SingleUnitKernel { unit: *unit, modulate, base: effective_base(unit) })
+    }
+
+    /// [`shade`] of the stages this kernel was selected for, into `out`; adds the unit's texel
+    /// reads to `fetches[0]`.
+    #[inline(always)]
+    pub fn shade(&self, varyings: &[Lanes], lanes: u16, fetches: &mut u64, out: &mut StampColor) {
+        let v = &varyings[TEXCOORD_VARYINGS..TEXCOORD_VARYINGS + 4];
+        let (s, t, r, q) = (&v[0], &v[1], &v[2], &v[3]);
+        let mut coords = [[0.0f32; STAMP_LANES]; 3];
+        for lane in 0..STAMP_LANES {
+            let inv_q = if q[lane] != 0.0 { 1.0 / q[lane] } else { 0.0 };
+            coords[0][lane] = s[lane] * inv_q;
+            coords[1][lane] = t[lane] * inv_q;
+            coords[2][lane] = r[lane] * inv_q;
+        }
+        let request =
+            SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: self.unit.env.lod_bias };
+        let texel = sample(self.unit.texture, &self.unit.sampler, &request, fetches);
+        let p = &varyings[..4];
+        // Table 3.22 (REPLACE) and 3.23 (MODULATE), as texenv::apply.
+        let alpha_only = self.base == BaseFormat::Alpha;
+        let keeps_alpha = matches!(self.base, BaseFormat::Luminance | BaseFormat::Rgb);
+        for ch in 0..3 {
+            out[ch] = match (self.modulate, alpha_only) {
+                (_, true) => p[ch],
+                (false, false) => texel[ch],
+                (true, false) => {
+                    let mut c = [0.0f32; STAMP_LANES];
+                    for lane in 0..STAMP_LANES {
+                        c[lane] = p[ch][lane] * texel[ch][lane];
+                    }
+                    c
+                }
+            };
+        }
+        out[3] = match (self.modulate, keeps_alpha) {
+            (_, true) => p[3],
+            (false, false) => texel[3],
+            (true, false) => {
+                let mut a = [0.0f32; STAMP_LANES];
+                for lane in 0..STAMP_LANES {
+                    a[lane] = p[3][lane] * texel[3][lane];
+                }
+                a
+            }
+        };
+    }
+}
+
+/// The base format a unit's environment sees: a depth texture's by its depth texture mode.
+fn effective_base(unit: &TextureUnit<'_>) -> BaseFormat {
+    match unit.texture.format().base() {
+        BaseFormat::Depth => match unit.sampler.depth_mode {
+            crate::sampler::DepthTextureMode::Luminance => BaseFormat::Luminance,
+            crate::sampler::DepthTextureMode::Intensity => BaseFormat::Intensity,
+            crate::sampler::DepthTextureMode::Alpha => BaseFormat::Alpha,
+        },
+        b => b,
+    }
+}
+
 /// The interpolated secondary colour.
 fn secondary_color(varyings: &[Lanes]) -> StampColor {
     std::array::from_fn(|k| varyings[SECONDARY_COLOR_VARYINGS + k])
@@ -343,6 +494,7 @@ fn secondary_color(varyings: &[Lanes]) -> StampColor {
 mod tests {
     use super::*;
     use crate::fog::FogMode;
+    use crate::texenv::{CombineSource, TexEnvMode};
 
     /// Varyings with the given primary, secondary colour and fog inputs in every lane.
     fn varyings(stages: &TextureStages<'_>, primary: [f32; 4], secondary: [f32; 4], fog: [f32; 2]) -> Vec<Lanes> {
@@ -385,6 +537,39 @@ mod tests {
         assert_eq!(stages.varyings_read(), fog_varyings(2) + 2);
         stages.fog = None;
         assert_eq!(stages.varyings_read(), TEXCOORD_VARYINGS + 8);
+    }
+
+    #[test]
+    fn varyings_used_drops_the_primary_colour_only_when_a_replace_covers_it() {
+        let texture = |format| Texture::from_rgba_2d(format, 1, 1, &[[0.5; 4]]).unwrap();
+        let (rgba, rgb) = (texture(crate::texture::TextureFormat::Rgba8), texture(crate::texture::TextureFormat::Rgb8));
+        let unit = |texture, mode| {
+            Some(TextureUnit {
+                texture,
+                sampler: SamplerState::default(),
+                env: TexEnv { mode, ..Default::default() },
+                shader: TextureShader::Standard,
+            })
+        };
+        let coords = 0xf << TEXCOORD_VARYINGS;
+        let replace = TextureStages { units: vec![unit(&rgba, TexEnvMode::Replace)], ..Default::default() };
+        assert_eq!(replace.varyings_used(), coords);
+        // RGB keeps the primary alpha; MODULATE reads the primary colour.
+        let rgb_replace = TextureStages { units: vec![unit(&rgb, TexEnvMode::Replace)], ..Default::default() };
+        assert_eq!(rgb_replace.varyings_used(), coords | 0xf);
+        let modulate = TextureStages { units: vec![unit(&rgba, TexEnvMode::Modulate)], ..Default::default() };
+        assert_eq!(modulate.varyings_used(), coords | 0xf);
+        // A later PRIMARY_COLOR source reads it past the REPLACE; the colour sum reads the secondary.
+        let combine = crate::texenv::CombineState {
+            rgb_sources: [CombineSource::PrimaryColor, CombineSource::Previous, CombineSource::Constant],
+            ..Default::default()
+        };
+        let crossed = TextureStages {
+            units: vec![unit(&rgba, TexEnvMode::Replace), unit(&rgba, TexEnvMode::Combine(combine))],
+            color_sum: true,
+            ..Default::default()
+        };
+        assert_eq!(crossed.varyings_used(), (0xff << TEXCOORD_VARYINGS) | 0xff);
     }
 
     #[test]

@@ -232,3 +232,158 @@ fn a_depth_only_pass_shades_nothing_and_counts_its_tests() {
         assert!(depth.iter().all(|&d| d == 0x80_0000), "specialized {specialized}");
     }
 }
+
+/// A random texture of `format` (some levels, some filters) for the textured frames.
+fn random_texture(rng: &mut ChaCha8Rng, format: TextureFormat) -> (Texture, SamplerState) {
+    let (w, h) = (pick(rng, &[4u32, 16, 64]), pick(rng, &[4u32, 32]));
+    let texels: Vec<[f32; 4]> = (0..w * h).map(|_| [rng.gen(), rng.gen(), rng.gen(), rng.gen()]).collect();
+    let mut texture = Texture::from_rgba_2d(format, w, h, &texels).unwrap();
+    let mipmapped = rng.gen_bool(0.4);
+    if mipmapped {
+        texture.generate_mipmaps(false);
+    }
+    let sampler = SamplerState {
+        min_filter: if mipmapped {
+            pick(rng, &[MinFilter::LinearMipmapLinear, MinFilter::NearestMipmapNearest])
+        } else {
+            pick(rng, &[MinFilter::Linear, MinFilter::Nearest])
+        },
+        mag_filter: pick(rng, &[MagFilter::Linear, MagFilter::Nearest]),
+        wrap_s: pick(rng, &[WrapMode::Repeat, WrapMode::ClampToEdge]),
+        wrap_t: pick(rng, &[WrapMode::Repeat, WrapMode::ClampToEdge]),
+        ..Default::default()
+    };
+    (texture, sampler)
+}
+
+/// Random texture stages, biased to the single-unit REPLACE and MODULATE stages that have a kernel
+/// of their own, with the states that must leave it (colour sum, fog, two units, other modes).
+fn random_stages<'a>(rng: &mut ChaCha8Rng, textures: &'a [(Texture, SamplerState)]) -> TextureStages<'a> {
+    let units = if rng.gen_bool(0.75) { 1 } else { 2 };
+    let modes = [TexEnvMode::Replace, TexEnvMode::Modulate, TexEnvMode::Decal, TexEnvMode::Add];
+    let unit = |rng: &mut ChaCha8Rng, i: usize| {
+        let (texture, sampler) = &textures[(i + rng.gen_range(0..textures.len())) % textures.len()];
+        let mode = if rng.gen_bool(0.8) { modes[rng.gen_range(0..2)] } else { pick(rng, &modes) };
+        Some(TextureUnit {
+            texture,
+            sampler: *sampler,
+            env: TexEnv { mode, color: [0.3, 0.6, 0.9, 0.5], lod_bias: pick(rng, &[0.0, 0.7]) },
+            shader: TextureShader::Standard,
+        })
+    };
+    TextureStages {
+        units: (0..units).map(|i| unit(rng, i)).collect(),
+        precision: if rng.gen_bool(0.1) { EnvPrecision::Unorm8 } else { EnvPrecision::Float },
+        register_combiners: None,
+        color_sum: rng.gen_bool(0.2),
+        fog: rng.gen_bool(0.2).then_some(FogState {
+            mode: FogMode::Linear { start: 1.0, end: 6.0 },
+            color: [0.9, 0.1, 0.4, 1.0],
+            coordinate: FogCoordinate::FragmentDepth,
+        }),
+    }
+}
+
+#[test]
+fn textured_draws_give_the_general_paths_bits() {
+    // Perspective, so 1/w and q vary across each triangle; some vertices have q = 0 or 1.
+    let program = FixedFunction {
+        clip_from_eye: glam::Mat4::perspective_rh_gl(1.0, W as f32 / H as f32, 0.5, 20.0),
+        texture_units: vec![TexCoordUnit::default(); 2],
+        ..Default::default()
+    };
+    let formats = [
+        TextureFormat::Rgba8,
+        TextureFormat::Rgb8,
+        TextureFormat::Luminance8,
+        TextureFormat::LuminanceAlpha8,
+        TextureFormat::Alpha8,
+        TextureFormat::Intensity8,
+        TextureFormat::Rgba32F,
+    ];
+    let general = Renderer::new(2).unwrap().with_specialized_kernels(false).with_simd_path(SimdPath::Scalar);
+    let specialized: Vec<Renderer> =
+        SimdPath::ALL.iter().zip([1, 2, 3]).map(|(p, t)| Renderer::new(t).unwrap().with_simd_path(*p)).collect();
+    for seed in 0..60 {
+        let mut rng = ChaCha8Rng::seed_from_u64(1000 + seed);
+        let textures: Vec<_> = (0..3)
+            .map(|_| {
+                let format = pick(&mut rng, &formats);
+                random_texture(&mut rng, format)
+            })
+            .collect();
+        let mut draws = Vec::new();
+        for _ in 0..rng.gen_range(1..4) {
+            let mut positions = Vec::new();
+            for _ in 0..rng.gen_range(1..12) {
+                let centre = [rng.gen_range(-3.0..3.0), rng.gen_range(-2.0..2.0), -rng.gen_range(2.0..8.0)];
+                for _ in 0..3 {
+                    let d = pick(&mut rng, &[0.3f32, 1.5, 6.0]);
+                    positions.push([
+                        centre[0] + rng.gen_range(-d..d),
+                        centre[1] + rng.gen_range(-d..d),
+                        centre[2] + rng.gen_range(-1.0..1.0),
+                        1.0,
+                    ]);
+                }
+            }
+            let n = positions.len();
+            let mut attributes = VertexAttributes::from_positions(positions);
+            attributes.colors =
+                Attribute::PerVertex((0..n).map(|_| [rng.gen(), rng.gen(), rng.gen(), rng.gen()]).collect());
+            attributes.secondary_colors =
+                Attribute::PerVertex((0..n).map(|_| [rng.gen(), rng.gen(), rng.gen(), 1.0]).collect());
+            let q_one = rng.gen_bool(0.5);
+            let coords = |rng: &mut ChaCha8Rng| {
+                let q = if q_one { 1.0 } else { pick(rng, &[1.0, 0.5, 2.0, 0.0, -1.0]) };
+                [rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen(), q]
+            };
+            attributes.texcoords =
+                (0..2).map(|_| Attribute::PerVertex((0..n).map(|_| coords(&mut rng)).collect())).collect();
+            let mut state = random_state(&mut rng);
+            state.cull = CullMode::None;
+            // Colour written, so that both paths shade (and fetch texels for) the same fragments.
+            if state.color_mask == ColorMask::NONE {
+                state.color_mask = ColorMask::ALL;
+            }
+            draws.push((attributes, state, random_stages(&mut rng, &textures)));
+        }
+        for descriptor in [descriptors()[0], descriptors()[2]] {
+            let run = |renderer: &Renderer| {
+                let mut commands = vec![Command::Clear(ClearCommand::all([0.2, 0.3, 0.4, 0.5], 0.9, 1))];
+                for (attributes, state, stages) in &draws {
+                    commands.push(Command::Draw(Draw {
+                        state: *state,
+                        vertex_program: &program,
+                        fragment: FragmentStage::Textured(stages),
+                        attributes,
+                        topology: Topology::TriangleList,
+                        indices: None,
+                    }));
+                }
+                let mut fb = Framebuffer::new(descriptor).unwrap();
+                let stats = renderer.render(&mut fb, &commands).unwrap();
+                let buffers =
+                    (fb.read_rgba_f32_bottom_up(), fb.read_depth_raw_bottom_up(), fb.read_stencil_bottom_up());
+                (buffers, stats)
+            };
+            let (expected, expected_stats) = run(&general);
+            for renderer in &specialized {
+                let (buffers, stats) = run(renderer);
+                let path = renderer.simd_path();
+                // Bit patterns, so that NaN colours compare too.
+                let bits = |c: &Option<Vec<[f32; 4]>>| {
+                    c.as_ref().map(|v| v.iter().map(|p| p.map(f32::to_bits)).collect::<Vec<_>>())
+                };
+                assert!(bits(&buffers.0) == bits(&expected.0), "seed {seed} {descriptor:?} {path:?}: colour differs");
+                assert!(buffers.1 == expected.1, "seed {seed} {descriptor:?} {path:?}: depth differs");
+                assert!(buffers.2 == expected.2, "seed {seed} {descriptor:?} {path:?}: stencil differs");
+                assert_eq!(comparable(&stats), comparable(&expected_stats), "seed {seed} {descriptor:?} {path:?}");
+                // A textured draw is shaded by either path, and reads the same texels.
+                for (a, b) in stats.passes.iter().zip(&expected_stats.passes) {
+                    assert_eq!(a.texel_fetches, b.texel_fetches, "seed {seed} {descriptor:?} {path:?}");
+                }
+            }
+        }
+    }
+}
