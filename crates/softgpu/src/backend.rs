@@ -571,11 +571,7 @@ fn compare_lanes<T: Copy + PartialOrd>(
 ) -> u16 {
     #[inline(always)]
     fn run<T: Copy>(a: &[T; STAMP_LANES], b: &[T; STAMP_LANES], test: impl Fn(T, T) -> bool) -> u16 {
-        let mut m = 0u16;
-        for lane in 0..STAMP_LANES {
-            m |= (test(a[lane], b[lane]) as u16) << lane;
-        }
-        m
+        crate::raster::lane_mask(|lane| test(a[lane], b[lane]))
     }
     match f {
         CompareFunction::Never => 0,

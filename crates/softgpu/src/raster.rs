@@ -8,6 +8,18 @@
 use crate::setup::{PixelBounds, SetupTriangle, SUBPIXEL_ONE};
 use crate::target::LANE_XY;
 
+/// The mask of the stamp lanes for which `test(lane)` holds. Each lane selects its own bit and the
+/// bits are ORed together, which compiles to one vector compare and a reduction (shifting each
+/// lane's bool into a running u16 unrolls into partial vectors and scalar tails).
+#[inline(always)]
+pub fn lane_mask(test: impl Fn(usize) -> bool) -> u16 {
+    let mut bits = [0u32; 16];
+    for (lane, bit) in bits.iter_mut().enumerate() {
+        *bit = if test(lane) { 1 << lane } else { 0 };
+    }
+    bits.iter().fold(0, |m, b| m | b) as u16
+}
+
 /// Lane mask of the lanes whose pixel lies inside `bounds`, for the stamp at (sx, sy).
 #[inline(always)]
 pub fn bounds_mask(sx: i32, sy: i32, bounds: &PixelBounds) -> u16 {
@@ -123,11 +135,8 @@ pub fn rasterize(tri: &SetupTriangle, region: &PixelBounds, mut visit: impl FnMu
                                 sx += 4;
                                 continue 'stamps;
                             }
-                            let mut edge_mask = 0u16;
-                            for (lane, &offset) in lane_offsets[k].iter().enumerate() {
-                                edge_mask |= ((e0 + offset >= 0) as u16) << lane;
-                            }
-                            coverage &= edge_mask;
+                            let offsets = &lane_offsets[k];
+                            coverage &= lane_mask(|lane| e0 + offsets[lane] >= 0);
                         }
                         if coverage != 0 {
                             visit(sx, sy, coverage);
