@@ -585,17 +585,29 @@ fn compare_lanes<T: Copy + PartialOrd>(
     }
 }
 
-/// Stores `new` into the lanes of `stored` selected by `lanes`.
+/// Stores `new` into the lanes of `stored` selected by `lanes`. The lanes merge through an
+/// all-ones or all-zeros word per lane (integer AND/OR vectorize whole; a per-lane select or branch
+/// did not).
 #[inline(always)]
-fn store_lanes<T: Copy>(stored: &mut [T; STAMP_LANES], new: &[T; STAMP_LANES], lanes: u16) {
+fn store_lanes(stored: &mut [u32; STAMP_LANES], new: &[u32; STAMP_LANES], lanes: u16) {
     if lanes == 0xffff {
         *stored = *new;
     } else {
-        // A select per lane rather than a branch, so the loop becomes one masked blend.
+        let mut merged = [0u32; STAMP_LANES];
         for lane in 0..STAMP_LANES {
-            stored[lane] = if lanes & (1 << lane) != 0 { new[lane] } else { stored[lane] };
+            let m = ((lanes as u32 >> lane) & 1).wrapping_neg();
+            merged[lane] = (stored[lane] & !m) | (new[lane] & m);
         }
+        *stored = merged;
     }
+}
+
+/// [`store_lanes`] for float depth, by bits.
+#[inline(always)]
+fn store_lanes_f32(stored: &mut [f32; STAMP_LANES], new: &[f32; STAMP_LANES], lanes: u16) {
+    let mut bits = stored.map(f32::to_bits);
+    store_lanes(&mut bits, &new.map(f32::to_bits), lanes);
+    *stored = bits.map(f32::from_bits);
 }
 
 /// The stencil and depth tests of a whole stamp with their updates (4.1.5, 4.1.6); returns the
@@ -658,7 +670,7 @@ fn depth_stencil(
                 let stored: &mut [f32; STAMP_LANES] = (&mut d[lanes.clone()]).try_into().unwrap();
                 let pass = compare_lanes(depth.compare, z, stored) & tested;
                 if depth.write_enabled {
-                    store_lanes(stored, z, pass);
+                    store_lanes_f32(stored, z, pass);
                     stats.bytes_written += pass.count_ones() as u64 * 4;
                 }
                 pass
