@@ -8,9 +8,9 @@
 use crate::setup::{PixelBounds, SetupTriangle, SUBPIXEL_ONE};
 use crate::target::LANE_XY;
 
-/// The mask of the stamp lanes for which `test(lane)` holds. Each lane selects its own bit and the
-/// bits are ORed together, which compiles to one vector compare and a reduction (shifting each
-/// lane's bool into a running u16 unrolls into partial vectors and scalar tails).
+/// The mask of the stamp lanes for which `test(lane)` holds: each lane selects its own bit and the
+/// bits are ORed together (measured 2 % faster on S1 than shifting each lane's bool into a running
+/// u16; gathering one byte per lane by multiplication was slower).
 #[inline(always)]
 pub fn lane_mask(test: impl Fn(usize) -> bool) -> u16 {
     let mut bits = [0u32; 16];
@@ -177,6 +177,13 @@ mod tests {
             inv_w: Plane::default(),
             front_facing: true,
             varying_planes: 0,
+        }
+    }
+
+    #[test]
+    fn lane_mask_sets_exactly_the_lanes_that_pass() {
+        for mask in 0..=u16::MAX {
+            assert_eq!(lane_mask(|lane| mask & (1 << lane) != 0), mask);
         }
     }
 
