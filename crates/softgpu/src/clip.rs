@@ -92,6 +92,19 @@ impl ClipVolume {
         ClipVolume { planes, varyings, distances }
     }
 
+    /// The planes vertex `v` lies outside of (bit i: plane i, NaN counts as outside), as
+    /// [`Self::classify`] tests them: a triangle is wholly outside when its vertices' outcodes
+    /// share a bit, and crosses the planes of their union otherwise.
+    #[inline(always)]
+    pub fn outcode(&self, v: &ShadedVertex) -> u32 {
+        let mut code = 0u32;
+        for (i, plane) in self.planes.iter().enumerate() {
+            let d = plane.distance(v);
+            code |= ((d.is_nan() || d < 0.0) as u32) << i;
+        }
+        code
+    }
+
     /// Classifies a triangle: returns a bit mask of the planes it crosses, or `None` when it lies
     /// entirely outside one plane. A mask of 0 means it is entirely inside.
     #[inline]
@@ -250,6 +263,33 @@ mod tests {
         let cut2: Vec<_> = out2[..n2].iter().map(|v| v.clip).filter(|c| c != &q.clip && c != &s.clip).collect();
         // The point where edge pq meets the near plane appears bit-identically in both.
         assert!(cut1.iter().any(|c| cut2.contains(c)), "{cut1:?} vs {cut2:?}");
+    }
+
+    #[test]
+    fn outcodes_classify_as_triangles_do() {
+        let mut seed = 99u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32 / (1u64 << 24) as f32) * 4.0 - 2.0
+        };
+        for depth_clamp in [false, true] {
+            let v = ClipVolume::new((640.0, 360.0), (640.0, 360.0), depth_clamp, 2, 4);
+            for i in 0..5000 {
+                let tri: [ShadedVertex; 3] = std::array::from_fn(|_| {
+                    let mut p = vertex([next(), next(), next(), next() * 0.5 + 0.5]);
+                    p.clip_distances[0] = next();
+                    p.clip_distances[1] = if i % 97 == 0 { f32::NAN } else { next() };
+                    // Some vertices far outside the guard band.
+                    if i % 5 == 0 {
+                        p.clip[0] *= 1.0e5;
+                    }
+                    p
+                });
+                let codes = tri.each_ref().map(|p| v.outcode(p));
+                let combined = (codes[0] & codes[1] & codes[2] == 0).then_some(codes[0] | codes[1] | codes[2]);
+                assert_eq!(combined, v.classify(&tri), "triangle {i}: {tri:?}");
+            }
+        }
     }
 
     #[test]

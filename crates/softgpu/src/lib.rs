@@ -20,6 +20,7 @@ pub mod depth;
 pub mod error;
 pub mod fog;
 pub mod fragment;
+mod front_end;
 pub mod lighting;
 mod measure;
 pub mod raster;

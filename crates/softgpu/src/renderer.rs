@@ -10,23 +10,26 @@ use crate::backend::{
     clear_tile, shade_stamp, ColorTile, DepthTile, DrawContext, PendingColor, PendingDepth, PendingFills, Scratch,
     TileTargets,
 };
-use crate::clip::{all_finite, ClipVolume, MAX_CLIPPED_VERTICES};
+use crate::clip::ClipVolume;
 use crate::command::{Command, Draw, FragmentStage};
 use crate::error::RenderError;
+use crate::front_end::{run_front_end_on, BatchBufferPool, BatchOutput};
 use crate::raster::rasterize;
-use crate::setup::{
-    doubled_area, is_culled, is_front_facing, primitive_planes, project, setup_triangle, DepthResolution, PixelBounds,
-    Plane, SetupParams, SetupTriangle, WindowTransform, WindowVertex, SUBPIXEL_ONE,
-};
+use crate::setup::{DepthResolution, PixelBounds, WindowTransform};
 use crate::simd::SimdPath;
 use crate::state::{ShadeModel, Viewport};
 use crate::stats::{FrameStats, PassStats};
 use crate::target::{ColorBuffer, DepthBuffer, DepthFormat, Framebuffer, TILE_SIZE};
 use crate::texturing::TextureStages;
-use crate::vertex::{ShadedVertex, VaryingLayout, MAX_CLIP_PLANES, MAX_VARYINGS};
+use crate::vertex::{VaryingLayout, MAX_CLIP_PLANES, MAX_VARYINGS};
 
-/// Triangles per front-end batch.
-const BATCH_TRIANGLES: usize = 512;
+/// Fewest triangles per front-end batch.
+const MIN_BATCH_TRIANGLES: usize = 512;
+/// Most triangles per front-end batch.
+const MAX_BATCH_TRIANGLES: usize = 8192;
+/// A large draw is split into about this many batches (fewer batches mean fewer bins for each
+/// tile to look at, enough of them keep every worker busy).
+const BATCHES_PER_DRAW: usize = 64;
 
 /// Runs frames on a pool of worker threads.
 #[derive(Debug)]
@@ -40,6 +43,8 @@ pub struct Renderer {
     specialized_kernels: bool,
     /// The instruction-set path of the back end.
     simd: SimdPath,
+    /// The front end's output buffers, kept from frame to frame.
+    batch_buffers: BatchBufferPool,
 }
 
 impl Renderer {
@@ -52,7 +57,14 @@ impl Renderer {
             .thread_name(|i| format!("softgpu-worker-{i}"))
             .build()
             .map_err(|e| RenderError::Threads { threads, reason: e.to_string() })?;
-        Ok(Renderer { pool, threads, measure_stages: false, specialized_kernels: true, simd: SimdPath::detect() })
+        Ok(Renderer {
+            pool,
+            threads,
+            measure_stages: false,
+            specialized_kernels: true,
+            simd: SimdPath::detect(),
+            batch_buffers: BatchBufferPool::default(),
+        })
     }
 
     /// Times the back-end stages (clear, raster, fragment: [`crate::stats::StageTimes`]) of every
@@ -97,8 +109,15 @@ impl Renderer {
         let tiles_y = target.tiles_y();
         let tile_count = (tiles_x * tiles_y) as usize;
 
-        let batch_outputs: Vec<BatchOutput> =
-            self.pool.install(|| plan.batches.par_iter().map(|b| run_front_end(&plan, b, tiles_x, tiles_y)).collect());
+        let batch_outputs: Vec<BatchOutput> = self.pool.install(|| {
+            plan.batches
+                .par_iter()
+                .map(|b| {
+                    let buffers = self.batch_buffers.take();
+                    run_front_end_on(self.simd, &plan.draws[b.draw], b, (tiles_x, tiles_y), buffers)
+                })
+                .collect()
+        });
 
         let width = target.width();
         let height = target.height();
@@ -128,6 +147,7 @@ impl Renderer {
                 *w += 1;
             }
         }
+        self.batch_buffers.recycle(batch_outputs);
         Ok(FrameStats {
             threads: self.threads,
             tiles_per_worker,
@@ -139,19 +159,19 @@ impl Renderer {
 }
 
 /// A draw resolved against the target.
-struct DrawPlan<'a> {
-    draw: Draw<'a>,
+pub(crate) struct DrawPlan<'a> {
+    pub(crate) draw: Draw<'a>,
     pass: usize,
-    layout: VaryingLayout,
-    context: DrawContext<'a>,
-    transform: WindowTransform,
-    clip: ClipVolume,
-    raster_bounds: Option<PixelBounds>,
+    pub(crate) layout: VaryingLayout,
+    pub(crate) context: DrawContext<'a>,
+    pub(crate) transform: WindowTransform,
+    pub(crate) clip: ClipVolume,
+    pub(crate) raster_bounds: Option<PixelBounds>,
     /// The whole target: the planes' reference point is clamped to it, not to the scissor box,
     /// so the scissor has no side effect on the values of the pixels it keeps (appendix A, rule 2).
-    target_bounds: PixelBounds,
-    depth_resolution: DepthResolution,
-    vertex_count: usize,
+    pub(crate) target_bounds: PixelBounds,
+    pub(crate) depth_resolution: DepthResolution,
+    pub(crate) vertex_count: usize,
 }
 
 enum PlannedCommand {
@@ -160,10 +180,11 @@ enum PlannedCommand {
     Draw { draw: usize, batches: std::ops::Range<usize> },
 }
 
-struct Batch {
-    draw: usize,
-    first: usize,
-    count: usize,
+/// Consecutive triangles of a draw, set up by one front-end job.
+pub(crate) struct Batch {
+    pub(crate) draw: usize,
+    pub(crate) first: usize,
+    pub(crate) count: usize,
 }
 
 struct FramePlan<'a> {
@@ -205,9 +226,11 @@ impl<'a> FramePlan<'a> {
                     let d = plan.draws.len();
                     plan.draws.push(draw_plan);
                     let first_batch = plan.batches.len();
+                    let batch_triangles =
+                        (triangles / BATCHES_PER_DRAW).clamp(MIN_BATCH_TRIANGLES, MAX_BATCH_TRIANGLES);
                     let mut first = 0;
                     while first < triangles {
-                        let count = BATCH_TRIANGLES.min(triangles - first);
+                        let count = batch_triangles.min(triangles - first);
                         plan.batches.push(Batch { draw: d, first, count });
                         first += count;
                     }
@@ -317,204 +340,6 @@ impl<'a> DrawPlan<'a> {
             depth_resolution,
             vertex_count: draw.attributes.len(),
         })
-    }
-}
-
-/// What one front-end batch produced.
-struct BatchOutput {
-    draw: usize,
-    triangles: Vec<SetupTriangle>,
-    planes: Vec<Plane>,
-    /// Per tile, the indices of `triangles` that touch it, in submission order.
-    bins: Vec<Vec<u32>>,
-    stats: PassStats,
-}
-
-/// A small direct-mapped cache of shaded vertices.
-struct VertexCache {
-    keys: [u32; 32],
-    values: Box<[ShadedVertex; 32]>,
-}
-
-impl VertexCache {
-    fn new() -> Self {
-        VertexCache { keys: [u32::MAX; 32], values: Box::new([ShadedVertex::default(); 32]) }
-    }
-
-    #[inline]
-    fn get(&mut self, plan: &DrawPlan<'_>, index: u32) -> ShadedVertex {
-        let slot = (index % 32) as usize;
-        if self.keys[slot] != index {
-            let mut v = ShadedVertex::default();
-            plan.draw.vertex_program.shade(plan.draw.attributes, index as usize, &mut v);
-            self.values[slot] = v;
-            self.keys[slot] = index;
-        }
-        self.values[slot]
-    }
-}
-
-fn run_front_end(plan: &FramePlan<'_>, batch: &Batch, tiles_x: u32, tiles_y: u32) -> BatchOutput {
-    let start = Instant::now();
-    let d = &plan.draws[batch.draw];
-    let mut out = BatchOutput {
-        draw: batch.draw,
-        triangles: Vec::new(),
-        planes: Vec::new(),
-        bins: (0..tiles_x * tiles_y).map(|_| Vec::new()).collect(),
-        stats: PassStats::default(),
-    };
-    out.stats.primitives_submitted = batch.count as u64;
-    let Some(raster_bounds) = d.raster_bounds else {
-        return out;
-    };
-    let layout = d.layout;
-    let params = SetupParams {
-        raster_bounds,
-        polygon_offset: &d.draw.state.polygon_offset,
-        depth_resolution: d.depth_resolution,
-        varyings: d.context.varyings,
-        flat: d.context.flat,
-    };
-    let flat_shading = d.draw.state.shade_model == ShadeModel::Flat;
-    let mut cache = VertexCache::new();
-    let mut polygon = [ShadedVertex::default(); MAX_CLIPPED_VERTICES];
-    let mut window = [WindowVertex::default(); MAX_CLIPPED_VERTICES];
-
-    for t in batch.first..batch.first + batch.count {
-        let positions = d.draw.topology.triangle(t);
-        let mut ids = [0u32; 3];
-        let mut valid = true;
-        for (k, &p) in positions.iter().enumerate() {
-            let id = match d.draw.indices {
-                Some(indices) => indices[p],
-                None => p as u32,
-            };
-            valid &= (id as usize) < d.vertex_count;
-            ids[k] = id;
-        }
-        if !valid {
-            out.stats.primitives_dropped += 1;
-            continue;
-        }
-        let mut tri = [cache.get(d, ids[0]), cache.get(d, ids[1]), cache.get(d, ids[2])];
-        if !all_finite(&tri) {
-            out.stats.primitives_dropped += 1;
-            continue;
-        }
-        if flat_shading {
-            // The provoking vertex (the last) gives every colour of the triangle (2.14.7).
-            let provoking = tri[2];
-            for v in &mut tri[..2] {
-                let cc = layout.color_components;
-                v.varyings[..cc].copy_from_slice(&provoking.varyings[..cc]);
-                if let Some(b) = layout.back_colors {
-                    v.varyings[b..b + cc].copy_from_slice(&provoking.varyings[b..b + cc]);
-                }
-            }
-        }
-        let Some(crossing) = d.clip.classify(&tri) else {
-            out.stats.primitives_culled += 1;
-            continue;
-        };
-        let n = if crossing == 0 {
-            polygon[..3].copy_from_slice(&tri);
-            3
-        } else {
-            out.stats.primitives_clipped += 1;
-            d.clip.clip(&tri, crossing, &mut polygon)
-        };
-        if n < 3 {
-            out.stats.primitives_culled += 1;
-            continue;
-        }
-        let mut projected = true;
-        for k in 0..n {
-            match project(&polygon[k], &d.transform) {
-                Some(w) => window[k] = w,
-                None => projected = false,
-            }
-        }
-        if !projected {
-            out.stats.primitives_dropped += 1;
-            continue;
-        }
-        let mut area = 0i64;
-        for k in 1..n - 1 {
-            area += doubled_area(&window[0], &window[k], &window[k + 1]);
-        }
-        if area == 0 {
-            out.stats.primitives_culled += 1;
-            continue;
-        }
-        let front_facing = is_front_facing(area, d.draw.state.front_face);
-        if is_culled(d.draw.state.cull, front_facing) {
-            out.stats.primitives_culled += 1;
-            continue;
-        }
-        if !front_facing {
-            if let Some(b) = layout.back_colors {
-                let cc = layout.color_components;
-                for v in &mut tri {
-                    let back: [f32; MAX_VARYINGS] = v.varyings;
-                    v.varyings[..cc].copy_from_slice(&back[b..b + cc]);
-                }
-            }
-        }
-        let window_z: [f32; MAX_CLIPPED_VERTICES] = std::array::from_fn(|k| if k < n { window[k].z } else { 0.0 });
-        // Planes are referenced to the middle of the part of the polygon's bounds inside the
-        // target, so that f32 evaluation stays precise even for polygons reaching into the guard
-        // band. The target, not the scissor box: a scissor must not change the kept pixels.
-        let (mut lo_x, mut lo_y, mut hi_x, mut hi_y) = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
-        for w in &window[..n] {
-            lo_x = lo_x.min(w.xf);
-            lo_y = lo_y.min(w.yf);
-            hi_x = hi_x.max(w.xf);
-            hi_y = hi_y.max(w.yf);
-        }
-        let tb = &d.target_bounds;
-        let clamp_x = |x: f32| x.clamp(tb.min_x as f32, tb.max_x as f32 + 1.0);
-        let clamp_y = |y: f32| y.clamp(tb.min_y as f32, tb.max_y as f32 + 1.0);
-        let reference = ((clamp_x(lo_x) + clamp_x(hi_x)) * 0.5, (clamp_y(lo_y) + clamp_y(hi_y)) * 0.5);
-        let Some(planes) = primitive_planes(&tri, &d.transform, reference, &window_z[..n], &params, &mut out.planes)
-        else {
-            out.stats.primitives_culled += 1;
-            continue;
-        };
-        for k in 1..n - 1 {
-            let Some(setup) =
-                setup_triangle([&window[0], &window[k], &window[k + 1]], area, front_facing, &raster_bounds, &planes)
-            else {
-                continue;
-            };
-            let index = out.triangles.len() as u32;
-            bin_triangle(&setup, index, tiles_x, &mut out.bins);
-            out.triangles.push(setup);
-        }
-    }
-    out.stats.ms = start.elapsed().as_secs_f64() * 1000.0;
-    out.stats.stage_ms.front_end = out.stats.ms;
-    out
-}
-
-/// Adds a triangle to the bins of the tiles it may cover: tiles inside its bounds that are not
-/// wholly outside one of its edges.
-fn bin_triangle(tri: &SetupTriangle, index: u32, tiles_x: u32, bins: &mut [Vec<u32>]) {
-    let b = tri.bounds;
-    let t = TILE_SIZE as i32;
-    for ty in b.min_y / t..=b.max_y / t {
-        for tx in b.min_x / t..=b.max_x / t {
-            // The tile's pixel centres span [x0, x0 + 63] × [y0, y0 + 63].
-            let (x0, y0) = (tx * t, ty * t);
-            let outside = tri.edges.iter().any(|e| {
-                let c = e.at_pixel_center(x0, y0);
-                let span = (t as i64 - 1) * SUBPIXEL_ONE;
-                c + (e.a * span).max(0) + (e.b * span).max(0) < 0
-            });
-            if !outside {
-                bins[(ty as u32 * tiles_x + tx as u32) as usize].push(index);
-            }
-        }
     }
 }
 

@@ -118,7 +118,7 @@ pub struct WindowVertex {
 }
 
 /// Projects a clipped vertex to window space; `None` when w ≤ 0 or the result is not finite.
-#[inline]
+#[inline(always)]
 pub fn project(v: &ShadedVertex, t: &WindowTransform) -> Option<WindowVertex> {
     let [x, y, z, w] = v.clip;
     if w.is_nan() || w <= 0.0 {
@@ -289,75 +289,117 @@ pub struct PrimitivePlanes {
     pub varying_planes: u32,
 }
 
-/// Builds the planes of a primitive from its three clip-space vertices, before clipping
-/// (homogeneous rasterization, Olano and Greer 1997). With M the 3×3 matrix of rows (x, y, w)
-/// and b = (X, Y, 1)·M⁻¹ at NDC position (X, Y): 1/w = Σ bᵢ, a/w = Σ bᵢ·aᵢ and z/w = Σ bᵢ·zᵢ.
-/// This is exact for vertices behind the eye or at infinity (w ≤ 0), where projected vertices
-/// would be meaningless, and needs no clipped vertex. `window_z` are the window depths of the
-/// clipped polygon (for the float-depth offset unit); (ref_x, ref_y) is a window position near
-/// the primitive. Returns `None` when the primitive is seen edge-on.
-pub fn primitive_planes(
-    tri: &[ShadedVertex; 3],
-    t: &WindowTransform,
-    reference: (f32, f32),
-    window_z: &[f32],
-    params: &SetupParams<'_>,
-    planes: &mut Vec<Plane>,
-) -> Option<PrimitivePlanes> {
-    let m = tri.map(|v| [v.clip[0] as f64, v.clip[1] as f64, v.clip[3] as f64]);
-    let cof = |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
-    // Adjugate of M (inverse times determinant): inv[i][j] = cofactor(j, i).
-    let adj = [
-        [cof(1, 2, 1, 2), -cof(0, 2, 1, 2), cof(0, 1, 1, 2)],
-        [-cof(1, 2, 0, 2), cof(0, 2, 0, 2), -cof(0, 1, 0, 2)],
-        [cof(1, 2, 0, 1), -cof(0, 2, 0, 1), cof(0, 1, 0, 1)],
-    ];
-    let det = m[0][0] * adj[0][0] + m[0][1] * adj[1][0] + m[0][2] * adj[2][0];
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let inv_det = 1.0 / det;
-    let (rx, ry) = (reference.0 as f64, reference.1 as f64);
-    let (cx, cy, hw, hh) = (t.cx as f64, t.cy as f64, t.hw as f64, t.hh as f64);
-    if hw == 0.0 || hh == 0.0 {
-        return None;
-    }
-    // The plane of Σ bᵢ·uᵢ, in window pixels around the reference point.
-    let plane = |u: [f64; 3], scale: f64, bias: f64| {
-        let mut g = [0.0f64; 3];
-        for (row, gr) in g.iter_mut().enumerate() {
-            *gr = (adj[row][0] * u[0] + adj[row][1] * u[1] + adj[row][2] * u[2]) * inv_det;
-        }
-        let (fx, fy, f0) = (g[0] / hw, g[1] / hh, g[2]);
-        let at_ref = f0 + g[0] * (rx - cx) / hw + g[1] * (ry - cy) / hh;
-        Plane { c0: (at_ref * scale + bias) as f32, dx: (fx * scale) as f32, dy: (fy * scale) as f32 }
-    };
-    let mut z = plane(tri.map(|v| v.clip[2] as f64), t.z_scale as f64, t.z_bias as f64);
-    let zs = [window_z.iter().copied().fold(0.0f32, |a, z| a.max(z.abs())), 0.0, 0.0];
-    z.c0 += polygon_offset(params.polygon_offset, z.dx, z.dy, params.depth_resolution.r(zs));
-    let inv_w = plane([1.0; 3], 1.0, 0.0);
-    let varying_planes = planes.len() as u32;
-    for k in 0..params.varyings {
-        if k < params.flat {
-            planes.push(Plane { c0: tri[2].varyings[k], dx: 0.0, dy: 0.0 });
-        } else {
-            planes.push(plane(tri.map(|v| v.varyings[k] as f64), 1.0, 0.0));
-        }
-    }
-    Some(PrimitivePlanes { ref_x: reference.0, ref_y: reference.1, z, inv_w, varying_planes })
+/// The homogeneous basis of a primitive (Olano and Greer 1997): the adjugate of the 3×3 matrix M
+/// of its clip-space rows (x, y, w) and 1 / det M. With b = (X, Y, 1)·M⁻¹ at NDC position (X, Y):
+/// 1/w = Σ bᵢ, a/w = Σ bᵢ·aᵢ and z/w = Σ bᵢ·zᵢ. This is exact for vertices behind the eye or at
+/// infinity (w ≤ 0), where projected vertices would be meaningless, and needs no clipped vertex.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrimitiveBasis {
+    adj: [[f64; 3]; 3],
+    inv_det: f64,
 }
 
-/// Sets up one triangle of window vertices: edges with the fill rule and bounds; the planes come
-/// from its primitive. `polygon_sign` is the sign of the area of the polygon the triangle came
-/// from: a sub-triangle whose snapped area disagrees (a sliver flipped by snapping) or is zero is
-/// dropped.
-pub fn setup_triangle(
+impl PrimitiveBasis {
+    /// The basis of the primitive with these three clip-space vertices, under viewport transform
+    /// `t`; `None` when the primitive is seen edge-on (or the viewport is empty), as GL draws nothing.
+    #[inline(always)]
+    pub fn new(tri: [&ShadedVertex; 3], t: &WindowTransform) -> Option<Self> {
+        // Plain code, no closures: the front end's instruction-set builds inline all of it.
+        let m = [
+            [tri[0].clip[0] as f64, tri[0].clip[1] as f64, tri[0].clip[3] as f64],
+            [tri[1].clip[0] as f64, tri[1].clip[1] as f64, tri[1].clip[3] as f64],
+            [tri[2].clip[0] as f64, tri[2].clip[1] as f64, tri[2].clip[3] as f64],
+        ];
+        #[inline(always)]
+        fn cof(m: &[[f64; 3]; 3], r0: usize, r1: usize, c0: usize, c1: usize) -> f64 {
+            m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+        }
+        // Adjugate of M (inverse times determinant): inv[i][j] = cofactor(j, i).
+        let adj = [
+            [cof(&m, 1, 2, 1, 2), -cof(&m, 0, 2, 1, 2), cof(&m, 0, 1, 1, 2)],
+            [-cof(&m, 1, 2, 0, 2), cof(&m, 0, 2, 0, 2), -cof(&m, 0, 1, 0, 2)],
+            [cof(&m, 1, 2, 0, 1), -cof(&m, 0, 2, 0, 1), cof(&m, 0, 1, 0, 1)],
+        ];
+        let det = m[0][0] * adj[0][0] + m[0][1] * adj[1][0] + m[0][2] * adj[2][0];
+        if det == 0.0 || !det.is_finite() || t.hw == 0.0 || t.hh == 0.0 {
+            return None;
+        }
+        Some(PrimitiveBasis { adj, inv_det: 1.0 / det })
+    }
+
+    /// The plane of Σ bᵢ·uᵢ·scale + bias in window pixels around the reference point, given as
+    /// its offset (rx − cx, ry − cy) from the viewport centre; `half` is the viewport's half size.
+    #[inline(always)]
+    fn plane(&self, u: [f64; 3], scale: f64, bias: f64, offset: (f64, f64), half: (f64, f64)) -> Plane {
+        let (adj, inv_det) = (&self.adj, self.inv_det);
+        let g0 = (adj[0][0] * u[0] + adj[0][1] * u[1] + adj[0][2] * u[2]) * inv_det;
+        let g1 = (adj[1][0] * u[0] + adj[1][1] * u[1] + adj[1][2] * u[2]) * inv_det;
+        let g2 = (adj[2][0] * u[0] + adj[2][1] * u[1] + adj[2][2] * u[2]) * inv_det;
+        let (hw, hh) = half;
+        let (fx, fy, f0) = (g0 / hw, g1 / hh, g2);
+        let at_ref = f0 + g0 * offset.0 / hw + g1 * offset.1 / hh;
+        Plane { c0: (at_ref * scale + bias) as f32, dx: (fx * scale) as f32, dy: (fy * scale) as f32 }
+    }
+
+    /// The planes of the primitive `tri` (the vertices this basis was built from, colours as the
+    /// fragments see them), in window pixels around `reference`, a window position near the
+    /// primitive. `window_z` are the window depths of the clipped polygon (for the float-depth
+    /// offset unit). Varying planes (a/w, or a for flat varyings) are appended to `planes`.
+    #[inline(always)]
+    pub fn planes(
+        &self,
+        tri: [&ShadedVertex; 3],
+        t: &WindowTransform,
+        reference: (f32, f32),
+        window_z: &[f32],
+        params: &SetupParams<'_>,
+        planes: &mut Vec<Plane>,
+    ) -> PrimitivePlanes {
+        let (rx, ry) = (reference.0 as f64, reference.1 as f64);
+        let (cx, cy, hw, hh) = (t.cx as f64, t.cy as f64, t.hw as f64, t.hh as f64);
+        let (offset, half) = ((rx - cx, ry - cy), (hw, hh));
+        let clip_z = [tri[0].clip[2] as f64, tri[1].clip[2] as f64, tri[2].clip[2] as f64];
+        let mut z = self.plane(clip_z, t.z_scale as f64, t.z_bias as f64, offset, half);
+        let mut z_max = 0.0f32;
+        for z in window_z {
+            z_max = z_max.max(z.abs());
+        }
+        z.c0 += polygon_offset(params.polygon_offset, z.dx, z.dy, params.depth_resolution.r([z_max, 0.0, 0.0]));
+        let inv_w = self.plane([1.0; 3], 1.0, 0.0, offset, half);
+
+        let varying_planes = planes.len() as u32;
+        for k in 0..params.varyings {
+            if k < params.flat {
+                planes.push(Plane { c0: tri[2].varyings[k], dx: 0.0, dy: 0.0 });
+            } else {
+                let u = [tri[0].varyings[k] as f64, tri[1].varyings[k] as f64, tri[2].varyings[k] as f64];
+                planes.push(self.plane(u, 1.0, 0.0, offset, half));
+            }
+        }
+        PrimitivePlanes { ref_x: reference.0, ref_y: reference.1, z, inv_w, varying_planes }
+    }
+}
+
+/// The coverage set-up of one triangle: counter-clockwise edges with the fill rule and the
+/// pixel bounds they may cover.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TriangleCoverage {
+    /// The three edge functions.
+    pub edges: [Edge; 3],
+    /// Pixels whose centres may be covered, clipped to the raster bounds.
+    pub bounds: PixelBounds,
+}
+
+/// Sets up the edges (with the fill rule) and bounds of one triangle of window vertices.
+/// `polygon_sign` is the sign of the area of the polygon the triangle came from: a sub-triangle
+/// whose snapped area disagrees (a sliver flipped by snapping) or is zero is dropped, as is one
+/// with no pixel centre inside `raster_bounds`' part of its bounding box.
+#[inline(always)]
+pub fn triangle_coverage(
     w: [&WindowVertex; 3],
     polygon_sign: i64,
-    front_facing: bool,
     raster_bounds: &PixelBounds,
-    planes: &PrimitivePlanes,
-) -> Option<SetupTriangle> {
+) -> Option<TriangleCoverage> {
     let area = doubled_area(w[0], w[1], w[2]);
     if area == 0 || (area > 0) != (polygon_sign > 0) {
         return None;
@@ -378,10 +420,10 @@ pub fn setup_triangle(
         edges[k] = Edge { a, b, c };
     }
 
-    let min_x = w.iter().map(|p| p.x).min().unwrap_or(0);
-    let max_x = w.iter().map(|p| p.x).max().unwrap_or(0);
-    let min_y = w.iter().map(|p| p.y).min().unwrap_or(0);
-    let max_y = w.iter().map(|p| p.y).max().unwrap_or(0);
+    let min_x = w[0].x.min(w[1].x).min(w[2].x);
+    let max_x = w[0].x.max(w[1].x).max(w[2].x);
+    let min_y = w[0].y.min(w[1].y).min(w[2].y);
+    let max_y = w[0].y.max(w[1].y).max(w[2].y);
     let ceil_div = |a: i64| -((-(a - SUBPIXEL_HALF)).div_euclid(SUBPIXEL_ONE));
     let floor_div = |a: i64| (a - SUBPIXEL_HALF).div_euclid(SUBPIXEL_ONE);
     let to_i32 = |a: i64| a.clamp(i32::MIN as i64, i32::MAX as i64) as i32;
@@ -392,17 +434,24 @@ pub fn setup_triangle(
         max_y: to_i32(floor_div(max_y)),
     }
     .intersect(raster_bounds)?;
+    Some(TriangleCoverage { edges, bounds })
+}
 
-    Some(SetupTriangle {
-        edges,
-        bounds,
-        ref_x: planes.ref_x,
-        ref_y: planes.ref_y,
-        z: planes.z,
-        inv_w: planes.inv_w,
-        front_facing,
-        varying_planes: planes.varying_planes,
-    })
+impl SetupTriangle {
+    /// The triangle with this coverage set-up, of a polygon with this facing and these planes.
+    #[inline(always)]
+    pub fn new(coverage: TriangleCoverage, front_facing: bool, planes: &PrimitivePlanes) -> Self {
+        SetupTriangle {
+            edges: coverage.edges,
+            bounds: coverage.bounds,
+            ref_x: planes.ref_x,
+            ref_y: planes.ref_y,
+            z: planes.z,
+            inv_w: planes.inv_w,
+            front_facing,
+            varying_planes: planes.varying_planes,
+        }
+    }
 }
 
 #[cfg(test)]
