@@ -8,20 +8,41 @@
 use crate::setup::{PixelBounds, SetupTriangle, SUBPIXEL_ONE};
 use crate::target::LANE_XY;
 
+/// Lane masks of a stamp's pixel columns `lo..=hi` (`[lo][hi]`, empty when lo > hi).
+const COLUMN_RANGE_MASKS: [[u16; 4]; 4] = lane_range_masks(0);
+/// Lane masks of a stamp's pixel rows `lo..=hi`.
+const ROW_RANGE_MASKS: [[u16; 4]; 4] = lane_range_masks(1);
+
+/// Per (lo, hi), the lanes whose x (`axis` 0) or y (`axis` 1) offset lies in lo..=hi.
+const fn lane_range_masks(axis: usize) -> [[u16; 4]; 4] {
+    let mut masks = [[0u16; 4]; 4];
+    let mut lane = 0;
+    while lane < 16 {
+        let offset = if axis == 0 { LANE_XY[lane].0 } else { LANE_XY[lane].1 } as usize;
+        let mut lo = 0;
+        while lo <= offset {
+            let mut hi = offset;
+            while hi < 4 {
+                masks[lo][hi] |= 1 << lane;
+                hi += 1;
+            }
+            lo += 1;
+        }
+        lane += 1;
+    }
+    masks
+}
+
 /// Lane mask of the lanes whose pixel lies inside `bounds`, for the stamp at (sx, sy).
 #[inline(always)]
 pub fn bounds_mask(sx: i32, sy: i32, bounds: &PixelBounds) -> u16 {
-    if sx >= bounds.min_x && sy >= bounds.min_y && sx + 3 <= bounds.max_x && sy + 3 <= bounds.max_y {
-        return 0xffff;
+    // The columns and rows of the stamp inside the bounds, as offsets 0..=3.
+    let (x0, x1) = ((bounds.min_x - sx).max(0), (bounds.max_x - sx).min(3));
+    let (y0, y1) = ((bounds.min_y - sy).max(0), (bounds.max_y - sy).min(3));
+    if x0 > x1 || y0 > y1 {
+        return 0;
     }
-    let mut mask = 0u16;
-    for (lane, &(lx, ly)) in LANE_XY.iter().enumerate() {
-        let (x, y) = (sx + lx as i32, sy + ly as i32);
-        if x >= bounds.min_x && x <= bounds.max_x && y >= bounds.min_y && y <= bounds.max_y {
-            mask |= 1 << lane;
-        }
-    }
-    mask
+    COLUMN_RANGE_MASKS[x0 as usize][x1 as usize] & ROW_RANGE_MASKS[y0 as usize][y1 as usize]
 }
 
 /// Coverage of the stamp whose lower-left pixel is (sx, sy).
@@ -59,12 +80,39 @@ const BLOCK: i32 = 16;
 /// Calls `visit(sx, sy, coverage)` for every stamp of `region` (a tile's pixels, inclusive) that
 /// the triangle covers. Stamps come in row-major order inside row-major 16×16 blocks: a block
 /// wholly outside an edge is skipped, and edges that hold for a whole block are not evaluated for
-/// its stamps (the same exact integer tests, so the same coverage as stamp by stamp).
+/// its stamps (the same exact integer tests, so the same coverage as stamp by stamp). A triangle
+/// whose bounds lie inside one block (most small triangles) skips the block set-up: its stamps
+/// are tested alone, in the same order.
 #[inline(always)]
 pub fn rasterize(tri: &SetupTriangle, region: &PixelBounds, mut visit: impl FnMut(i32, i32, u16)) {
     let Some(b) = tri.bounds.intersect(region) else {
         return;
     };
+    if (b.min_x ^ b.max_x) & !(BLOCK - 1) == 0 && (b.min_y ^ b.max_y) & !(BLOCK - 1) == 0 {
+        let mut sy = b.min_y & !3;
+        while sy <= b.max_y {
+            let mut sx = b.min_x & !3;
+            while sx <= b.max_x {
+                let coverage = bounds_mask(sx, sy, &b);
+                if coverage != 0 {
+                    let coverage = coverage & stamp_coverage(tri, sx, sy);
+                    if coverage != 0 {
+                        visit(sx, sy, coverage);
+                    }
+                }
+                sx += 4;
+            }
+            sy += 4;
+        }
+        return;
+    }
+    rasterize_blocks(tri, &b, visit);
+}
+
+/// [`rasterize`] over bounds `b` (the triangle's, inside the tile) by 16×16 blocks.
+#[inline(always)]
+fn rasterize_blocks(tri: &SetupTriangle, b: &PixelBounds, mut visit: impl FnMut(i32, i32, u16)) {
+    let b = *b;
     // Per edge: the value at each lane relative to the stamp's lower-left pixel centre, and the
     // extremes over a stamp and over a block.
     let mut lane_offsets = [[0i64; 16]; 3];
@@ -172,6 +220,23 @@ mod tests {
     }
 
     #[test]
+    fn bounds_masks_are_the_lanes_inside_the_bounds() {
+        for (min_x, max_x, min_y, max_y) in [(0, 3, 0, 3), (-5, 1, 2, 9), (1, 2, 3, 3), (4, 9, 0, 3), (0, 3, -4, -1)] {
+            for (sx, sy) in [(0, 0), (-4, 0), (0, 4)] {
+                let bounds = PixelBounds { min_x, min_y, max_x, max_y };
+                let mut lanes = 0u16;
+                for (lane, &(lx, ly)) in LANE_XY.iter().enumerate() {
+                    let (x, y) = (sx + lx as i32, sy + ly as i32);
+                    if x >= min_x && x <= max_x && y >= min_y && y <= max_y {
+                        lanes |= 1 << lane;
+                    }
+                }
+                assert_eq!(bounds_mask(sx, sy, &bounds), lanes, "{bounds:?} at {sx}, {sy}");
+            }
+        }
+    }
+
+    #[test]
     fn blocks_give_the_coverage_of_every_stamp_tested_alone() {
         let mut seed = 12345u64;
         let mut next = |range: i64| {
@@ -179,9 +244,9 @@ mod tests {
             ((seed >> 33) as i64).rem_euclid(range)
         };
         let tile = PixelBounds { min_x: 64, min_y: 128, max_x: 127, max_y: 191 };
-        for i in 0..3000 {
+        for i in 0..5000 {
             // Small, tile-sized and huge triangles around the tile, in subpixels.
-            let reach = [8 * 256, 80 * 256, 40_000 * 256][i % 3];
+            let reach = [8 * 256, 80 * 256, 40_000 * 256, 2 * 256, 5 * 256][i % 5];
             let centre = (96 * 256 + next(64 * 256) - 32 * 256, 160 * 256 + next(64 * 256) - 32 * 256);
             let v = std::array::from_fn(|_| (centre.0 + next(2 * reach) - reach, centre.1 + next(2 * reach) - reach));
             // Bounds as setup clips them (here: a clipped box, sometimes narrower than the tile).
@@ -204,6 +269,11 @@ mod tests {
                     }
                 }
             }
+            // Small triangles take their own path: the block path gives the same stamps, in the
+            // same order.
+            let mut by_blocks = Vec::new();
+            rasterize_blocks(&tri, &b, |x, y, c| by_blocks.push((x, y, c)));
+            assert_eq!(blocks, by_blocks, "triangle {i}: {v:?}");
             blocks.sort_unstable();
             stamps.sort_unstable();
             assert_eq!(blocks, stamps, "triangle {i}: {v:?}");
