@@ -110,20 +110,23 @@ pub(crate) struct BatchBuffers {
 }
 
 /// The last frame's batch buffers, reused by the next frame's batches: a large draw's output
-/// then needs no reallocation as it grows and no fresh pages each frame. It holds at most what
-/// the last frame used.
+/// then needs no reallocation as it grows and no fresh pages each frame. Batch i takes the
+/// buffers of the last frame's batch i, which in an animation usually needs about as much, so
+/// the pool holds about what one frame uses.
 #[derive(Debug, Default)]
 pub(crate) struct BatchBufferPool {
     spare: Mutex<Vec<BatchBuffers>>,
 }
 
 impl BatchBufferPool {
-    /// Buffers for a batch: a recycled set, or new ones.
-    pub(crate) fn take(&self) -> BatchBuffers {
-        self.spare.lock().unwrap_or_else(PoisonError::into_inner).pop().unwrap_or_default()
+    /// Buffers for the frame's batch `index`: those of the last frame's batch `index`, or new ones.
+    pub(crate) fn take(&self, index: usize) -> BatchBuffers {
+        let mut spare = self.spare.lock().unwrap_or_else(PoisonError::into_inner);
+        spare.get_mut(index).map(std::mem::take).unwrap_or_default()
     }
 
-    /// Keeps the buffers of this frame's `outputs` (and drops those no batch took).
+    /// Keeps the buffers of this frame's `outputs`, in batch order (and drops the last frame's
+    /// that no batch took).
     pub(crate) fn recycle(&self, outputs: Vec<BatchOutput>) {
         let mut spare = self.spare.lock().unwrap_or_else(PoisonError::into_inner);
         spare.clear();

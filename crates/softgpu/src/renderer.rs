@@ -112,8 +112,9 @@ impl Renderer {
         let batch_outputs: Vec<BatchOutput> = self.pool.install(|| {
             plan.batches
                 .par_iter()
-                .map(|b| {
-                    let buffers = self.batch_buffers.take();
+                .enumerate()
+                .map(|(index, b)| {
+                    let buffers = self.batch_buffers.take(index);
                     run_front_end_on(self.simd, &plan.draws[b.draw], b, (tiles_x, tiles_y), buffers)
                 })
                 .collect()
