@@ -74,6 +74,27 @@ pub fn stamp_coverage(tri: &SetupTriangle, sx: i32, sy: i32) -> u16 {
     mask
 }
 
+/// Most lanes inside the bounds for which [`pixel_coverage`] beats [`stamp_coverage`].
+const SPARSE_LANES: u32 = 4;
+
+/// Coverage of the lanes `lanes` of the stamp at (sx, sy), each pixel tested against every edge:
+/// the same exact values as [`stamp_coverage`] (E at a lane is E at the stamp's first pixel plus
+/// the lane's steps, which is E at the lane's pixel).
+#[inline(always)]
+pub fn pixel_coverage(tri: &SetupTriangle, sx: i32, sy: i32, lanes: u16) -> u16 {
+    let mut coverage = 0u16;
+    let mut rest = lanes;
+    while rest != 0 {
+        let lane = rest.trailing_zeros() as usize;
+        rest &= rest - 1;
+        let (x, y) = (sx + LANE_XY[lane].0 as i32, sy + LANE_XY[lane].1 as i32);
+        let [e0, e1, e2] = &tri.edges;
+        let inside = e0.at_pixel_center(x, y) >= 0 && e1.at_pixel_center(x, y) >= 0 && e2.at_pixel_center(x, y) >= 0;
+        coverage |= (inside as u16) << lane;
+    }
+    coverage
+}
+
 /// Side of the square blocks classified before their stamps, in pixels.
 const BLOCK: i32 = 16;
 
@@ -93,12 +114,15 @@ pub fn rasterize(tri: &SetupTriangle, region: &PixelBounds, mut visit: impl FnMu
         while sy <= b.max_y {
             let mut sx = b.min_x & !3;
             while sx <= b.max_x {
-                let coverage = bounds_mask(sx, sy, &b);
+                let inside = bounds_mask(sx, sy, &b);
+                // A few pixels (the bounds of a tiny triangle) are tested one by one.
+                let coverage = if inside.count_ones() <= SPARSE_LANES {
+                    pixel_coverage(tri, sx, sy, inside)
+                } else {
+                    inside & stamp_coverage(tri, sx, sy)
+                };
                 if coverage != 0 {
-                    let coverage = coverage & stamp_coverage(tri, sx, sy);
-                    if coverage != 0 {
-                        visit(sx, sy, coverage);
-                    }
+                    visit(sx, sy, coverage);
                 }
                 sx += 4;
             }
@@ -277,6 +301,12 @@ mod tests {
             blocks.sort_unstable();
             stamps.sort_unstable();
             assert_eq!(blocks, stamps, "triangle {i}: {v:?}");
+            for &(sx, sy, _) in &stamps {
+                for lanes in [0xffff, 0x8421, 0x0003, 0x1000] {
+                    let by_pixel = pixel_coverage(&tri, sx, sy, lanes);
+                    assert_eq!(by_pixel, stamp_coverage(&tri, sx, sy) & lanes, "triangle {i}: {v:?}");
+                }
+            }
         }
     }
 }
