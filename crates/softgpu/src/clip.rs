@@ -48,12 +48,20 @@ impl ClipPlane {
     }
 }
 
+/// Most planes in clip coordinates (near, far and the four guard-band planes).
+const MAX_VOLUME_PLANES: usize = 8;
+
 /// The planes a draw clips against.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipVolume {
     planes: Vec<ClipPlane>,
     varyings: usize,
     distances: usize,
+    /// The planes in clip coordinates (which come first), coefficient by coefficient for the
+    /// outcodes: x, y, z and w coefficients, then the constants; unused lanes are 0.
+    volume: [[f32; MAX_VOLUME_PLANES]; 5],
+    /// How many planes are in `volume`.
+    volume_planes: usize,
 }
 
 impl ClipVolume {
@@ -87,9 +95,24 @@ impl ClipVolume {
             ClipPlane::Clip { coefficients: [0.0, -hh, 0.0, l - cy], constant: 0.0 },
             ClipPlane::Clip { coefficients: [0.0, hh, 0.0, l + cy], constant: 0.0 },
         ]);
+        let mut volume = [[0.0; MAX_VOLUME_PLANES]; 5];
+        for (lane, plane) in planes.iter().enumerate() {
+            if let ClipPlane::Clip { coefficients, constant } = *plane {
+                for (row, value) in volume.iter_mut().zip([
+                    coefficients[0],
+                    coefficients[1],
+                    coefficients[2],
+                    coefficients[3],
+                    constant,
+                ]) {
+                    row[lane] = value;
+                }
+            }
+        }
+        let volume_planes = planes.len();
         let distances = user_planes.min(MAX_CLIP_PLANES);
         planes.extend((0..distances).map(ClipPlane::User));
-        ClipVolume { planes, varyings, distances }
+        ClipVolume { planes, varyings, distances, volume, volume_planes }
     }
 
     /// The planes vertex `v` lies outside of (bit i: plane i, NaN counts as outside), as
@@ -97,10 +120,19 @@ impl ClipVolume {
     /// share a bit, and crosses the planes of their union otherwise.
     #[inline(always)]
     pub fn outcode(&self, v: &ShadedVertex) -> u32 {
+        // The clip-coordinate planes side by side, each lane the arithmetic of
+        // `ClipPlane::distance` in its order; lanes past `volume_planes` are dropped.
+        let [a, b, c, d, k] = &self.volume;
+        let [x, y, z, w] = v.clip;
         let mut code = 0u32;
-        for (i, plane) in self.planes.iter().enumerate() {
-            let d = plane.distance(v);
-            code |= ((d.is_nan() || d < 0.0) as u32) << i;
+        for lane in 0..MAX_VOLUME_PLANES {
+            let distance = a[lane] * x + b[lane] * y + c[lane] * z + d[lane] * w + k[lane];
+            code |= ((distance.is_nan() || distance < 0.0) as u32) << lane;
+        }
+        code &= (1 << self.volume_planes) - 1;
+        for i in 0..self.distances {
+            let distance = v.clip_distances[i];
+            code |= ((distance.is_nan() || distance < 0.0) as u32) << (self.volume_planes + i);
         }
         code
     }
