@@ -48,12 +48,20 @@ impl ClipPlane {
     }
 }
 
+/// Most planes in clip coordinates (near, far and the four guard-band planes).
+const MAX_VOLUME_PLANES: usize = 8;
+
 /// The planes a draw clips against.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipVolume {
     planes: Vec<ClipPlane>,
     varyings: usize,
     distances: usize,
+    /// The planes in clip coordinates (which come first), coefficient by coefficient for the
+    /// outcodes: x, y, z and w coefficients, then the constants; unused lanes are 0.
+    volume: [[f32; MAX_VOLUME_PLANES]; 5],
+    /// How many planes are in `volume`.
+    volume_planes: usize,
 }
 
 impl ClipVolume {
@@ -87,9 +95,46 @@ impl ClipVolume {
             ClipPlane::Clip { coefficients: [0.0, -hh, 0.0, l - cy], constant: 0.0 },
             ClipPlane::Clip { coefficients: [0.0, hh, 0.0, l + cy], constant: 0.0 },
         ]);
+        let mut volume = [[0.0; MAX_VOLUME_PLANES]; 5];
+        for (lane, plane) in planes.iter().enumerate() {
+            if let ClipPlane::Clip { coefficients, constant } = *plane {
+                for (row, value) in volume.iter_mut().zip([
+                    coefficients[0],
+                    coefficients[1],
+                    coefficients[2],
+                    coefficients[3],
+                    constant,
+                ]) {
+                    row[lane] = value;
+                }
+            }
+        }
+        let volume_planes = planes.len();
         let distances = user_planes.min(MAX_CLIP_PLANES);
         planes.extend((0..distances).map(ClipPlane::User));
-        ClipVolume { planes, varyings, distances }
+        ClipVolume { planes, varyings, distances, volume, volume_planes }
+    }
+
+    /// The planes vertex `v` lies outside of (bit i: plane i, NaN counts as outside), as
+    /// [`Self::classify`] tests them: a triangle is wholly outside when its vertices' outcodes
+    /// share a bit, and crosses the planes of their union otherwise.
+    #[inline(always)]
+    pub fn outcode(&self, v: &ShadedVertex) -> u32 {
+        // The clip-coordinate planes side by side, each lane the arithmetic of
+        // `ClipPlane::distance` in its order; lanes past `volume_planes` are dropped.
+        let [a, b, c, d, k] = &self.volume;
+        let [x, y, z, w] = v.clip;
+        let mut code = 0u32;
+        for lane in 0..MAX_VOLUME_PLANES {
+            let distance = a[lane] * x + b[lane] * y + c[lane] * z + d[lane] * w + k[lane];
+            code |= ((distance.is_nan() || distance < 0.0) as u32) << lane;
+        }
+        code &= (1 << self.volume_planes) - 1;
+        for i in 0..self.distances {
+            let distance = v.clip_distances[i];
+            code |= ((distance.is_nan() || distance < 0.0) as u32) << (self.volume_planes + i);
+        }
+        code
     }
 
     /// Classifies a triangle: returns a bit mask of the planes it crosses, or `None` when it lies
@@ -250,6 +295,33 @@ mod tests {
         let cut2: Vec<_> = out2[..n2].iter().map(|v| v.clip).filter(|c| c != &q.clip && c != &s.clip).collect();
         // The point where edge pq meets the near plane appears bit-identically in both.
         assert!(cut1.iter().any(|c| cut2.contains(c)), "{cut1:?} vs {cut2:?}");
+    }
+
+    #[test]
+    fn outcodes_classify_as_triangles_do() {
+        let mut seed = 99u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32 / (1u64 << 24) as f32) * 4.0 - 2.0
+        };
+        for depth_clamp in [false, true] {
+            let v = ClipVolume::new((640.0, 360.0), (640.0, 360.0), depth_clamp, 2, 4);
+            for i in 0..5000 {
+                let tri: [ShadedVertex; 3] = std::array::from_fn(|_| {
+                    let mut p = vertex([next(), next(), next(), next() * 0.5 + 0.5]);
+                    p.clip_distances[0] = next();
+                    p.clip_distances[1] = if i % 97 == 0 { f32::NAN } else { next() };
+                    // Some vertices far outside the guard band.
+                    if i % 5 == 0 {
+                        p.clip[0] *= 1.0e5;
+                    }
+                    p
+                });
+                let codes = tri.each_ref().map(|p| v.outcode(p));
+                let combined = (codes[0] & codes[1] & codes[2] == 0).then_some(codes[0] | codes[1] | codes[2]);
+                assert_eq!(combined, v.classify(&tri), "triangle {i}: {tri:?}");
+            }
+        }
     }
 
     #[test]
