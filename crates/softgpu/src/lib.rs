@@ -26,6 +26,7 @@ pub mod raster;
 pub mod register_combiners;
 mod renderer;
 pub mod sampler;
+pub mod sampler_depth;
 pub mod sampler_stamp;
 pub mod setup;
 pub mod simd;

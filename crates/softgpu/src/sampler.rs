@@ -397,7 +397,7 @@ pub(crate) fn select_levels(sampler: &SamplerState, lambda: f32, base: u32, q: u
 
 /// True when the result cannot depend on λ: no mipmaps, the same filter for magnification and
 /// minification, no anisotropy. λ is then not computed at all.
-fn lod_free(sampler: &SamplerState) -> bool {
+pub(crate) fn lod_free(sampler: &SamplerState) -> bool {
     !sampler.min_filter.uses_mipmaps()
         && (sampler.min_filter == MinFilter::Linear) == (sampler.mag_filter == MagFilter::Linear)
         && sampler.max_anisotropy <= 1.0
@@ -436,6 +436,11 @@ fn sample_with(
         // The unit is disabled; callers check completeness, but be safe.
         out[3] = [1.0; STAMP_LANES];
         return out;
+    }
+    if stamp_kernels {
+        if let Some(out) = crate::sampler_depth::sample_covered(texture, sampler, request, fetches) {
+            return out;
+        }
     }
     let target = texture.target();
     let base = sampler.base_level.min(texture.levels() - 1);

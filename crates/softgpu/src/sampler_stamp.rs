@@ -38,7 +38,7 @@ pub fn set_kernel_path(path: KernelPath) {
     KERNEL_PATH.store(if path == KernelPath::Scalar { 2 } else { 1 }, Ordering::Relaxed);
 }
 
-fn kernel_path() -> KernelPath {
+pub(crate) fn kernel_path() -> KernelPath {
     match KERNEL_PATH.load(Ordering::Relaxed) {
         1 => KernelPath::Detect,
         2 => KernelPath::Scalar,

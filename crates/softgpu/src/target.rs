@@ -138,6 +138,19 @@ impl<T: Copy> Surface<T> {
         }
     }
 
+    /// The storage in tile order ([`Self::index`]); stale in tiles with a lazy fill.
+    #[inline(always)]
+    pub(crate) fn storage(&self) -> &[T] {
+        &self.data
+    }
+
+    /// The value every pixel of tile `tile` (tile order) holds while its storage is stale, or None
+    /// when the storage holds the pixels.
+    #[inline(always)]
+    pub(crate) fn lazy_fill(&self, tile: usize) -> Option<T> {
+        self.uniform[tile]
+    }
+
     /// Sets the value at (x, y).
     #[inline(always)]
     pub fn set(&mut self, x: u32, y: u32, value: T) {

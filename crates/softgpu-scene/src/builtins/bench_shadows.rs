@@ -32,6 +32,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3, Vec4};
 use softgpu::fragment::{FragmentOutput, FragmentStamp, STAMP_LANES};
 use softgpu::sampler::{sample, LodSource, SampleRequest};
+use softgpu::sampler_depth::sample_taps_sum;
 use softgpu::vertex::{ShadedVertex, VaryingLayout, VertexProgram};
 use softgpu::{
     Attribute, BlendComponent, BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunction, CullMode,
@@ -546,6 +547,18 @@ pub enum ShadowTaps {
     Sixteen,
 }
 
+/// S2b's tap offsets (i − 1.5, j − 1.5)/1024 in texture coordinates, i outer.
+const SIXTEEN_TAP_OFFSETS: [[f32; 2]; 16] = {
+    let texel = 1.0 / SHADOW_MAP_SIZE as f32;
+    let mut offsets = [[0.0f32; 2]; 16];
+    let mut k = 0;
+    while k < 16 {
+        offsets[k] = [((k / 4) as f32 - 1.5) * texel, ((k % 4) as f32 - 1.5) * texel];
+        k += 1;
+    }
+    offsets
+};
+
 /// The lighting model of SCENES.md per fragment, with the ground's checker.
 #[derive(Debug)]
 pub struct LitFragment {
@@ -582,28 +595,12 @@ impl LitFragment {
             }
         }
         let mut fetches = 0;
-        let mut lookup = |coords: &[[f32; STAMP_LANES]; 3]| {
-            let request = SampleRequest { coords, lanes: stamp.coverage, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
-            sample(map, &self.shadow_sampler, &request, &mut fetches)[0]
-        };
+        let request = SampleRequest { coords: &p, lanes: stamp.coverage, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
         let shadow = match taps {
-            ShadowTaps::One => lookup(&p),
+            ShadowTaps::One => sample(map, &self.shadow_sampler, &request, &mut fetches)[0],
             ShadowTaps::Sixteen => {
-                let mut sum = [0.0f32; STAMP_LANES];
-                let texel = 1.0 / SHADOW_MAP_SIZE as f32;
-                for i in 0..4 {
-                    for j in 0..4 {
-                        let mut tap = p;
-                        for lane in 0..STAMP_LANES {
-                            tap[0][lane] = p[0][lane] + (i as f32 - 1.5) * texel;
-                            tap[1][lane] = p[1][lane] + (j as f32 - 1.5) * texel;
-                        }
-                        let r = lookup(&tap);
-                        for lane in 0..STAMP_LANES {
-                            sum[lane] += r[lane];
-                        }
-                    }
-                }
+                // The taps (i, j) in order, i outer: sum = Σ shadow2D(p + (i − 1.5, j − 1.5)/1024).
+                let sum = sample_taps_sum(map, &self.shadow_sampler, &request, &SIXTEEN_TAP_OFFSETS, &mut fetches)[0];
                 sum.map(|s| s / 16.0)
             }
         };

@@ -1,0 +1,793 @@
+//! Compared-depth lookups of single-level 2D shadow maps over a stamp: CLAMP_TO_EDGE, NEAREST or
+//! LINEAR (2×2 PCF) without mipmaps, D24/D32F render targets read in place or stored depths, one
+//! lookup or the sum of several offset taps ([`sample_taps_sum`]); the general path's bits.
+//!
+//! Everything is structure of arrays over the 16 lanes and branch-free per lane, so the loops
+//! vectorize (gathers from the surface's storage included): the tiled addresses are computed in
+//! lanes, lazily filled tiles are found once per tap from the lanes' bounding box, and a 24-bit
+//! depth k is compared as an integer against thresholds found once per lookup from the
+//! reference — `ref ≤ k / (2^24 − 1)` (rounded to f32, as the general path divides) holds exactly
+//! for k at or above one integer, so the four divisions per lane and tap become integer compares.
+
+// Lane loops index several per-lane arrays at once (structure of arrays).
+#![allow(clippy::needless_range_loop)]
+
+use crate::fragment::{Lanes, STAMP_LANES};
+use crate::sampler::{
+    is_complete, lod_free, sample, DepthTextureMode, MagFilter, SampleRequest, SamplerState, WrapMode,
+};
+use crate::sampler_stamp::{kernel_path, KernelPath};
+use crate::state::CompareFunction;
+use crate::target::{Surface, TILE_SIZE};
+use crate::texture::{TargetTexels, Texture, TextureTarget};
+
+const N: usize = STAMP_LANES;
+
+/// 2^24 − 1: a D24 value k stands for k / D24_MAX.
+const D24_MAX: f32 = 16_777_215.0;
+
+/// The depth of a D24 value, as the general path converts it.
+#[inline(always)]
+fn d24_depth(k: u32) -> f32 {
+    k as f32 / D24_MAX
+}
+
+/// Where the level's depths are read.
+#[derive(Clone, Copy)]
+enum Depths<'a> {
+    /// A 24-bit depth buffer in its tiled layout.
+    D24(&'a Surface<u32>),
+    /// A float depth buffer in its tiled layout.
+    D32F(&'a Surface<f32>),
+    /// Stored texels, row-major, the depth in red.
+    Stored(&'a [[f32; 4]]),
+}
+
+/// One configuration the kernel covers, resolved once per call.
+#[derive(Clone, Copy)]
+struct Plan<'a> {
+    depths: Depths<'a>,
+    width: i32,
+    height: i32,
+    /// LINEAR (2×2 PCF) or NEAREST: without mipmaps λ cannot change the filter.
+    linear: bool,
+    compare: CompareFunction,
+    mode: DepthTextureMode,
+}
+
+/// The kernel's plan for this texture and sampler, or None where `sampler::sample` must decide.
+fn plan<'a>(texture: &'a Texture, sampler: &SamplerState) -> Option<Plan<'a>> {
+    let compare = sampler.compare?;
+    if texture.target() != TextureTarget::D2
+        || !texture.format().is_depth()
+        || !lod_free(sampler)
+        || sampler.wrap_s != WrapMode::ClampToEdge
+        || sampler.wrap_t != WrapMode::ClampToEdge
+        || !is_complete(texture, sampler)
+    {
+        return None;
+    }
+    // λ is never computed (`lod_free`), so every lane reads the base level with the
+    // magnification filter, as `select_levels` gives for λ = 0.
+    let base = sampler.base_level.min(texture.levels() - 1);
+    let level = texture.level(0, base);
+    let depths = match &level.target {
+        Some(TargetTexels::D24(s)) => Depths::D24(s),
+        Some(TargetTexels::D32F(s)) => Depths::D32F(s),
+        Some(_) => return None,
+        None => Depths::Stored(&level.texels),
+    };
+    Some(Plan {
+        depths,
+        width: level.width as i32,
+        height: level.height as i32,
+        linear: sampler.mag_filter == MagFilter::Linear,
+        compare,
+        mode: sampler.depth_mode,
+    })
+}
+
+/// Whether [`sample`] takes this kernel for the texture and sampler.
+pub fn covers(texture: &Texture, sampler: &SamplerState) -> bool {
+    plan(texture, sampler).is_some()
+}
+
+/// The hook of `sampler::sample`: the lookup, or None where this kernel does not cover the
+/// configuration.
+#[inline]
+pub(crate) fn sample_covered(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    fetches: &mut u64,
+) -> Option<[Lanes; 4]> {
+    let plan = plan(texture, sampler)?;
+    Some(run(&plan, request, None, fetches))
+}
+
+/// Σ over `offsets` of `sample(texture, sampler, request with (s + dx, t + dy))`, added per lane
+/// and channel in the order given, from 0 (N-tap percentage-closer filtering in one call; the bits
+/// of the loop over `sample`). Texels read are added to `fetches`.
+pub fn sample_taps_sum(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    offsets: &[[f32; 2]],
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    if let Some(plan) = plan(texture, sampler) {
+        return run(&plan, request, Some(offsets), fetches);
+    }
+    let mut sum = [[0.0f32; N]; 4];
+    for &[dx, dy] in offsets {
+        let mut coords = *request.coords;
+        for l in 0..N {
+            coords[0][l] = request.coords[0][l] + dx;
+            coords[1][l] = request.coords[1][l] + dy;
+        }
+        let tap = sample(texture, sampler, &SampleRequest { coords: &coords, ..*request }, fetches);
+        for ch in 0..4 {
+            for l in 0..N {
+                sum[ch][l] += tap[ch][l];
+            }
+        }
+    }
+    sum
+}
+
+fn run(plan: &Plan<'_>, request: &SampleRequest<'_>, offsets: Option<&[[f32; 2]]>, fetches: &mut u64) -> [Lanes; 4] {
+    if request.lanes == 0 {
+        return [[0.0; N]; 4];
+    }
+    #[cfg(target_arch = "x86_64")]
+    if kernel_path() == KernelPath::Detect {
+        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
+            // SAFETY: the CPU supports the enabled features (checked just above).
+            return unsafe { run_avx512(plan, request, offsets, fetches) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: as above.
+            return unsafe { run_avx2(plan, request, offsets, fetches) };
+        }
+    }
+    run_body(plan, request, offsets, fetches)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+unsafe fn run_avx512(
+    plan: &Plan<'_>,
+    request: &SampleRequest<'_>,
+    offsets: Option<&[[f32; 2]]>,
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    run_body(plan, request, offsets, fetches)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2(
+    plan: &Plan<'_>,
+    request: &SampleRequest<'_>,
+    offsets: Option<&[[f32; 2]]>,
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    run_body(plan, request, offsets, fetches)
+}
+
+/// How the comparison is evaluated per texel.
+#[derive(Clone, Copy)]
+enum Test {
+    /// D24: lit exactly where `k − lo < hi − lo` (unsigned: lo ≤ k < hi), inverted with `invert`.
+    D24 { lo: [u32; N], hi: [u32; N], invert: bool },
+    /// Float depths: `reference FUNC depth`.
+    Float { reference: [f32; N], compare: CompareFunction },
+}
+
+/// min{k : f(k) ≥ r} and min{k : f(k) > r} for a reference r ∈ [0, 1], where f(k) = k / (2^24 − 1)
+/// rounded to f32 (monotone in k). With x = r·(2^24 − 1) (exact in f64): f(⌈x⌉) ≥ r, and below
+/// ⌈x⌉ − 1 every k/(2^24 − 1) lies more than half an ulp under r, so the first threshold is ⌈x⌉ − 1
+/// or ⌈x⌉; likewise f(k) ≤ r for k ≤ ⌊x⌋ and f(⌊x⌋ + 2) > r, so the second is ⌊x⌋ + 1 or ⌊x⌋ + 2.
+/// (Checked for every f(k) and its neighbours by a test.)
+#[inline(always)]
+fn d24_thresholds(r: f32) -> (u32, u32) {
+    let x = r as f64 * D24_MAX as f64;
+    // x ∈ [0, 2^24 − 1]: the cast truncates, which is ⌊x⌋.
+    let floor = x as u32;
+    let ceil = floor + ((floor as f64) < x) as u32;
+    let below = ceil.wrapping_sub(1);
+    let ge = if ceil > 0 && d24_depth(below) >= r { below } else { ceil };
+    let gt = if d24_depth(floor + 1) > r { floor + 1 } else { floor + 2 };
+    (ge, gt)
+}
+
+impl Test {
+    #[inline(always)]
+    fn new(plan: &Plan<'_>, r: &[f32; N]) -> Test {
+        // The general path's reference: r clamped to [0, 1] (NaN stays NaN).
+        let mut reference = [0.0f32; N];
+        for l in 0..N {
+            reference[l] = r[l].clamp(0.0, 1.0);
+        }
+        let Depths::D24(_) = plan.depths else {
+            return Test::Float { reference, compare: plan.compare };
+        };
+        let (mut ge, mut gt, mut nan) = ([0u32; N], [0u32; N], [false; N]);
+        for l in 0..N {
+            nan[l] = reference[l].is_nan();
+            (ge[l], gt[l]) = d24_thresholds(if nan[l] { 0.0 } else { reference[l] });
+        }
+        // lit ⟺ lo ≤ k < hi: ref ≤ f(k) ⟺ k ≥ ge, ref < f(k) ⟺ k ≥ gt.
+        use CompareFunction as F;
+        let (none, all) = ([0u32; N], [u32::MAX; N]);
+        let (mut lo, mut hi) = match plan.compare {
+            F::Never | F::Always => (none, none),
+            F::LessEqual => (ge, all),
+            F::Less => (gt, all),
+            F::GreaterEqual => (none, gt),
+            F::Greater => (none, ge),
+            F::Equal | F::NotEqual => (ge, gt),
+        };
+        // A NaN reference fails every comparison but NOTEQUAL and ALWAYS (the empty range,
+        // inverted for those two).
+        for l in 0..N {
+            lo[l] = if nan[l] { 0 } else { lo[l] };
+            hi[l] = if nan[l] { 0 } else { hi[l] };
+        }
+        Test::D24 { lo, hi, invert: matches!(plan.compare, F::NotEqual | F::Always) }
+    }
+}
+
+/// Texel coordinates and weights of one tap for all lanes, as `sampler::taps` computes them
+/// under CLAMP_TO_EDGE.
+struct Taps {
+    i0: [i32; N],
+    i1: [i32; N],
+    alpha: [f32; N],
+}
+
+/// x truncated, for x ∈ [−1, 2^24] (no saturation or NaN handling, so it vectorizes).
+#[inline(always)]
+fn trunc_small(x: f32) -> i32 {
+    debug_assert!(x.abs() <= 16_777_216.0);
+    // SAFETY: callers pass clamped coordinates times the level size: finite, |x| ≤ 16385.
+    unsafe { x.to_int_unchecked::<i32>() }
+}
+
+#[inline(always)]
+fn max_f(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn min_f(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// CLAMP_TO_EDGE taps of one axis: non-finite coordinates read as 0, u = clamp(s, 0, 1)·n;
+/// LINEAR takes ⌊u′⌋ and the next texel (clamped) with u′ = clamp(u, ½, n − ½) − ½ ≥ 0, so ⌊u′⌋
+/// is truncation; NEAREST the texel under u, at most the last. (`clamp` of non-NaN values is max
+/// then min; a −0 from either only ever meets the clamps and truncation, where it is +0.)
+#[inline(always)]
+fn axis_taps<const LINEAR: bool>(coord: &[f32; N], size: i32) -> Taps {
+    let mut t = Taps { i0: [0; N], i1: [0; N], alpha: [0.0; N] };
+    let n = size as f32;
+    let last = size - 1;
+    for l in 0..N {
+        let s = coord[l];
+        let s = if s.abs() < f32::INFINITY { s } else { 0.0 };
+        let u = min_f(max_f(s, 0.0), 1.0) * n;
+        if LINEAR {
+            let uu = min_f(max_f(u, 0.5), n - 0.5) - 0.5;
+            let i0 = trunc_small(uu);
+            t.alpha[l] = uu - i0 as f32;
+            t.i0[l] = i0;
+            t.i1[l] = (i0 + 1).min(last);
+        } else {
+            let i = trunc_small(u).min(last);
+            t.i0[l] = i;
+            t.i1[l] = i;
+        }
+    }
+    t
+}
+
+// The in-tile address below is written for 64×64 tiles of 4×4 stamps.
+const _: () = assert!(TILE_SIZE == 64);
+
+/// The column's share of a pixel's storage index (`Surface::index` = column part + row part):
+/// tile column · 4096, block column · 16, then the lane bits of x (bit 1 → 4, bit 0 → 1).
+#[inline(always)]
+fn column_part(i: i32) -> i32 {
+    ((i >> 6) << 12) | (((i >> 2) & 15) << 4) | (((i >> 1) & 1) << 2) | (i & 1)
+}
+
+/// The row's share: tile row · tiles across · 4096, block row · 256, lane bits of y (bit 1 → 8,
+/// bit 0 → 2).
+#[inline(always)]
+fn row_part(j: i32, tiles_x: i32) -> i32 {
+    (((j >> 6) * tiles_x) << 12) | (((j >> 2) & 15) << 8) | (((j >> 1) & 1) << 3) | ((j & 1) << 1)
+}
+
+/// Where a lookup's texels lie in a tiled surface, found once from the lanes' bounding rectangle.
+#[derive(Clone, Copy)]
+enum Region<T> {
+    /// Within one lazily filled tile: every texel is this value.
+    Fill(T),
+    /// Within 2×2 tiles (tx0, ty0)..: gathered from storage, each lane taking its tile's fill
+    /// where it has one; `fills` in the order (0, 0) (1, 0) (0, 1) (1, 1), None: stored.
+    Tiles { tx0: i32, ty0: i32, fills: [Option<T>; 4] },
+    /// Spread over more tiles (rare): pixel by pixel through `Surface::get`.
+    Spread,
+}
+
+/// The region of texels [i_lo, i_hi] × [j_lo, j_hi].
+#[inline(always)]
+fn region<T: Copy>(surface: &Surface<T>, (i_lo, i_hi): (i32, i32), (j_lo, j_hi): (i32, i32)) -> Region<T> {
+    let (tx0, ty0) = (i_lo >> 6, j_lo >> 6);
+    let (wide, high) = ((i_hi >> 6) - tx0, (j_hi >> 6) - ty0);
+    if wide > 1 || high > 1 {
+        return Region::Spread;
+    }
+    let tiles_x = surface.tiles().0 as i32;
+    // A tile beyond the rectangle repeats one inside it (no lane reads it).
+    let fill = |dx: i32, dy: i32| surface.lazy_fill(((ty0 + dy.min(high)) * tiles_x + tx0 + dx.min(wide)) as usize);
+    let fills = [fill(0, 0), fill(1, 0), fill(0, 1), fill(1, 1)];
+    match fills[0] {
+        Some(v) if wide == 0 && high == 0 => Region::Fill(v),
+        _ => Region::Tiles { tx0, ty0, fills },
+    }
+}
+
+/// Texel (i, j) of every lane from a tiled surface, `column` and `row` its [`column_parts`] and
+/// [`row_parts`]. The storage is gathered even under a lazy fill (stale, but initialized memory),
+/// then each lane takes its tile's fill where it has one, by selects.
+#[inline(always)]
+fn read_corner<T: Copy + Default>(
+    surface: &Surface<T>,
+    region: &Region<T>,
+    (i, j): (&[i32; N], &[i32; N]),
+    (column, row): (&[i32; N], &[i32; N]),
+) -> [T; N] {
+    let mut out = [T::default(); N];
+    match *region {
+        Region::Fill(v) => out = [v; N],
+        Region::Spread => {
+            for l in 0..N {
+                out[l] = surface.get(i[l] as u32, j[l] as u32);
+            }
+        }
+        Region::Tiles { tx0, ty0, fills } => {
+            let storage = surface.storage();
+            for l in 0..N {
+                let index = (column[l] + row[l]) as usize;
+                debug_assert!(index < storage.len());
+                // SAFETY: the taps are clamped into the level (0 ≤ i < width, 0 ≤ j < height),
+                // and column part + row part is `Surface::index(i, j)` (tested), which is below
+                // tiles across · tiles down · TILE_PIXELS = the storage's length.
+                out[l] = unsafe { *storage.get_unchecked(index) };
+            }
+            if fills.iter().any(Option::is_some) {
+                let v = [0, 1, 2, 3].map(|k| fills[k].unwrap_or_default());
+                let z = [0, 1, 2, 3].map(|k| fills[k].is_some());
+                for l in 0..N {
+                    let (right, up) = ((i[l] >> 6) != tx0, (j[l] >> 6) != ty0);
+                    let (bottom, top) = (if right { v[1] } else { v[0] }, if right { v[3] } else { v[2] });
+                    let (bottom_lazy, top_lazy) = (if right { z[1] } else { z[0] }, if right { z[3] } else { z[2] });
+                    let (fill, lazy) = if up { (top, top_lazy) } else { (bottom, bottom_lazy) };
+                    out[l] = if lazy { fill } else { out[l] };
+                }
+            }
+        }
+    }
+    out
+}
+
+/// [`column_part`] of each lane.
+#[inline(always)]
+fn column_parts(i: &[i32; N]) -> [i32; N] {
+    let mut out = [0; N];
+    for l in 0..N {
+        out[l] = column_part(i[l]);
+    }
+    out
+}
+
+/// [`row_part`] of each lane.
+#[inline(always)]
+fn row_parts(j: &[i32; N], tiles_x: i32) -> [i32; N] {
+    let mut out = [0; N];
+    for l in 0..N {
+        out[l] = row_part(j[l], tiles_x);
+    }
+    out
+}
+
+/// 1 where a D24 value lies in [lo, hi) (inverted with `invert`), else 0.
+#[inline(always)]
+fn lit_d24(raw: &[u32; N], lo: &[u32; N], hi: &[u32; N], invert: bool) -> [f32; N] {
+    let mut lit = [0.0f32; N];
+    for l in 0..N {
+        let inside = raw[l].wrapping_sub(lo[l]) < hi[l].wrapping_sub(lo[l]);
+        lit[l] = if inside != invert { 1.0 } else { 0.0 };
+    }
+    lit
+}
+
+/// 1 where `reference FUNC depth`, else 0.
+#[inline(always)]
+fn lit_float(reference: &[f32; N], compare: CompareFunction, depth: &[f32; N]) -> [f32; N] {
+    let mut lit = [0.0f32; N];
+    macro_rules! compare_all {
+        ($op:tt) => {
+            for l in 0..N {
+                lit[l] = if reference[l] $op depth[l] { 1.0 } else { 0.0 };
+            }
+        };
+    }
+    match compare {
+        CompareFunction::Never => {}
+        CompareFunction::Less => compare_all!(<),
+        CompareFunction::Equal => compare_all!(==),
+        CompareFunction::LessEqual => compare_all!(<=),
+        CompareFunction::Greater => compare_all!(>),
+        CompareFunction::NotEqual => compare_all!(!=),
+        CompareFunction::GreaterEqual => compare_all!(>=),
+        CompareFunction::Always => lit = [1.0; N],
+    }
+    lit
+}
+
+/// The most distinct offsets per axis, and lines (texel columns or rows), that one window of
+/// [`sample_taps_sum`] holds; more fall back to a window per tap.
+const MAX_LINES: usize = 6;
+
+/// The texel lines the coordinates of one axis read, each once (taps one texel apart share
+/// lines: 16 taps in a 4×4 pattern read 5 columns and 5 rows instead of 32 of each).
+struct Lines<const L: usize> {
+    /// Texel index per lane of each distinct line.
+    index: [[i32; N]; L],
+    count: usize,
+    /// Per coordinate: its first and second line (equal under NEAREST) and LINEAR's weight.
+    first: [usize; L],
+    second: [usize; L],
+    alpha: [[f32; N]; L],
+}
+
+impl<const L: usize> Lines<L> {
+    #[inline(always)]
+    fn empty() -> Self {
+        Lines { index: [[0; N]; L], count: 0, first: [0; L], second: [0; L], alpha: [[0.0; N]; L] }
+    }
+
+    /// Adds the lines of `coords` (at most L) in a level of `size` texels; false beyond L lines.
+    /// (Built in place: the callers' windows are large to move.)
+    #[inline(always)]
+    fn add<const LINEAR: bool>(&mut self, coords: &[[f32; N]], size: i32) -> bool {
+        for (c, coord) in coords.iter().enumerate() {
+            let taps = axis_taps::<LINEAR>(coord, size);
+            let Some(first) = self.find_or_add(&taps.i0) else { return false };
+            let second = if LINEAR { self.find_or_add(&taps.i1) } else { Some(first) };
+            let Some(second) = second else { return false };
+            (self.first[c], self.second[c]) = (first, second);
+            self.alpha[c] = taps.alpha;
+        }
+        true
+    }
+
+    #[inline(always)]
+    fn find_or_add(&mut self, index: &[i32; N]) -> Option<usize> {
+        let same = |line: &[i32; N]| (0..N).fold(true, |all, l| all & (line[l] == index[l]));
+        if let Some(k) = self.index[..self.count].iter().position(same) {
+            return Some(k);
+        }
+        if self.count == L {
+            return None;
+        }
+        self.index[self.count] = *index;
+        self.count += 1;
+        Some(self.count - 1)
+    }
+
+    /// The smallest and largest texel index over the lines and lanes.
+    #[inline(always)]
+    fn bounds(&self) -> (i32, i32) {
+        let (mut lo, mut hi) = (i32::MAX, i32::MIN);
+        for line in &self.index[..self.count] {
+            for l in 0..N {
+                lo = lo.min(line[l]);
+                hi = hi.max(line[l]);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+/// The comparison results (1 or 0) of every texel the taps read: row r, column c for all lanes.
+struct Window<const L: usize> {
+    columns: Lines<L>,
+    rows: Lines<L>,
+    lit: [[[f32; N]; L]; L],
+}
+
+impl<const L: usize> Window<L> {
+    #[inline(always)]
+    fn empty() -> Self {
+        Window { columns: Lines::empty(), rows: Lines::empty(), lit: [[[0.0; N]; L]; L] }
+    }
+
+    /// Fills the window of the taps at the s coordinates × the t coordinates (an empty window);
+    /// false beyond L lines.
+    #[inline(always)]
+    fn fill<const LINEAR: bool>(&mut self, plan: &Plan<'_>, test: &Test, s: &[[f32; N]], t: &[[f32; N]]) -> bool {
+        if !(self.columns.add::<LINEAR>(s, plan.width) && self.rows.add::<LINEAR>(t, plan.height)) {
+            return false;
+        }
+        let Window { columns, rows, lit } = self;
+        let (nc, nr) = (columns.count, rows.count);
+        match (plan.depths, test) {
+            (Depths::D24(surface), Test::D24 { lo, hi, invert }) => {
+                let region = region(surface, columns.bounds(), rows.bounds());
+                let tiles_x = surface.tiles().0 as i32;
+                let mut column_part = [[0; N]; L];
+                for c in 0..nc {
+                    column_part[c] = column_parts(&columns.index[c]);
+                }
+                for r in 0..nr {
+                    let row_part = row_parts(&rows.index[r], tiles_x);
+                    for c in 0..nc {
+                        let texel = (&columns.index[c], &rows.index[r]);
+                        let raw = read_corner(surface, &region, texel, (&column_part[c], &row_part));
+                        lit[r][c] = lit_d24(&raw, lo, hi, *invert);
+                    }
+                }
+            }
+            (Depths::D32F(surface), Test::Float { reference, compare }) => {
+                let region = region(surface, columns.bounds(), rows.bounds());
+                let tiles_x = surface.tiles().0 as i32;
+                let mut column_part = [[0; N]; L];
+                for c in 0..nc {
+                    column_part[c] = column_parts(&columns.index[c]);
+                }
+                for r in 0..nr {
+                    let row_part = row_parts(&rows.index[r], tiles_x);
+                    for c in 0..nc {
+                        let texel = (&columns.index[c], &rows.index[r]);
+                        let depth = read_corner(surface, &region, texel, (&column_part[c], &row_part));
+                        lit[r][c] = lit_float(reference, *compare, &depth);
+                    }
+                }
+            }
+            (Depths::Stored(texels), Test::Float { reference, compare }) => {
+                let w = plan.width as usize;
+                for r in 0..nr {
+                    for c in 0..nc {
+                        let (i, j) = (&columns.index[c], &rows.index[r]);
+                        let mut depth = [0.0f32; N];
+                        for l in 0..N {
+                            depth[l] = texels[j[l] as usize * w + i[l] as usize][0];
+                        }
+                        lit[r][c] = lit_float(reference, *compare, &depth);
+                    }
+                }
+            }
+            // `Test::new` makes the D24 test exactly for D24 depths.
+            _ => unreachable!("the test matches the depths"),
+        }
+        true
+    }
+
+    /// The tap at s coordinate `a` and t coordinate `b`: the filtered comparison and the filtered
+    /// constant 1 (LUMINANCE's alpha), as the general path filters each channel of (d, d, d, 1):
+    /// (1 − α)·t00 + α·t10, (1 − α)·t01 + α·t11, then the same in t.
+    #[inline(always)]
+    fn tap<const LINEAR: bool>(&self, a: usize, b: usize) -> ([f32; N], [f32; N]) {
+        let (c0, c1) = (self.columns.first[a], self.columns.second[a]);
+        let (r0, r1) = (self.rows.first[b], self.rows.second[b]);
+        if !LINEAR {
+            return (self.lit[r0][c0], [1.0; N]);
+        }
+        let (t00, t10, t01, t11) = (&self.lit[r0][c0], &self.lit[r0][c1], &self.lit[r1][c0], &self.lit[r1][c1]);
+        let (alpha, beta) = (&self.columns.alpha[a], &self.rows.alpha[b]);
+        let mut filtered = [0.0f32; N];
+        let mut one = [0.0f32; N];
+        for l in 0..N {
+            let (a, b) = (alpha[l], beta[l]);
+            let bottom = (1.0 - a) * t00[l] + a * t10[l];
+            let top = (1.0 - a) * t01[l] + a * t11[l];
+            filtered[l] = (1.0 - b) * bottom + b * top;
+            let bottom_one = (1.0 - a) * 1.0 + a * 1.0;
+            let top_one = (1.0 - a) * 1.0 + a * 1.0;
+            one[l] = (1.0 - b) * bottom_one + b * top_one;
+        }
+        (filtered, one)
+    }
+}
+
+/// Puts the distinct values of `values` (by bits) into `out[..count]` in first-seen order;
+/// false beyond [`MAX_LINES`].
+#[inline(always)]
+fn distinct(values: impl Iterator<Item = f32>, out: &mut [f32; MAX_LINES], count: &mut usize) -> bool {
+    for v in values {
+        if !out[..*count].iter().any(|o| o.to_bits() == v.to_bits()) {
+            if *count == MAX_LINES {
+                return false;
+            }
+            out[*count] = v;
+            *count += 1;
+        }
+    }
+    true
+}
+
+/// Where `v` is in `values` (by bits); `distinct` put it there.
+#[inline(always)]
+fn position(values: &[f32], v: f32) -> usize {
+    values.iter().position(|o| o.to_bits() == v.to_bits()).unwrap_or(0)
+}
+
+/// The depth mode's expansion of (filtered, one), inactive lanes 0.
+#[inline(always)]
+fn expand(mode: DepthTextureMode, lanes: u16, filtered: &[f32; N], one: &[f32; N]) -> [Lanes; 4] {
+    let (mut f, mut o) = ([0.0f32; N], [0.0f32; N]);
+    for l in 0..N {
+        let active = lanes & (1 << l) != 0;
+        f[l] = if active { filtered[l] } else { 0.0 };
+        o[l] = if active { one[l] } else { 0.0 };
+    }
+    let zero = [0.0f32; N];
+    match mode {
+        DepthTextureMode::Luminance => [f, f, f, o],
+        DepthTextureMode::Intensity => [f; 4],
+        DepthTextureMode::Alpha => [zero, zero, zero, f],
+    }
+}
+
+#[inline(always)]
+fn run_body(
+    plan: &Plan<'_>,
+    request: &SampleRequest<'_>,
+    offsets: Option<&[[f32; 2]]>,
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    if plan.linear {
+        run_filter::<true>(plan, request, offsets, fetches)
+    } else {
+        run_filter::<false>(plan, request, offsets, fetches)
+    }
+}
+
+/// The lookup or the taps with one filter (a constant, so the lane loops hold no branch).
+#[inline(always)]
+fn run_filter<const LINEAR: bool>(
+    plan: &Plan<'_>,
+    request: &SampleRequest<'_>,
+    offsets: Option<&[[f32; 2]]>,
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    let lanes = request.lanes;
+    // Inactive lanes may hold anything: they take the first active lane's coordinates, so their
+    // texels add nothing to the rectangle of tiles read.
+    let first = lanes.trailing_zeros() as usize;
+    let pick = |axis: usize| -> [f32; N] {
+        let c = &request.coords[axis];
+        let mut out = [0.0f32; N];
+        for l in 0..N {
+            out[l] = if lanes & (1 << l) != 0 { c[l] } else { c[first] };
+        }
+        out
+    };
+    let (s, t) = (pick(0), pick(1));
+    let test = Test::new(plan, &request.coords[2]);
+    let per_tap = lanes.count_ones() as u64 * if LINEAR { 4 } else { 1 };
+    // A window of one coordinate per axis holds its two lines.
+    let single = |s: &[f32; N], t: &[f32; N]| {
+        let mut window = Window::<2>::empty();
+        let filled = window.fill::<LINEAR>(plan, &test, &[*s], &[*t]);
+        debug_assert!(filled);
+        window.tap::<LINEAR>(0, 0)
+    };
+    let Some(offsets) = offsets else {
+        *fetches += per_tap;
+        let (filtered, one) = single(&s, &t);
+        return expand(plan.mode, lanes, &filtered, &one);
+    };
+    *fetches += per_tap * offsets.len() as u64;
+    let mut sum = [[0.0f32; N]; 4];
+    if offsets.is_empty() {
+        return sum;
+    }
+    let shifted = |c: &[f32; N], d: f32| -> [f32; N] {
+        let mut out = [0.0f32; N];
+        for l in 0..N {
+            out[l] = c[l] + d;
+        }
+        out
+    };
+    // One window for every tap where the distinct offsets and the lines they read fit.
+    let mut window = Window::<MAX_LINES>::empty();
+    let (mut dx, mut nx, mut dy, mut ny) = ([0.0f32; MAX_LINES], 0, [0.0f32; MAX_LINES], 0);
+    let mut windowed = distinct(offsets.iter().map(|o| o[0]), &mut dx, &mut nx)
+        && distinct(offsets.iter().map(|o| o[1]), &mut dy, &mut ny);
+    if windowed {
+        let (mut s_taps, mut t_taps) = ([[0.0f32; N]; MAX_LINES], [[0.0f32; N]; MAX_LINES]);
+        for k in 0..nx {
+            s_taps[k] = shifted(&s, dx[k]);
+        }
+        for k in 0..ny {
+            t_taps[k] = shifted(&t, dy[k]);
+        }
+        windowed = window.fill::<LINEAR>(plan, &test, &s_taps[..nx], &t_taps[..ny]);
+    }
+    for &[ox, oy] in offsets {
+        let (filtered, one) = if windowed {
+            window.tap::<LINEAR>(position(&dx[..nx], ox), position(&dy[..ny], oy))
+        } else {
+            single(&shifted(&s, ox), &shifted(&t, oy))
+        };
+        let value = expand(plan.mode, lanes, &filtered, &one);
+        for ch in 0..4 {
+            for l in 0..N {
+                sum[ch][l] += value[ch][l];
+            }
+        }
+    }
+    sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn column_and_row_parts_are_the_surface_index() {
+        let surface = crate::target::Framebuffer::new(crate::target::FramebufferDescriptor {
+            width: 200,
+            height: 131,
+            color: None,
+            depth: Some(crate::target::DepthFormat::D24),
+            stencil_bits: 0,
+        })
+        .expect("framebuffer");
+        let Some(crate::target::DepthBuffer::D24(s)) = &surface.depth else { unreachable!() };
+        let tiles_x = s.tiles().0 as i32;
+        for j in 0..131 {
+            for i in 0..200 {
+                assert_eq!((column_part(i) + row_part(j, tiles_x)) as usize, s.index(i as u32, j as u32), "{i} {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn d24_thresholds_split_every_depth_exactly() {
+        // Every representable depth f(k), its neighbours and a few others, against the definition:
+        // f(ge − 1) < r ≤ f(ge) and f(gt − 1) ≤ r < f(gt) (f is monotone).
+        let f = |k: u32| d24_depth(k);
+        let check = |r: f32| {
+            let (ge, gt) = d24_thresholds(r);
+            assert!(f(ge) >= r && (ge == 0 || f(ge - 1) < r), "ge {r} {ge}");
+            assert!(f(gt) > r && (gt == 0 || f(gt - 1) <= r), "gt {r} {gt}");
+        };
+        for k in 0..(1u32 << 24) {
+            let r = f(k);
+            check(r);
+            if r > 0.0 {
+                check(f32::from_bits(r.to_bits() - 1));
+            }
+            if r < 1.0 {
+                check(f32::from_bits(r.to_bits() + 1));
+            }
+        }
+        for r in [0.0f32, 1.0, 0.5, 1e-30, 1e-8, 0.999_999_9] {
+            check(r);
+        }
+    }
+}
