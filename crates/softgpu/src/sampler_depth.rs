@@ -339,8 +339,8 @@ fn region<T: Copy>(surface: &Surface<T>, (i_lo, i_hi): (i32, i32), (j_lo, j_hi):
     }
     let tiles_x = surface.tiles().0 as i32;
     // A tile beyond the rectangle repeats one inside it (no lane reads it).
-    let fill = |dx: i32, dy: i32| surface.lazy_fill(((ty0 + dy.min(high)) * tiles_x + tx0 + dx.min(wide)) as usize);
-    let fills = [fill(0, 0), fill(1, 0), fill(0, 1), fill(1, 1)];
+    let (bottom, top) = (ty0 * tiles_x + tx0, (ty0 + high) * tiles_x + tx0);
+    let fills = [bottom, bottom + wide, top, top + wide].map(|tile| surface.lazy_fill(tile as usize));
     match fills[0] {
         Some(v) if wide == 0 && high == 0 => Region::Fill(v),
         _ => Region::Tiles { tx0, ty0, fills },
@@ -376,8 +376,10 @@ fn read_corner<T: Copy + Default>(
                 out[l] = unsafe { *storage.get_unchecked(index) };
             }
             if fills.iter().any(Option::is_some) {
-                let v = [0, 1, 2, 3].map(|k| fills[k].unwrap_or_default());
-                let z = [0, 1, 2, 3].map(|k| fills[k].is_some());
+                let (mut v, mut z) = ([T::default(); 4], [false; 4]);
+                for k in 0..4 {
+                    (v[k], z[k]) = (fills[k].unwrap_or_default(), fills[k].is_some());
+                }
                 for l in 0..N {
                     let (right, up) = ((i[l] >> 6) != tx0, (j[l] >> 6) != ty0);
                     let (bottom, top) = (if right { v[1] } else { v[0] }, if right { v[3] } else { v[2] });
@@ -389,6 +391,16 @@ fn read_corner<T: Copy + Default>(
         }
     }
     out
+}
+
+/// Whether two lines hold the same index in every lane.
+#[inline(always)]
+fn same_lanes(a: &[i32; N], b: &[i32; N]) -> bool {
+    let mut same = true;
+    for l in 0..N {
+        same &= a[l] == b[l];
+    }
+    same
 }
 
 /// [`column_part`] of each lane.
@@ -485,9 +497,10 @@ impl<const L: usize> Lines<L> {
 
     #[inline(always)]
     fn find_or_add(&mut self, index: &[i32; N]) -> Option<usize> {
-        let same = |line: &[i32; N]| (0..N).fold(true, |all, l| all & (line[l] == index[l]));
-        if let Some(k) = self.index[..self.count].iter().position(same) {
-            return Some(k);
+        for k in 0..self.count {
+            if same_lanes(&self.index[k], index) {
+                return Some(k);
+            }
         }
         if self.count == L {
             return None;
@@ -651,6 +664,35 @@ fn expand(mode: DepthTextureMode, lanes: u16, filtered: &[f32; N], one: &[f32; N
     }
 }
 
+/// One lookup: a window of one coordinate per axis holds its two lines.
+#[inline(always)]
+fn single<const LINEAR: bool>(plan: &Plan<'_>, test: &Test, s: &[f32; N], t: &[f32; N]) -> ([f32; N], [f32; N]) {
+    let mut window = Window::<2>::empty();
+    let filled = window.fill::<LINEAR>(plan, test, &[*s], &[*t]);
+    debug_assert!(filled);
+    window.tap::<LINEAR>(0, 0)
+}
+
+/// `c + d` in every lane.
+#[inline(always)]
+fn shifted(c: &[f32; N], d: f32) -> [f32; N] {
+    let mut out = [0.0f32; N];
+    for l in 0..N {
+        out[l] = c[l] + d;
+    }
+    out
+}
+
+/// `c` in the active lanes, lane `first`'s value in the others.
+#[inline(always)]
+fn active_or(c: &[f32; N], lanes: u16, first: usize) -> [f32; N] {
+    let mut out = [0.0f32; N];
+    for l in 0..N {
+        out[l] = if lanes & (1 << l) != 0 { c[l] } else { c[first] };
+    }
+    out
+}
+
 #[inline(always)]
 fn run_body(
     plan: &Plan<'_>,
@@ -677,27 +719,12 @@ fn run_filter<const LINEAR: bool>(
     // Inactive lanes may hold anything: they take the first active lane's coordinates, so their
     // texels add nothing to the rectangle of tiles read.
     let first = lanes.trailing_zeros() as usize;
-    let pick = |axis: usize| -> [f32; N] {
-        let c = &request.coords[axis];
-        let mut out = [0.0f32; N];
-        for l in 0..N {
-            out[l] = if lanes & (1 << l) != 0 { c[l] } else { c[first] };
-        }
-        out
-    };
-    let (s, t) = (pick(0), pick(1));
+    let (s, t) = (active_or(&request.coords[0], lanes, first), active_or(&request.coords[1], lanes, first));
     let test = Test::new(plan, &request.coords[2]);
     let per_tap = lanes.count_ones() as u64 * if LINEAR { 4 } else { 1 };
-    // A window of one coordinate per axis holds its two lines.
-    let single = |s: &[f32; N], t: &[f32; N]| {
-        let mut window = Window::<2>::empty();
-        let filled = window.fill::<LINEAR>(plan, &test, &[*s], &[*t]);
-        debug_assert!(filled);
-        window.tap::<LINEAR>(0, 0)
-    };
     let Some(offsets) = offsets else {
         *fetches += per_tap;
-        let (filtered, one) = single(&s, &t);
+        let (filtered, one) = single::<LINEAR>(plan, &test, &s, &t);
         return expand(plan.mode, lanes, &filtered, &one);
     };
     *fetches += per_tap * offsets.len() as u64;
@@ -705,13 +732,6 @@ fn run_filter<const LINEAR: bool>(
     if offsets.is_empty() {
         return sum;
     }
-    let shifted = |c: &[f32; N], d: f32| -> [f32; N] {
-        let mut out = [0.0f32; N];
-        for l in 0..N {
-            out[l] = c[l] + d;
-        }
-        out
-    };
     // One window for every tap where the distinct offsets and the lines they read fit.
     let mut window = Window::<MAX_LINES>::empty();
     let (mut dx, mut nx, mut dy, mut ny) = ([0.0f32; MAX_LINES], 0, [0.0f32; MAX_LINES], 0);
@@ -731,7 +751,7 @@ fn run_filter<const LINEAR: bool>(
         let (filtered, one) = if windowed {
             window.tap::<LINEAR>(position(&dx[..nx], ox), position(&dy[..ny], oy))
         } else {
-            single(&shifted(&s, ox), &shifted(&t, oy))
+            single::<LINEAR>(plan, &test, &shifted(&s, ox), &shifted(&t, oy))
         };
         let value = expand(plan.mode, lanes, &filtered, &one);
         for ch in 0..4 {

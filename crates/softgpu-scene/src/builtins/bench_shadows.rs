@@ -36,9 +36,9 @@ use softgpu::sampler_depth::sample_taps_sum;
 use softgpu::vertex::{ShadedVertex, VaryingLayout, VertexProgram};
 use softgpu::{
     Attribute, BlendComponent, BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunction, CullMode,
-    DepthState, FixedFunction, MagFilter, MinFilter, PolygonOffsetState, RenderState, SamplerState, StencilFaceState,
-    StencilOperation, StencilState, TexCoordUnit, TexEnv, TexEnvMode, Texture, TextureShader, Topology,
-    VertexAttributes, WrapMode,
+    DepthState, FixedFunction, MagFilter, MinFilter, PolygonOffsetState, RenderState, SamplerState, SimdPath,
+    StencilFaceState, StencilOperation, StencilState, TexCoordUnit, TexEnv, TexEnvMode, Texture, TextureShader,
+    Topology, VertexAttributes, WrapMode,
 };
 use softgpu_techniques::shadow_map::{self, clamped_to_edge, depth_map_texture, ShadowFilter};
 
@@ -585,6 +585,7 @@ impl LitFragment {
     }
 
     /// The shadow factor per lane (1 where lit), and the texels read.
+    #[inline(always)]
     fn shadow(&self, map: &Texture, taps: ShadowTaps, stamp: &FragmentStamp<'_>) -> ([f32; STAMP_LANES], u64) {
         let v = stamp.varyings;
         let mut p = [[0.0f32; STAMP_LANES]; 3];
@@ -617,6 +618,35 @@ impl SampledFragmentProgram for LitFragment {
     }
 
     fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        // Programs called through `dyn` are baseline code; the lane loops run on AVX2 where the
+        // back end does (its AVX-512 build measured slower here: the sqrt and division heavy
+        // loops in zmm registers cost S2a 1300 -> 1480 ms of CPU time over 33 frames).
+        match simd_path() {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `simd_path` names only paths this CPU supports, and AVX-512 includes AVX2's.
+            SimdPath::Avx512 | SimdPath::Avx2 => unsafe { self.shade_avx2(textures, stamp, out) },
+            _ => self.shade_lanes(textures, stamp, out),
+        }
+    }
+}
+
+/// The back end's instruction-set path (`SimdPath::detect`, read once).
+fn simd_path() -> SimdPath {
+    static PATH: std::sync::OnceLock<SimdPath> = std::sync::OnceLock::new();
+    *PATH.get_or_init(SimdPath::detect)
+}
+
+impl LitFragment {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn shade_avx2(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        self.shade_lanes(textures, stamp, out);
+    }
+
+    /// The program over the stamp's lanes (compiled once per instruction-set path; Rust never
+    /// contracts into FMAs, so every path gives the same bits).
+    #[inline(always)]
+    fn shade_lanes(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
         const N: usize = STAMP_LANES;
         let v = stamp.varyings;
         let (shadow, fetches) = match (self.term, textures.first()) {
@@ -641,7 +671,9 @@ impl SampledFragmentProgram for LitFragment {
         out.color[3] = [1.0; N];
         if self.term == LitTerm::Ambient {
             for (color, albedo) in out.color.iter_mut().zip(&albedo) {
-                *color = albedo.map(|a| 0.2 * a);
+                for lane in 0..N {
+                    color[lane] = 0.2 * albedo[lane];
+                }
             }
             return;
         }
@@ -668,13 +700,9 @@ impl SampledFragmentProgram for LitFragment {
             }
         }
         for (color, albedo) in out.color.iter_mut().zip(&albedo) {
-            let direct = |lane: usize| 0.9 * diffuse[lane] * albedo[lane] + 0.5 * specular[lane];
-            if shadowed {
-                for lane in 0..N {
-                    color[lane] = 0.2 * albedo[lane] + direct(lane) * spot[lane] * shadow[lane];
-                }
-            } else {
-                *color = std::array::from_fn(direct);
+            for lane in 0..N {
+                let direct = 0.9 * diffuse[lane] * albedo[lane] + 0.5 * specular[lane];
+                color[lane] = if shadowed { 0.2 * albedo[lane] + direct * spot[lane] * shadow[lane] } else { direct };
             }
         }
     }
