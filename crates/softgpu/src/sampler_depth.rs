@@ -367,13 +367,17 @@ fn read_corner<T: Copy + Default>(
         }
         Region::Tiles { tx0, ty0, fills } => {
             let storage = surface.storage();
+            // The indices in one 32-bit loop, then the gather (one instruction with 32-bit lanes).
+            let mut index = [0i32; N];
             for l in 0..N {
-                let index = (column[l] + row[l]) as usize;
-                debug_assert!(index < storage.len());
+                index[l] = column[l] + row[l];
+            }
+            for l in 0..N {
+                debug_assert!((index[l] as usize) < storage.len());
                 // SAFETY: the taps are clamped into the level (0 ≤ i < width, 0 ≤ j < height),
                 // and column part + row part is `Surface::index(i, j)` (tested), which is below
                 // tiles across · tiles down · TILE_PIXELS = the storage's length.
-                out[l] = unsafe { *storage.get_unchecked(index) };
+                out[l] = unsafe { *storage.get_unchecked(index[l] as usize) };
             }
             if fills.iter().any(Option::is_some) {
                 let (mut v, mut z) = ([T::default(); 4], [false; 4]);
