@@ -32,12 +32,13 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3, Vec4};
 use softgpu::fragment::{FragmentOutput, FragmentStamp, STAMP_LANES};
 use softgpu::sampler::{sample, LodSource, SampleRequest};
+use softgpu::sampler_depth::sample_taps_sum;
 use softgpu::vertex::{ShadedVertex, VaryingLayout, VertexProgram};
 use softgpu::{
     Attribute, BlendComponent, BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunction, CullMode,
-    DepthState, FixedFunction, MagFilter, MinFilter, PolygonOffsetState, RenderState, SamplerState, StencilFaceState,
-    StencilOperation, StencilState, TexCoordUnit, TexEnv, TexEnvMode, Texture, TextureShader, Topology,
-    VertexAttributes, WrapMode,
+    DepthState, FixedFunction, MagFilter, MinFilter, PolygonOffsetState, RenderState, SamplerState, SimdPath,
+    StencilFaceState, StencilOperation, StencilState, TexCoordUnit, TexEnv, TexEnvMode, Texture, TextureShader,
+    Topology, VertexAttributes, WrapMode,
 };
 use softgpu_techniques::shadow_map::{self, clamped_to_edge, depth_map_texture, ShadowFilter};
 
@@ -546,6 +547,18 @@ pub enum ShadowTaps {
     Sixteen,
 }
 
+/// S2b's tap offsets (i − 1.5, j − 1.5)/1024 in texture coordinates, i outer.
+const SIXTEEN_TAP_OFFSETS: [[f32; 2]; 16] = {
+    let texel = 1.0 / SHADOW_MAP_SIZE as f32;
+    let mut offsets = [[0.0f32; 2]; 16];
+    let mut k = 0;
+    while k < 16 {
+        offsets[k] = [((k / 4) as f32 - 1.5) * texel, ((k % 4) as f32 - 1.5) * texel];
+        k += 1;
+    }
+    offsets
+};
+
 /// The lighting model of SCENES.md per fragment, with the ground's checker.
 #[derive(Debug)]
 pub struct LitFragment {
@@ -572,6 +585,7 @@ impl LitFragment {
     }
 
     /// The shadow factor per lane (1 where lit), and the texels read.
+    #[inline(always)]
     fn shadow(&self, map: &Texture, taps: ShadowTaps, stamp: &FragmentStamp<'_>) -> ([f32; STAMP_LANES], u64) {
         let v = stamp.varyings;
         let mut p = [[0.0f32; STAMP_LANES]; 3];
@@ -582,28 +596,12 @@ impl LitFragment {
             }
         }
         let mut fetches = 0;
-        let mut lookup = |coords: &[[f32; STAMP_LANES]; 3]| {
-            let request = SampleRequest { coords, lanes: stamp.coverage, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
-            sample(map, &self.shadow_sampler, &request, &mut fetches)[0]
-        };
+        let request = SampleRequest { coords: &p, lanes: stamp.coverage, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
         let shadow = match taps {
-            ShadowTaps::One => lookup(&p),
+            ShadowTaps::One => sample(map, &self.shadow_sampler, &request, &mut fetches)[0],
             ShadowTaps::Sixteen => {
-                let mut sum = [0.0f32; STAMP_LANES];
-                let texel = 1.0 / SHADOW_MAP_SIZE as f32;
-                for i in 0..4 {
-                    for j in 0..4 {
-                        let mut tap = p;
-                        for lane in 0..STAMP_LANES {
-                            tap[0][lane] = p[0][lane] + (i as f32 - 1.5) * texel;
-                            tap[1][lane] = p[1][lane] + (j as f32 - 1.5) * texel;
-                        }
-                        let r = lookup(&tap);
-                        for lane in 0..STAMP_LANES {
-                            sum[lane] += r[lane];
-                        }
-                    }
-                }
+                // The taps (i, j) in order, i outer: sum = Σ shadow2D(p + (i − 1.5, j − 1.5)/1024).
+                let sum = sample_taps_sum(map, &self.shadow_sampler, &request, &SIXTEEN_TAP_OFFSETS, &mut fetches)[0];
                 sum.map(|s| s / 16.0)
             }
         };
@@ -620,6 +618,35 @@ impl SampledFragmentProgram for LitFragment {
     }
 
     fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        // Programs called through `dyn` are baseline code; the lane loops run on AVX2 where the
+        // back end does (its AVX-512 build measured slower here: the sqrt and division heavy
+        // loops in zmm registers cost S2a 1300 -> 1480 ms of CPU time over 33 frames).
+        match simd_path() {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `simd_path` names only paths this CPU supports, and AVX-512 includes AVX2's.
+            SimdPath::Avx512 | SimdPath::Avx2 => unsafe { self.shade_avx2(textures, stamp, out) },
+            _ => self.shade_lanes(textures, stamp, out),
+        }
+    }
+}
+
+/// The back end's instruction-set path (`SimdPath::detect`, read once).
+fn simd_path() -> SimdPath {
+    static PATH: std::sync::OnceLock<SimdPath> = std::sync::OnceLock::new();
+    *PATH.get_or_init(SimdPath::detect)
+}
+
+impl LitFragment {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn shade_avx2(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        self.shade_lanes(textures, stamp, out);
+    }
+
+    /// The program over the stamp's lanes (compiled once per instruction-set path; Rust never
+    /// contracts into FMAs, so every path gives the same bits).
+    #[inline(always)]
+    fn shade_lanes(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
         const N: usize = STAMP_LANES;
         let v = stamp.varyings;
         let (shadow, fetches) = match (self.term, textures.first()) {
@@ -644,7 +671,9 @@ impl SampledFragmentProgram for LitFragment {
         out.color[3] = [1.0; N];
         if self.term == LitTerm::Ambient {
             for (color, albedo) in out.color.iter_mut().zip(&albedo) {
-                *color = albedo.map(|a| 0.2 * a);
+                for lane in 0..N {
+                    color[lane] = 0.2 * albedo[lane];
+                }
             }
             return;
         }
@@ -671,13 +700,9 @@ impl SampledFragmentProgram for LitFragment {
             }
         }
         for (color, albedo) in out.color.iter_mut().zip(&albedo) {
-            let direct = |lane: usize| 0.9 * diffuse[lane] * albedo[lane] + 0.5 * specular[lane];
-            if shadowed {
-                for lane in 0..N {
-                    color[lane] = 0.2 * albedo[lane] + direct(lane) * spot[lane] * shadow[lane];
-                }
-            } else {
-                *color = std::array::from_fn(direct);
+            for lane in 0..N {
+                let direct = 0.9 * diffuse[lane] * albedo[lane] + 0.5 * specular[lane];
+                color[lane] = if shadowed { 0.2 * albedo[lane] + direct * spot[lane] * shadow[lane] } else { direct };
             }
         }
     }
