@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{select_levels, DepthTextureMode, LaneLookup, SampleRequest, SamplerState, WrapMode};
 use crate::state::CompareFunction;
-use crate::texture::{Level, TargetTexels, Texture, TextureFormat, TextureTarget};
+use crate::texture::{PackedTexels, TargetTexels, Texture, TextureFormat, TextureTarget};
 
 const N: usize = STAMP_LANES;
 
@@ -64,11 +64,12 @@ enum View<'a> {
 
 impl<'a> View<'a> {
     #[inline(always)]
-    fn of(level: &'a Level) -> Self {
+    fn of(texture: &'a Texture, face: usize, level_index: u32) -> Self {
+        let level = texture.level(face, level_index);
         if let Some(target) = &level.target {
             View::Target(target)
-        } else if !level.packed.is_empty() {
-            View::U8(&level.packed)
+        } else if let Some(words) = texture.packed().level(face, level_index) {
+            View::U8(words)
         } else {
             View::F32(&level.texels)
         }
@@ -167,8 +168,15 @@ pub(crate) fn sample_stamp(
             return None;
         }
     }
-    // The kernels take stamps whose active lanes share the face and the levels (one λ, or all
-    // magnified): lanes on different levels or faces measured slower than the general path
+    let packed = texture.packed();
+    if packed.complete && packed.words.len() <= i32::MAX as usize {
+        // Unorm8 colour: every lane on its own face and levels, read from one packed buffer.
+        let (out, count) = run_packed(packed, sampler, lookups, lanes, base, q, c);
+        *fetches += count;
+        return Some(out);
+    }
+    // The other kernels take stamps whose active lanes share the face and the levels (one λ, or
+    // all magnified): lanes on different levels or faces measured slower than the general path
     // (bench-s4: 73 → 93 ms), and the check must cost little since such stamps then fall back.
     let first_lane = lanes.trailing_zeros() as usize;
     let (face, lambda) = (lookups[first_lane].face, lookups[first_lane].lambda);
@@ -521,7 +529,7 @@ fn pass_body(
                 let level = texture.level(lookups[l].face, pass.level[l]);
                 width[l] = level.width as i32;
                 height[l] = level.height as i32;
-                views[l] = Some(View::of(level));
+                views[l] = Some(View::of(texture, lookups[l].face, pass.level[l]));
             }
         }
     }
@@ -547,7 +555,7 @@ fn pass_body(
             }
         };
         if uniform {
-            let view = View::of(texture.level(lookups[first_lane].face, pass.level[first_lane]));
+            let view = View::of(texture, lookups[first_lane].face, pass.level[first_lane]);
             let w = width[0] as usize;
             if !matches!(view, View::U8(_)) {
                 let (out, count) =
@@ -591,7 +599,7 @@ fn pass_body(
             )
         }
     } else if uniform {
-        let view = View::of(texture.level(lookups[first_lane].face, pass.level[first_lane]));
+        let view = View::of(texture, lookups[first_lane].face, pass.level[first_lane]);
         let w = width[0] as usize;
         match view {
             View::U8(packed) => {
@@ -654,4 +662,201 @@ fn pass_body(
         }
     }
     out
+}
+
+/// Runs the packed unorm8 colour kernel in the best compiled variant.
+fn run_packed(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> ([Lanes; 4], u64) {
+    let detect = kernel_path() == KernelPath::Detect;
+    #[cfg(target_arch = "x86_64")]
+    if detect {
+        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
+            // SAFETY: the CPU supports the enabled features (checked just above).
+            return unsafe { packed_avx512(packed, sampler, lookups, lanes, base, q, c) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: as above.
+            return unsafe { packed_avx2(packed, sampler, lookups, lanes, base, q, c) };
+        }
+    }
+    let _ = detect;
+    packed_body(packed, sampler, lookups, lanes, base, q, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+unsafe fn packed_avx512(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> ([Lanes; 4], u64) {
+    packed_body(packed, sampler, lookups, lanes, base, q, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn packed_avx2(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> ([Lanes; 4], u64) {
+    packed_body(packed, sampler, lookups, lanes, base, q, c)
+}
+
+/// k / 255 for k in 0..=255, bit for bit, without a division: k / 255 = k · 65793 / 2^24 ·
+/// (1 + 2^−24 + 2^−48 + ...), and rounding b + b·2^−24 (b = k · 65793 / 2^24, exact) gives the
+/// correctly rounded quotient for every k (`unorm8_formula_is_the_quotient` checks all 256).
+#[inline(always)]
+pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
+    const TWO_TO_MINUS_24: f32 = 1.0 / 16_777_216.0;
+    let b = (k * 65_793) as i32 as f32 * TWO_TO_MINUS_24;
+    b + b * TWO_TO_MINUS_24
+}
+
+/// Unorm8 colour over a stamp whose lanes may each take their own face and levels (per-quad λ,
+/// per-pixel cube λ and faces): the level choice per lane, then up to two structure-of-arrays
+/// passes over the packed buffer (taps, gathers, k / 255 and the filter 16 lanes wide, inactive
+/// lanes computing at index 0), then the trilinear mix. Returns the colours and the texels read.
+#[inline(always)]
+fn packed_body(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    lookups: &[LaneLookup; N],
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> ([Lanes; 4], u64) {
+    let first_lane = lanes.trailing_zeros() as usize;
+    let active = |l: usize| lanes & (1 << l) != 0;
+    let lambda0 = lookups[first_lane].lambda;
+    // Inactive lanes take the first active lane's λ and face (valid levels, results dropped).
+    let shared = (0..N).all(|l| !active(l) || lookups[l].lambda.to_bits() == lambda0.to_bits());
+    let choices = if shared {
+        [select_levels(sampler, lambda0, base, q, c); N]
+    } else {
+        std::array::from_fn(|l| select_levels(sampler, if active(l) { lookups[l].lambda } else { lambda0 }, base, q, c))
+    };
+    let face0 = lookups[first_lane].face;
+    let entry_base: [usize; N] =
+        std::array::from_fn(|l| (if active(l) { lookups[l].face } else { face0 }) * packed.levels_per_face);
+    let s: [f32; N] = std::array::from_fn(|l| if active(l) { lookups[l].coords[0] } else { 0.0 });
+    let t: [f32; N] = std::array::from_fn(|l| if active(l) { lookups[l].coords[1] } else { 0.0 });
+    let linear: [bool; N] = std::array::from_fn(|l| choices[l].linear);
+    let first: [usize; N] = std::array::from_fn(|l| entry_base[l] + choices[l].first as usize);
+    let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
+    let two = (0..N).fold(0u16, |m, l| if choices[l].two { m | (1 << l) } else { m }) & lanes;
+    if two != 0 {
+        let second: [usize; N] = std::array::from_fn(|l| entry_base[l] + choices[l].second as usize);
+        let (t2, count2) = packed_pass(packed, sampler, &second, &linear, &s, &t, two);
+        count += count2;
+        let f: [f32; N] = std::array::from_fn(|l| choices[l].blend);
+        for ch in 0..4 {
+            for l in 0..N {
+                let mixed = (1.0 - f[l]) * out[ch][l] + f[l] * t2[ch][l];
+                out[ch][l] = if two & (1 << l) != 0 { mixed } else { out[ch][l] };
+            }
+        }
+    }
+    (out, count)
+}
+
+/// One level per lane (`entry`: its index in the packed table) filtered NEAREST or LINEAR, all
+/// lanes at once; lanes outside `lanes` give 0 and read nothing that counts.
+#[inline(always)]
+fn packed_pass(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    entry: &[usize; N],
+    linear: &[bool; N],
+    s: &[f32; N],
+    t: &[f32; N],
+    lanes: u16,
+) -> ([Lanes; 4], u64) {
+    let mut offset = [0i32; N];
+    let mut width = [1i32; N];
+    let mut height = [1i32; N];
+    for l in 0..N {
+        let e = packed.levels[entry[l]];
+        offset[l] = e.offset as i32;
+        width[l] = e.width as i32;
+        height[l] = e.height as i32;
+    }
+    let ts = axis_taps(sampler.wrap_s, s, &width);
+    let tt = axis_taps(sampler.wrap_t, t, &height);
+    // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
+    let mut index = [[0u32; N]; 4];
+    for l in 0..N {
+        let (i0, i1, j0, j1) = if linear[l] {
+            (ts.i0[l], ts.i1[l], tt.i0[l], tt.i1[l])
+        } else {
+            (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
+        };
+        let (row0, row1) = (offset[l] + j0 * width[l], offset[l] + j1 * width[l]);
+        index[0][l] = (row0 + i0) as u32;
+        index[1][l] = (row0 + i1) as u32;
+        index[2][l] = (row1 + i0) as u32;
+        index[3][l] = (row1 + i1) as u32;
+    }
+    // Every index lies inside its level (taps are inside the level); the clamp to the buffer
+    // only lets the loads go without a bounds check each.
+    let words = &packed.words[..];
+    let Some(last) = words.len().checked_sub(1) else {
+        return ([[0.0; N]; 4], 0);
+    };
+    let mut word = [[0u32; N]; 4];
+    for k in 0..4 {
+        for l in 0..N {
+            word[k][l] = words[(index[k][l] as usize).min(last)];
+        }
+    }
+    let mut out = [[0.0f32; N]; 4];
+    for ch in 0..4 {
+        let shift = 8 * ch as u32;
+        let texel = |k: usize, l: usize| unorm8_to_f32((word[k][l] >> shift) & 0xff);
+        for l in 0..N {
+            // (1 − a)·t00 + a·t10, (1 − a)·t01 + a·t11, then the same in t (the general path's
+            // order).
+            let (a, b) = (ts.alpha[l], tt.alpha[l]);
+            let t00 = texel(0, l);
+            let bottom = (1.0 - a) * t00 + a * texel(1, l);
+            let top = (1.0 - a) * texel(2, l) + a * texel(3, l);
+            let v = if linear[l] { (1.0 - b) * bottom + b * top } else { t00 };
+            out[ch][l] = if lanes & (1 << l) != 0 { v } else { 0.0 };
+        }
+    }
+    let mut count = 0u64;
+    for l in 0..N {
+        if lanes & (1 << l) != 0 {
+            count += if linear[l] { 4 } else { 1 };
+        }
+    }
+    (out, count)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unorm8_formula_is_the_quotient() {
+        for k in 0..=255u32 {
+            assert_eq!(unorm8_to_f32(k).to_bits(), (k as f32 / 255.0).to_bits(), "{k}");
+        }
+    }
 }

@@ -263,10 +263,6 @@ pub struct Level {
     pub depth: u32,
     /// Stored texels (unused while the level is a render target's surface).
     pub texels: Vec<[f32; 4]>,
-    /// The same texels packed as RGBA8 (red in the low byte) for unorm8 formats, so the sampler's
-    /// stamp kernels read 4 bytes a texel instead of 16; empty for other formats and while the
-    /// level is a render target. `k as f32 / 255.0` gives back the stored value bit for bit.
-    pub(crate) packed: Vec<u32>,
     /// A render target's surface this level reads in place (render to texture, no copy).
     pub(crate) target: Option<TargetTexels>,
 }
@@ -296,29 +292,114 @@ impl TargetTexels {
     }
 }
 
-impl Level {
-    /// Rebuilds [`Level::packed`] from the texels after they changed: packed only when the format
-    /// is unorm8 and every channel round-trips exactly (otherwise the kernels read the f32 texels).
-    fn repack(&mut self, format: TextureFormat) {
-        self.packed.clear();
-        if !format.is_unorm8() || self.target.is_some() {
-            return;
+/// Where one level of one face lies in [`PackedTexels::words`] (row-major, row 0 first).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PackedLevel {
+    /// Index of the level's first texel.
+    pub(crate) offset: u32,
+    /// Width in texels.
+    pub(crate) width: u32,
+    /// Height in texels.
+    pub(crate) height: u32,
+    /// Depth in texels (1 except 3D).
+    pub(crate) depth: u32,
+    /// Whether the words hold the level's texels (not while it is a render target's surface).
+    pub(crate) valid: bool,
+}
+
+/// The texels of every level of every face of a unorm8 texture packed as RGBA8 (red in the low
+/// byte) in one buffer, so the sampler's stamp kernels read 4 bytes a texel instead of 16 and
+/// lanes on different levels and faces gather from one base. `k as f32 / 255.0` gives back the
+/// stored value bit for bit. Empty for other formats.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct PackedTexels {
+    /// All packed texels, face by face, each face's levels in order.
+    pub(crate) words: Vec<u32>,
+    /// `levels[face · levels_per_face + level]`.
+    pub(crate) levels: Vec<PackedLevel>,
+    /// Levels in each face's chain.
+    pub(crate) levels_per_face: usize,
+    /// True when every level is valid (the kernels then read any level from the words).
+    pub(crate) complete: bool,
+}
+
+impl PackedTexels {
+    /// Zeroed words for every level of `faces` chains of level-0 size `width × height × depth`
+    /// (the zero texels a new texture holds), or nothing for formats other than unorm8.
+    fn new(format: TextureFormat, faces: usize, levels: u32, width: u32, height: u32, depth: u32) -> Self {
+        if !format.is_unorm8() {
+            return PackedTexels::default();
         }
-        let mut packed = Vec::with_capacity(self.texels.len());
-        for t in &self.texels {
-            let mut word = 0u32;
-            for (c, &v) in t.iter().enumerate() {
-                let k = (v * 255.0).round();
-                if !(0.0..=255.0).contains(&k) || (k / 255.0).to_bits() != v.to_bits() {
-                    return;
-                }
-                word |= (k as u32) << (8 * c);
+        let mut table = Vec::with_capacity(faces * levels as usize);
+        let mut offset = 0u64;
+        for _ in 0..faces {
+            for l in 0..levels {
+                let (w, h, d) = ((width >> l).max(1), (height >> l).max(1), (depth >> l).max(1));
+                // Texels beyond u32 offsets (never reached: 2^28 texels per 3D texture, 6 · 4/3 ·
+                // 2^28 per cube) would leave the level unpacked.
+                let valid = offset + (w as u64 * h as u64 * d as u64) <= u32::MAX as u64;
+                table.push(PackedLevel { offset: offset as u32, width: w, height: h, depth: d, valid });
+                offset += if valid { w as u64 * h as u64 * d as u64 } else { 0 };
             }
-            packed.push(word);
         }
-        self.packed = packed;
+        let complete = table.iter().all(|e| e.valid);
+        PackedTexels { words: vec![0; offset as usize], levels: table, levels_per_face: levels as usize, complete }
     }
 
+    /// The packed words of level `level` of `face`, when valid.
+    #[inline(always)]
+    pub(crate) fn level(&self, face: usize, level: u32) -> Option<&[u32]> {
+        let entry = self.levels.get(face * self.levels_per_face + level as usize)?;
+        if !entry.valid {
+            return None;
+        }
+        let start = entry.offset as usize;
+        let len = entry.width as usize * entry.height as usize * entry.depth as usize;
+        self.words.get(start..start + len)
+    }
+
+    /// Rewrites the words of level `level` of `face` from its texels after they changed: valid
+    /// only when every channel round-trips exactly and the level is not a render target
+    /// (otherwise the kernels read the f32 texels or the target).
+    fn store(&mut self, face: usize, level: usize, texels: &Level) {
+        let Some(entry) = self.levels.get_mut(face * self.levels_per_face + level) else {
+            return;
+        };
+        entry.valid = false;
+        let start = entry.offset as usize;
+        let packable = texels.target.is_none() && start + texels.texels.len() <= self.words.len();
+        if packable && pack_words(&texels.texels, &mut self.words[start..start + texels.texels.len()]) {
+            entry.valid = true;
+        }
+        self.complete = self.levels.iter().all(|e| e.valid);
+    }
+
+    /// Marks level `level` of `face` as not packed (it now reads a render target in place).
+    fn invalidate(&mut self, face: usize, level: usize) {
+        if let Some(entry) = self.levels.get_mut(face * self.levels_per_face + level) {
+            entry.valid = false;
+            self.complete = false;
+        }
+    }
+}
+
+/// Packs texels k / 255 into RGBA8 words; false when some channel is not exactly k / 255.
+fn pack_words(texels: &[[f32; 4]], words: &mut [u32]) -> bool {
+    for (t, out) in texels.iter().zip(words.iter_mut()) {
+        let mut word = 0u32;
+        for (c, &v) in t.iter().enumerate() {
+            let k = (v * 255.0).round();
+            if !(0.0..=255.0).contains(&k) || (k / 255.0).to_bits() != v.to_bits() {
+                return false;
+            }
+            word |= (k as u32) << (8 * c);
+        }
+        *out = word;
+    }
+    true
+}
+
+impl Level {
     /// The texel at (i, j, k), which must be inside the level.
     #[inline(always)]
     pub fn texel(&self, i: u32, j: u32, k: u32) -> [f32; 4] {
@@ -341,7 +422,6 @@ impl Level {
                 .flat_map(|j| (0..self.width).map(move |i| (i, j)))
                 .map(|(i, j)| format.store(target.texel(i, j)))
                 .collect();
-            self.repack(format);
         }
     }
 }
@@ -357,6 +437,8 @@ pub struct Texture {
     /// `defined[face][level]`: whether the level was given (uploaded or generated); undefined
     /// levels make the texture incomplete for filters that read them (3.8.10).
     defined: Vec<Vec<bool>>,
+    /// The RGBA8 copy of every level for unorm8 formats.
+    packed: PackedTexels,
 }
 
 /// Number of levels of a full mipmap chain for a level-0 size (3.8.8): ⌊log2 max⌋ + 1.
@@ -395,8 +477,7 @@ impl Texture {
             .map(|l| {
                 let (w, h, d) = ((width >> l).max(1), (height >> l).max(1), (depth >> l).max(1));
                 let n = (w * h * d) as usize;
-                let packed = if format.is_unorm8() { vec![0; n] } else { Vec::new() };
-                Level { width: w, height: h, depth: d, texels: vec![[0.0; 4]; n], packed, target: None }
+                Level { width: w, height: h, depth: d, texels: vec![[0.0; 4]; n], target: None }
             })
             .collect::<Vec<_>>();
         Ok(Texture {
@@ -404,6 +485,7 @@ impl Texture {
             format,
             faces: vec![chain; face_count],
             defined: vec![vec![false; levels as usize]; face_count],
+            packed: PackedTexels::new(format, face_count, levels, width, height, depth),
         })
     }
 
@@ -440,6 +522,12 @@ impl Texture {
         &self.faces[face][level as usize]
     }
 
+    /// The packed RGBA8 copy of every level (empty for formats other than unorm8).
+    #[inline(always)]
+    pub(crate) fn packed(&self) -> &PackedTexels {
+        &self.packed
+    }
+
     /// Replaces level `level` of `face` with `texels` (RGBA floats, row 0 first), converted to
     /// the texture's format.
     pub fn upload_face(&mut self, face: u32, level: u32, texels: &[[f32; 4]]) -> Result<(), TextureError> {
@@ -469,7 +557,7 @@ impl Texture {
         for (dst, src) in l.texels.iter_mut().zip(texels) {
             *dst = format.store(*src);
         }
-        l.repack(format);
+        self.packed.store(face as usize, level as usize, &self.faces[face as usize][level as usize]);
         self.defined[face as usize][level as usize] = true;
         Ok(())
     }
@@ -495,8 +583,8 @@ impl Texture {
         let mut texture = Texture::new(TextureTarget::D2, format, w, h, 1)?;
         let level = &mut texture.faces[0][0];
         level.texels = Vec::new();
-        level.packed = Vec::new();
         level.target = Some(storage);
+        texture.packed.invalidate(0, 0);
         texture.defined[0][0] = true;
         Ok(texture)
     }
@@ -530,8 +618,8 @@ impl Texture {
             return Err(bad(" (no such face)"));
         };
         chain[0].texels = Vec::new();
-        chain[0].packed = Vec::new();
         chain[0].target = Some(storage);
+        self.packed.invalidate(face as usize, 0);
         self.defined[face as usize][0] = true;
         Ok(())
     }
@@ -555,7 +643,7 @@ impl Texture {
                     .enumerate()
                     .map(|(l, level)| {
                         if f == face as usize && l == 0 {
-                            Level { texels: Vec::new(), packed: Vec::new(), target: None, ..*level }
+                            Level { texels: Vec::new(), target: None, ..*level }
                         } else {
                             level.clone()
                         }
@@ -563,7 +651,13 @@ impl Texture {
                     .collect()
             })
             .collect();
-        let mut texture = Texture { target: self.target, format: self.format, faces, defined: self.defined.clone() };
+        let mut texture = Texture {
+            target: self.target,
+            format: self.format,
+            faces,
+            defined: self.defined.clone(),
+            packed: self.packed.clone(),
+        };
         texture.set_face_from_render_target(face, target, depth)?;
         Ok(texture)
     }
@@ -636,7 +730,7 @@ impl Texture {
                 l.texels[index] = format.store(value);
             }
         }
-        l.repack(format);
+        self.packed.store(face as usize, level as usize, &self.faces[face as usize][level as usize]);
         Ok(())
     }
 
@@ -654,7 +748,7 @@ impl Texture {
                 level.materialize(format);
             }
         }
-        for chain in &mut self.faces {
+        for (face, chain) in self.faces.iter_mut().enumerate() {
             for level in 1..chain.len() {
                 let (above, below) = chain.split_at_mut(level);
                 let src = &above[level - 1];
@@ -694,7 +788,7 @@ impl Texture {
                         }
                     }
                 }
-                dst.repack(format);
+                self.packed.store(face, level, dst);
             }
         }
     }
