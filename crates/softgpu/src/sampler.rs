@@ -227,8 +227,8 @@ pub fn cube_face(r: [f32; 3]) -> (usize, f32, f32) {
 }
 
 /// The sc, tc and ma of cube face `face` as linear forms of the direction (Table 3.19).
-#[inline]
-fn cube_face_axes(face: usize) -> ([f32; 3], [f32; 3], [f32; 3]) {
+#[inline(always)]
+pub(crate) fn cube_face_axes(face: usize) -> ([f32; 3], [f32; 3], [f32; 3]) {
     match face {
         0 => ([0.0, 0.0, -1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]),
         1 => ([0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]),
@@ -443,6 +443,24 @@ fn sample_with(
     let base_level = texture.level(0, base);
     let (w, h, d) = (base_level.width as f32, base_level.height as f32, base_level.depth as f32);
     let coords = request.coords;
+    let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
+    // The magnification/minification switch point (3.8.9).
+    let c = if sampler.mag_filter == MagFilter::Linear
+        && matches!(sampler.min_filter, MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear)
+    {
+        0.5
+    } else {
+        0.0
+    };
+    if stamp_kernels && matches!(request.lod, LodSource::Implicit) {
+        // Unorm8 colour with implicit LOD: set-up and filtering in one stamp-wide kernel.
+        let lod = !lod_free(sampler);
+        if let Some(out) =
+            crate::sampler_stamp::sample_implicit(texture, sampler, request, base, top, c, bias, lod, [w, h], fetches)
+        {
+            return out;
+        }
+    }
 
     // Per-lane face and face coordinates.
     let mut lookups: [LaneLookup; STAMP_LANES] = std::array::from_fn(|lane| {
@@ -457,7 +475,6 @@ fn sample_with(
 
     // λ per quad from the quad's first pixel's differences (per pixel for cube maps), as llvmpipe
     // does by default, or as given.
-    let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
     let dims = [w, h, d];
     let used_axes = match target {
         TextureTarget::D1 => 1,
@@ -554,15 +571,6 @@ fn sample_with(
             lookups[b + k].lambda = l.max(sampler.min_lod).min(sampler.max_lod);
         }
     }
-
-    // The magnification/minification switch point (3.8.9).
-    let c = if sampler.mag_filter == MagFilter::Linear
-        && matches!(sampler.min_filter, MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear)
-    {
-        0.5
-    } else {
-        0.0
-    };
 
     let q = top;
     if stamp_kernels {

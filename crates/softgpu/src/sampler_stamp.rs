@@ -12,7 +12,9 @@
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use crate::fragment::{Lanes, STAMP_LANES};
-use crate::sampler::{select_levels, DepthTextureMode, LaneLookup, SampleRequest, SamplerState, WrapMode};
+use crate::sampler::{
+    cube_face_axes, select_levels, DepthTextureMode, LaneLookup, SampleRequest, SamplerState, WrapMode,
+};
 use crate::state::CompareFunction;
 use crate::texture::{PackedTexels, TargetTexels, Texture, TextureFormat, TextureTarget};
 
@@ -171,7 +173,13 @@ pub(crate) fn sample_stamp(
     let packed = texture.packed();
     if packed.complete && packed.words.len() <= i32::MAX as usize {
         // Unorm8 colour: every lane on its own face and levels, read from one packed buffer.
-        let (out, count) = run_packed(packed, sampler, lookups, lanes, base, q, c);
+        let prepared = PackedLanes {
+            face: std::array::from_fn(|l| lookups[l].face as u32),
+            s: std::array::from_fn(|l| lookups[l].coords[0]),
+            t: std::array::from_fn(|l| lookups[l].coords[1]),
+            lambda: std::array::from_fn(|l| lookups[l].lambda),
+        };
+        let (out, count) = run_packed(packed, sampler, PackedInput::Lanes(&prepared), lanes, base, q, c)?;
         *fetches += count;
         return Some(out);
     }
@@ -664,30 +672,96 @@ fn pass_body(
     out
 }
 
+/// One stamp's lookups as the packed kernel reads them (structure of arrays): cube face (0 for
+/// 2D), face coordinates and clamped λ per lane.
+#[derive(Clone, Copy)]
+struct PackedLanes {
+    face: [u32; N],
+    s: [f32; N],
+    t: [f32; N],
+    lambda: [f32; N],
+}
+
+/// A stamp with implicit LOD before its faces and λ are known (the kernel derives them).
+#[derive(Clone, Copy)]
+struct ImplicitStamp<'a> {
+    coords: &'a [Lanes; 3],
+    cube: bool,
+    /// False when λ cannot change the result (it stays 0, as the general path leaves it).
+    lod: bool,
+    /// The base level's width and height.
+    dims: [f32; 2],
+    /// The texture's and the unit's bias, clamped.
+    bias: f32,
+}
+
+/// What the packed kernel starts from.
+#[derive(Clone, Copy)]
+enum PackedInput<'a> {
+    /// Faces, coordinates and λ the general set-up found.
+    Lanes(&'a PackedLanes),
+    /// The request itself: faces, face coordinates and λ found 16 lanes wide in the kernel.
+    Implicit(ImplicitStamp<'a>),
+}
+
+/// The whole lookup of a unorm8 colour stamp with implicit LOD (fixed function, `texture2D`,
+/// `textureCube`) in the packed kernel, set-up included: cube faces, face coordinates and λ per
+/// quad (per pixel for cube maps, by the chain rule) the general path's operations 16 lanes wide.
+/// None where the general path must run (not covered, anisotropy, fewer than 4 lanes, NaN or
+/// huge coordinates in an active lane).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sample_implicit(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    base: u32,
+    q: u32,
+    c: f32,
+    bias: f32,
+    lod: bool,
+    dims: [f32; 2],
+    fetches: &mut u64,
+) -> Option<[Lanes; 4]> {
+    let packed = texture.packed();
+    // As `sample_with`: probes only where the clamped anisotropy exceeds 1 (NaN takes none).
+    let anisotropy = sampler.max_anisotropy.clamp(1.0, crate::sampler::MAX_ANISOTROPY);
+    let isotropic = anisotropy <= 1.0 || anisotropy.is_nan();
+    if !(packed.complete && packed.words.len() <= i32::MAX as usize && isotropic && covered(texture, sampler))
+        || request.lanes.count_ones() < MIN_LANES
+    {
+        return None;
+    }
+    let stamp =
+        ImplicitStamp { coords: request.coords, cube: texture.target() == TextureTarget::Cube, lod, dims, bias };
+    let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, q, c)?;
+    *fetches += count;
+    Some(out)
+}
+
 /// Runs the packed unorm8 colour kernel in the best compiled variant.
 fn run_packed(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    lookups: &[LaneLookup; N],
+    input: PackedInput<'_>,
     lanes: u16,
     base: u32,
     q: u32,
     c: f32,
-) -> ([Lanes; 4], u64) {
+) -> Option<([Lanes; 4], u64)> {
     let detect = kernel_path() == KernelPath::Detect;
     #[cfg(target_arch = "x86_64")]
     if detect {
         if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
             // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { packed_avx512(packed, sampler, lookups, lanes, base, q, c) };
+            return unsafe { packed_avx512(packed, sampler, input, lanes, base, q, c) };
         }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: as above.
-            return unsafe { packed_avx2(packed, sampler, lookups, lanes, base, q, c) };
+            return unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c) };
         }
     }
     let _ = detect;
-    packed_body(packed, sampler, lookups, lanes, base, q, c)
+    packed_stamp(packed, sampler, input, lanes, base, q, c)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -695,13 +769,13 @@ fn run_packed(
 unsafe fn packed_avx512(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    lookups: &[LaneLookup; N],
+    input: PackedInput<'_>,
     lanes: u16,
     base: u32,
     q: u32,
     c: f32,
-) -> ([Lanes; 4], u64) {
-    packed_body(packed, sampler, lookups, lanes, base, q, c)
+) -> Option<([Lanes; 4], u64)> {
+    packed_stamp(packed, sampler, input, lanes, base, q, c)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -709,13 +783,193 @@ unsafe fn packed_avx512(
 unsafe fn packed_avx2(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    lookups: &[LaneLookup; N],
+    input: PackedInput<'_>,
     lanes: u16,
     base: u32,
     q: u32,
     c: f32,
-) -> ([Lanes; 4], u64) {
-    packed_body(packed, sampler, lookups, lanes, base, q, c)
+) -> Option<([Lanes; 4], u64)> {
+    packed_stamp(packed, sampler, input, lanes, base, q, c)
+}
+
+#[inline(always)]
+fn packed_stamp(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    input: PackedInput<'_>,
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> Option<([Lanes; 4], u64)> {
+    let prepared = match input {
+        PackedInput::Lanes(prepared) => *prepared,
+        PackedInput::Implicit(stamp) => implicit_lanes(sampler, &stamp, lanes)?,
+    };
+    Some(packed_body(packed, sampler, &prepared, lanes, base, q, c))
+}
+
+/// Faces, face coordinates and λ of an implicit-LOD stamp, 16 lanes wide: `sampler::cube_face`
+/// and `sample_with`'s λ (per quad from its first pixel's differences; per pixel on its own face
+/// for cube maps), the same operations in the same order, so the same bits. None when an active
+/// lane's face coordinates are NaN or beyond ±2^23.
+#[inline(always)]
+fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16) -> Option<PackedLanes> {
+    const LIMIT: f32 = 8_388_608.0;
+    let [x, y, z] = stamp.coords;
+    let mut face = [0u32; N];
+    let (mut s, mut t) = (*x, *y);
+    if stamp.cube {
+        for l in 0..N {
+            let (rx, ry, rz) = (x[l], y[l], z[l]);
+            let (ax, ay, az) = (rx.abs(), ry.abs(), rz.abs());
+            // Table 3.19, ties to Z, then Y, then X (as `cube_face`).
+            let on_z = az >= ax && az >= ay;
+            let on_y = !on_z && ay >= ax;
+            let on_x = !on_z && !on_y;
+            face[l] = if on_z {
+                if rz >= 0.0 {
+                    4
+                } else {
+                    5
+                }
+            } else if on_y {
+                if ry >= 0.0 {
+                    2
+                } else {
+                    3
+                }
+            } else if rx >= 0.0 {
+                0
+            } else {
+                1
+            };
+            let sc = if on_z {
+                if rz >= 0.0 {
+                    rx
+                } else {
+                    -rx
+                }
+            } else if on_y {
+                rx
+            } else if rx >= 0.0 {
+                -rz
+            } else {
+                rz
+            };
+            let tc = if on_y {
+                if ry >= 0.0 {
+                    rz
+                } else {
+                    -rz
+                }
+            } else {
+                -ry
+            };
+            let ma = if on_z {
+                az
+            } else if on_x {
+                ax
+            } else {
+                ay
+            };
+            s[l] = if ma == 0.0 { 0.5 } else { 0.5 * (sc / ma + 1.0) };
+            t[l] = if ma == 0.0 { 0.5 } else { 0.5 * (tc / ma + 1.0) };
+        }
+    }
+    for l in 0..N {
+        if lanes & (1 << l) != 0 && !(s[l].abs() < LIMIT && t[l].abs() < LIMIT) {
+            return None;
+        }
+    }
+    let mut lambda = [0.0f32; N];
+    if stamp.lod {
+        let clamp = |l: f32| {
+            let l = if l.is_nan() { 0.0 } else { l };
+            l.max(sampler.min_lod).min(sampler.max_lod)
+        };
+        if stamp.cube {
+            let rho = cube_rho(stamp.coords, &face, stamp.dims);
+            for l in 0..N {
+                lambda[l] = clamp(rho[l].log2() + stamp.bias);
+            }
+        } else {
+            for quad in 0..4 {
+                let b = quad * 4;
+                let (mut x2, mut y2) = (0.0f32, 0.0f32);
+                for (axis, c) in [x, y].into_iter().enumerate() {
+                    let (dx, dy) = (c[b + 1] - c[b], c[b + 2] - c[b]);
+                    x2 += (dx * stamp.dims[axis]).powi(2);
+                    y2 += (dy * stamp.dims[axis]).powi(2);
+                }
+                let rho = x2.sqrt().max(y2.sqrt());
+                let l = clamp(rho.log2() + stamp.bias);
+                lambda[b..b + 4].fill(l);
+            }
+        }
+    }
+    Some(PackedLanes { face, s, t, lambda })
+}
+
+/// ρ per pixel of a cube-map stamp on each pixel's own face (`sample_with`'s chain rule:
+/// d(sc/ma) = (dsc·ma − sc·dma)/ma² from the direction's differences along the pixel's quad row
+/// and column), 16 lanes wide.
+#[inline(always)]
+fn cube_rho(coords: &[Lanes; 3], face: &[u32; N], dims: [f32; 2]) -> [f32; N] {
+    // The face's sc, tc and ma axes per lane.
+    let mut axes = [[0.0f32; N]; 9];
+    for l in 0..N {
+        let (sc, tc, ma) = cube_face_axes(face[l] as usize);
+        for i in 0..3 {
+            axes[i][l] = sc[i];
+            axes[3 + i][l] = tc[i];
+            axes[6 + i][l] = ma[i];
+        }
+    }
+    // Lanes b..b+4 are (0,0) (1,0) (0,1) (1,1): the row pair and the column pair of each lane.
+    let mut along_row = [[0.0f32; N]; 3];
+    let mut along_column = [[0.0f32; N]; 3];
+    for a in 0..3 {
+        for l in 0..N {
+            let (b, k) = (l & !3, l & 3);
+            let (row, column) = (b + (k & 2), b + (k & 1));
+            along_row[a][l] = coords[a][row + 1] - coords[a][row];
+            along_column[a][l] = coords[a][column + 2] - coords[a][column];
+        }
+    }
+    // dot(axis, v) = a0·v0 + a1·v1 + a2·v2, as `sample_with` adds.
+    let mut ma = [0.0f32; N];
+    let mut ma_row = [0.0f32; N];
+    let mut ma_column = [0.0f32; N];
+    for l in 0..N {
+        ma[l] = axes[6][l] * coords[0][l] + axes[7][l] * coords[1][l] + axes[8][l] * coords[2][l];
+        ma_row[l] = axes[6][l] * along_row[0][l] + axes[7][l] * along_row[1][l] + axes[8][l] * along_row[2][l];
+        ma_column[l] =
+            axes[6][l] * along_column[0][l] + axes[7][l] * along_column[1][l] + axes[8][l] * along_column[2][l];
+    }
+    let (mut x2, mut y2) = ([0.0f32; N], [0.0f32; N]);
+    for axis in 0..2 {
+        let o = 3 * axis;
+        for l in 0..N {
+            let c = axes[o][l] * coords[0][l] + axes[o + 1][l] * coords[1][l] + axes[o + 2][l] * coords[2][l];
+            let c_row =
+                axes[o][l] * along_row[0][l] + axes[o + 1][l] * along_row[1][l] + axes[o + 2][l] * along_row[2][l];
+            let c_column = axes[o][l] * along_column[0][l]
+                + axes[o + 1][l] * along_column[1][l]
+                + axes[o + 2][l] * along_column[2][l];
+            let m = ma[l];
+            let dx = 0.5 * (c_row * m - c * ma_row[l]) / (m * m);
+            let dy = 0.5 * (c_column * m - c * ma_column[l]) / (m * m);
+            let (dx, dy) = if m > 0.0 { (dx, dy) } else { (0.0, 0.0) };
+            x2[l] += (dx * dims[axis]).powi(2);
+            y2[l] += (dy * dims[axis]).powi(2);
+        }
+    }
+    let mut rho = [0.0f32; N];
+    for l in 0..N {
+        rho[l] = x2[l].sqrt().max(y2[l].sqrt());
+    }
+    rho
 }
 
 /// k / 255 for k in 0..=255, bit for bit, without a division: k / 255 = k · 65793 / 2^24 ·
@@ -736,7 +990,7 @@ pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
 fn packed_body(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    lookups: &[LaneLookup; N],
+    lookups: &PackedLanes,
     lanes: u16,
     base: u32,
     q: u32,
@@ -744,28 +998,39 @@ fn packed_body(
 ) -> ([Lanes; 4], u64) {
     let first_lane = lanes.trailing_zeros() as usize;
     let active = |l: usize| lanes & (1 << l) != 0;
-    let lambda0 = lookups[first_lane].lambda;
+    let lambda0 = lookups.lambda[first_lane];
     // Inactive lanes take the first active lane's λ and face (valid levels, results dropped).
-    let shared = (0..N).all(|l| !active(l) || lookups[l].lambda.to_bits() == lambda0.to_bits());
-    let choices = if shared {
-        [select_levels(sampler, lambda0, base, q, c); N]
-    } else {
-        std::array::from_fn(|l| select_levels(sampler, if active(l) { lookups[l].lambda } else { lambda0 }, base, q, c))
-    };
-    let face0 = lookups[first_lane].face;
-    let entry_base: [usize; N] =
-        std::array::from_fn(|l| (if active(l) { lookups[l].face } else { face0 }) * packed.levels_per_face);
-    let s: [f32; N] = std::array::from_fn(|l| if active(l) { lookups[l].coords[0] } else { 0.0 });
-    let t: [f32; N] = std::array::from_fn(|l| if active(l) { lookups[l].coords[1] } else { 0.0 });
-    let linear: [bool; N] = std::array::from_fn(|l| choices[l].linear);
-    let first: [usize; N] = std::array::from_fn(|l| entry_base[l] + choices[l].first as usize);
+    let shared = (0..N).all(|l| !active(l) || lookups.lambda[l].to_bits() == lambda0.to_bits());
+    // Loops rather than `array::from_fn`, whose closures may stay out of line in baseline code.
+    let mut choices = [select_levels(sampler, lambda0, base, q, c); N];
+    if !shared {
+        for l in 0..N {
+            if active(l) {
+                choices[l] = select_levels(sampler, lookups.lambda[l], base, q, c);
+            }
+        }
+    }
+    let face0 = lookups.face[first_lane];
+    let (mut first, mut second) = ([0usize; N], [0usize; N]);
+    let (mut s, mut t) = ([0.0f32; N], [0.0f32; N]);
+    let mut linear = [false; N];
+    let mut f = [0.0f32; N];
+    let mut two = 0u16;
+    for l in 0..N {
+        let entry_base = (if active(l) { lookups.face[l] } else { face0 }) as usize * packed.levels_per_face;
+        first[l] = entry_base + choices[l].first as usize;
+        second[l] = entry_base + choices[l].second as usize;
+        s[l] = if active(l) { lookups.s[l] } else { 0.0 };
+        t[l] = if active(l) { lookups.t[l] } else { 0.0 };
+        linear[l] = choices[l].linear;
+        f[l] = choices[l].blend;
+        two |= (choices[l].two as u16) << l;
+    }
+    two &= lanes;
     let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
-    let two = (0..N).fold(0u16, |m, l| if choices[l].two { m | (1 << l) } else { m }) & lanes;
     if two != 0 {
-        let second: [usize; N] = std::array::from_fn(|l| entry_base[l] + choices[l].second as usize);
         let (t2, count2) = packed_pass(packed, sampler, &second, &linear, &s, &t, two);
         count += count2;
-        let f: [f32; N] = std::array::from_fn(|l| choices[l].blend);
         for ch in 0..4 {
             for l in 0..N {
                 let mixed = (1.0 - f[l]) * out[ch][l] + f[l] * t2[ch][l];
@@ -791,11 +1056,18 @@ fn packed_pass(
     let mut offset = [0i32; N];
     let mut width = [1i32; N];
     let mut height = [1i32; N];
-    for l in 0..N {
-        let e = packed.levels[entry[l]];
-        offset[l] = e.offset as i32;
-        width[l] = e.width as i32;
-        height[l] = e.height as i32;
+    if entry.iter().all(|&e| e == entry[0]) {
+        let e = packed.levels[entry[0]];
+        offset = [e.offset as i32; N];
+        width = [e.width as i32; N];
+        height = [e.height as i32; N];
+    } else {
+        for l in 0..N {
+            let e = packed.levels[entry[l]];
+            offset[l] = e.offset as i32;
+            width[l] = e.width as i32;
+            height[l] = e.height as i32;
+        }
     }
     let ts = axis_taps(sampler.wrap_s, s, &width);
     let tt = axis_taps(sampler.wrap_t, t, &height);
