@@ -4,7 +4,10 @@
 //! ones read from their packed RGBA8 copy) and depth textures with comparison (2×2 PCF with
 //! LINEAR), stored or render targets read in place. The arithmetic is the general path's, operation
 //! for operation (no fused multiply-add), so the result is the same bits; the SIMD variants
-//! (AVX-512, AVX2, runtime-detected) and the scalar reference compile the same code.
+//! (AVX-512, AVX2, runtime-detected) and the scalar reference compile the same code. Unorm8
+//! colour textures take the packed kernel: each lane on its own face and levels (per-quad λ,
+//! per-pixel cube λ), gathered from the texture's one packed RGBA8 buffer; with implicit LOD its
+//! set-up (cube faces, face coordinates, λ) runs in the kernel too.
 
 // Lane loops index several per-lane arrays at once (structure of arrays).
 #![allow(clippy::needless_range_loop)]
@@ -20,7 +23,10 @@ use crate::texture::{PackedTexels, TargetTexels, Texture, TextureFormat, Texture
 
 const N: usize = STAMP_LANES;
 
-/// Below this many active lanes the general per-lane path is faster (same result either way).
+/// Below this many active lanes the general per-lane path is faster (same result either way);
+/// cube maps with implicit LOD take the packed kernel from one lane on (its per-pixel λ set-up
+/// costs less than the general path's for the whole stamp: sampler microbench, trilinear 256²
+/// cube, 1 lane 548 → 414 ns).
 const MIN_LANES: u32 = 4;
 
 /// Which compiled variant of the stamp kernels runs.
@@ -727,7 +733,7 @@ pub(crate) fn sample_implicit(
     let anisotropy = sampler.max_anisotropy.clamp(1.0, crate::sampler::MAX_ANISOTROPY);
     let isotropic = anisotropy <= 1.0 || anisotropy.is_nan();
     if !(packed.complete && packed.words.len() <= i32::MAX as usize && isotropic && covered(texture, sampler))
-        || request.lanes.count_ones() < MIN_LANES
+        || request.lanes.count_ones() < if texture.target() == TextureTarget::Cube { 1 } else { MIN_LANES }
     {
         return None;
     }
@@ -973,12 +979,14 @@ fn cube_rho(coords: &[Lanes; 3], face: &[u32; N], dims: [f32; 2]) -> [f32; N] {
 }
 
 /// k / 255 for k in 0..=255, bit for bit, without a division: k / 255 = k · 65793 / 2^24 ·
-/// (1 + 2^−24 + 2^−48 + ...), and rounding b + b·2^−24 (b = k · 65793 / 2^24, exact) gives the
+/// (1 + 2^−24 + 2^−48 + ...), and rounding b + b·2^−24 (b = k · 65793 / 2^24, exact: an integer
+/// below 2^24 times a power of two, so one float multiply by 65793 / 2^24 gives it) is the
 /// correctly rounded quotient for every k (`unorm8_formula_is_the_quotient` checks all 256).
 #[inline(always)]
 pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
     const TWO_TO_MINUS_24: f32 = 1.0 / 16_777_216.0;
-    let b = (k * 65_793) as i32 as f32 * TWO_TO_MINUS_24;
+    const STEP: f32 = 65_793.0 / 16_777_216.0;
+    let b = k as i32 as f32 * STEP;
     b + b * TWO_TO_MINUS_24
 }
 

@@ -437,6 +437,9 @@ pub struct Texture {
     /// `defined[face][level]`: whether the level was given (uploaded or generated); undefined
     /// levels make the texture incomplete for filters that read them (3.8.10).
     defined: Vec<Vec<bool>>,
+    /// Bit l set when level l is defined on every face (`defined` summarized for the sampler's
+    /// completeness check on each stamp).
+    defined_everywhere: u64,
     /// The RGBA8 copy of every level for unorm8 formats.
     packed: PackedTexels,
 }
@@ -485,6 +488,7 @@ impl Texture {
             format,
             faces: vec![chain; face_count],
             defined: vec![vec![false; levels as usize]; face_count],
+            defined_everywhere: 0,
             packed: PackedTexels::new(format, face_count, levels, width, height, depth),
         })
     }
@@ -559,13 +563,23 @@ impl Texture {
         }
         self.packed.store(face as usize, level as usize, &self.faces[face as usize][level as usize]);
         self.defined[face as usize][level as usize] = true;
+        self.summarize_defined();
         Ok(())
     }
 
     /// Whether level `level` of every face has been given (uploaded, generated or copied into
     /// after definition).
+    #[inline]
     pub fn is_level_defined(&self, level: u32) -> bool {
-        self.defined.iter().all(|face| face.get(level as usize).copied().unwrap_or(false))
+        level < 64 && self.defined_everywhere & (1 << level) != 0
+    }
+
+    /// Recomputes `defined_everywhere` after `defined` changed.
+    fn summarize_defined(&mut self) {
+        let levels = self.levels().min(64);
+        self.defined_everywhere = (0..levels)
+            .filter(|&l| self.defined.iter().all(|face| face[l as usize]))
+            .fold(0, |mask, l| mask | (1 << l));
     }
 
     /// [`Self::upload_face`] for face 0.
@@ -586,6 +600,7 @@ impl Texture {
         level.target = Some(storage);
         texture.packed.invalidate(0, 0);
         texture.defined[0][0] = true;
+        texture.summarize_defined();
         Ok(texture)
     }
 
@@ -621,6 +636,7 @@ impl Texture {
         chain[0].target = Some(storage);
         self.packed.invalidate(face as usize, 0);
         self.defined[face as usize][0] = true;
+        self.summarize_defined();
         Ok(())
     }
 
@@ -656,6 +672,7 @@ impl Texture {
             format: self.format,
             faces,
             defined: self.defined.clone(),
+            defined_everywhere: self.defined_everywhere,
             packed: self.packed.clone(),
         };
         texture.set_face_from_render_target(face, target, depth)?;
@@ -742,6 +759,7 @@ impl Texture {
         for face in &mut self.defined {
             face.fill(true);
         }
+        self.summarize_defined();
         let format = self.format;
         for chain in &mut self.faces {
             for level in chain.iter_mut().skip(1) {

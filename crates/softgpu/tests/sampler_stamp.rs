@@ -2,7 +2,8 @@
 //! covered configuration (2D and cube, every filter, REPEAT and CLAMP_TO_EDGE, unorm8, float and
 //! depth textures, stored or render targets, every comparison and depth mode) `sample` must give
 //! the bits and the fetch counts of `sample_general`, on the detected SIMD variant and on the
-//! scalar one; configurations the kernels leave to the general path must agree too.
+//! scalar one; configurations the kernels leave to the general path must agree too. Unorm8
+//! colour stamps whose lanes differ in level and face take the packed kernel and are checked too.
 
 use softgpu::sampler::{sample, sample_general, LodSource, SampleRequest};
 use softgpu::sampler_stamp::{covers, set_kernel_path, KernelPath};
@@ -209,17 +210,69 @@ fn check(rng: &mut Rng, target: TextureTarget, source: Source, width: u32, heigh
             let lod = if rng.below(4) == 0 { LodSource::Explicit(&explicit) } else { LodSource::Implicit };
             let unit_lod_bias = if rng.below(4) == 0 { rng.range(-1.0, 1.0) } else { 0.0 };
             let request = SampleRequest { coords: &coords, lanes, lod, unit_lod_bias };
-            let (mut n_general, mut n_fast, mut n_scalar) = (0, 0, 0);
-            let general = sample_general(&texture, &sampler, &request, &mut n_general);
-            set_kernel_path(KernelPath::Detect);
-            let fast = sample(&texture, &sampler, &request, &mut n_fast);
-            set_kernel_path(KernelPath::Scalar);
-            let scalar = sample(&texture, &sampler, &request, &mut n_scalar);
-            set_kernel_path(KernelPath::Detect);
             let context = || format!("{target:?} {source:?} {width}x{height} {sampler:?} lanes {lanes:#x} {coords:?}");
-            assert_eq!(bits(&fast), bits(&general), "stamp kernel vs general: {}\n{fast:?}\n{general:?}", context());
-            assert_eq!(bits(&scalar), bits(&general), "scalar kernel vs general: {}", context());
-            assert_eq!((n_fast, n_scalar), (n_general, n_general), "fetch counts: {}", context());
+            assert_paths_agree(&texture, &sampler, &request, context);
+        }
+    }
+}
+
+/// `sample` on the detected and on the scalar kernels against `sample_general`: bits and fetches.
+fn assert_paths_agree(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    context: impl Fn() -> String,
+) {
+    let (mut n_general, mut n_fast, mut n_scalar) = (0, 0, 0);
+    let general = sample_general(texture, sampler, request, &mut n_general);
+    set_kernel_path(KernelPath::Detect);
+    let fast = sample(texture, sampler, request, &mut n_fast);
+    set_kernel_path(KernelPath::Scalar);
+    let scalar = sample(texture, sampler, request, &mut n_scalar);
+    set_kernel_path(KernelPath::Detect);
+    assert_eq!(bits(&fast), bits(&general), "stamp kernel vs general: {}\n{fast:?}\n{general:?}", context());
+    assert_eq!(bits(&scalar), bits(&general), "scalar kernel vs general: {}", context());
+    assert_eq!((n_fast, n_scalar), (n_general, n_general), "fetch counts: {}", context());
+}
+
+#[test]
+fn packed_kernel_matches_the_general_path_with_levels_and_faces_per_lane() {
+    // Unorm8 textures take the packed kernel whatever the lanes' levels and faces: every quad its
+    // own patch (per-quad λ), cube directions jittered per pixel (per-pixel λ, faces mixed within
+    // quads), and few lanes (cube maps take the kernel from one lane on).
+    let mut rng = Rng(0x9ac4ed);
+    let sparse = [0x1u16, 0x8, 0x3, 0x6, 0x7, 0x1001, 0x8421, 0xf0, 0xffff];
+    for (target, w, h) in [
+        (TextureTarget::D2, 64, 64),
+        (TextureTarget::D2, 37, 20),
+        (TextureTarget::D2, 256, 4),
+        (TextureTarget::Cube, 32, 32),
+        (TextureTarget::Cube, 7, 7),
+    ] {
+        for format in [TextureFormat::Rgba8, TextureFormat::Luminance8] {
+            let texture = make_texture(&mut rng, target, Source::Stored(format), w, h);
+            for _ in 0..30 {
+                let mut sampler = random_sampler(&mut rng, false, texture.levels());
+                if rng.below(2) == 0 {
+                    sampler.min_filter = MinFilter::LinearMipmapLinear;
+                }
+                for _ in 0..16 {
+                    let mut coords = random_coords(&mut rng, target);
+                    if target == TextureTarget::Cube && rng.below(2) == 0 {
+                        for axis in coords.iter_mut() {
+                            for c in axis.iter_mut() {
+                                *c += rng.range(-0.3, 0.3);
+                            }
+                        }
+                    }
+                    let lanes = if rng.below(3) == 0 { rng.next() as u16 } else { rng.pick(&sparse) };
+                    let explicit: Lanes = std::array::from_fn(|_| rng.range(-2.0, 6.0));
+                    let lod = if rng.below(4) == 0 { LodSource::Explicit(&explicit) } else { LodSource::Implicit };
+                    let request = SampleRequest { coords: &coords, lanes, lod, unit_lod_bias: 0.0 };
+                    let context = || format!("{target:?} {format:?} {w}x{h} {sampler:?} lanes {lanes:#x} {coords:?}");
+                    assert_paths_agree(&texture, &sampler, &request, context);
+                }
+            }
         }
     }
 }
