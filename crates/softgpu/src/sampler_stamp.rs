@@ -16,7 +16,8 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{
-    cube_face_axes, select_levels, DepthTextureMode, LaneLookup, SampleRequest, SamplerState, WrapMode,
+    cube_face_axes, select_levels, DepthTextureMode, LaneLookup, MagFilter, MinFilter, SampleRequest, SamplerState,
+    WrapMode,
 };
 use crate::state::CompareFunction;
 use crate::texture::{PackedTexels, TargetTexels, Texture, TextureFormat, TextureTarget};
@@ -1010,43 +1011,128 @@ fn packed_body(
     // Inactive lanes take the first active lane's λ and face (valid levels, results dropped).
     let shared = (0..N).all(|l| !active(l) || lookups.lambda[l].to_bits() == lambda0.to_bits());
     // Loops rather than `array::from_fn`, whose closures may stay out of line in baseline code.
-    let mut choices = [select_levels(sampler, lambda0, base, q, c); N];
-    if !shared {
-        for l in 0..N {
-            if active(l) {
-                choices[l] = select_levels(sampler, lookups.lambda[l], base, q, c);
+    let mut active_lane = [false; N];
+    for (l, a) in active_lane.iter_mut().enumerate() {
+        *a = active(l);
+    }
+    let (mut first_level, mut second_level) = ([0u32; N], [0u32; N]);
+    let mut linear = [false; N];
+    let mut f = [0.0f32; N];
+    let mut is_two = [false; N];
+    if shared
+        || !levels_soa(
+            sampler,
+            &lookups.lambda,
+            &active_lane,
+            lambda0,
+            base,
+            q,
+            c,
+            &mut [&mut first_level, &mut second_level],
+            &mut f,
+            &mut is_two,
+            &mut linear,
+        )
+    {
+        let mut choices = [select_levels(sampler, lambda0, base, q, c); N];
+        if !shared {
+            for l in 0..N {
+                if active(l) {
+                    choices[l] = select_levels(sampler, lookups.lambda[l], base, q, c);
+                }
             }
+        }
+        for l in 0..N {
+            first_level[l] = choices[l].first;
+            second_level[l] = choices[l].second;
+            linear[l] = choices[l].linear;
+            f[l] = choices[l].blend;
+            is_two[l] = choices[l].two;
         }
     }
     let face0 = lookups.face[first_lane];
     let (mut first, mut second) = ([0usize; N], [0usize; N]);
     let (mut s, mut t) = ([0.0f32; N], [0.0f32; N]);
-    let mut linear = [false; N];
-    let mut f = [0.0f32; N];
     let mut two = 0u16;
     for l in 0..N {
-        let entry_base = (if active(l) { lookups.face[l] } else { face0 }) as usize * packed.levels_per_face;
-        first[l] = entry_base + choices[l].first as usize;
-        second[l] = entry_base + choices[l].second as usize;
-        s[l] = if active(l) { lookups.s[l] } else { 0.0 };
-        t[l] = if active(l) { lookups.t[l] } else { 0.0 };
-        linear[l] = choices[l].linear;
-        f[l] = choices[l].blend;
-        two |= (choices[l].two as u16) << l;
+        let entry_base = (if active_lane[l] { lookups.face[l] } else { face0 }) as usize * packed.levels_per_face;
+        first[l] = entry_base + first_level[l] as usize;
+        second[l] = entry_base + second_level[l] as usize;
+        s[l] = if active_lane[l] { lookups.s[l] } else { 0.0 };
+        t[l] = if active_lane[l] { lookups.t[l] } else { 0.0 };
+        is_two[l] &= active_lane[l];
+        two |= (is_two[l] as u16) << l;
     }
-    two &= lanes;
     let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
     if two != 0 {
         let (t2, count2) = packed_pass(packed, sampler, &second, &linear, &s, &t, two);
         count += count2;
         for ch in 0..4 {
+            let (o, t2) = (&mut out[ch], &t2[ch]);
             for l in 0..N {
-                let mixed = (1.0 - f[l]) * out[ch][l] + f[l] * t2[ch][l];
-                out[ch][l] = if two & (1 << l) != 0 { mixed } else { out[ch][l] };
+                let mixed = (1.0 - f[l]) * o[l] + f[l] * t2[l];
+                o[l] = if is_two[l] { mixed } else { o[l] };
             }
         }
     }
     (out, count)
+}
+
+/// `select_levels` for every lane at once (inactive lanes take `lambda0`) where the minifying
+/// filter is LINEAR_MIPMAP_LINEAR: every branch's operations on every lane, then a select, so
+/// the same bits. False (nothing to use) for other filters or where some lane's base + λ is NaN
+/// or beyond ±2^31 (`floor_fast`'s other branches).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn levels_soa(
+    sampler: &SamplerState,
+    lambda: &[f32; N],
+    active: &[bool; N],
+    lambda0: f32,
+    base: u32,
+    q: u32,
+    c: f32,
+    levels: &mut [&mut [u32; N]; 2],
+    blend: &mut [f32; N],
+    two: &mut [bool; N],
+    linear: &mut [bool; N],
+) -> bool {
+    if sampler.min_filter != MinFilter::LinearMipmapLinear {
+        return false;
+    }
+    let mag_linear = sampler.mag_filter == MagFilter::Linear;
+    let (base_f, q_f) = (base as f32, q as f32);
+    let mut odd = false;
+    for l in 0..N {
+        let lambda = if active[l] { lambda[l] } else { lambda0 };
+        let bl = base_f + lambda;
+        odd |= bl.is_nan() | (bl.abs() >= 2_147_483_520.0);
+        // floor_fast for |bl| < 2^31.
+        let truncated = bl as i32 as f32;
+        let floor = if truncated > bl { truncated - 1.0 } else { truncated };
+        let d1 = floor.max(base_f) as u32;
+        let d2 = d1.saturating_add(1).min(q);
+        let magnified = lambda <= c;
+        let top = bl >= q_f;
+        levels[0][l] = if magnified {
+            base
+        } else if top {
+            q
+        } else {
+            d1
+        };
+        levels[1][l] = if magnified {
+            base
+        } else if top {
+            q
+        } else {
+            d2
+        };
+        blend[l] = if magnified || top { 0.0 } else { bl - floor };
+        two[l] = !magnified && !top;
+        linear[l] = !magnified || mag_linear;
+    }
+    !odd
 }
 
 /// One level per lane (`entry`: its index in the packed table) filtered NEAREST or LINEAR, all
