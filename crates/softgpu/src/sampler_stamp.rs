@@ -884,10 +884,13 @@ fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16)
             t[l] = if ma == 0.0 { 0.5 } else { 0.5 * (tc / ma + 1.0) };
         }
     }
+    // One flag over all lanes rather than a return per lane, so the test runs 16 lanes wide.
+    let mut outside = false;
     for l in 0..N {
-        if lanes & (1 << l) != 0 && !(s[l].abs() < LIMIT && t[l].abs() < LIMIT) {
-            return None;
-        }
+        outside |= (lanes & (1 << l) != 0) & !(s[l].abs() < LIMIT && t[l].abs() < LIMIT);
+    }
+    if outside {
+        return None;
     }
     let mut lambda = [0.0f32; N];
     if stamp.lod {
