@@ -4,7 +4,10 @@
 //! ones read from their packed RGBA8 copy) and depth textures with comparison (2×2 PCF with
 //! LINEAR), stored or render targets read in place. The arithmetic is the general path's, operation
 //! for operation (no fused multiply-add), so the result is the same bits; the SIMD variants
-//! (AVX-512, AVX2, runtime-detected) and the scalar reference compile the same code.
+//! (AVX-512, AVX2, runtime-detected) and the scalar reference compile the same code. Unorm8
+//! colour textures take the packed kernel: each lane on its own face and levels (per-quad λ,
+//! per-pixel cube λ), gathered from the texture's one packed RGBA8 buffer; with implicit LOD its
+//! set-up (cube faces, face coordinates, λ) runs in the kernel too.
 
 // Lane loops index several per-lane arrays at once (structure of arrays).
 #![allow(clippy::needless_range_loop)]
@@ -12,13 +15,19 @@
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use crate::fragment::{Lanes, STAMP_LANES};
-use crate::sampler::{select_levels, DepthTextureMode, LaneLookup, SampleRequest, SamplerState, WrapMode};
+use crate::sampler::{
+    cube_face_axes, select_levels, DepthTextureMode, LaneLookup, MagFilter, MinFilter, SampleRequest, SamplerState,
+    WrapMode,
+};
 use crate::state::CompareFunction;
-use crate::texture::{Level, TargetTexels, Texture, TextureFormat, TextureTarget};
+use crate::texture::{PackedTexels, TargetTexels, Texture, TextureFormat, TextureTarget};
 
 const N: usize = STAMP_LANES;
 
-/// Below this many active lanes the general per-lane path is faster (same result either way).
+/// Below this many active lanes the general per-lane path is faster (same result either way);
+/// cube maps with implicit LOD take the packed kernel from one lane on (its per-pixel λ set-up
+/// costs less than the general path's for the whole stamp: sampler microbench, trilinear 256²
+/// cube, 1 lane 548 → 414 ns).
 const MIN_LANES: u32 = 4;
 
 /// Which compiled variant of the stamp kernels runs.
@@ -64,11 +73,12 @@ enum View<'a> {
 
 impl<'a> View<'a> {
     #[inline(always)]
-    fn of(level: &'a Level) -> Self {
+    fn of(texture: &'a Texture, face: usize, level_index: u32) -> Self {
+        let level = texture.level(face, level_index);
         if let Some(target) = &level.target {
             View::Target(target)
-        } else if !level.packed.is_empty() {
-            View::U8(&level.packed)
+        } else if let Some(words) = texture.packed().level(face, level_index) {
+            View::U8(words)
         } else {
             View::F32(&level.texels)
         }
@@ -167,8 +177,21 @@ pub(crate) fn sample_stamp(
             return None;
         }
     }
-    // The kernels take stamps whose active lanes share the face and the levels (one λ, or all
-    // magnified): lanes on different levels or faces measured slower than the general path
+    let packed = texture.packed();
+    if packed.complete && packed.words.len() <= i32::MAX as usize {
+        // Unorm8 colour: every lane on its own face and levels, read from one packed buffer.
+        let prepared = PackedLanes {
+            face: std::array::from_fn(|l| lookups[l].face as u32),
+            s: std::array::from_fn(|l| lookups[l].coords[0]),
+            t: std::array::from_fn(|l| lookups[l].coords[1]),
+            lambda: std::array::from_fn(|l| lookups[l].lambda),
+        };
+        let (out, count) = run_packed(packed, sampler, PackedInput::Lanes(&prepared), lanes, base, q, c)?;
+        *fetches += count;
+        return Some(out);
+    }
+    // The other kernels take stamps whose active lanes share the face and the levels (one λ, or
+    // all magnified): lanes on different levels or faces measured slower than the general path
     // (bench-s4: 73 → 93 ms), and the check must cost little since such stamps then fall back.
     let first_lane = lanes.trailing_zeros() as usize;
     let (face, lambda) = (lookups[first_lane].face, lookups[first_lane].lambda);
@@ -521,7 +544,7 @@ fn pass_body(
                 let level = texture.level(lookups[l].face, pass.level[l]);
                 width[l] = level.width as i32;
                 height[l] = level.height as i32;
-                views[l] = Some(View::of(level));
+                views[l] = Some(View::of(texture, lookups[l].face, pass.level[l]));
             }
         }
     }
@@ -547,7 +570,7 @@ fn pass_body(
             }
         };
         if uniform {
-            let view = View::of(texture.level(lookups[first_lane].face, pass.level[first_lane]));
+            let view = View::of(texture, lookups[first_lane].face, pass.level[first_lane]);
             let w = width[0] as usize;
             if !matches!(view, View::U8(_)) {
                 let (out, count) =
@@ -591,7 +614,7 @@ fn pass_body(
             )
         }
     } else if uniform {
-        let view = View::of(texture.level(lookups[first_lane].face, pass.level[first_lane]));
+        let view = View::of(texture, lookups[first_lane].face, pass.level[first_lane]);
         let w = width[0] as usize;
         match view {
             View::U8(packed) => {
@@ -654,4 +677,555 @@ fn pass_body(
         }
     }
     out
+}
+
+/// One stamp's lookups as the packed kernel reads them (structure of arrays): cube face (0 for
+/// 2D), face coordinates and clamped λ per lane.
+#[derive(Clone, Copy)]
+struct PackedLanes {
+    face: [u32; N],
+    s: [f32; N],
+    t: [f32; N],
+    lambda: [f32; N],
+}
+
+/// A stamp with implicit LOD before its faces and λ are known (the kernel derives them).
+#[derive(Clone, Copy)]
+struct ImplicitStamp<'a> {
+    coords: &'a [Lanes; 3],
+    cube: bool,
+    /// False when λ cannot change the result (it stays 0, as the general path leaves it).
+    lod: bool,
+    /// The base level's width and height.
+    dims: [f32; 2],
+    /// The texture's and the unit's bias, clamped.
+    bias: f32,
+}
+
+/// What the packed kernel starts from.
+#[derive(Clone, Copy)]
+enum PackedInput<'a> {
+    /// Faces, coordinates and λ the general set-up found.
+    Lanes(&'a PackedLanes),
+    /// The request itself: faces, face coordinates and λ found 16 lanes wide in the kernel.
+    Implicit(ImplicitStamp<'a>),
+}
+
+/// The whole lookup of a unorm8 colour stamp with implicit LOD (fixed function, `texture2D`,
+/// `textureCube`) in the packed kernel, set-up included: cube faces, face coordinates and λ per
+/// quad (per pixel for cube maps, by the chain rule) the general path's operations 16 lanes wide.
+/// None where the general path must run (not covered, anisotropy, fewer than 4 lanes, NaN or
+/// huge coordinates in an active lane).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sample_implicit(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    base: u32,
+    q: u32,
+    c: f32,
+    bias: f32,
+    lod: bool,
+    dims: [f32; 2],
+    fetches: &mut u64,
+) -> Option<[Lanes; 4]> {
+    let packed = texture.packed();
+    // As `sample_with`: probes only where the clamped anisotropy exceeds 1 (NaN takes none).
+    let anisotropy = sampler.max_anisotropy.clamp(1.0, crate::sampler::MAX_ANISOTROPY);
+    let isotropic = anisotropy <= 1.0 || anisotropy.is_nan();
+    if !(packed.complete && packed.words.len() <= i32::MAX as usize && isotropic && covered(texture, sampler))
+        || request.lanes.count_ones() < if texture.target() == TextureTarget::Cube { 1 } else { MIN_LANES }
+    {
+        return None;
+    }
+    let stamp =
+        ImplicitStamp { coords: request.coords, cube: texture.target() == TextureTarget::Cube, lod, dims, bias };
+    let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, q, c)?;
+    *fetches += count;
+    Some(out)
+}
+
+/// Runs the packed unorm8 colour kernel in the best compiled variant.
+fn run_packed(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    input: PackedInput<'_>,
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> Option<([Lanes; 4], u64)> {
+    let detect = kernel_path() == KernelPath::Detect;
+    #[cfg(target_arch = "x86_64")]
+    if detect {
+        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
+            // SAFETY: the CPU supports the enabled features (checked just above).
+            return unsafe { packed_avx512(packed, sampler, input, lanes, base, q, c) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: as above.
+            return unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c) };
+        }
+    }
+    let _ = detect;
+    packed_stamp(packed, sampler, input, lanes, base, q, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+unsafe fn packed_avx512(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    input: PackedInput<'_>,
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> Option<([Lanes; 4], u64)> {
+    packed_stamp(packed, sampler, input, lanes, base, q, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn packed_avx2(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    input: PackedInput<'_>,
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> Option<([Lanes; 4], u64)> {
+    packed_stamp(packed, sampler, input, lanes, base, q, c)
+}
+
+#[inline(always)]
+fn packed_stamp(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    input: PackedInput<'_>,
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> Option<([Lanes; 4], u64)> {
+    let prepared = match input {
+        PackedInput::Lanes(prepared) => *prepared,
+        PackedInput::Implicit(stamp) => implicit_lanes(sampler, &stamp, lanes)?,
+    };
+    Some(packed_body(packed, sampler, &prepared, lanes, base, q, c))
+}
+
+/// Faces, face coordinates and λ of an implicit-LOD stamp, 16 lanes wide: `sampler::cube_face`
+/// and `sample_with`'s λ (per quad from its first pixel's differences; per pixel on its own face
+/// for cube maps), the same operations in the same order, so the same bits. None when an active
+/// lane's face coordinates are NaN or beyond ±2^23.
+#[inline(always)]
+fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16) -> Option<PackedLanes> {
+    const LIMIT: f32 = 8_388_608.0;
+    let [x, y, z] = stamp.coords;
+    let mut face = [0u32; N];
+    let (mut s, mut t) = (*x, *y);
+    if stamp.cube {
+        for l in 0..N {
+            let (rx, ry, rz) = (x[l], y[l], z[l]);
+            let (ax, ay, az) = (rx.abs(), ry.abs(), rz.abs());
+            // Table 3.19, ties to Z, then Y, then X (as `cube_face`).
+            let on_z = az >= ax && az >= ay;
+            let on_y = !on_z && ay >= ax;
+            let on_x = !on_z && !on_y;
+            face[l] = if on_z {
+                if rz >= 0.0 {
+                    4
+                } else {
+                    5
+                }
+            } else if on_y {
+                if ry >= 0.0 {
+                    2
+                } else {
+                    3
+                }
+            } else if rx >= 0.0 {
+                0
+            } else {
+                1
+            };
+            let sc = if on_z {
+                if rz >= 0.0 {
+                    rx
+                } else {
+                    -rx
+                }
+            } else if on_y {
+                rx
+            } else if rx >= 0.0 {
+                -rz
+            } else {
+                rz
+            };
+            let tc = if on_y {
+                if ry >= 0.0 {
+                    rz
+                } else {
+                    -rz
+                }
+            } else {
+                -ry
+            };
+            let ma = if on_z {
+                az
+            } else if on_x {
+                ax
+            } else {
+                ay
+            };
+            s[l] = if ma == 0.0 { 0.5 } else { 0.5 * (sc / ma + 1.0) };
+            t[l] = if ma == 0.0 { 0.5 } else { 0.5 * (tc / ma + 1.0) };
+        }
+    }
+    // One flag over all lanes rather than a return per lane, so the test runs 16 lanes wide.
+    let mut outside = false;
+    for l in 0..N {
+        outside |= (lanes & (1 << l) != 0) & !(s[l].abs() < LIMIT && t[l].abs() < LIMIT);
+    }
+    if outside {
+        return None;
+    }
+    let mut lambda = [0.0f32; N];
+    if stamp.lod {
+        let clamp = |l: f32| {
+            let l = if l.is_nan() { 0.0 } else { l };
+            l.max(sampler.min_lod).min(sampler.max_lod)
+        };
+        if stamp.cube {
+            let rho = cube_rho(stamp.coords, &face, stamp.dims);
+            for l in 0..N {
+                lambda[l] = clamp(rho[l].log2() + stamp.bias);
+            }
+        } else {
+            for quad in 0..4 {
+                let b = quad * 4;
+                let (mut x2, mut y2) = (0.0f32, 0.0f32);
+                for (axis, c) in [x, y].into_iter().enumerate() {
+                    let (dx, dy) = (c[b + 1] - c[b], c[b + 2] - c[b]);
+                    x2 += (dx * stamp.dims[axis]).powi(2);
+                    y2 += (dy * stamp.dims[axis]).powi(2);
+                }
+                let rho = x2.sqrt().max(y2.sqrt());
+                let l = clamp(rho.log2() + stamp.bias);
+                lambda[b..b + 4].fill(l);
+            }
+        }
+    }
+    Some(PackedLanes { face, s, t, lambda })
+}
+
+/// ρ per pixel of a cube-map stamp on each pixel's own face (`sample_with`'s chain rule:
+/// d(sc/ma) = (dsc·ma − sc·dma)/ma² from the direction's differences along the pixel's quad row
+/// and column), 16 lanes wide.
+#[inline(always)]
+fn cube_rho(coords: &[Lanes; 3], face: &[u32; N], dims: [f32; 2]) -> [f32; N] {
+    // The face's sc, tc and ma axes per lane.
+    let mut axes = [[0.0f32; N]; 9];
+    for l in 0..N {
+        let (sc, tc, ma) = cube_face_axes(face[l] as usize);
+        for i in 0..3 {
+            axes[i][l] = sc[i];
+            axes[3 + i][l] = tc[i];
+            axes[6 + i][l] = ma[i];
+        }
+    }
+    // Lanes b..b+4 are (0,0) (1,0) (0,1) (1,1): the row pair and the column pair of each lane.
+    let mut along_row = [[0.0f32; N]; 3];
+    let mut along_column = [[0.0f32; N]; 3];
+    for a in 0..3 {
+        for l in 0..N {
+            let (b, k) = (l & !3, l & 3);
+            let (row, column) = (b + (k & 2), b + (k & 1));
+            along_row[a][l] = coords[a][row + 1] - coords[a][row];
+            along_column[a][l] = coords[a][column + 2] - coords[a][column];
+        }
+    }
+    // dot(axis, v) = a0·v0 + a1·v1 + a2·v2, as `sample_with` adds.
+    let mut ma = [0.0f32; N];
+    let mut ma_row = [0.0f32; N];
+    let mut ma_column = [0.0f32; N];
+    for l in 0..N {
+        ma[l] = axes[6][l] * coords[0][l] + axes[7][l] * coords[1][l] + axes[8][l] * coords[2][l];
+        ma_row[l] = axes[6][l] * along_row[0][l] + axes[7][l] * along_row[1][l] + axes[8][l] * along_row[2][l];
+        ma_column[l] =
+            axes[6][l] * along_column[0][l] + axes[7][l] * along_column[1][l] + axes[8][l] * along_column[2][l];
+    }
+    let (mut x2, mut y2) = ([0.0f32; N], [0.0f32; N]);
+    for axis in 0..2 {
+        let o = 3 * axis;
+        for l in 0..N {
+            let c = axes[o][l] * coords[0][l] + axes[o + 1][l] * coords[1][l] + axes[o + 2][l] * coords[2][l];
+            let c_row =
+                axes[o][l] * along_row[0][l] + axes[o + 1][l] * along_row[1][l] + axes[o + 2][l] * along_row[2][l];
+            let c_column = axes[o][l] * along_column[0][l]
+                + axes[o + 1][l] * along_column[1][l]
+                + axes[o + 2][l] * along_column[2][l];
+            let m = ma[l];
+            let dx = 0.5 * (c_row * m - c * ma_row[l]) / (m * m);
+            let dy = 0.5 * (c_column * m - c * ma_column[l]) / (m * m);
+            let (dx, dy) = if m > 0.0 { (dx, dy) } else { (0.0, 0.0) };
+            x2[l] += (dx * dims[axis]).powi(2);
+            y2[l] += (dy * dims[axis]).powi(2);
+        }
+    }
+    let mut rho = [0.0f32; N];
+    for l in 0..N {
+        rho[l] = x2[l].sqrt().max(y2[l].sqrt());
+    }
+    rho
+}
+
+/// k / 255 for k in 0..=255, bit for bit, without a division: k / 255 = k · 65793 / 2^24 ·
+/// (1 + 2^−24 + 2^−48 + ...), and rounding b + b·2^−24 (b = k · 65793 / 2^24, exact: an integer
+/// below 2^24 times a power of two, so one float multiply by 65793 / 2^24 gives it) is the
+/// correctly rounded quotient for every k (`unorm8_formula_is_the_quotient` checks all 256).
+#[inline(always)]
+pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
+    const TWO_TO_MINUS_24: f32 = 1.0 / 16_777_216.0;
+    const STEP: f32 = 65_793.0 / 16_777_216.0;
+    let b = k as i32 as f32 * STEP;
+    b + b * TWO_TO_MINUS_24
+}
+
+/// Unorm8 colour over a stamp whose lanes may each take their own face and levels (per-quad λ,
+/// per-pixel cube λ and faces): the level choice per lane, then up to two structure-of-arrays
+/// passes over the packed buffer (taps, gathers, k / 255 and the filter 16 lanes wide, inactive
+/// lanes computing at index 0), then the trilinear mix. Returns the colours and the texels read.
+#[inline(always)]
+fn packed_body(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    lookups: &PackedLanes,
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> ([Lanes; 4], u64) {
+    let first_lane = lanes.trailing_zeros() as usize;
+    let active = |l: usize| lanes & (1 << l) != 0;
+    let lambda0 = lookups.lambda[first_lane];
+    // Inactive lanes take the first active lane's λ and face (valid levels, results dropped).
+    let shared = (0..N).all(|l| !active(l) || lookups.lambda[l].to_bits() == lambda0.to_bits());
+    // Loops rather than `array::from_fn`, whose closures may stay out of line in baseline code.
+    let mut active_lane = [false; N];
+    for (l, a) in active_lane.iter_mut().enumerate() {
+        *a = active(l);
+    }
+    let (mut first_level, mut second_level) = ([0u32; N], [0u32; N]);
+    let mut linear = [false; N];
+    let mut f = [0.0f32; N];
+    let mut is_two = [false; N];
+    if shared
+        || !levels_soa(
+            sampler,
+            &lookups.lambda,
+            &active_lane,
+            lambda0,
+            base,
+            q,
+            c,
+            &mut [&mut first_level, &mut second_level],
+            &mut f,
+            &mut is_two,
+            &mut linear,
+        )
+    {
+        let mut choices = [select_levels(sampler, lambda0, base, q, c); N];
+        if !shared {
+            for l in 0..N {
+                if active(l) {
+                    choices[l] = select_levels(sampler, lookups.lambda[l], base, q, c);
+                }
+            }
+        }
+        for l in 0..N {
+            first_level[l] = choices[l].first;
+            second_level[l] = choices[l].second;
+            linear[l] = choices[l].linear;
+            f[l] = choices[l].blend;
+            is_two[l] = choices[l].two;
+        }
+    }
+    let face0 = lookups.face[first_lane];
+    let (mut first, mut second) = ([0usize; N], [0usize; N]);
+    let (mut s, mut t) = ([0.0f32; N], [0.0f32; N]);
+    let mut two = 0u16;
+    for l in 0..N {
+        let entry_base = (if active_lane[l] { lookups.face[l] } else { face0 }) as usize * packed.levels_per_face;
+        first[l] = entry_base + first_level[l] as usize;
+        second[l] = entry_base + second_level[l] as usize;
+        s[l] = if active_lane[l] { lookups.s[l] } else { 0.0 };
+        t[l] = if active_lane[l] { lookups.t[l] } else { 0.0 };
+        is_two[l] &= active_lane[l];
+        two |= (is_two[l] as u16) << l;
+    }
+    let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
+    if two != 0 {
+        let (t2, count2) = packed_pass(packed, sampler, &second, &linear, &s, &t, two);
+        count += count2;
+        for ch in 0..4 {
+            let (o, t2) = (&mut out[ch], &t2[ch]);
+            for l in 0..N {
+                let mixed = (1.0 - f[l]) * o[l] + f[l] * t2[l];
+                o[l] = if is_two[l] { mixed } else { o[l] };
+            }
+        }
+    }
+    (out, count)
+}
+
+/// `select_levels` for every lane at once (inactive lanes take `lambda0`) where the minifying
+/// filter is LINEAR_MIPMAP_LINEAR: every branch's operations on every lane, then a select, so
+/// the same bits. False (nothing to use) for other filters or where some lane's base + λ is NaN
+/// or beyond ±2^31 (`floor_fast`'s other branches).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn levels_soa(
+    sampler: &SamplerState,
+    lambda: &[f32; N],
+    active: &[bool; N],
+    lambda0: f32,
+    base: u32,
+    q: u32,
+    c: f32,
+    levels: &mut [&mut [u32; N]; 2],
+    blend: &mut [f32; N],
+    two: &mut [bool; N],
+    linear: &mut [bool; N],
+) -> bool {
+    if sampler.min_filter != MinFilter::LinearMipmapLinear {
+        return false;
+    }
+    let mag_linear = sampler.mag_filter == MagFilter::Linear;
+    let (base_f, q_f) = (base as f32, q as f32);
+    let mut odd = false;
+    for l in 0..N {
+        let lambda = if active[l] { lambda[l] } else { lambda0 };
+        let bl = base_f + lambda;
+        odd |= bl.is_nan() | (bl.abs() >= 2_147_483_520.0);
+        // floor_fast for |bl| < 2^31.
+        let truncated = bl as i32 as f32;
+        let floor = if truncated > bl { truncated - 1.0 } else { truncated };
+        let d1 = floor.max(base_f) as u32;
+        let d2 = d1.saturating_add(1).min(q);
+        let magnified = lambda <= c;
+        let top = bl >= q_f;
+        levels[0][l] = if magnified {
+            base
+        } else if top {
+            q
+        } else {
+            d1
+        };
+        levels[1][l] = if magnified {
+            base
+        } else if top {
+            q
+        } else {
+            d2
+        };
+        blend[l] = if magnified || top { 0.0 } else { bl - floor };
+        two[l] = !magnified && !top;
+        linear[l] = !magnified || mag_linear;
+    }
+    !odd
+}
+
+/// One level per lane (`entry`: its index in the packed table) filtered NEAREST or LINEAR, all
+/// lanes at once; lanes outside `lanes` give 0 and read nothing that counts.
+#[inline(always)]
+fn packed_pass(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    entry: &[usize; N],
+    linear: &[bool; N],
+    s: &[f32; N],
+    t: &[f32; N],
+    lanes: u16,
+) -> ([Lanes; 4], u64) {
+    let mut offset = [0i32; N];
+    let mut width = [1i32; N];
+    let mut height = [1i32; N];
+    if entry.iter().all(|&e| e == entry[0]) {
+        let e = packed.levels[entry[0]];
+        offset = [e.offset as i32; N];
+        width = [e.width as i32; N];
+        height = [e.height as i32; N];
+    } else {
+        for l in 0..N {
+            let e = packed.levels[entry[l]];
+            offset[l] = e.offset as i32;
+            width[l] = e.width as i32;
+            height[l] = e.height as i32;
+        }
+    }
+    let ts = axis_taps(sampler.wrap_s, s, &width);
+    let tt = axis_taps(sampler.wrap_t, t, &height);
+    // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
+    let mut index = [[0u32; N]; 4];
+    for l in 0..N {
+        let (i0, i1, j0, j1) = if linear[l] {
+            (ts.i0[l], ts.i1[l], tt.i0[l], tt.i1[l])
+        } else {
+            (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
+        };
+        let (row0, row1) = (offset[l] + j0 * width[l], offset[l] + j1 * width[l]);
+        index[0][l] = (row0 + i0) as u32;
+        index[1][l] = (row0 + i1) as u32;
+        index[2][l] = (row1 + i0) as u32;
+        index[3][l] = (row1 + i1) as u32;
+    }
+    // Every index lies inside its level (taps are inside the level); the clamp to the buffer
+    // only lets the loads go without a bounds check each.
+    let words = &packed.words[..];
+    let Some(last) = words.len().checked_sub(1) else {
+        return ([[0.0; N]; 4], 0);
+    };
+    let mut word = [[0u32; N]; 4];
+    for k in 0..4 {
+        for l in 0..N {
+            word[k][l] = words[(index[k][l] as usize).min(last)];
+        }
+    }
+    let mut out = [[0.0f32; N]; 4];
+    for ch in 0..4 {
+        let shift = 8 * ch as u32;
+        let texel = |k: usize, l: usize| unorm8_to_f32((word[k][l] >> shift) & 0xff);
+        for l in 0..N {
+            // (1 − a)·t00 + a·t10, (1 − a)·t01 + a·t11, then the same in t (the general path's
+            // order).
+            let (a, b) = (ts.alpha[l], tt.alpha[l]);
+            let t00 = texel(0, l);
+            let bottom = (1.0 - a) * t00 + a * texel(1, l);
+            let top = (1.0 - a) * texel(2, l) + a * texel(3, l);
+            let v = if linear[l] { (1.0 - b) * bottom + b * top } else { t00 };
+            out[ch][l] = if lanes & (1 << l) != 0 { v } else { 0.0 };
+        }
+    }
+    let mut count = 0u64;
+    for l in 0..N {
+        if lanes & (1 << l) != 0 {
+            count += if linear[l] { 4 } else { 1 };
+        }
+    }
+    (out, count)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unorm8_formula_is_the_quotient() {
+        for k in 0..=255u32 {
+            assert_eq!(unorm8_to_f32(k).to_bits(), (k as f32 / 255.0).to_bits(), "{k}");
+        }
+    }
 }
