@@ -1012,7 +1012,10 @@ fn packed_body(
     let active = |l: usize| lanes & (1 << l) != 0;
     let lambda0 = lookups.lambda[first_lane];
     // Inactive lanes take the first active lane's λ and face (valid levels, results dropped).
-    let shared = (0..N).all(|l| !active(l) || lookups.lambda[l].to_bits() == lambda0.to_bits());
+    let mut shared = true;
+    for l in 0..N {
+        shared &= !active(l) | (lookups.lambda[l].to_bits() == lambda0.to_bits());
+    }
     // Loops rather than `array::from_fn`, whose closures may stay out of line in baseline code.
     let mut active_lane = [false; N];
     for (l, a) in active_lane.iter_mut().enumerate() {
@@ -1153,7 +1156,11 @@ fn packed_pass(
     let mut offset = [0i32; N];
     let mut width = [1i32; N];
     let mut height = [1i32; N];
-    if entry.iter().all(|&e| e == entry[0]) {
+    let mut same = true;
+    for &e in entry {
+        same &= e == entry[0];
+    }
+    if same {
         let e = packed.levels[entry[0]];
         offset = [e.offset as i32; N];
         width = [e.width as i32; N];
