@@ -16,7 +16,7 @@ use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{
     is_complete, lod_free, sample, DepthTextureMode, MagFilter, SampleRequest, SamplerState, WrapMode,
 };
-use crate::sampler_stamp::{kernel_path, KernelPath};
+use crate::sampler_stamp::{kernel_path, max_f, min_f, KernelPath};
 use crate::state::CompareFunction;
 use crate::target::{Surface, TILE_SIZE};
 use crate::texture::{TargetTexels, Texture, TextureTarget};
@@ -252,24 +252,6 @@ fn trunc_small(x: f32) -> i32 {
     debug_assert!(x.abs() <= 16_777_216.0);
     // SAFETY: callers pass clamped coordinates times the level size: finite, |x| ≤ 16385.
     unsafe { x.to_int_unchecked::<i32>() }
-}
-
-#[inline(always)]
-fn max_f(a: f32, b: f32) -> f32 {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
-
-#[inline(always)]
-fn min_f(a: f32, b: f32) -> f32 {
-    if a < b {
-        a
-    } else {
-        b
-    }
 }
 
 /// CLAMP_TO_EDGE taps of one axis: non-finite coordinates read as 0, u = clamp(s, 0, 1)·n;

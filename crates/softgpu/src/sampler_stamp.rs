@@ -314,8 +314,9 @@ fn floor_in_range(x: f32) -> f32 {
     }
 }
 
+/// max(a, b) as a comparison (vectorizes; f32::max's NaN handling keeps loops scalar).
 #[inline(always)]
-fn max_f(a: f32, b: f32) -> f32 {
+pub(crate) fn max_f(a: f32, b: f32) -> f32 {
     if a > b {
         a
     } else {
@@ -323,8 +324,9 @@ fn max_f(a: f32, b: f32) -> f32 {
     }
 }
 
+/// min(a, b) as a comparison.
 #[inline(always)]
-fn min_f(a: f32, b: f32) -> f32 {
+pub(crate) fn min_f(a: f32, b: f32) -> f32 {
     if a < b {
         a
     } else {
