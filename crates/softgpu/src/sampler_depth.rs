@@ -16,7 +16,7 @@ use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{
     is_complete, lod_free, sample, DepthTextureMode, MagFilter, SampleRequest, SamplerState, WrapMode,
 };
-use crate::sampler_stamp::{kernel_path, max_f, min_f, KernelPath};
+use crate::sampler_stamp::{kernel_isa, max_f, min_f, KernelIsa};
 use crate::state::CompareFunction;
 use crate::target::{Surface, TILE_SIZE};
 use crate::texture::{TargetTexels, Texture, TextureTarget};
@@ -139,18 +139,15 @@ fn run(plan: &Plan<'_>, request: &SampleRequest<'_>, offsets: Option<&[[f32; 2]]
     if request.lanes == 0 {
         return [[0.0; N]; 4];
     }
-    #[cfg(target_arch = "x86_64")]
-    if kernel_path() == KernelPath::Detect {
-        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
-            // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { run_avx512(plan, request, offsets, fetches) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: as above.
-            return unsafe { run_avx2(plan, request, offsets, fetches) };
-        }
+    match kernel_isa() {
+        // SAFETY: kernel_isa() chose the variant from the CPU's features.
+        #[cfg(target_arch = "x86_64")]
+        KernelIsa::Avx512 => unsafe { run_avx512(plan, request, offsets, fetches) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        KernelIsa::Avx2 => unsafe { run_avx2(plan, request, offsets, fetches) },
+        _ => run_body(plan, request, offsets, fetches),
     }
-    run_body(plan, request, offsets, fetches)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -422,7 +419,7 @@ fn lit_d24(raw: &[u32; N], lo: &[u32; N], hi: &[u32; N], invert: bool) -> [f32; 
 
 /// 1 where `reference FUNC depth`, else 0.
 #[inline(always)]
-fn lit_float(reference: &[f32; N], compare: CompareFunction, depth: &[f32; N]) -> [f32; N] {
+pub(crate) fn lit_float(reference: &[f32; N], compare: CompareFunction, depth: &[f32; N]) -> [f32; N] {
     let mut lit = [0.0f32; N];
     macro_rules! compare_all {
         ($op:tt) => {

@@ -60,6 +60,32 @@ pub(crate) fn kernel_path() -> KernelPath {
     }
 }
 
+/// The compiled variant a stamp kernel dispatches to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum KernelIsa {
+    /// AVX-512 F and BW (with VL, AVX2 and FMA).
+    Avx512,
+    /// AVX2 with FMA.
+    Avx2,
+    /// The portable build.
+    Portable,
+}
+
+/// The variant the sampler's kernels run now: the scalar reference when [`kernel_path`] asks for
+/// it, otherwise the best the CPU supports.
+pub(crate) fn kernel_isa() -> KernelIsa {
+    #[cfg(target_arch = "x86_64")]
+    if kernel_path() == KernelPath::Detect {
+        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
+            return KernelIsa::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            return KernelIsa::Avx2;
+        }
+    }
+    KernelIsa::Portable
+}
+
 /// How one level's texels are read.
 #[derive(Clone, Copy)]
 enum View<'a> {
@@ -241,20 +267,15 @@ fn run_pass(
     reference: &[f32; N],
     fetches: &mut u64,
 ) -> [Lanes; 4] {
-    let detect = kernel_path() == KernelPath::Detect;
-    #[cfg(target_arch = "x86_64")]
-    if detect {
-        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
-            // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { pass_avx512(texture, sampler, lookups, pass, lanes, reference, fetches) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: as above.
-            return unsafe { pass_avx2(texture, sampler, lookups, pass, lanes, reference, fetches) };
-        }
+    match kernel_isa() {
+        // SAFETY: kernel_isa() chose the variant from the CPU's features.
+        #[cfg(target_arch = "x86_64")]
+        KernelIsa::Avx512 => unsafe { pass_avx512(texture, sampler, lookups, pass, lanes, reference, fetches) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        KernelIsa::Avx2 => unsafe { pass_avx2(texture, sampler, lookups, pass, lanes, reference, fetches) },
+        _ => pass_body(texture, sampler, lookups, pass, lanes, reference, fetches),
     }
-    let _ = detect;
-    pass_body(texture, sampler, lookups, pass, lanes, reference, fetches)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -437,26 +458,10 @@ fn depth_pass_uniform(
             }
         }
     }
-    // The comparison, one loop per function.
+    // The comparison of every corner (one loop per function).
     let mut lit = [[0.0f32; N]; 4];
-    macro_rules! compare_all {
-        ($op:tt) => {
-            for k in 0..4 {
-                for l in 0..N {
-                    lit[k][l] = if reference[l] $op depth[k][l] { 1.0 } else { 0.0 };
-                }
-            }
-        };
-    }
-    match compare {
-        CompareFunction::Never => {}
-        CompareFunction::Less => compare_all!(<),
-        CompareFunction::Equal => compare_all!(==),
-        CompareFunction::LessEqual => compare_all!(<=),
-        CompareFunction::Greater => compare_all!(>),
-        CompareFunction::NotEqual => compare_all!(!=),
-        CompareFunction::GreaterEqual => compare_all!(>=),
-        CompareFunction::Always => lit = [[1.0; N]; 4],
+    for k in 0..4 {
+        lit[k] = crate::sampler_depth::lit_float(reference, compare, &depth[k]);
     }
     // The filtered comparison and the filtered constant 1 (LUMINANCE's alpha), as the general
     // path filters each channel of (d, d, d, 1).
@@ -757,20 +762,15 @@ fn run_packed(
     q: u32,
     c: f32,
 ) -> Option<([Lanes; 4], u64)> {
-    let detect = kernel_path() == KernelPath::Detect;
-    #[cfg(target_arch = "x86_64")]
-    if detect {
-        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
-            // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { packed_avx512(packed, sampler, input, lanes, base, q, c) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: as above.
-            return unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c) };
-        }
+    match kernel_isa() {
+        // SAFETY: kernel_isa() chose the variant from the CPU's features.
+        #[cfg(target_arch = "x86_64")]
+        KernelIsa::Avx512 => unsafe { packed_avx512(packed, sampler, input, lanes, base, q, c) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        KernelIsa::Avx2 => unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c) },
+        _ => packed_stamp(packed, sampler, input, lanes, base, q, c),
     }
-    let _ = detect;
-    packed_stamp(packed, sampler, input, lanes, base, q, c)
 }
 
 #[cfg(target_arch = "x86_64")]

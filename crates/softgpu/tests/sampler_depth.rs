@@ -16,41 +16,8 @@ use softgpu::{
     TextureTarget, WrapMode, STAMP_LANES,
 };
 
-/// Deterministic pseudo-random numbers (SplitMix64).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-    fn unit(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn pick<T: Copy>(&mut self, items: &[T]) -> T {
-        items[self.below(items.len() as u64) as usize]
-    }
-}
-
-const COMPARES: [CompareFunction; 8] = [
-    CompareFunction::Never,
-    CompareFunction::Less,
-    CompareFunction::Equal,
-    CompareFunction::LessEqual,
-    CompareFunction::Greater,
-    CompareFunction::NotEqual,
-    CompareFunction::GreaterEqual,
-    CompareFunction::Always,
-];
+mod common;
+use common::Rng;
 
 /// A shadow map and the depths it holds (row-major), so references can hit them exactly.
 struct Map {
@@ -142,7 +109,7 @@ fn random_sampler(rng: &mut Rng) -> SamplerState {
         min_filter,
         mag_filter,
         lod_bias: if rng.below(3) == 0 { rng.range(-2.0, 2.0) } else { 0.0 },
-        compare: Some(rng.pick(&COMPARES)),
+        compare: Some(rng.pick(&CompareFunction::ALL)),
         depth_mode: rng.pick(&[DepthTextureMode::Luminance, DepthTextureMode::Intensity, DepthTextureMode::Alpha]),
         ..Default::default()
     }

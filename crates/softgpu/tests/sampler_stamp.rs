@@ -13,30 +13,8 @@ use softgpu::{
     TextureTarget, WrapMode, STAMP_LANES,
 };
 
-/// Deterministic pseudo-random numbers (SplitMix64).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-    fn unit(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn pick<T: Copy>(&mut self, items: &[T]) -> T {
-        items[self.below(items.len() as u64) as usize]
-    }
-}
+mod common;
+use common::Rng;
 
 const MINS: [MinFilter; 6] = [
     MinFilter::Nearest,
@@ -46,17 +24,6 @@ const MINS: [MinFilter; 6] = [
     MinFilter::NearestMipmapLinear,
     MinFilter::LinearMipmapLinear,
 ];
-const COMPARES: [CompareFunction; 8] = [
-    CompareFunction::Never,
-    CompareFunction::Less,
-    CompareFunction::Equal,
-    CompareFunction::LessEqual,
-    CompareFunction::Greater,
-    CompareFunction::NotEqual,
-    CompareFunction::GreaterEqual,
-    CompareFunction::Always,
-];
-
 /// How the texture under test is made.
 #[derive(Clone, Copy, Debug)]
 enum Source {
@@ -186,7 +153,7 @@ fn random_sampler(rng: &mut Rng, depth: bool, levels: u32) -> SamplerState {
         lod_bias: if rng.below(3) == 0 { rng.range(-2.0, 2.0) } else { 0.0 },
         base_level: if rng.below(4) == 0 { rng.below(levels as u64) as u32 } else { 0 },
         max_level: if rng.below(4) == 0 { rng.below(levels as u64) as u32 } else { 1000 },
-        compare: if depth { Some(rng.pick(&COMPARES)) } else { None },
+        compare: if depth { Some(rng.pick(&CompareFunction::ALL)) } else { None },
         depth_mode: rng.pick(&[DepthTextureMode::Luminance, DepthTextureMode::Intensity, DepthTextureMode::Alpha]),
         ..Default::default()
     }
