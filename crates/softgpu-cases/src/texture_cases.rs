@@ -1101,3 +1101,77 @@ pub fn combine_space_cases() -> Vec<Case> {
     }
     cases
 }
+
+/// Magnified LINEAR views of unorm8 textures whose every pixel Mesa must match exactly: REPEAT and
+/// CLAMP_TO_EDGE, power-of-two and other sizes, RGBA8, RGB8 and LUMINANCE8, with REPLACE (the
+/// filtered texel itself; MODULATE's float product may differ by 1/255 in a few pixels).
+/// `precision` picks the sampler's filter arithmetic (the reference test also runs them in f32 to
+/// show that the fixed-point rule is what matches).
+pub fn filter_precision_cases(precision: softgpu::FilterPrecision) -> Vec<Case> {
+    let configurations = [
+        (
+            "repeat-16x16-rgba",
+            TextureFormat::Rgba8,
+            16,
+            16,
+            WrapMode::Repeat,
+            TexEnvMode::Replace,
+            [0.13, 1.41],
+            [-0.27, 0.96],
+        ),
+        (
+            "clamp-13x7-rgb",
+            TextureFormat::Rgb8,
+            13,
+            7,
+            WrapMode::ClampToEdge,
+            TexEnvMode::Replace,
+            [-0.1037, 1.1113],
+            [0.0519, 0.9173],
+        ),
+        (
+            "repeat-10x6-luminance",
+            TextureFormat::Luminance8,
+            10,
+            6,
+            WrapMode::Repeat,
+            TexEnvMode::Replace,
+            [-1.3071, 0.4093],
+            [0.2117, 1.7231],
+        ),
+        (
+            "repeat-32x8-rgba-skewed",
+            TextureFormat::Rgba8,
+            32,
+            8,
+            WrapMode::Repeat,
+            TexEnvMode::Replace,
+            [0.7, 1.9],
+            [2.1, 2.6],
+        ),
+        (
+            "clamp-16x16-rgba",
+            TextureFormat::Rgba8,
+            16,
+            16,
+            WrapMode::ClampToEdge,
+            TexEnvMode::Replace,
+            [-0.1, 1.1],
+            [0.05, 0.9],
+        ),
+    ];
+    configurations
+        .into_iter()
+        .map(|(name, format, w, h, wrap, mode, s, t)| {
+            let sampler = SamplerState { wrap_s: wrap, wrap_t: wrap, filter_precision: precision, ..linear() };
+            let env = TexEnv { mode, ..Default::default() };
+            let d = draw(vec![unit(0, sampler, env)], quad(1, s, t));
+            let mut c = case("filter", name, vec![texture_2d(format, w, h, 3, false)], d);
+            // Every pixel identical. The coordinate ranges are irregular on purpose: where
+            // s·n·256 lands within an ulp of a rounding tie, the two sides' interpolated
+            // coordinates (which may differ in the last bit) could round either way.
+            c.tolerance = Tolerance::Exact;
+            c
+        })
+        .collect()
+}

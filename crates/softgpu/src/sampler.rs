@@ -3,6 +3,7 @@
 //! percentage-closer filtering with LINEAR), over whole 4×4 stamps.
 
 use crate::fragment::{Lanes, STAMP_LANES};
+use crate::sampler_fixed;
 use crate::state::CompareFunction;
 use crate::texture::{Level, Texture, TextureFormat, TextureTarget};
 
@@ -85,6 +86,22 @@ impl MinFilter {
     }
 }
 
+sampler_enum! {
+    /// How LINEAR filters and mipmap blends weigh unorm8 texels (GL leaves the precision to the
+    /// implementation).
+    #[derive(Default)]
+    pub enum FilterPrecision {
+        /// 8 bits of sub-texel and mipmap weight, texel bytes mixed as integers
+        /// (a + ⌊(w·(b − a) + 128)/256⌋, w in 256ths), as Mesa llvmpipe (the reference) and hardware
+        /// filter. Applies to unorm8 colour textures under REPEAT or CLAMP_TO_EDGE without
+        /// anisotropy or seamless cube filtering; the others filter in f32.
+        #[default]
+        Unorm8,
+        /// Weights and sums in f32 for every texture (the exact weighted average).
+        Float,
+    }
+}
+
 /// Sampler state of one texture (3.8.4, 3.8.14, EXT_texture_lod_bias, EXT_texture_filter_anisotropic).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -120,6 +137,8 @@ pub struct SamplerState {
     pub max_anisotropy: f32,
     /// ARB_seamless_cube_map: LINEAR filtering of cube maps reads across face edges.
     pub seamless_cube: bool,
+    /// The arithmetic of LINEAR filtering and mipmap blending for unorm8 textures.
+    pub filter_precision: FilterPrecision,
 }
 
 impl Default for SamplerState {
@@ -140,6 +159,7 @@ impl Default for SamplerState {
             depth_mode: DepthTextureMode::Luminance,
             max_anisotropy: 1.0,
             seamless_cube: false,
+            filter_precision: FilterPrecision::Unorm8,
         }
     }
 }
@@ -584,6 +604,7 @@ fn sample_with(
             return out;
         }
     }
+    let fixed = sampler_fixed::applies(texture, sampler);
     for (lane, look) in lookups.iter().enumerate() {
         if request.lanes & (1 << lane) == 0 {
             continue;
@@ -598,14 +619,14 @@ fn sample_with(
                 for a in 0..3 {
                     probe.coords[a] += look.axis[a] * f;
                 }
-                let t = sample_lane(texture, sampler, &probe, base, q, c, coords, lane, fetches);
+                let t = sample_lane(texture, sampler, &probe, base, q, c, fixed, coords, lane, fetches);
                 for ch in 0..4 {
                     sum[ch] += t[ch];
                 }
             }
             sum.map(|v| v / n as f32)
         } else {
-            sample_lane(texture, sampler, look, base, q, c, coords, lane, fetches)
+            sample_lane(texture, sampler, look, base, q, c, fixed, coords, lane, fetches)
         };
         for ch in 0..4 {
             out[ch][lane] = color[ch];
@@ -624,21 +645,28 @@ fn sample_lane(
     base: u32,
     q: u32,
     c: f32,
+    fixed: bool,
     coords: &[Lanes; 3],
     lane: usize,
     fetches: &mut u64,
 ) -> [f32; 4] {
     let choice = select_levels(sampler, look.lambda, base, q, c);
-    let t1 = filter_level(texture, sampler, look, choice.first, choice.linear, coords, lane, fetches);
+    let t1 = filter_level(texture, sampler, look, choice.first, choice.linear, fixed, coords, lane, fetches);
     if !choice.two {
         return t1;
     }
     let f = choice.blend;
-    let t2 = filter_level(texture, sampler, look, choice.second, choice.linear, coords, lane, fetches);
+    let t2 = filter_level(texture, sampler, look, choice.second, choice.linear, fixed, coords, lane, fetches);
+    if fixed {
+        let mixed =
+            sampler_fixed::lerp_words(sampler_fixed::pack(t1), sampler_fixed::pack(t2), sampler_fixed::mip_weight(f));
+        return sampler_fixed::unpack(mixed);
+    }
     std::array::from_fn(|ch| (1.0 - f) * t1[ch] + f * t2[ch])
 }
 
-/// Filters one level for one lane: NEAREST or LINEAR, with depth comparison and the depth mode.
+/// Filters one level for one lane: NEAREST or LINEAR (in fixed point where `fixed`), with depth
+/// comparison and the depth mode.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn filter_level(
@@ -647,6 +675,7 @@ fn filter_level(
     look: &LaneLookup,
     level_index: u32,
     linear: bool,
+    fixed: bool,
     coords: &[Lanes; 3],
     lane: usize,
     fetches: &mut u64,
@@ -693,6 +722,38 @@ fn filter_level(
     let texel = |i: i32, j: i32, k: i32| -> [f32; 4] { texel_value(fetch(level, i, j, k, border)) };
     if target == TextureTarget::Cube && sampler.seamless_cube {
         return seamless_cube_filter(texture, level_index, look, linear, fetches, &texel_value);
+    }
+    if fixed && linear {
+        // Unorm8 colour under REPEAT or CLAMP_TO_EDGE: every tap lies inside the level.
+        let axis = |mode: WrapMode, s: f32, size: u32| {
+            let s = if s.is_finite() { s } else { 0.0 };
+            sampler_fixed::linear_taps(mode == WrapMode::Repeat, s, size as i32, floor_fast)
+        };
+        let (s0, s1, ws) = axis(wrap_s, look.coords[0], level.width);
+        // The packed copy where there is one (the same bytes), else the texels converted.
+        let words = texture.packed().level(look.face, level_index);
+        let (w, h) = (level.width as usize, level.height as usize);
+        let texel = |i: i32, j: i32, k: i32| match words {
+            Some(words) => words[(k as usize * h + j as usize) * w + i as usize],
+            None => sampler_fixed::pack(fetch(level, i, j, k, border)),
+        };
+        let row = |j: i32, k: i32| sampler_fixed::lerp_words(texel(s0, j, k), texel(s1, j, k), ws as u32);
+        let word = if target == TextureTarget::D1 {
+            *fetches += 2;
+            row(0, 0)
+        } else {
+            let (t0, t1, wt) = axis(wrap_t, look.coords[1], level.height);
+            let slice = |k: i32| sampler_fixed::lerp_words(row(t0, k), row(t1, k), wt as u32);
+            if target == TextureTarget::D3 {
+                *fetches += 8;
+                let (r0, r1, wr) = axis(sampler.wrap_r, look.coords[2], level.depth);
+                sampler_fixed::lerp_words(slice(r0), slice(r1), wr as u32)
+            } else {
+                *fetches += 4;
+                slice(0)
+            }
+        };
+        return sampler_fixed::unpack(word);
     }
     // Fast path: a colour 2D image whose wrap modes keep every tap inside it reads texels
     // directly (no border test, no depth handling). Same arithmetic as the general path.

@@ -19,6 +19,7 @@ use crate::sampler::{
     cube_face_axes, select_levels, DepthTextureMode, LaneLookup, MagFilter, MinFilter, SampleRequest, SamplerState,
     WrapMode,
 };
+use crate::sampler_fixed;
 use crate::state::CompareFunction;
 use crate::texture::{PackedTexels, TargetTexels, Texture, TextureFormat, TextureTarget};
 
@@ -204,6 +205,7 @@ pub(crate) fn sample_stamp(
         }
     }
     let packed = texture.packed();
+    let fixed = sampler_fixed::applies(texture, sampler);
     if packed.complete && packed.words.len() <= i32::MAX as usize {
         // Unorm8 colour: every lane on its own face and levels, read from one packed buffer.
         let prepared = PackedLanes {
@@ -212,9 +214,13 @@ pub(crate) fn sample_stamp(
             t: std::array::from_fn(|l| lookups[l].coords[1]),
             lambda: std::array::from_fn(|l| lookups[l].lambda),
         };
-        let (out, count) = run_packed(packed, sampler, PackedInput::Lanes(&prepared), lanes, base, q, c)?;
+        let (out, count) = run_packed(packed, sampler, PackedInput::Lanes(&prepared), lanes, base, q, c, fixed)?;
         *fetches += count;
         return Some(out);
+    }
+    if fixed {
+        // Unorm8 render targets read in place filter in fixed point on the general path.
+        return None;
     }
     // The other kernels take stamps whose active lanes share the face and the levels (one λ, or
     // all magnified): lanes on different levels or faces measured slower than the general path
@@ -747,12 +753,14 @@ pub(crate) fn sample_implicit(
     }
     let stamp =
         ImplicitStamp { coords: request.coords, cube: texture.target() == TextureTarget::Cube, lod, dims, bias };
-    let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, q, c)?;
+    let fixed = sampler_fixed::applies(texture, sampler);
+    let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, q, c, fixed)?;
     *fetches += count;
     Some(out)
 }
 
 /// Runs the packed unorm8 colour kernel in the best compiled variant.
+#[allow(clippy::too_many_arguments)]
 fn run_packed(
     packed: &PackedTexels,
     sampler: &SamplerState,
@@ -761,18 +769,20 @@ fn run_packed(
     base: u32,
     q: u32,
     c: f32,
+    fixed: bool,
 ) -> Option<([Lanes; 4], u64)> {
     match kernel_isa() {
         // SAFETY: kernel_isa() chose the variant from the CPU's features.
         #[cfg(target_arch = "x86_64")]
-        KernelIsa::Avx512 => unsafe { packed_avx512(packed, sampler, input, lanes, base, q, c) },
+        KernelIsa::Avx512 => unsafe { packed_avx512(packed, sampler, input, lanes, base, q, c, fixed) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        KernelIsa::Avx2 => unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c) },
-        _ => packed_stamp(packed, sampler, input, lanes, base, q, c),
+        KernelIsa::Avx2 => unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c, fixed) },
+        _ => packed_stamp(packed, sampler, input, lanes, base, q, c, fixed),
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
 unsafe fn packed_avx512(
@@ -783,10 +793,12 @@ unsafe fn packed_avx512(
     base: u32,
     q: u32,
     c: f32,
+    fixed: bool,
 ) -> Option<([Lanes; 4], u64)> {
-    packed_stamp(packed, sampler, input, lanes, base, q, c)
+    packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
 }
 
+#[allow(clippy::too_many_arguments)]
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn packed_avx2(
@@ -797,10 +809,12 @@ unsafe fn packed_avx2(
     base: u32,
     q: u32,
     c: f32,
+    fixed: bool,
 ) -> Option<([Lanes; 4], u64)> {
-    packed_stamp(packed, sampler, input, lanes, base, q, c)
+    packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
 }
 
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn packed_stamp(
     packed: &PackedTexels,
@@ -810,12 +824,13 @@ fn packed_stamp(
     base: u32,
     q: u32,
     c: f32,
+    fixed: bool,
 ) -> Option<([Lanes; 4], u64)> {
     let prepared = match input {
         PackedInput::Lanes(prepared) => *prepared,
         PackedInput::Implicit(stamp) => implicit_lanes(sampler, &stamp, lanes)?,
     };
-    Some(packed_body(packed, sampler, &prepared, lanes, base, q, c))
+    Some(packed_body(packed, sampler, &prepared, lanes, base, q, c, fixed))
 }
 
 /// Faces, face coordinates and λ of an implicit-LOD stamp, 16 lanes wide: `sampler::cube_face`
@@ -1000,6 +1015,7 @@ pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
 /// per-pixel cube λ and faces): the level choice per lane, then up to two structure-of-arrays
 /// passes over the packed buffer (taps, gathers, k / 255 and the filter 16 lanes wide, inactive
 /// lanes computing at index 0), then the trilinear mix. Returns the colours and the texels read.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn packed_body(
     packed: &PackedTexels,
@@ -1009,6 +1025,7 @@ fn packed_body(
     base: u32,
     q: u32,
     c: f32,
+    fixed: bool,
 ) -> ([Lanes; 4], u64) {
     let first_lane = lanes.trailing_zeros() as usize;
     let active = |l: usize| lanes & (1 << l) != 0;
@@ -1027,35 +1044,34 @@ fn packed_body(
     let mut linear = [false; N];
     let mut f = [0.0f32; N];
     let mut is_two = [false; N];
-    if shared
-        || !levels_soa(
-            sampler,
-            &lookups.lambda,
-            &active_lane,
-            lambda0,
-            base,
-            q,
-            c,
-            &mut [&mut first_level, &mut second_level],
-            &mut f,
-            &mut is_two,
-            &mut linear,
-        )
-    {
-        let mut choices = [select_levels(sampler, lambda0, base, q, c); N];
-        if !shared {
-            for l in 0..N {
-                if active(l) {
-                    choices[l] = select_levels(sampler, lookups.lambda[l], base, q, c);
-                }
-            }
-        }
+    if shared {
+        // One choice for every lane, broadcast.
+        let choice = select_levels(sampler, lambda0, base, q, c);
+        first_level = [choice.first; N];
+        second_level = [choice.second; N];
+        linear = [choice.linear; N];
+        f = [choice.blend; N];
+        is_two = [choice.two; N];
+    } else if !levels_soa(
+        sampler,
+        &lookups.lambda,
+        &active_lane,
+        lambda0,
+        base,
+        q,
+        c,
+        &mut [&mut first_level, &mut second_level],
+        &mut f,
+        &mut is_two,
+        &mut linear,
+    ) {
         for l in 0..N {
-            first_level[l] = choices[l].first;
-            second_level[l] = choices[l].second;
-            linear[l] = choices[l].linear;
-            f[l] = choices[l].blend;
-            is_two[l] = choices[l].two;
+            let choice = select_levels(sampler, if active(l) { lookups.lambda[l] } else { lambda0 }, base, q, c);
+            first_level[l] = choice.first;
+            second_level[l] = choice.second;
+            linear[l] = choice.linear;
+            f[l] = choice.blend;
+            is_two[l] = choice.two;
         }
     }
     let face0 = lookups.face[first_lane];
@@ -1070,6 +1086,28 @@ fn packed_body(
         t[l] = if active_lane[l] { lookups.t[l] } else { 0.0 };
         is_two[l] &= active_lane[l];
         two |= (is_two[l] as u16) << l;
+    }
+    if fixed {
+        // Fixed point: each level's filtered texel as a packed word, the levels mixed per byte.
+        let (mut word, mut count) = packed_pass_fixed(packed, sampler, &first, &linear, &s, &t, lanes);
+        if two != 0 {
+            let (word2, count2) = packed_pass_fixed(packed, sampler, &second, &linear, &s, &t, two);
+            count += count2;
+            for l in 0..N {
+                let mixed = sampler_fixed::lerp_words(word[l], word2[l], sampler_fixed::mip_weight(f[l]));
+                word[l] = if is_two[l] { mixed } else { word[l] };
+            }
+        }
+        // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0. One channel at a time
+        // into its own array (LLVM otherwise vectorizes across channels and scatters).
+        let channel = |shift: u32| {
+            let mut v = [0.0f32; N];
+            for l in 0..N {
+                v[l] = unorm8_to_f32((word[l] >> shift) & 0xff);
+            }
+            v
+        };
+        return ([channel(0), channel(8), channel(16), channel(24)], count);
     }
     let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
     if two != 0 {
@@ -1155,6 +1193,134 @@ fn packed_pass(
     t: &[f32; N],
     lanes: u16,
 ) -> ([Lanes; 4], u64) {
+    let (offset, width, height) = packed_levels(packed, entry);
+    let ts = axis_taps(sampler.wrap_s, s, &width);
+    let tt = axis_taps(sampler.wrap_t, t, &height);
+    // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
+    let mut corners = CornerTaps { i0: [0; N], i1: [0; N], j0: [0; N], j1: [0; N] };
+    for l in 0..N {
+        (corners.i0[l], corners.i1[l], corners.j0[l], corners.j1[l]) = if linear[l] {
+            (ts.i0[l], ts.i1[l], tt.i0[l], tt.i1[l])
+        } else {
+            (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
+        };
+    }
+    let Some(word) = packed_gather(packed, &offset, &width, &corners) else {
+        return ([[0.0; N]; 4], 0);
+    };
+    let mut out = [[0.0f32; N]; 4];
+    for ch in 0..4 {
+        let shift = 8 * ch as u32;
+        let texel = |k: usize, l: usize| unorm8_to_f32((word[k][l] >> shift) & 0xff);
+        for l in 0..N {
+            // (1 − a)·t00 + a·t10, (1 − a)·t01 + a·t11, then the same in t (the general path's
+            // order).
+            let (a, b) = (ts.alpha[l], tt.alpha[l]);
+            let t00 = texel(0, l);
+            let bottom = (1.0 - a) * t00 + a * texel(1, l);
+            let top = (1.0 - a) * texel(2, l) + a * texel(3, l);
+            let v = if linear[l] { (1.0 - b) * bottom + b * top } else { t00 };
+            out[ch][l] = if lanes & (1 << l) != 0 { v } else { 0.0 };
+        }
+    }
+    (out, texels_read(linear, lanes))
+}
+
+/// [`packed_pass`] in fixed point (`sampler_fixed`): LINEAR lanes take fixed-point taps and mix
+/// the packed texels per byte; returns each lane's filtered texel as a packed RGBA8 word.
+#[inline(always)]
+fn packed_pass_fixed(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    entry: &[usize; N],
+    linear: &[bool; N],
+    s: &[f32; N],
+    t: &[f32; N],
+    lanes: u16,
+) -> ([u32; N], u64) {
+    let (offset, width, height) = packed_levels(packed, entry);
+    let ts = fixed_axis_taps(sampler.wrap_s, s, &width);
+    let tt = fixed_axis_taps(sampler.wrap_t, t, &height);
+    let mut corners = CornerTaps { i0: ts.i0, i1: ts.i1, j0: tt.i0, j1: tt.i1 };
+    let mut all_linear = true;
+    for &linear in linear {
+        all_linear &= linear;
+    }
+    if !all_linear {
+        // NEAREST lanes read the texel under (s, t), as the float kernel does.
+        let near_s = axis_taps(sampler.wrap_s, s, &width);
+        let near_t = axis_taps(sampler.wrap_t, t, &height);
+        for l in 0..N {
+            if !linear[l] {
+                (corners.i0[l], corners.i1[l]) = (near_s.nearest[l], near_s.nearest[l]);
+                (corners.j0[l], corners.j1[l]) = (near_t.nearest[l], near_t.nearest[l]);
+            }
+        }
+    }
+    let Some(word) = packed_gather(packed, &offset, &width, &corners) else {
+        return ([0; N], 0);
+    };
+    let mut out = [0u32; N];
+    for l in 0..N {
+        let bottom = sampler_fixed::lerp_words(word[0][l], word[1][l], ts.weight[l]);
+        let top = sampler_fixed::lerp_words(word[2][l], word[3][l], ts.weight[l]);
+        let v = if linear[l] { sampler_fixed::lerp_words(bottom, top, tt.weight[l]) } else { word[0][l] };
+        out[l] = if lanes & (1 << l) != 0 { v } else { 0 };
+    }
+    (out, texels_read(linear, lanes))
+}
+
+/// Texels a pass reads: 4 per LINEAR lane, 1 per NEAREST lane.
+#[inline(always)]
+fn texels_read(linear: &[bool; N], lanes: u16) -> u64 {
+    let mut linear_lanes = 0u16;
+    for l in 0..N {
+        linear_lanes |= (linear[l] as u16) << l;
+    }
+    let linear_count = (lanes & linear_lanes).count_ones() as u64;
+    4 * linear_count + (lanes.count_ones() as u64 - linear_count)
+}
+
+/// The texel columns (i) and rows (j) of each lane's four corners.
+struct CornerTaps {
+    i0: [i32; N],
+    i1: [i32; N],
+    j0: [i32; N],
+    j1: [i32; N],
+}
+
+/// Fixed-point LINEAR taps of one axis for all lanes (`sampler_fixed::linear_taps`; coordinates
+/// finite and below 2^23, checked by the callers).
+struct FixedAxisTaps {
+    i0: [i32; N],
+    i1: [i32; N],
+    weight: [u32; N],
+}
+
+#[inline(always)]
+fn fixed_axis_taps(mode: WrapMode, coord: &[f32; N], size: &[i32; N]) -> FixedAxisTaps {
+    let mut t = FixedAxisTaps { i0: [0; N], i1: [0; N], weight: [0; N] };
+    let repeat = mode == WrapMode::Repeat;
+    let mut fill = |repeat: bool| {
+        for l in 0..N {
+            let (i0, i1, w) = sampler_fixed::linear_taps(repeat, coord[l], size[l], floor_in_range);
+            t.i0[l] = i0;
+            t.i1[l] = i1;
+            t.weight[l] = w as u32;
+        }
+    };
+    // One loop per mode, so each compiles without the other's branch.
+    if repeat {
+        fill(true)
+    } else {
+        fill(false)
+    }
+    t
+}
+
+/// Each lane's level in the packed buffer: offset, width and height.
+#[inline(always)]
+fn packed_levels(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; N], [i32; N]) {
     let mut offset = [0i32; N];
     let mut width = [1i32; N];
     let mut height = [1i32; N];
@@ -1175,16 +1341,20 @@ fn packed_pass(
             height[l] = e.height as i32;
         }
     }
-    let ts = axis_taps(sampler.wrap_s, s, &width);
-    let tt = axis_taps(sampler.wrap_t, t, &height);
-    // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
+    (offset, width, height)
+}
+
+/// The packed words at each lane's four corners (None for an empty buffer).
+#[inline(always)]
+fn packed_gather(
+    packed: &PackedTexels,
+    offset: &[i32; N],
+    width: &[i32; N],
+    corners: &CornerTaps,
+) -> Option<[[u32; N]; 4]> {
     let mut index = [[0u32; N]; 4];
     for l in 0..N {
-        let (i0, i1, j0, j1) = if linear[l] {
-            (ts.i0[l], ts.i1[l], tt.i0[l], tt.i1[l])
-        } else {
-            (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
-        };
+        let (i0, i1, j0, j1) = (corners.i0[l], corners.i1[l], corners.j0[l], corners.j1[l]);
         let (row0, row1) = (offset[l] + j0 * width[l], offset[l] + j1 * width[l]);
         index[0][l] = (row0 + i0) as u32;
         index[1][l] = (row0 + i1) as u32;
@@ -1194,37 +1364,14 @@ fn packed_pass(
     // Every index lies inside its level (taps are inside the level); the clamp to the buffer
     // only lets the loads go without a bounds check each.
     let words = &packed.words[..];
-    let Some(last) = words.len().checked_sub(1) else {
-        return ([[0.0; N]; 4], 0);
-    };
+    let last = words.len().checked_sub(1)?;
     let mut word = [[0u32; N]; 4];
     for k in 0..4 {
         for l in 0..N {
             word[k][l] = words[(index[k][l] as usize).min(last)];
         }
     }
-    let mut out = [[0.0f32; N]; 4];
-    for ch in 0..4 {
-        let shift = 8 * ch as u32;
-        let texel = |k: usize, l: usize| unorm8_to_f32((word[k][l] >> shift) & 0xff);
-        for l in 0..N {
-            // (1 − a)·t00 + a·t10, (1 − a)·t01 + a·t11, then the same in t (the general path's
-            // order).
-            let (a, b) = (ts.alpha[l], tt.alpha[l]);
-            let t00 = texel(0, l);
-            let bottom = (1.0 - a) * t00 + a * texel(1, l);
-            let top = (1.0 - a) * texel(2, l) + a * texel(3, l);
-            let v = if linear[l] { (1.0 - b) * bottom + b * top } else { t00 };
-            out[ch][l] = if lanes & (1 << l) != 0 { v } else { 0.0 };
-        }
-    }
-    let mut count = 0u64;
-    for l in 0..N {
-        if lanes & (1 << l) != 0 {
-            count += if linear[l] { 4 } else { 1 };
-        }
-    }
-    (out, count)
+    Some(word)
 }
 
 #[cfg(test)]

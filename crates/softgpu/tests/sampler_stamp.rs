@@ -9,8 +9,8 @@ use softgpu::sampler::{sample, sample_general, LodSource, SampleRequest};
 use softgpu::sampler_stamp::{covers, set_kernel_path, KernelPath};
 use softgpu::target::{ColorBuffer, ColorFormat, DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor};
 use softgpu::{
-    CompareFunction, DepthTextureMode, Lanes, MagFilter, MinFilter, SamplerState, Texture, TextureFormat,
-    TextureTarget, WrapMode, STAMP_LANES,
+    CompareFunction, DepthTextureMode, FilterPrecision, Lanes, MagFilter, MinFilter, SamplerState, Texture,
+    TextureFormat, TextureTarget, WrapMode, STAMP_LANES,
 };
 
 mod common;
@@ -155,6 +155,7 @@ fn random_sampler(rng: &mut Rng, depth: bool, levels: u32) -> SamplerState {
         max_level: if rng.below(4) == 0 { rng.below(levels as u64) as u32 } else { 1000 },
         compare: if depth { Some(rng.pick(&CompareFunction::ALL)) } else { None },
         depth_mode: rng.pick(&[DepthTextureMode::Luminance, DepthTextureMode::Intensity, DepthTextureMode::Alpha]),
+        filter_precision: rng.pick(&[FilterPrecision::Unorm8, FilterPrecision::Float]),
         ..Default::default()
     }
 }
@@ -304,6 +305,59 @@ fn configurations_left_to_the_general_path_still_agree() {
                 bits(&sample_general(&texture, &s, &request, &mut b))
             );
             assert_eq!(a, b);
+        }
+    }
+}
+
+/// Fixed-point filtering (the default for unorm8 textures) is the byte rule of `FilterPrecision::
+/// Unorm8`: taps and weights from s·n·256 rounded, each level's texels mixed per byte along s then
+/// t, the two levels mixed with ⌊frac(λ)·256⌋, on the stamp kernels and the general path alike.
+#[test]
+fn fixed_point_trilinear_is_the_byte_rule() {
+    let mut rng = Rng(0xf1_7ed);
+    let (w, h) = (16u32, 8u32);
+    let texture = make_texture(&mut rng, TextureTarget::D2, Source::Stored(TextureFormat::Rgba8), w, h);
+    let byte = |v: f32| (v * 255.0).round() as i32;
+    let texel = |level: u32, i: i32, j: i32| -> [i32; 4] {
+        let l = texture.level(0, level);
+        l.texel(i.rem_euclid(l.width as i32) as u32, j.rem_euclid(l.height as i32) as u32, 0).map(byte)
+    };
+    let lerp = |a: i32, b: i32, w: i32| a + ((w * (b - a) + 128) >> 8);
+    let bilinear = |level: u32, s: f32, t: f32| -> [i32; 4] {
+        let (lw, lh) = (texture.level(0, level).width as f32, texture.level(0, level).height as f32);
+        let us = ((s - s.floor()) * lw * 256.0).round_ties_even() as i32 - 128;
+        let ut = ((t - t.floor()) * lh * 256.0).round_ties_even() as i32 - 128;
+        let (i, j, a, b) = (us >> 8, ut >> 8, us & 255, ut & 255);
+        std::array::from_fn(|c| {
+            let row0 = lerp(texel(level, i, j)[c], texel(level, i + 1, j)[c], a);
+            let row1 = lerp(texel(level, i, j + 1)[c], texel(level, i + 1, j + 1)[c], a);
+            lerp(row0, row1, b)
+        })
+    };
+    let sampler = SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..Default::default() };
+    assert_eq!(sampler.filter_precision, FilterPrecision::Unorm8);
+    for _ in 0..200 {
+        let coords: [Lanes; 3] = [
+            std::array::from_fn(|_| rng.range(-2.0, 3.0)),
+            std::array::from_fn(|_| rng.range(-2.0, 3.0)),
+            [0.0; STAMP_LANES],
+        ];
+        let lambda: Lanes = std::array::from_fn(|_| rng.range(0.05, 2.95));
+        let request =
+            SampleRequest { coords: &coords, lanes: u16::MAX, lod: LodSource::Explicit(&lambda), unit_lod_bias: 0.0 };
+        for result in
+            [sample(&texture, &sampler, &request, &mut 0), sample_general(&texture, &sampler, &request, &mut 0)]
+        {
+            for lane in 0..STAMP_LANES {
+                let (s, t, l) = (coords[0][lane], coords[1][lane], lambda[lane]);
+                let (d1, f) = (l.floor() as u32, l - l.floor());
+                let (c1, c2) = (bilinear(d1, s, t), bilinear(d1 + 1, s, t));
+                let weight = (f * 256.0) as i32;
+                for ch in 0..4 {
+                    let expected = lerp(c1[ch], c2[ch], weight) as f32 / 255.0;
+                    assert_eq!(result[ch][lane].to_bits(), expected.to_bits(), "lane {lane} s {s} t {t} λ {l} ch {ch}");
+                }
+            }
         }
     }
 }

@@ -251,6 +251,7 @@ fn random_texture(rng: &mut ChaCha8Rng, format: TextureFormat) -> (Texture, Samp
         mag_filter: pick(rng, &[MagFilter::Linear, MagFilter::Nearest]),
         wrap_s: pick(rng, &[WrapMode::Repeat, WrapMode::ClampToEdge]),
         wrap_t: pick(rng, &[WrapMode::Repeat, WrapMode::ClampToEdge]),
+        filter_precision: pick(rng, &[FilterPrecision::Unorm8, FilterPrecision::Float]),
         ..Default::default()
     };
     (texture, sampler)

@@ -267,3 +267,27 @@ fn nearest_minification_against_exact_coordinates() {
     assert!(checked > 500);
     assert!(ours_wrong * 100 <= checked, "softgpu misses the exact texel at {ours_wrong} of {checked}");
 }
+
+/// Unorm8 LINEAR filtering in fixed point (`FilterPrecision::Unorm8`, the default) gives Mesa's
+/// pixels exactly; the same views filtered in f32 do not (so the cases can tell the two apart).
+#[test]
+fn fixed_point_filtering_matches_mesa_bit_for_bit() {
+    let renderer = Renderer::new(2).unwrap();
+    use softgpu::FilterPrecision;
+    for case in softgpu_cases::texture_cases::filter_precision_cases(FilterPrecision::Unorm8) {
+        let (ours, mesa, c) = run_both(&case, &renderer);
+        if !c.within_tolerance {
+            save_artifacts(&case, &ours, &mesa);
+        }
+        assert!(
+            c.within_tolerance,
+            "{}: {} of {} pixels differ, max channel diff {}",
+            case.name, c.differing_pixels, c.pixels, c.max_channel_diff
+        );
+    }
+    let float_differs = softgpu_cases::texture_cases::filter_precision_cases(FilterPrecision::Float)
+        .iter()
+        .filter(|case| !run_both(case, &renderer).2.within_tolerance)
+        .count();
+    assert!(float_differs >= 3, "only {float_differs} of the f32-filtered views differ from Mesa");
+}
