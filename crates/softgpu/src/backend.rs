@@ -18,7 +18,7 @@ use crate::texturing::SingleUnitKernel;
 use crate::vertex::MAX_VARYINGS;
 
 /// Lane x offsets within a stamp, as floats.
-const LANE_X: [f32; STAMP_LANES] = {
+pub(crate) const LANE_X: [f32; STAMP_LANES] = {
     let mut t = [0.0; STAMP_LANES];
     let mut i = 0;
     while i < STAMP_LANES {
@@ -28,7 +28,7 @@ const LANE_X: [f32; STAMP_LANES] = {
     t
 };
 /// Lane y offsets within a stamp, as floats.
-const LANE_Y: [f32; STAMP_LANES] = {
+pub(crate) const LANE_Y: [f32; STAMP_LANES] = {
     let mut t = [0.0; STAMP_LANES];
     let mut i = 0;
     while i < STAMP_LANES {
@@ -179,6 +179,9 @@ pub(crate) struct DrawContext<'a> {
     /// The fragment stage's output cannot matter (no colour buffer or every channel masked, and
     /// early tests): covered stamps run depth/stencil only, with no interpolation or shading.
     pub depth_stencil_only: bool,
+    /// Depth/stencil-only stamps of a stencil-only state ([`crate::stencil_only::covers`]) run
+    /// [`crate::stencil_only::stamp`].
+    pub stencil_only: bool,
     /// The blending kernel chosen for this draw's state.
     pub blend_kernel: BlendKernel,
     /// The single-unit texturing kernel, when it covers this draw's texture stage.
@@ -244,6 +247,7 @@ impl<'a> DrawContext<'a> {
             _ => None,
         };
         let depth_enabled = state.depth.test_enabled && has_depth;
+        let depth_stencil_only = specialize && early_tests && !color_written;
         DrawContext {
             state,
             fragment,
@@ -257,7 +261,8 @@ impl<'a> DrawContext<'a> {
             stencil_enabled: state.stencil.enabled && has_stencil,
             depth_enabled,
             needs_depth: depth_enabled || matches!(fragment, FragmentStage::Program(_)),
-            depth_stencil_only: specialize && early_tests && !color_written,
+            depth_stencil_only,
+            stencil_only: depth_stencil_only && has_depth && has_stencil && crate::stencil_only::covers(&state),
             blend_kernel: if specialize { BlendKernel::select(&state.blend) } else { BlendKernel::General },
             texture_kernel,
         }
@@ -390,7 +395,7 @@ pub(crate) fn clear_tile(clear: &ClearCommand, t: &mut TileTargets<'_>, stats: &
     }
 }
 
-fn stencil_bytes(bits: u32) -> u64 {
+pub(crate) fn stencil_bytes(bits: u32) -> u64 {
     match bits {
         0 => 0,
         1..=8 => 1,
@@ -413,6 +418,9 @@ pub(crate) fn shade_stamp(
     scratch: &mut Scratch,
     stats: &mut PassStats,
 ) {
+    if ctx.stencil_only && crate::stencil_only::stamp(ctx, tri, t, sx, sy, coverage, stats) {
+        return;
+    }
     stats.fragments_rasterized += coverage.count_ones() as u64;
     let block = (((sy - t.y) as u32 / 4) * (TILE_SIZE / 4) + (sx - t.x) as u32 / 4) as usize;
     let base = block * STAMP_LANES;
@@ -706,7 +714,7 @@ fn depth_stencil(
 
 /// A stencil operation over all lanes through the write mask, the operation chosen once.
 #[inline(always)]
-fn stencil_operation_lanes(
+pub(crate) fn stencil_operation_lanes(
     op: StencilOperation,
     values: &[u32; STAMP_LANES],
     reference: u32,

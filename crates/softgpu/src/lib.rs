@@ -34,6 +34,7 @@ pub mod simd;
 pub mod state;
 pub mod stats;
 pub mod stencil;
+mod stencil_only;
 mod storage_pool;
 pub mod target;
 pub mod texenv;

@@ -198,6 +198,49 @@ fn specialized_kernels_give_the_general_paths_bits() {
     println!("SIMD paths supported here: {:?}", SimdPath::ALL.map(|p| (p, p.is_supported())));
 }
 
+/// `state` made a stencil-only (shadow-volume) state: no colour, stencil ALWAYS on both faces
+/// with random operations, a depth test without writes.
+fn stencil_only_state(rng: &mut ChaCha8Rng, mut state: RenderState) -> RenderState {
+    state.color_mask = ColorMask::NONE;
+    state.alpha_test.enabled = false;
+    state.stencil.enabled = true;
+    state.depth.test_enabled = true;
+    state.depth.write_enabled = false;
+    for face in [&mut state.stencil.front, &mut state.stencil.back] {
+        face.compare = CompareFunction::Always;
+        face.depth_fail_op = pick(rng, &StencilOperation::ALL);
+        face.pass_op = pick(rng, &StencilOperation::ALL);
+    }
+    state
+}
+
+#[test]
+fn stencil_only_draws_give_the_general_paths_bits() {
+    let general = Renderer::new(2).unwrap().with_specialized_kernels(false).with_simd_path(SimdPath::Scalar);
+    let specialized: Vec<Renderer> =
+        SimdPath::ALL.iter().zip([1, 2, 3]).map(|(p, t)| Renderer::new(t).unwrap().with_simd_path(*p)).collect();
+    for seed in 0..40 {
+        let mut frame = random_frame(500 + seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        // Draws write depth first (so the depth test has something to fail against), then the
+        // stencil-only draws, as a shadow-volume frame does.
+        for (i, state) in frame.states.iter_mut().enumerate() {
+            if i % 2 == 1 || rng.gen_bool(0.3) {
+                *state = stencil_only_state(&mut rng, *state);
+            }
+        }
+        for descriptor in descriptors() {
+            let (expected, expected_stats) = render(&frame, descriptor, &general);
+            for renderer in &specialized {
+                let (buffers, stats) = render(&frame, descriptor, renderer);
+                let path = (renderer.threads(), renderer.simd_path());
+                assert!(buffers == expected, "seed {seed} {descriptor:?} {path:?}: buffers differ");
+                assert_eq!(comparable(&stats), comparable(&expected_stats), "seed {seed} {descriptor:?} {path:?}");
+            }
+        }
+    }
+}
+
 #[test]
 fn a_depth_only_pass_shades_nothing_and_counts_its_tests() {
     let program = ortho_pixels();
