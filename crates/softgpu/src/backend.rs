@@ -463,7 +463,9 @@ pub(crate) fn shade_stamp(
     // planes need no per-lane work. Both give the same bits as the general formula.
     let affine = tri.inv_w.dx == 0.0 && tri.inv_w.dy == 0.0;
     let mut w = [1.0 / tri.inv_w.c0; STAMP_LANES];
-    if !affine {
+    // Only varyings read w (a program that reads none, like S1's ambient pass off the ground,
+    // skips the 16 divisions).
+    if !affine && ctx.interpolated != 0 {
         let inv_w = plane_lanes(tri.inv_w, &rx, &ry);
         for lane in 0..STAMP_LANES {
             w[lane] = 1.0 / inv_w[lane];

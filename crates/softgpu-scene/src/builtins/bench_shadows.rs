@@ -613,7 +613,11 @@ impl SampledFragmentProgram for LitFragment {
     fn varyings_read(&self) -> usize {
         match self.term {
             LitTerm::Shadowed(_) => LIT_VARYINGS,
-            _ => 6,
+            LitTerm::Direct => 6,
+            // The ambient term reads only the ground's world x and z (its checker): the rasterizer
+            // then builds and interpolates no planes for the normal, or none at all.
+            LitTerm::Ambient if self.checker => 3,
+            LitTerm::Ambient => 0,
         }
     }
 
