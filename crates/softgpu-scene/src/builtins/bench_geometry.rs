@@ -11,11 +11,11 @@ use std::sync::Arc;
 use glam::{DMat3, DVec3, Mat4, Vec3, Vec4};
 use softgpu::fragment::{FragmentOutput, FragmentProgram, FragmentStamp, STAMP_LANES};
 use softgpu::vertex::{ShadedVertex, VaryingLayout, VertexProgram};
-use softgpu::{Attribute, Topology, VertexAttributes};
+use softgpu::{Attribute, SimdPath, Topology, VertexAttributes};
 
 use super::bench::{clear, framebuffer};
 use super::bench_lanes as lanes;
-use super::bench_shadows::welded_torus;
+use super::bench_shadows::{simd_path, welded_torus};
 use crate::builtin::BuiltinInfo;
 use crate::{Mesh, Scene, Shared, Step};
 
@@ -177,6 +177,28 @@ impl FragmentProgram for FieldFragment {
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        // Programs called through `dyn` are baseline code; the lane loops run on AVX2 where the
+        // back end does, as `LitFragment`'s (its AVX-512 build measured slower there).
+        match simd_path() {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `simd_path` names only paths this CPU supports, and AVX-512 includes AVX2's.
+            SimdPath::Avx512 | SimdPath::Avx2 => unsafe { self.shade_avx2(stamp, out) },
+            _ => self.shade_lanes(stamp, out),
+        }
+    }
+}
+
+impl FieldFragment {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn shade_avx2(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        self.shade_lanes(stamp, out);
+    }
+
+    /// The program over the stamp's lanes (compiled once per instruction-set path; Rust never
+    /// contracts into FMAs, so every path gives the same bits).
+    #[inline(always)]
+    fn shade_lanes(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
         let v = stamp.varyings;
         // The rows as fixed-size arrays: no bounds checks inside the lane loops, which vectorize.
         let (px, py, pz, nx, ny, nz) = (&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]);

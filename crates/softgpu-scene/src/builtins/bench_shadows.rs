@@ -631,7 +631,7 @@ impl SampledFragmentProgram for LitFragment {
 }
 
 /// The back end's instruction-set path (`SimdPath::detect`, read once).
-fn simd_path() -> SimdPath {
+pub(super) fn simd_path() -> SimdPath {
     static PATH: std::sync::OnceLock<SimdPath> = std::sync::OnceLock::new();
     *PATH.get_or_init(SimdPath::detect)
 }
