@@ -251,12 +251,14 @@ pub(crate) fn run_front_end_on(
     SCRATCH.with(|scratch| {
         let scratch = &mut *scratch.borrow_mut();
         match path {
-            // SAFETY: `Renderer` only selects paths that `SimdPath::is_supported` confirmed.
+            // The AVX-512 build measured slower than the AVX2 build (S6, one thread: 2599 against
+            // 2429 front-end samples), so AVX-512 machines run the AVX2 build too.
+            // SAFETY: `Renderer` only selects paths that `SimdPath::is_supported` confirmed, and
+            // AVX-512 includes AVX2's extensions.
             #[cfg(target_arch = "x86_64")]
-            SimdPath::Avx512 => unsafe { run_front_end_avx512(d, batch, tiles_x, tiles_y, scratch, buffers) },
-            // SAFETY: as above.
-            #[cfg(target_arch = "x86_64")]
-            SimdPath::Avx2 => unsafe { run_front_end_avx2(d, batch, tiles_x, tiles_y, scratch, buffers) },
+            SimdPath::Avx512 | SimdPath::Avx2 => unsafe {
+                run_front_end_avx2(d, batch, tiles_x, tiles_y, scratch, buffers)
+            },
             _ => run_front_end(d, batch, tiles_x, tiles_y, scratch, buffers),
         }
     })
@@ -265,19 +267,6 @@ pub(crate) fn run_front_end_on(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn run_front_end_avx2(
-    d: &DrawPlan<'_>,
-    batch: &Batch,
-    tiles_x: u32,
-    tiles_y: u32,
-    scratch: &mut FrontScratch,
-    buffers: BatchBuffers,
-) -> BatchOutput {
-    run_front_end(d, batch, tiles_x, tiles_y, scratch, buffers)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-unsafe fn run_front_end_avx512(
     d: &DrawPlan<'_>,
     batch: &Batch,
     tiles_x: u32,
