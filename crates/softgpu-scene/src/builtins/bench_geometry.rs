@@ -195,28 +195,44 @@ impl FieldFragment {
         self.shade_lanes(stamp, out);
     }
 
-    /// The program over the stamp's lanes (compiled once per instruction-set path; Rust never
-    /// contracts into FMAs, so every path gives the same bits).
+    /// The program over the stamp's covered 2×2 quads (compiled once per instruction-set path;
+    /// Rust never contracts into FMAs, so every path gives the same bits). Most of S6's
+    /// triangles are smaller than a pixel, so most stamps cover one quad: a quad with no
+    /// covered lane is not shaded (its colour is 0, which no buffer receives). Each lane's
+    /// arithmetic is the same whichever quads run.
     #[inline(always)]
     fn shade_lanes(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        const QUAD: usize = 4;
         let v = stamp.varyings;
         // The rows as fixed-size arrays: no bounds checks inside the lane loops, which vectorize.
         let (px, py, pz, nx, ny, nz) = (&v[0], &v[1], &v[2], &v[3], &v[4], &v[5]);
-        let (mut diffuse, mut specular) = ([0.0f32; STAMP_LANES], [0.0f32; STAMP_LANES]);
-        for lane in 0..STAMP_LANES {
-            let n = lanes::normalize3(nx[lane], ny[lane], nz[lane]);
-            let l = lanes::normalize3(LIGHT[0] - px[lane], LIGHT[1] - py[lane], LIGHT[2] - pz[lane]);
-            let e = lanes::normalize3(EYE[0] - px[lane], EYE[1] - py[lane], EYE[2] - pz[lane]);
-            let h = lanes::normalize3(l[0] + e[0], l[1] + e[1], l[2] + e[2]);
-            let d = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]).max(0.0);
-            let highlight = lanes::pow48((n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0));
-            diffuse[lane] = d;
-            specular[lane] = if d > 0.0 { highlight } else { 0.0 };
-        }
-        for (color, albedo) in out.color.iter_mut().zip(&v[6..9]) {
-            for lane in 0..STAMP_LANES {
-                let a = albedo[lane];
-                color[lane] = 0.2 * a + (0.9 * diffuse[lane] * a + 0.5 * specular[lane]);
+        let (ar, ag, ab) = (&v[6], &v[7], &v[8]);
+        for quad in 0..STAMP_LANES / QUAD {
+            let first = quad * QUAD;
+            let [red, green, blue, _] = &mut out.color;
+            if (stamp.coverage >> first) & 0xf == 0 {
+                for channel in [&mut *red, &mut *green, &mut *blue] {
+                    channel[first..first + QUAD].fill(0.0);
+                }
+                continue;
+            }
+            let (mut diffuse, mut specular) = ([0.0f32; QUAD], [0.0f32; QUAD]);
+            for lane in 0..QUAD {
+                let i = first + lane;
+                let n = lanes::normalize3(nx[i], ny[i], nz[i]);
+                let l = lanes::normalize3(LIGHT[0] - px[i], LIGHT[1] - py[i], LIGHT[2] - pz[i]);
+                let e = lanes::normalize3(EYE[0] - px[i], EYE[1] - py[i], EYE[2] - pz[i]);
+                let h = lanes::normalize3(l[0] + e[0], l[1] + e[1], l[2] + e[2]);
+                let d = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]).max(0.0);
+                let highlight = lanes::pow48((n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0));
+                diffuse[lane] = d;
+                specular[lane] = if d > 0.0 { highlight } else { 0.0 };
+            }
+            for (color, albedo) in [(&mut *red, ar), (&mut *green, ag), (&mut *blue, ab)] {
+                for lane in 0..QUAD {
+                    let a = albedo[first + lane];
+                    color[first + lane] = 0.2 * a + (0.9 * diffuse[lane] * a + 0.5 * specular[lane]);
+                }
             }
         }
         out.color[3] = [1.0; STAMP_LANES];
@@ -256,6 +272,61 @@ fn s6_scene(info: &BuiltinInfo, width: u32, height: u32) -> Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// S6's fragment shader for one lane, the formula of the program's lane loops.
+    fn field_lane(v: &[[f32; STAMP_LANES]; FIELD_VARYINGS], lane: usize) -> [f32; 3] {
+        let n = lanes::normalize3(v[3][lane], v[4][lane], v[5][lane]);
+        let l = lanes::normalize3(LIGHT[0] - v[0][lane], LIGHT[1] - v[1][lane], LIGHT[2] - v[2][lane]);
+        let e = lanes::normalize3(EYE[0] - v[0][lane], EYE[1] - v[1][lane], EYE[2] - v[2][lane]);
+        let h = lanes::normalize3(l[0] + e[0], l[1] + e[1], l[2] + e[2]);
+        let d = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]).max(0.0);
+        let highlight = lanes::pow48((n[0] * h[0] + n[1] * h[1] + n[2] * h[2]).max(0.0));
+        let s = if d > 0.0 { highlight } else { 0.0 };
+        std::array::from_fn(|c| {
+            let a = v[6 + c][lane];
+            0.2 * a + (0.9 * d * a + 0.5 * s)
+        })
+    }
+
+    #[test]
+    fn the_fragment_program_shades_covered_lanes_as_each_lane_alone() {
+        // Random stamps and coverages (one lane to all 16), through the dispatched build and the
+        // baseline build: every covered lane has the one-lane formula's bits.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for round in 0..2000 {
+            let mut v = [[0.0f32; STAMP_LANES]; FIELD_VARYINGS];
+            // Positions around the field, normals of any length, albedos in [0, 1).
+            let (positions, rest) = v.split_at_mut(3);
+            let (normals, albedos) = rest.split_at_mut(3);
+            positions.iter_mut().flatten().for_each(|x| *x = (unit() - 0.5) * 20.0);
+            normals.iter_mut().flatten().for_each(|x| *x = unit() - 0.5);
+            albedos.iter_mut().flatten().for_each(|x| *x = unit());
+            let coverage = match round % 3 {
+                0 => 1u16 << (round % 16),
+                1 => (unit() * 65536.0) as u16 | 1,
+                _ => 0xffff,
+            };
+            let depth = [0.5f32; STAMP_LANES];
+            let stamp = FragmentStamp { x: 0, y: 0, coverage, front_facing: true, varyings: &v, depth: &depth };
+            let (mut dispatched, mut baseline) = (FragmentOutput::default(), FragmentOutput::default());
+            FieldFragment.shade(&stamp, &mut dispatched);
+            FieldFragment.shade_lanes(&stamp, &mut baseline);
+            for lane in (0..STAMP_LANES).filter(|&lane| coverage & (1 << lane) != 0) {
+                let expected = field_lane(&v, lane).map(f32::to_bits);
+                for out in [&dispatched, &baseline] {
+                    let got = [out.color[0][lane], out.color[1][lane], out.color[2][lane]].map(f32::to_bits);
+                    assert_eq!(got, expected, "lane {lane} of round {round}");
+                    assert_eq!(out.color[3][lane], 1.0);
+                }
+            }
+        }
+    }
 
     #[test]
     fn the_field_has_over_a_million_outward_triangles() {
