@@ -409,6 +409,32 @@ fn split_tiles(
     tiles
 }
 
+/// How many triangles of a bin ahead of the one drawn [`draw_bin`] prefetches the set-up of.
+const PREFETCH_TRIANGLES_AHEAD: usize = 8;
+/// How many triangles ahead [`draw_bin`] prefetches the varying planes of (their set-up was
+/// prefetched earlier).
+const PREFETCH_PLANES_AHEAD: usize = 4;
+
+/// Asks the CPU to bring the cache lines of `value` closer (a hint: no effect on results).
+#[inline(always)]
+fn prefetch_lines<T: ?Sized>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let start = (value as *const T).cast::<i8>();
+        let size = std::mem::size_of_val(value);
+        let mut offset = 0;
+        while offset < size {
+            // SAFETY: a prefetch reads no memory and cannot fault; the address is inside `value`.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(start.wrapping_add(offset)) };
+            offset += 64;
+        }
+        // The last line, when `value` does not start on a line boundary.
+        // SAFETY: as above.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(start.wrapping_add(size.saturating_sub(1))) };
+    }
+}
+
 /// Rasterizes and shades one bin of triangles in a tile.
 #[inline(always)]
 fn draw_bin(
@@ -423,7 +449,18 @@ fn draw_bin(
     // Coverage first, into a list, then the stamps: shade_stamp is inlined here (in the back
     // end's SIMD path), not in a closure compiled for the baseline target.
     let mut stamps = std::mem::take(&mut scratch.stamps);
-    for &ti in bin {
+    for (i, &ti) in bin.iter().enumerate() {
+        // A bin's triangles are spread over its batch's arrays (most of S6's cover one stamp):
+        // fetch a later triangle's set-up, and a nearer one's planes, while this one is drawn.
+        if let Some(&ahead) = bin.get(i + PREFETCH_TRIANGLES_AHEAD) {
+            prefetch_lines(&out.triangles[ahead as usize]);
+        }
+        if let Some(&ahead) = bin.get(i + PREFETCH_PLANES_AHEAD) {
+            let first = out.triangles[ahead as usize].varying_planes as usize;
+            if let Some(planes) = out.planes.get(first..first + ctx.varyings) {
+                prefetch_lines(planes);
+            }
+        }
         let tri = &out.triangles[ti as usize];
         stamps.clear();
         rasterize(tri, region, |sx, sy, coverage| stamps.push((sx, sy, coverage)));
