@@ -146,7 +146,7 @@ fn run(plan: &Plan<'_>, request: &SampleRequest<'_>, offsets: Option<&[[f32; 2]]
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
         KernelIsa::Avx2 => unsafe { run_avx2(plan, request, offsets, fetches) },
-        _ => run_body(plan, request, offsets, fetches),
+        _ => run_body::<false>(plan, request, offsets, fetches),
     }
 }
 
@@ -158,7 +158,7 @@ unsafe fn run_avx512(
     offsets: Option<&[[f32; 2]]>,
     fetches: &mut u64,
 ) -> [Lanes; 4] {
-    run_body(plan, request, offsets, fetches)
+    run_body::<true>(plan, request, offsets, fetches)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -169,7 +169,7 @@ unsafe fn run_avx2(
     offsets: Option<&[[f32; 2]]>,
     fetches: &mut u64,
 ) -> [Lanes; 4] {
-    run_body(plan, request, offsets, fetches)
+    run_body::<false>(plan, request, offsets, fetches)
 }
 
 /// How the comparison is evaluated per texel.
@@ -188,9 +188,12 @@ enum Test {
 /// (Checked for every f(k) and its neighbours by a test.)
 #[inline(always)]
 fn d24_thresholds(r: f32) -> (u32, u32) {
+    debug_assert!((0.0..=1.0).contains(&r));
     let x = r as f64 * D24_MAX as f64;
-    // x ∈ [0, 2^24 − 1]: the cast truncates, which is ⌊x⌋.
-    let floor = x as u32;
+    // SAFETY: r ∈ [0, 1] (callers clamp it and replace NaN), so x ∈ [0, 2^24 − 1]: finite and in
+    // u32's range, where the conversion truncates, which is ⌊x⌋ (unchecked, it vectorizes; the
+    // saturating `as` was converted lane by lane).
+    let floor: u32 = unsafe { x.to_int_unchecked() };
     let ceil = floor + ((floor as f64) < x) as u32;
     let below = ceil.wrapping_sub(1);
     let ge = if ceil > 0 && d24_depth(below) >= r { below } else { ceil };
@@ -326,11 +329,84 @@ fn region<T: Copy>(surface: &Surface<T>, (i_lo, i_hi): (i32, i32), (j_lo, j_hi):
     }
 }
 
+/// A depth storage word: 32 bits, every bit pattern a valid value.
+trait Word: Copy + Default {
+    fn from_bits(bits: u32) -> Self;
+}
+
+impl Word for u32 {
+    #[inline(always)]
+    fn from_bits(bits: u32) -> Self {
+        bits
+    }
+}
+
+impl Word for f32 {
+    #[inline(always)]
+    fn from_bits(bits: u32) -> Self {
+        f32::from_bits(bits)
+    }
+}
+
+/// Per lane `fill[l]` where `lazy[l]` is all ones, else `storage[index[l]]`, each index below
+/// `storage.len()` (the caller's proof; under a lazy fill the storage is stale but initialized).
+/// With `GATHER16` (only in the AVX-512 variant) one masked 16-lane `vpgatherdd`: the lane loops
+/// compiled to partial gathers and selects reassembled through the stack, and the reload of the
+/// pieces stalled on store forwarding (a fifth of S2b's kernel time).
+#[inline(always)]
+fn gather<T: Word, const GATHER16: bool>(storage: &[T], index: &[i32; N], fill: &[T; N], lazy: &[u32; N]) -> [T; N] {
+    #[cfg(target_arch = "x86_64")]
+    if GATHER16 {
+        // SAFETY: GATHER16 is true only under `run_avx512`, which runs where the CPU has
+        // AVX-512F; the indices are in bounds, as the caller proves.
+        return unsafe { gather16(storage, index, fill, lazy) };
+    }
+    let mut out = [T::default(); N];
+    for l in 0..N {
+        debug_assert!((index[l] as usize) < storage.len());
+        // SAFETY: in bounds, as the caller proves.
+        let stored = unsafe { *storage.get_unchecked(index[l] as usize) };
+        out[l] = if lazy[l] != 0 { fill[l] } else { stored };
+    }
+    out
+}
+
+/// [`gather`] as one masked AVX-512 gather of 32-bit words (lazy lanes are not loaded).
+///
+/// # Safety
+/// The CPU has AVX-512F and every `index[l]` of a lane with `lazy[l] == 0` is below
+/// `storage.len()`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn gather16<T: Word>(storage: &[T], index: &[i32; N], fill: &[T; N], lazy: &[u32; N]) -> [T; N] {
+    use std::arch::x86_64::{
+        _mm512_loadu_si512, _mm512_mask_i32gather_epi32, _mm512_storeu_si512, _mm512_testn_epi32_mask,
+    };
+    const { assert!(std::mem::size_of::<T>() == 4) };
+    for l in 0..N {
+        debug_assert!(lazy[l] != 0 || (index[l] >= 0 && (index[l] as usize) < storage.len()));
+    }
+    let mut bits = [0u32; N];
+    // SAFETY: `index`, `fill`, `lazy` and `bits` are 16 32-bit words each (64 bytes, unaligned
+    // loads and stores); the gather reads the 4-byte words `storage[index[l]]` (scale 4 =
+    // size_of::<T>()) of the lanes with `lazy[l] == 0` only, each in bounds by the contract.
+    unsafe {
+        let offsets = _mm512_loadu_si512(index.as_ptr().cast());
+        let fills = _mm512_loadu_si512(fill.as_ptr().cast());
+        let lazy = _mm512_loadu_si512(lazy.as_ptr().cast());
+        let stored = _mm512_testn_epi32_mask(lazy, lazy);
+        let words = _mm512_mask_i32gather_epi32::<4>(fills, stored, offsets, storage.as_ptr().cast());
+        _mm512_storeu_si512(bits.as_mut_ptr().cast(), words);
+    }
+    bits.map(T::from_bits)
+}
+
 /// Texel (i, j) of every lane from a tiled surface, `column` and `row` its [`column_parts`] and
 /// [`row_parts`]. The storage is gathered even under a lazy fill (stale, but initialized memory),
 /// then each lane takes its tile's fill where it has one, by selects.
 #[inline(always)]
-fn read_corner<T: Copy + Default>(
+fn read_corner<T: Word, const GATHER16: bool>(
     surface: &Surface<T>,
     region: &Region<T>,
     (i, j): (&[i32; N], &[i32; N]),
@@ -351,26 +427,23 @@ fn read_corner<T: Copy + Default>(
             for l in 0..N {
                 index[l] = column[l] + row[l];
             }
+            // Each lane's tile fill, by selects (computed whether or not a tile is lazy: a branch
+            // here left the arrays to the gather in pieces).
+            let (mut v, mut z) = ([T::default(); 4], [0u32; 4]);
+            for k in 0..4 {
+                (v[k], z[k]) = (fills[k].unwrap_or_default(), if fills[k].is_some() { u32::MAX } else { 0 });
+            }
+            let (mut fill, mut lazy) = ([T::default(); N], [0u32; N]);
             for l in 0..N {
-                debug_assert!((index[l] as usize) < storage.len());
-                // SAFETY: the taps are clamped into the level (0 ≤ i < width, 0 ≤ j < height),
-                // and column part + row part is `Surface::index(i, j)` (tested), which is below
-                // tiles across · tiles down · TILE_PIXELS = the storage's length.
-                out[l] = unsafe { *storage.get_unchecked(index[l] as usize) };
+                let (right, up) = ((i[l] >> 6) != tx0, (j[l] >> 6) != ty0);
+                let (bottom, top) = (if right { v[1] } else { v[0] }, if right { v[3] } else { v[2] });
+                let (bottom_lazy, top_lazy) = (if right { z[1] } else { z[0] }, if right { z[3] } else { z[2] });
+                (fill[l], lazy[l]) = if up { (top, top_lazy) } else { (bottom, bottom_lazy) };
             }
-            if fills.iter().any(Option::is_some) {
-                let (mut v, mut z) = ([T::default(); 4], [false; 4]);
-                for k in 0..4 {
-                    (v[k], z[k]) = (fills[k].unwrap_or_default(), fills[k].is_some());
-                }
-                for l in 0..N {
-                    let (right, up) = ((i[l] >> 6) != tx0, (j[l] >> 6) != ty0);
-                    let (bottom, top) = (if right { v[1] } else { v[0] }, if right { v[3] } else { v[2] });
-                    let (bottom_lazy, top_lazy) = (if right { z[1] } else { z[0] }, if right { z[3] } else { z[2] });
-                    let (fill, lazy) = if up { (top, top_lazy) } else { (bottom, bottom_lazy) };
-                    out[l] = if lazy { fill } else { out[l] };
-                }
-            }
+            // In bounds: the taps are clamped into the level (0 ≤ i < width, 0 ≤ j < height), and
+            // column part + row part is `Surface::index(i, j)` (tested), which is below tiles
+            // across · tiles down · TILE_PIXELS = the storage's length.
+            out = gather::<T, GATHER16>(storage, &index, &fill, &lazy);
         }
     }
     out
@@ -523,7 +596,13 @@ impl<const L: usize> Window<L> {
     /// Fills the window of the taps at the s coordinates × the t coordinates (an empty window);
     /// false beyond L lines.
     #[inline(always)]
-    fn fill<const LINEAR: bool>(&mut self, plan: &Plan<'_>, test: &Test, s: &[[f32; N]], t: &[[f32; N]]) -> bool {
+    fn fill<const LINEAR: bool, const GATHER16: bool>(
+        &mut self,
+        plan: &Plan<'_>,
+        test: &Test,
+        s: &[[f32; N]],
+        t: &[[f32; N]],
+    ) -> bool {
         if !(self.columns.add::<LINEAR>(s, plan.width) && self.rows.add::<LINEAR>(t, plan.height)) {
             return false;
         }
@@ -541,7 +620,7 @@ impl<const L: usize> Window<L> {
                     let row_part = row_parts(&rows.index[r], tiles_x);
                     for c in 0..nc {
                         let texel = (&columns.index[c], &rows.index[r]);
-                        let raw = read_corner(surface, &region, texel, (&column_part[c], &row_part));
+                        let raw = read_corner::<_, GATHER16>(surface, &region, texel, (&column_part[c], &row_part));
                         lit[r][c] = lit_d24(&raw, lo, hi, *invert);
                     }
                 }
@@ -557,7 +636,7 @@ impl<const L: usize> Window<L> {
                     let row_part = row_parts(&rows.index[r], tiles_x);
                     for c in 0..nc {
                         let texel = (&columns.index[c], &rows.index[r]);
-                        let depth = read_corner(surface, &region, texel, (&column_part[c], &row_part));
+                        let depth = read_corner::<_, GATHER16>(surface, &region, texel, (&column_part[c], &row_part));
                         lit[r][c] = lit_float(reference, *compare, &depth);
                     }
                 }
@@ -649,9 +728,14 @@ fn expand(mode: DepthTextureMode, lanes: u16, filtered: &[f32; N], one: &[f32; N
 
 /// One lookup: a window of one coordinate per axis holds its two lines.
 #[inline(always)]
-fn single<const LINEAR: bool>(plan: &Plan<'_>, test: &Test, s: &[f32; N], t: &[f32; N]) -> ([f32; N], [f32; N]) {
+fn single<const LINEAR: bool, const GATHER16: bool>(
+    plan: &Plan<'_>,
+    test: &Test,
+    s: &[f32; N],
+    t: &[f32; N],
+) -> ([f32; N], [f32; N]) {
     let mut window = Window::<2>::empty();
-    let filled = window.fill::<LINEAR>(plan, test, &[*s], &[*t]);
+    let filled = window.fill::<LINEAR, GATHER16>(plan, test, &[*s], &[*t]);
     debug_assert!(filled);
     window.tap::<LINEAR>(0, 0)
 }
@@ -677,22 +761,22 @@ fn active_or(c: &[f32; N], lanes: u16, first: usize) -> [f32; N] {
 }
 
 #[inline(always)]
-fn run_body(
+fn run_body<const GATHER16: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
     offsets: Option<&[[f32; 2]]>,
     fetches: &mut u64,
 ) -> [Lanes; 4] {
     if plan.linear {
-        run_filter::<true>(plan, request, offsets, fetches)
+        run_filter::<true, GATHER16>(plan, request, offsets, fetches)
     } else {
-        run_filter::<false>(plan, request, offsets, fetches)
+        run_filter::<false, GATHER16>(plan, request, offsets, fetches)
     }
 }
 
 /// The lookup or the taps with one filter (a constant, so the lane loops hold no branch).
 #[inline(always)]
-fn run_filter<const LINEAR: bool>(
+fn run_filter<const LINEAR: bool, const GATHER16: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
     offsets: Option<&[[f32; 2]]>,
@@ -707,7 +791,7 @@ fn run_filter<const LINEAR: bool>(
     let per_tap = lanes.count_ones() as u64 * if LINEAR { 4 } else { 1 };
     let Some(offsets) = offsets else {
         *fetches += per_tap;
-        let (filtered, one) = single::<LINEAR>(plan, &test, &s, &t);
+        let (filtered, one) = single::<LINEAR, GATHER16>(plan, &test, &s, &t);
         return expand(plan.mode, lanes, &filtered, &one);
     };
     *fetches += per_tap * offsets.len() as u64;
@@ -728,13 +812,13 @@ fn run_filter<const LINEAR: bool>(
         for k in 0..ny {
             t_taps[k] = shifted(&t, dy[k]);
         }
-        windowed = window.fill::<LINEAR>(plan, &test, &s_taps[..nx], &t_taps[..ny]);
+        windowed = window.fill::<LINEAR, GATHER16>(plan, &test, &s_taps[..nx], &t_taps[..ny]);
     }
     for &[ox, oy] in offsets {
         let (filtered, one) = if windowed {
             window.tap::<LINEAR>(position(&dx[..nx], ox), position(&dy[..ny], oy))
         } else {
-            single::<LINEAR>(plan, &test, &shifted(&s, ox), &shifted(&t, oy))
+            single::<LINEAR, GATHER16>(plan, &test, &shifted(&s, ox), &shifted(&t, oy))
         };
         let value = expand(plan.mode, lanes, &filtered, &one);
         for ch in 0..4 {
