@@ -427,8 +427,11 @@ fn read_corner<T: Word, const GATHER16: bool>(
             for l in 0..N {
                 index[l] = column[l] + row[l];
             }
-            // Each lane's tile fill, by selects (computed whether or not a tile is lazy: a branch
-            // here left the arrays to the gather in pieces).
+            if fills.iter().all(Option::is_none) {
+                // In bounds, as below.
+                return gather::<T, GATHER16>(storage, &index, &[T::default(); N], &[0; N]);
+            }
+            // Each lane's tile fill, by selects.
             let (mut v, mut z) = ([T::default(); 4], [0u32; 4]);
             for k in 0..4 {
                 (v[k], z[k]) = (fills[k].unwrap_or_default(), if fills[k].is_some() { u32::MAX } else { 0 });
