@@ -182,7 +182,6 @@ pub fn apply(env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
     let p = inputs.previous;
     let s = texel;
     let c = env.color;
-    let sat = |x: f32| x.clamp(0.0, 1.0);
     let rgb = |f: &dyn Fn(usize, usize) -> f32| -> [Lanes; 3] { std::array::from_fn(|ch| lanes(|l| f(ch, l))) };
     let with_alpha = |rgb: [Lanes; 3], a: Lanes| -> StampColor { [rgb[0], rgb[1], rgb[2], a] };
     let cp = |ch: usize, l: usize| p[ch][l];
@@ -239,6 +238,9 @@ pub fn apply(env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
     }
 }
 
+/// ARB_texture_env_combine over a stamp: the sources resolved once, each argument's operand and
+/// the function chosen once per stamp, then each lane's arithmetic in a plain loop (the
+/// operations and their order of [`tests::apply_combine_reference`], per lane, so the same bits).
 fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
     let constant: StampColor = env.color.map(|c| [c; STAMP_LANES]);
     let source = |src: CombineSource| -> Option<&StampColor> {
@@ -250,53 +252,37 @@ fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -
             CombineSource::Previous => Some(inputs.previous),
         }
     };
-    // A crossbar reference to a disabled unit is undefined in GL; softgpu reads (0, 0, 0, 0)...
-    // but ARB_texture_env_crossbar says the unit is then disabled: pass previous through.
-    let mut rgb_args = [[[0.0f32; STAMP_LANES]; 3]; 3];
-    for (k, (src, operand)) in combine.rgb_sources.iter().zip(combine.rgb_operands).enumerate() {
-        let Some(v) = source(*src) else {
+    // A crossbar reference to a disabled unit is undefined in GL; ARB_texture_env_crossbar says
+    // the unit is then disabled: pass previous through (whether or not the function reads it).
+    let mut rgb_sources = [inputs.previous; 3];
+    let mut alpha_sources = [inputs.previous; 3];
+    for k in 0..3 {
+        let (Some(rgb), Some(alpha)) = (source(combine.rgb_sources[k]), source(combine.alpha_sources[k])) else {
             return *inputs.previous;
         };
-        for ch in 0..3 {
-            rgb_args[k][ch] = lanes(|l| match operand {
-                RgbOperand::SrcColor => v[ch][l],
-                RgbOperand::OneMinusSrcColor => 1.0 - v[ch][l],
-                RgbOperand::SrcAlpha => v[3][l],
-                RgbOperand::OneMinusSrcAlpha => 1.0 - v[3][l],
-            });
+        rgb_sources[k] = rgb;
+        alpha_sources[k] = alpha;
+    }
+    let rgb_arg = |k: usize, ch: usize| operand_lanes(rgb_sources[k], combine.rgb_operands[k], ch);
+    let alpha_arg = |k: usize| {
+        let v = alpha_sources[k];
+        match combine.alpha_operands[k] {
+            AlphaOperand::SrcAlpha => v[3],
+            AlphaOperand::OneMinusSrcAlpha => one_minus(&v[3]),
         }
-    }
-    let mut alpha_args = [[0.0f32; STAMP_LANES]; 3];
-    for (k, (src, operand)) in combine.alpha_sources.iter().zip(combine.alpha_operands).enumerate() {
-        let Some(v) = source(*src) else {
-            return *inputs.previous;
-        };
-        alpha_args[k] = lanes(|l| match operand {
-            AlphaOperand::SrcAlpha => v[3][l],
-            AlphaOperand::OneMinusSrcAlpha => 1.0 - v[3][l],
-        });
-    }
-    let f = |function: CombineFunction, a0: f32, a1: f32, a2: f32| match function {
-        CombineFunction::Replace => a0,
-        CombineFunction::Modulate => a0 * a1,
-        CombineFunction::Add => a0 + a1,
-        CombineFunction::AddSigned => a0 + a1 - 0.5,
-        CombineFunction::Interpolate => a0 * a2 + a1 * (1.0 - a2),
-        CombineFunction::Subtract => a0 - a1,
-        // Dot products are computed below; as an alpha function they are invalid in GL.
-        CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => a0,
     };
-    let sat = |x: f32| x.clamp(0.0, 1.0);
     let mut out = [[0.0f32; STAMP_LANES]; 4];
     match combine.rgb {
         CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => {
-            let [a0, a1, _] = &rgb_args;
-            let dot = lanes(|l| {
-                4.0 * ((a0[0][l] - 0.5) * (a1[0][l] - 0.5)
-                    + (a0[1][l] - 0.5) * (a1[1][l] - 0.5)
-                    + (a0[2][l] - 0.5) * (a1[2][l] - 0.5))
-            });
-            let scaled = lanes(|l| sat(dot[l] * combine.rgb_scale));
+            let (a0, a1) = ([0, 1, 2].map(|ch| rgb_arg(0, ch)), [0, 1, 2].map(|ch| rgb_arg(1, ch)));
+            let mut scaled = [0.0f32; STAMP_LANES];
+            for l in 0..STAMP_LANES {
+                let dot = 4.0
+                    * ((a0[0][l] - 0.5) * (a1[0][l] - 0.5)
+                        + (a0[1][l] - 0.5) * (a1[1][l] - 0.5)
+                        + (a0[2][l] - 0.5) * (a1[2][l] - 0.5));
+                scaled[l] = sat(dot * combine.rgb_scale);
+            }
             out[..3].fill(scaled);
             if combine.rgb == CombineFunction::Dot3Rgba {
                 out[3] = out[0];
@@ -304,21 +290,165 @@ fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -
             }
         }
         function => {
-            for ch in 0..3 {
-                out[ch] = lanes(|l| {
-                    sat(f(function, rgb_args[0][ch][l], rgb_args[1][ch][l], rgb_args[2][ch][l]) * combine.rgb_scale)
-                });
+            let reads = arguments_read(function);
+            for (ch, channel) in out.iter_mut().enumerate().take(3) {
+                let args: [Lanes; 3] =
+                    std::array::from_fn(|k| if k < reads { rgb_arg(k, ch) } else { [0.0; STAMP_LANES] });
+                *channel = combine_lanes(function, &args, combine.rgb_scale);
             }
         }
     }
-    out[3] =
-        lanes(|l| sat(f(combine.alpha, alpha_args[0][l], alpha_args[1][l], alpha_args[2][l]) * combine.alpha_scale));
+    let reads = arguments_read(combine.alpha);
+    let args: [Lanes; 3] = std::array::from_fn(|k| if k < reads { alpha_arg(k) } else { [0.0; STAMP_LANES] });
+    out[3] = combine_lanes(combine.alpha, &args, combine.alpha_scale);
+    out
+}
+
+/// Clamps to [0, 1] as `f32::clamp` (NaN stays NaN).
+#[inline(always)]
+fn sat(x: f32) -> f32 {
+    x.clamp(0.0, 1.0)
+}
+
+/// 1 − v per lane.
+#[inline(always)]
+fn one_minus(v: &Lanes) -> Lanes {
+    let mut out = [0.0f32; STAMP_LANES];
+    for l in 0..STAMP_LANES {
+        out[l] = 1.0 - v[l];
+    }
+    out
+}
+
+/// Channel `ch` of an RGB argument: `v` through OPERANDn_RGB.
+#[inline(always)]
+fn operand_lanes(v: &StampColor, operand: RgbOperand, ch: usize) -> Lanes {
+    match operand {
+        RgbOperand::SrcColor => v[ch],
+        RgbOperand::OneMinusSrcColor => one_minus(&v[ch]),
+        RgbOperand::SrcAlpha => v[3],
+        RgbOperand::OneMinusSrcAlpha => one_minus(&v[3]),
+    }
+}
+
+/// How many of Arg0..Arg2 a (non-DOT3) function reads.
+fn arguments_read(function: CombineFunction) -> usize {
+    match function {
+        CombineFunction::Replace | CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => 1,
+        CombineFunction::Modulate | CombineFunction::Add | CombineFunction::AddSigned | CombineFunction::Subtract => 2,
+        CombineFunction::Interpolate => 3,
+    }
+}
+
+/// `sat(function(Arg0, Arg1, Arg2) · scale)` per lane, the function matched once. DOT3 functions
+/// are invalid here (alpha) and give Arg0.
+#[inline(always)]
+fn combine_lanes(function: CombineFunction, args: &[Lanes; 3], scale: f32) -> Lanes {
+    let [a0, a1, a2] = args;
+    let mut out = [0.0f32; STAMP_LANES];
+    macro_rules! per_lane {
+        (|$l:ident| $e:expr) => {
+            for $l in 0..STAMP_LANES {
+                out[$l] = sat($e * scale);
+            }
+        };
+    }
+    match function {
+        CombineFunction::Replace | CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => per_lane!(|l| a0[l]),
+        CombineFunction::Modulate => per_lane!(|l| (a0[l] * a1[l])),
+        CombineFunction::Add => per_lane!(|l| (a0[l] + a1[l])),
+        CombineFunction::AddSigned => per_lane!(|l| (a0[l] + a1[l] - 0.5)),
+        CombineFunction::Interpolate => per_lane!(|l| (a0[l] * a2[l] + a1[l] * (1.0 - a2[l]))),
+        CombineFunction::Subtract => per_lane!(|l| (a0[l] - a1[l])),
+    }
     out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The environment combine as first written (closures per lane): the reference
+    /// [`super::apply_combine`] is tested against.
+    pub(super) fn apply_combine_reference(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
+        let constant: StampColor = env.color.map(|c| [c; STAMP_LANES]);
+        let source = |src: CombineSource| -> Option<&StampColor> {
+            match src {
+                CombineSource::Texture => inputs.texture.map(|(t, _)| t),
+                CombineSource::TextureUnit(n) => inputs.units.get(n as usize).and_then(|u| u.as_ref()),
+                CombineSource::Constant => Some(&constant),
+                CombineSource::PrimaryColor => Some(inputs.primary),
+                CombineSource::Previous => Some(inputs.previous),
+            }
+        };
+        // A crossbar reference to a disabled unit is undefined in GL; softgpu reads (0, 0, 0, 0)...
+        // but ARB_texture_env_crossbar says the unit is then disabled: pass previous through.
+        let mut rgb_args = [[[0.0f32; STAMP_LANES]; 3]; 3];
+        for (k, (src, operand)) in combine.rgb_sources.iter().zip(combine.rgb_operands).enumerate() {
+            let Some(v) = source(*src) else {
+                return *inputs.previous;
+            };
+            for ch in 0..3 {
+                rgb_args[k][ch] = lanes(|l| match operand {
+                    RgbOperand::SrcColor => v[ch][l],
+                    RgbOperand::OneMinusSrcColor => 1.0 - v[ch][l],
+                    RgbOperand::SrcAlpha => v[3][l],
+                    RgbOperand::OneMinusSrcAlpha => 1.0 - v[3][l],
+                });
+            }
+        }
+        let mut alpha_args = [[0.0f32; STAMP_LANES]; 3];
+        for (k, (src, operand)) in combine.alpha_sources.iter().zip(combine.alpha_operands).enumerate() {
+            let Some(v) = source(*src) else {
+                return *inputs.previous;
+            };
+            alpha_args[k] = lanes(|l| match operand {
+                AlphaOperand::SrcAlpha => v[3][l],
+                AlphaOperand::OneMinusSrcAlpha => 1.0 - v[3][l],
+            });
+        }
+        let f = |function: CombineFunction, a0: f32, a1: f32, a2: f32| match function {
+            CombineFunction::Replace => a0,
+            CombineFunction::Modulate => a0 * a1,
+            CombineFunction::Add => a0 + a1,
+            CombineFunction::AddSigned => a0 + a1 - 0.5,
+            CombineFunction::Interpolate => a0 * a2 + a1 * (1.0 - a2),
+            CombineFunction::Subtract => a0 - a1,
+            // Dot products are computed below; as an alpha function they are invalid in GL.
+            CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => a0,
+        };
+        let sat = |x: f32| x.clamp(0.0, 1.0);
+        let mut out = [[0.0f32; STAMP_LANES]; 4];
+        match combine.rgb {
+            CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => {
+                let [a0, a1, _] = &rgb_args;
+                let dot = lanes(|l| {
+                    4.0 * ((a0[0][l] - 0.5) * (a1[0][l] - 0.5)
+                        + (a0[1][l] - 0.5) * (a1[1][l] - 0.5)
+                        + (a0[2][l] - 0.5) * (a1[2][l] - 0.5))
+                });
+                let scaled = lanes(|l| sat(dot[l] * combine.rgb_scale));
+                out[..3].fill(scaled);
+                if combine.rgb == CombineFunction::Dot3Rgba {
+                    out[3] = out[0];
+                    return out;
+                }
+            }
+            function => {
+                for ch in 0..3 {
+                    out[ch] = lanes(|l| {
+                        sat(f(function, rgb_args[0][ch][l], rgb_args[1][ch][l], rgb_args[2][ch][l]) * combine.rgb_scale)
+                    });
+                }
+            }
+        }
+        out[3] =
+            lanes(
+                |l| sat(f(combine.alpha, alpha_args[0][l], alpha_args[1][l], alpha_args[2][l]) * combine.alpha_scale),
+            );
+        out
+    }
 
     fn uniform(c: [f32; 4]) -> StampColor {
         c.map(|v| [v; STAMP_LANES])
@@ -356,5 +486,66 @@ mod tests {
         let half = CombineState { rgb_scale: 2.0, ..combine };
         let out = run(TexEnvMode::Combine(half), BaseFormat::Rgb, [0.75, 0.5, 0.5, 1.0], [0.75, 0.5, 0.5, 0.0]);
         assert_eq!(out, [0.5; 4]);
+    }
+    fn random_stamp(rng: &mut rand_chacha::ChaCha8Rng) -> StampColor {
+        std::array::from_fn(|_| {
+            std::array::from_fn(|_| match rng.gen_range(0..16) {
+                0 => f32::NAN,
+                1 => 0.5,
+                2 => 1.0,
+                3 => 0.0,
+                _ => rng.gen_range(-0.25f32..1.25),
+            })
+        })
+    }
+
+    #[test]
+    fn combine_gives_the_reference_bits() {
+        use CombineFunction::*;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_0c0b);
+        let functions = [Replace, Modulate, Add, AddSigned, Interpolate, Subtract, Dot3Rgb, Dot3Rgba];
+        let scales = [1.0, 2.0, 4.0];
+        for _ in 0..4000 {
+            let source = |rng: &mut rand_chacha::ChaCha8Rng| match rng.gen_range(0..5) {
+                0 => CombineSource::Texture,
+                1 => CombineSource::TextureUnit(rng.gen_range(0..4)),
+                2 => CombineSource::Constant,
+                3 => CombineSource::PrimaryColor,
+                _ => CombineSource::Previous,
+            };
+            let rgb_operands = [(); 3].map(|_| {
+                [RgbOperand::SrcColor, RgbOperand::OneMinusSrcColor, RgbOperand::SrcAlpha, RgbOperand::OneMinusSrcAlpha]
+                    [rng.gen_range(0..4)]
+            });
+            let alpha_operands =
+                [(); 3].map(|_| [AlphaOperand::SrcAlpha, AlphaOperand::OneMinusSrcAlpha][rng.gen_range(0..2)]);
+            let combine = CombineState {
+                rgb: functions[rng.gen_range(0..8)],
+                alpha: functions[rng.gen_range(0..8)],
+                rgb_sources: [(); 3].map(|_| source(&mut rng)),
+                rgb_operands,
+                alpha_sources: [(); 3].map(|_| source(&mut rng)),
+                alpha_operands,
+                rgb_scale: scales[rng.gen_range(0..3)],
+                alpha_scale: scales[rng.gen_range(0..3)],
+            };
+            let env = TexEnv {
+                mode: TexEnvMode::Combine(combine),
+                color: std::array::from_fn(|_| rng.gen_range(0.0f32..1.0)),
+                lod_bias: 0.0,
+            };
+            let (texel, previous, primary) = (random_stamp(&mut rng), random_stamp(&mut rng), random_stamp(&mut rng));
+            let units: Vec<Option<StampColor>> =
+                (0..3).map(|_| rng.gen_bool(0.8).then(|| random_stamp(&mut rng))).collect();
+            let inputs = EnvInputs {
+                texture: Some((&texel, BaseFormat::Rgba)),
+                previous: &previous,
+                primary: &primary,
+                units: &units,
+            };
+            let fast = apply(&env, &inputs);
+            let reference = apply_combine_reference(&combine, &env, &inputs);
+            assert_eq!(fast.map(|c| c.map(f32::to_bits)), reference.map(|c| c.map(f32::to_bits)), "{combine:?}");
+        }
     }
 }
