@@ -25,10 +25,12 @@ use crate::texture::{PackedTexels, TargetTexels, Texture, TextureFormat, Texture
 
 const N: usize = STAMP_LANES;
 
-/// Below this many active lanes the general per-lane path is faster (same result either way);
-/// cube maps with implicit LOD take the packed kernel from one lane on (its per-pixel λ set-up
-/// costs less than the general path's for the whole stamp: sampler microbench, trilinear 256²
-/// cube, 1 lane 548 → 414 ns).
+/// Below this many active lanes the general per-lane path is faster (same result either way) for
+/// stamps whose set-up the general path already did ([`sample_stamp`]). Implicit-LOD stamps
+/// ([`sample_implicit`]) take the packed kernel from one lane on, 2D as well as cube maps: its
+/// set-up 16 lanes wide costs less than the general path's for the whole stamp (cube: sampler
+/// microbench, trilinear 256² cube, 1 lane 548 → 414 ns; 2D since the fixed-point filter: bench
+/// S3 / S4 sampler samples per back-end sample −6 % / −14 %).
 const MIN_LANES: u32 = 4;
 
 /// Which compiled variant of the stamp kernels runs.
@@ -727,8 +729,8 @@ enum PackedInput<'a> {
 /// The whole lookup of a unorm8 colour stamp with implicit LOD (fixed function, `texture2D`,
 /// `textureCube`) in the packed kernel, set-up included: cube faces, face coordinates and λ per
 /// quad (per pixel for cube maps, by the chain rule) the general path's operations 16 lanes wide.
-/// None where the general path must run (not covered, anisotropy, fewer than 4 lanes, NaN or
-/// huge coordinates in an active lane).
+/// None where the general path must run (not covered, anisotropy, no active lane, NaN or huge
+/// coordinates in an active lane).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sample_implicit(
     texture: &Texture,
@@ -747,7 +749,7 @@ pub(crate) fn sample_implicit(
     let anisotropy = sampler.max_anisotropy.clamp(1.0, crate::sampler::MAX_ANISOTROPY);
     let isotropic = anisotropy <= 1.0 || anisotropy.is_nan();
     if !(packed.complete && packed.words.len() <= i32::MAX as usize && isotropic && covered(texture, sampler))
-        || request.lanes.count_ones() < if texture.target() == TextureTarget::Cube { 1 } else { MIN_LANES }
+        || request.lanes == 0
     {
         return None;
     }

@@ -207,7 +207,7 @@ fn assert_paths_agree(
 fn packed_kernel_matches_the_general_path_with_levels_and_faces_per_lane() {
     // Unorm8 textures take the packed kernel whatever the lanes' levels and faces: every quad its
     // own patch (per-quad λ), cube directions jittered per pixel (per-pixel λ, faces mixed within
-    // quads), and few lanes (cube maps take the kernel from one lane on).
+    // quads), and few lanes (implicit LOD takes the kernel from one lane on).
     let mut rng = Rng(0x9ac4ed);
     let sparse = [0x1u16, 0x8, 0x3, 0x6, 0x7, 0x1001, 0x8421, 0xf0, 0xffff];
     for (target, w, h) in [
