@@ -512,6 +512,17 @@ pub(crate) fn shade_stamp(
                 stats.texel_fetches.resize(stages.units.len(), 0);
             }
             if let Some(kernel) = &ctx.texture_kernel {
+                // REPLACE of a fixed-point texture into an RGBA8 target after early tests: the
+                // sampler's packed words go straight to the blend (no f32 round trip).
+                if kernel.packed_replace() && ctx.early_tests && matches!(t.color, Some(ColorTile::Rgba8(_))) {
+                    if let Some(words) =
+                        kernel.shade_words(&varyings[..ctx.varyings], live, &mut stats.texel_fetches[0])
+                    {
+                        stats.fragments_passed += live.count_ones() as u64;
+                        write_color_words(ctx, t, base, &words, live, stats);
+                        return;
+                    }
+                }
                 kernel.shade(&varyings[..ctx.varyings], live, &mut stats.texel_fetches[0], &mut output.color);
             } else {
                 output.color = crate::texturing::shade(
@@ -772,56 +783,18 @@ fn write_color(
     let Some(target) = t.color.as_mut() else {
         return;
     };
-    let n = live.count_ones() as u64;
     match target {
         ColorTile::Rgba8(px) => {
-            let out: &mut [[u8; 4]; STAMP_LANES] = (&mut px[base..base + STAMP_LANES]).try_into().unwrap();
-            let mut old = [0u32; STAMP_LANES];
-            for lane in 0..STAMP_LANES {
-                old[lane] = u32::from_le_bytes(out[lane]);
-            }
             // Channel-major unorm8 source, converted in u32 lanes (which vectorize).
             let src: [[u32; STAMP_LANES]; 4] = if uniform {
                 std::array::from_fn(|ch| [unorm8_bits(color[ch][0]); STAMP_LANES])
             } else {
                 [unorm8_lanes(&color[0]), unorm8_lanes(&color[1]), unorm8_lanes(&color[2]), unorm8_lanes(&color[3])]
             };
-            let packed = if blend.enabled {
-                stats.bytes_read += n * 4;
-                match ctx.blend_kernel {
-                    BlendKernel::PremultipliedOver => blend_premultiplied_over(&src, &old),
-                    BlendKernel::Additive => blend_additive(&pack_rgba8(&src), &old),
-                    BlendKernel::General => {
-                        let mut s8 = [[0u8; STAMP_LANES]; 4];
-                        let mut dst = [[0u8; STAMP_LANES]; 4];
-                        for ch in 0..4 {
-                            for lane in 0..STAMP_LANES {
-                                s8[ch][lane] = src[ch][lane] as u8;
-                                dst[ch][lane] = (old[lane] >> (8 * ch)) as u8;
-                            }
-                        }
-                        let blended = blend_rgba8_lanes(blend, &s8, &dst, ctx.blend_constant);
-                        let mut wide = [[0u32; STAMP_LANES]; 4];
-                        for ch in 0..4 {
-                            for lane in 0..STAMP_LANES {
-                                wide[ch][lane] = blended[ch][lane] as u32;
-                            }
-                        }
-                        pack_rgba8(&wide)
-                    }
-                }
-            } else {
-                pack_rgba8(&src)
-            };
-            // Merge masked channels and lanes with bit masks.
-            let channel_bits = (0..4).fold(0u32, |m, ch| if mask[ch] { m | (0xff << (8 * ch)) } else { m });
-            for lane in 0..STAMP_LANES {
-                let write = channel_bits & ((live as u32 >> lane) & 1).wrapping_neg();
-                out[lane] = ((old[lane] & !write) | (packed[lane] & write)).to_le_bytes();
-            }
-            stats.bytes_written += n * 4;
+            write_rgba8(ctx, px, base, &src, live, stats);
         }
         ColorTile::Rgba32F(px) => {
+            let n = live.count_ones() as u64;
             let mut m = live;
             while m != 0 {
                 let lane = m.trailing_zeros() as usize;
@@ -840,8 +813,92 @@ fn write_color(
             if blend.enabled || !mask.iter().all(|&m| m) {
                 stats.bytes_read += n * 16;
             }
+            if blend.enabled {
+                stats.blended_writes += n;
+            }
         }
     }
+}
+
+/// [`write_color`] of a colour given as packed RGBA8 words (byte k of a channel for k / 255): the
+/// bits [`write_color`] stores for the colour k / 255 into an RGBA8 colour tile (nothing into
+/// another).
+#[inline(always)]
+fn write_color_words(
+    ctx: &DrawContext<'_>,
+    t: &mut TileTargets<'_>,
+    base: usize,
+    words: &[u32; STAMP_LANES],
+    live: u16,
+    stats: &mut PassStats,
+) {
+    let Some(ColorTile::Rgba8(px)) = t.color.as_mut() else {
+        return;
+    };
+    if ctx.state.color_mask.channels().iter().any(|&m| m) {
+        let mut src = [[0u32; STAMP_LANES]; 4];
+        for (ch, s) in src.iter_mut().enumerate() {
+            for lane in 0..STAMP_LANES {
+                s[lane] = (words[lane] >> (8 * ch)) & 0xff;
+            }
+        }
+        write_rgba8(ctx, px, base, &src, live, stats);
+    }
+}
+
+/// Blending and the colour mask of a stamp into an RGBA8 tile, the source channel-major unorm8
+/// values in u32 lanes (each in 0..=255).
+#[inline(always)]
+fn write_rgba8(
+    ctx: &DrawContext<'_>,
+    px: &mut [[u8; 4]],
+    base: usize,
+    src: &[[u32; STAMP_LANES]; 4],
+    live: u16,
+    stats: &mut PassStats,
+) {
+    let mask = ctx.state.color_mask.channels();
+    let blend = &ctx.state.blend;
+    let n = live.count_ones() as u64;
+    let out: &mut [[u8; 4]; STAMP_LANES] = (&mut px[base..base + STAMP_LANES]).try_into().unwrap();
+    let mut old = [0u32; STAMP_LANES];
+    for lane in 0..STAMP_LANES {
+        old[lane] = u32::from_le_bytes(out[lane]);
+    }
+    let packed = if blend.enabled {
+        stats.bytes_read += n * 4;
+        match ctx.blend_kernel {
+            BlendKernel::PremultipliedOver => blend_premultiplied_over(src, &old),
+            BlendKernel::Additive => blend_additive(&pack_rgba8(src), &old),
+            BlendKernel::General => {
+                let mut s8 = [[0u8; STAMP_LANES]; 4];
+                let mut dst = [[0u8; STAMP_LANES]; 4];
+                for ch in 0..4 {
+                    for lane in 0..STAMP_LANES {
+                        s8[ch][lane] = src[ch][lane] as u8;
+                        dst[ch][lane] = (old[lane] >> (8 * ch)) as u8;
+                    }
+                }
+                let blended = blend_rgba8_lanes(blend, &s8, &dst, ctx.blend_constant);
+                let mut wide = [[0u32; STAMP_LANES]; 4];
+                for ch in 0..4 {
+                    for lane in 0..STAMP_LANES {
+                        wide[ch][lane] = blended[ch][lane] as u32;
+                    }
+                }
+                pack_rgba8(&wide)
+            }
+        }
+    } else {
+        pack_rgba8(src)
+    };
+    // Merge masked channels and lanes with bit masks.
+    let channel_bits = (0..4).fold(0u32, |m, ch| if mask[ch] { m | (0xff << (8 * ch)) } else { m });
+    for lane in 0..STAMP_LANES {
+        let write = channel_bits & ((live as u32 >> lane) & 1).wrapping_neg();
+        out[lane] = ((old[lane] & !write) | (packed[lane] & write)).to_le_bytes();
+    }
+    stats.bytes_written += n * 4;
     if blend.enabled {
         stats.blended_writes += n;
     }

@@ -444,6 +444,42 @@ pub fn sample_general(
     sample_with(texture, sampler, request, fetches, false)
 }
 
+/// [`sample`] of a unorm8 colour texture that filters in fixed point, with implicit LOD, as
+/// packed RGBA8 words: byte k of a channel is the channel [`sample`] gives as k / 255 (inactive
+/// lanes 0). None where [`sample`]'s stamp kernel does not cover the request (then `fetches` is
+/// unchanged and [`sample`] gives the texels).
+#[inline(always)]
+pub(crate) fn sample_words(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    fetches: &mut u64,
+) -> Option<[u32; STAMP_LANES]> {
+    // As `sample_with`, whose set-up this repeats up to the stamp kernel.
+    if !is_complete(texture, sampler) || texture.format().is_depth() || !matches!(request.lod, LodSource::Implicit) {
+        return None;
+    }
+    let base = sampler.base_level.min(texture.levels() - 1);
+    let top = sampler.max_level.min(texture.levels() - 1).max(base);
+    let base_level = texture.level(0, base);
+    let (w, h) = (base_level.width as f32, base_level.height as f32);
+    let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
+    let c = switch_point(sampler);
+    let lod = !lod_free(sampler);
+    crate::sampler_stamp::sample_implicit_words(texture, sampler, request, base, top, c, bias, lod, [w, h], fetches)
+}
+
+/// The magnification/minification switch point c (3.8.9).
+fn switch_point(sampler: &SamplerState) -> f32 {
+    if sampler.mag_filter == MagFilter::Linear
+        && matches!(sampler.min_filter, MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear)
+    {
+        0.5
+    } else {
+        0.0
+    }
+}
+
 fn sample_with(
     texture: &Texture,
     sampler: &SamplerState,
@@ -469,14 +505,7 @@ fn sample_with(
     let (w, h, d) = (base_level.width as f32, base_level.height as f32, base_level.depth as f32);
     let coords = request.coords;
     let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
-    // The magnification/minification switch point (3.8.9).
-    let c = if sampler.mag_filter == MagFilter::Linear
-        && matches!(sampler.min_filter, MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear)
-    {
-        0.5
-    } else {
-        0.0
-    };
+    let c = switch_point(sampler);
     if stamp_kernels && matches!(request.lod, LodSource::Implicit) {
         // Unorm8 colour with implicit LOD: set-up and filtering in one stamp-wide kernel.
         let lod = !lod_free(sampler);

@@ -742,6 +742,49 @@ pub(crate) fn sample_implicit(
     dims: [f32; 2],
     fetches: &mut u64,
 ) -> Option<[Lanes; 4]> {
+    let fixed = sampler_fixed::applies(texture, sampler);
+    implicit_packed(texture, sampler, request, base, q, c, bias, lod, dims, fixed, fetches)
+}
+
+/// [`sample_implicit`] of a texture that filters in fixed point ([`sampler_fixed::applies`]), each
+/// lane's texel as the packed RGBA8 word whose bytes k give its channels k / 255 (inactive lanes
+/// 0). None where [`sample_implicit`] would be None, or the texture does not filter in fixed point.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn sample_implicit_words(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    base: u32,
+    q: u32,
+    c: f32,
+    bias: f32,
+    lod: bool,
+    dims: [f32; 2],
+    fetches: &mut u64,
+) -> Option<[u32; N]> {
+    if !sampler_fixed::applies(texture, sampler) {
+        return None;
+    }
+    implicit_packed(texture, sampler, request, base, q, c, bias, lod, dims, true, fetches)
+}
+
+/// The packed kernel of [`sample_implicit`], its texels as `R`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn implicit_packed<R: PackedResult>(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    base: u32,
+    q: u32,
+    c: f32,
+    bias: f32,
+    lod: bool,
+    dims: [f32; 2],
+    fixed: bool,
+    fetches: &mut u64,
+) -> Option<R> {
     let packed = texture.packed();
     // As `sample_with`: probes only where the clamped anisotropy exceeds 1 (NaN takes none).
     let anisotropy = sampler.max_anisotropy.clamp(1.0, crate::sampler::MAX_ANISOTROPY);
@@ -753,15 +796,57 @@ pub(crate) fn sample_implicit(
     }
     let stamp =
         ImplicitStamp { coords: request.coords, cube: texture.target() == TextureTarget::Cube, lod, dims, bias };
-    let fixed = sampler_fixed::applies(texture, sampler);
     let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, q, c, fixed)?;
     *fetches += count;
     Some(out)
 }
 
+/// The texels a packed kernel gives its caller: f32 channels, or each lane's texel as a packed
+/// RGBA8 word (of fixed-point filtering only; byte k of a channel stands for k / 255).
+trait PackedResult: Sized {
+    /// The result of fixed-point filtering, each lane's texel as a packed word (inactive lanes 0).
+    fn from_words(words: [u32; N]) -> Self;
+    /// The result of f32 filtering; None where `Self` holds words only.
+    fn from_channels(channels: [Lanes; 4]) -> Option<Self>;
+}
+
+impl PackedResult for [Lanes; 4] {
+    /// A word's bytes k as k / 255, bit for bit.
+    #[inline(always)]
+    fn from_words(word: [u32; N]) -> Self {
+        // One channel at a time into its own array (LLVM otherwise vectorizes across channels and
+        // scatters).
+        let channel = |shift: u32| {
+            let mut v = [0.0f32; N];
+            for l in 0..N {
+                v[l] = unorm8_to_f32((word[l] >> shift) & 0xff);
+            }
+            v
+        };
+        [channel(0), channel(8), channel(16), channel(24)]
+    }
+
+    #[inline(always)]
+    fn from_channels(channels: [Lanes; 4]) -> Option<Self> {
+        Some(channels)
+    }
+}
+
+impl PackedResult for [u32; N] {
+    #[inline(always)]
+    fn from_words(words: [u32; N]) -> Self {
+        words
+    }
+
+    #[inline(always)]
+    fn from_channels(_: [Lanes; 4]) -> Option<Self> {
+        None
+    }
+}
+
 /// Runs the packed unorm8 colour kernel in the best compiled variant.
 #[allow(clippy::too_many_arguments)]
-fn run_packed(
+fn run_packed<R: PackedResult>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     input: PackedInput<'_>,
@@ -770,7 +855,7 @@ fn run_packed(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<([Lanes; 4], u64)> {
+) -> Option<(R, u64)> {
     match kernel_isa() {
         // SAFETY: kernel_isa() chose the variant from the CPU's features.
         #[cfg(target_arch = "x86_64")]
@@ -785,7 +870,7 @@ fn run_packed(
 #[allow(clippy::too_many_arguments)]
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
-unsafe fn packed_avx512(
+unsafe fn packed_avx512<R: PackedResult>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     input: PackedInput<'_>,
@@ -794,14 +879,14 @@ unsafe fn packed_avx512(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<([Lanes; 4], u64)> {
+) -> Option<(R, u64)> {
     packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
 }
 
 #[allow(clippy::too_many_arguments)]
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn packed_avx2(
+unsafe fn packed_avx2<R: PackedResult>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     input: PackedInput<'_>,
@@ -810,13 +895,13 @@ unsafe fn packed_avx2(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<([Lanes; 4], u64)> {
+) -> Option<(R, u64)> {
     packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
 }
 
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn packed_stamp(
+fn packed_stamp<R: PackedResult>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     input: PackedInput<'_>,
@@ -825,12 +910,12 @@ fn packed_stamp(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<([Lanes; 4], u64)> {
+) -> Option<(R, u64)> {
     let prepared = match input {
         PackedInput::Lanes(prepared) => *prepared,
         PackedInput::Implicit(stamp) => implicit_lanes(sampler, &stamp, lanes)?,
     };
-    Some(packed_body(packed, sampler, &prepared, lanes, base, q, c, fixed))
+    packed_body(packed, sampler, &prepared, lanes, base, q, c, fixed)
 }
 
 /// Faces, face coordinates and λ of an implicit-LOD stamp, 16 lanes wide: `sampler::cube_face`
@@ -1014,10 +1099,11 @@ pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
 /// Unorm8 colour over a stamp whose lanes may each take their own face and levels (per-quad λ,
 /// per-pixel cube λ and faces): the level choice per lane, then up to two structure-of-arrays
 /// passes over the packed buffer (taps, gathers, k / 255 and the filter 16 lanes wide, inactive
-/// lanes computing at index 0), then the trilinear mix. Returns the colours and the texels read.
+/// lanes computing at index 0), then the trilinear mix. Returns the colours (as `R`) and the
+/// texels read; None where `R` cannot hold the result of f32 filtering.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn packed_body(
+fn packed_body<R: PackedResult>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     lookups: &PackedLanes,
@@ -1026,7 +1112,7 @@ fn packed_body(
     q: u32,
     c: f32,
     fixed: bool,
-) -> ([Lanes; 4], u64) {
+) -> Option<(R, u64)> {
     let first_lane = lanes.trailing_zeros() as usize;
     let active = |l: usize| lanes & (1 << l) != 0;
     let lambda0 = lookups.lambda[first_lane];
@@ -1098,16 +1184,8 @@ fn packed_body(
                 word[l] = if is_two[l] { mixed } else { word[l] };
             }
         }
-        // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0. One channel at a time
-        // into its own array (LLVM otherwise vectorizes across channels and scatters).
-        let channel = |shift: u32| {
-            let mut v = [0.0f32; N];
-            for l in 0..N {
-                v[l] = unorm8_to_f32((word[l] >> shift) & 0xff);
-            }
-            v
-        };
-        return ([channel(0), channel(8), channel(16), channel(24)], count);
+        // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0.
+        return Some((R::from_words(word), count));
     }
     let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
     if two != 0 {
@@ -1121,7 +1199,7 @@ fn packed_body(
             }
         }
     }
-    (out, count)
+    R::from_channels(out).map(|out| (out, count))
 }
 
 /// `select_levels` for every lane at once (inactive lanes take `lambda0`) where the minifying

@@ -402,6 +402,9 @@ pub(crate) struct SingleUnitKernel<'a> {
     /// The unit's environment is MODULATE (else REPLACE).
     modulate: bool,
     base: BaseFormat,
+    /// REPLACE of a texture that filters in fixed point, with colour channels (any base format
+    /// but ALPHA): [`Self::shade_words`] gives the colour as packed RGBA8 words.
+    packed_replace: bool,
 }
 
 impl<'a> SingleUnitKernel<'a> {
@@ -423,22 +426,44 @@ impl<'a> SingleUnitKernel<'a> {
             && unit.shader == TextureShader::Standard
             && unit.texture.target() != crate::texture::TextureTarget::Cube
             && is_complete(unit.texture, &unit.sampler);
-        covered.then(|| SingleUnitKernel { unit: *unit, modulate, base: effective_base(unit) })
+        let base = effective_base(unit);
+        let packed_replace =
+            !modulate && base != BaseFormat::Alpha && crate::sampler_fixed::applies(unit.texture, &unit.sampler);
+        covered.then_some(SingleUnitKernel { unit: *unit, modulate, base, packed_replace })
+    }
+
+    /// Whether [`Self::shade_words`] may give the colour.
+    #[inline(always)]
+    pub fn packed_replace(&self) -> bool {
+        self.packed_replace
+    }
+
+    /// [`Self::shade`] of a `packed_replace` kernel as packed RGBA8 words, byte k of a channel for
+    /// the colour k / 255 that [`Self::shade`] gives, and the primary alpha converted by
+    /// [`crate::color::unorm8_bits`] where the base format keeps it (the unorm8 a colour target
+    /// stores of either, bit for bit: `unorm8_bits(k / 255) = k`). None (nothing counted) where the
+    /// sampler's packed kernel does not cover the stamp; [`Self::shade`] then gives the colour.
+    #[inline(always)]
+    pub fn shade_words(&self, varyings: &[Lanes], lanes: u16, fetches: &mut u64) -> Option<[u32; STAMP_LANES]> {
+        debug_assert!(self.packed_replace);
+        let coords = projected_coords(varyings);
+        let request =
+            SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: self.unit.env.lod_bias };
+        let mut words = crate::sampler::sample_words(self.unit.texture, &self.unit.sampler, &request, fetches)?;
+        if matches!(self.base, BaseFormat::Luminance | BaseFormat::Rgb) {
+            let alpha = &varyings[3];
+            for lane in 0..STAMP_LANES {
+                words[lane] = (words[lane] & 0x00ff_ffff) | crate::color::unorm8_bits(alpha[lane]) << 24;
+            }
+        }
+        Some(words)
     }
 
     /// [`shade`] of the stages this kernel was selected for, into `out`; adds the unit's texel
     /// reads to `fetches[0]`.
     #[inline(always)]
     pub fn shade(&self, varyings: &[Lanes], lanes: u16, fetches: &mut u64, out: &mut StampColor) {
-        let v = &varyings[TEXCOORD_VARYINGS..TEXCOORD_VARYINGS + 4];
-        let (s, t, r, q) = (&v[0], &v[1], &v[2], &v[3]);
-        let mut coords = [[0.0f32; STAMP_LANES]; 3];
-        for lane in 0..STAMP_LANES {
-            let inv_q = if q[lane] != 0.0 { 1.0 / q[lane] } else { 0.0 };
-            coords[0][lane] = s[lane] * inv_q;
-            coords[1][lane] = t[lane] * inv_q;
-            coords[2][lane] = r[lane] * inv_q;
-        }
+        let coords = projected_coords(varyings);
         let request =
             SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: self.unit.env.lod_bias };
         let texel = sample(self.unit.texture, &self.unit.sampler, &request, fetches);
@@ -471,6 +496,21 @@ impl<'a> SingleUnitKernel<'a> {
             }
         };
     }
+}
+
+/// Unit 0's (s/q, t/q, r/q), as [`shade`] divides.
+#[inline(always)]
+fn projected_coords(varyings: &[Lanes]) -> [Lanes; 3] {
+    let v = &varyings[TEXCOORD_VARYINGS..TEXCOORD_VARYINGS + 4];
+    let (s, t, r, q) = (&v[0], &v[1], &v[2], &v[3]);
+    let mut coords = [[0.0f32; STAMP_LANES]; 3];
+    for lane in 0..STAMP_LANES {
+        let inv_q = if q[lane] != 0.0 { 1.0 / q[lane] } else { 0.0 };
+        coords[0][lane] = s[lane] * inv_q;
+        coords[1][lane] = t[lane] * inv_q;
+        coords[2][lane] = r[lane] * inv_q;
+    }
+    coords
 }
 
 /// The base format a unit's environment sees: a depth texture's by its depth texture mode.
@@ -521,6 +561,103 @@ mod tests {
 
     fn close(a: [f32; 4], b: [f32; 4]) -> bool {
         a.iter().zip(b).all(|(a, b)| (a - b).abs() <= 1e-6)
+    }
+
+    #[test]
+    // Lane loops index several per-lane arrays at once.
+    #[allow(clippy::needless_range_loop)]
+    fn packed_replace_words_are_the_general_paths_unorm8() {
+        use crate::sampler::{sample_general, FilterPrecision, MagFilter, MinFilter, WrapMode};
+        use crate::texture::TextureFormat;
+        use rand::{Rng, SeedableRng};
+        // The byte round trip the words stand for: unorm8_bits(k / 255) = k.
+        for k in 0..=255u32 {
+            assert_eq!(crate::color::unorm8_bits(crate::sampler_stamp::unorm8_to_f32(k)), k);
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let formats = [
+            TextureFormat::Rgba8,
+            TextureFormat::Rgb8,
+            TextureFormat::Luminance8,
+            TextureFormat::LuminanceAlpha8,
+            TextureFormat::Intensity8,
+        ];
+        let (mut covered, mut stamps) = (0, 0);
+        for round in 0..400 {
+            let format = formats[round % formats.len()];
+            let (w, h) = ([4u32, 16, 64][rng.gen_range(0..3)], [4u32, 32][rng.gen_range(0..2)]);
+            let texels: Vec<[f32; 4]> = (0..w * h).map(|_| [rng.gen(), rng.gen(), rng.gen(), rng.gen()]).collect();
+            let mut texture = Texture::from_rgba_2d(format, w, h, &texels).unwrap();
+            let mipmapped = rng.gen_bool(0.5);
+            if mipmapped {
+                texture.generate_mipmaps(false);
+            }
+            let pick = |rng: &mut rand_chacha::ChaCha8Rng, n: usize| rng.gen_range(0..n);
+            let sampler = SamplerState {
+                min_filter: if mipmapped {
+                    [MinFilter::LinearMipmapLinear, MinFilter::NearestMipmapLinear][pick(&mut rng, 2)]
+                } else {
+                    [MinFilter::Linear, MinFilter::Nearest][pick(&mut rng, 2)]
+                },
+                mag_filter: [MagFilter::Linear, MagFilter::Nearest][pick(&mut rng, 2)],
+                wrap_s: [WrapMode::Repeat, WrapMode::ClampToEdge][pick(&mut rng, 2)],
+                wrap_t: [WrapMode::Repeat, WrapMode::ClampToEdge][pick(&mut rng, 2)],
+                filter_precision: FilterPrecision::Unorm8,
+                ..Default::default()
+            };
+            let unit = TextureUnit {
+                texture: &texture,
+                sampler,
+                env: TexEnv {
+                    mode: crate::texenv::TexEnvMode::Replace,
+                    lod_bias: [0.0, 0.7][pick(&mut rng, 2)],
+                    ..Default::default()
+                },
+                shader: TextureShader::Standard,
+            };
+            let stages = TextureStages { units: vec![Some(unit)], ..Default::default() };
+            let kernel = SingleUnitKernel::select(&stages).unwrap();
+            assert!(kernel.packed_replace());
+            // A random primary colour per lane and (s, t) on a random plane over the stamp (from
+            // magnified to minified), some lanes with q != 1.
+            let mut v = vec![[0.0f32; STAMP_LANES]; stages.varyings_read()];
+            let scale = [0.01f32, 0.1, 1.0][pick(&mut rng, 3)];
+            let (s0, t0) = (rng.gen_range(-3.0..3.0f32), rng.gen_range(-3.0..3.0f32));
+            for lane in 0..STAMP_LANES {
+                let (x, y) = (crate::backend::LANE_X[lane], crate::backend::LANE_Y[lane]);
+                for k in 0..4 {
+                    v[k][lane] = rng.gen();
+                }
+                v[TEXCOORD_VARYINGS][lane] = s0 + scale * (x + 0.3 * y);
+                v[TEXCOORD_VARYINGS + 1][lane] = t0 + scale * (y - 0.2 * x);
+                v[TEXCOORD_VARYINGS + 2][lane] = rng.gen();
+                v[TEXCOORD_VARYINGS + 3][lane] = if rng.gen_bool(0.9) { 1.0 } else { rng.gen_range(0.5..2.0) };
+            }
+            let lanes: u16 = if rng.gen_bool(0.5) { u16::MAX } else { rng.gen() };
+            let mut fetches = 0;
+            stamps += 1;
+            let Some(words) = kernel.shade_words(&v, lanes, &mut fetches) else {
+                assert_eq!(fetches, 0);
+                continue;
+            };
+            covered += 1;
+            // The reference: the general per-lane sampler, REPLACE, then the unorm8 conversion.
+            let coords = projected_coords(&v);
+            let request =
+                SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: unit.env.lod_bias };
+            let mut general_fetches = 0;
+            let texel = sample_general(&texture, &sampler, &request, &mut general_fetches);
+            assert_eq!(fetches, general_fetches);
+            let keeps_alpha = matches!(format.base(), BaseFormat::Rgb | BaseFormat::Luminance);
+            for lane in (0..STAMP_LANES).filter(|l| lanes & (1 << l) != 0) {
+                let alpha = if keeps_alpha { v[3][lane] } else { texel[3][lane] };
+                let expected = [texel[0][lane], texel[1][lane], texel[2][lane], alpha].map(crate::color::unorm8_bits);
+                let got = words[lane].to_le_bytes().map(u32::from);
+                assert_eq!(got, expected, "round {round} lane {lane} {format:?} {sampler:?}");
+            }
+        }
+        // Most stamps have 4 or more lanes: the packed kernel ran for them.
+        assert!(covered > stamps / 2, "{covered} of {stamps}");
     }
 
     #[test]
