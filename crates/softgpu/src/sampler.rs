@@ -444,10 +444,45 @@ pub fn sample_general(
     sample_with(texture, sampler, request, fetches, false)
 }
 
-/// [`sample`] of a unorm8 colour texture that filters in fixed point, with implicit LOD, as
-/// packed RGBA8 words: byte k of a channel is the channel [`sample`] gives as k / 255 (inactive
-/// lanes 0). None where [`sample`]'s stamp kernel does not cover the request (then `fetches` is
-/// unchanged and [`sample`] gives the texels).
+/// What a lookup derives from the sampler and the base level before any lane: the levels in use
+/// (`base` ..= `top`), the base level's size, the clamped bias, the magnification switch point c
+/// (3.8.9) and whether λ can change the result.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LevelSetup {
+    pub(crate) base: u32,
+    pub(crate) top: u32,
+    pub(crate) dims: [f32; 3],
+    pub(crate) bias: f32,
+    pub(crate) c: f32,
+    pub(crate) lod: bool,
+}
+
+impl LevelSetup {
+    /// The set-up of `request` on a complete `texture`.
+    #[inline(always)]
+    fn of(texture: &Texture, sampler: &SamplerState, request: &SampleRequest<'_>) -> Self {
+        let base = sampler.base_level.min(texture.levels() - 1);
+        let top = sampler.max_level.min(texture.levels() - 1).max(base);
+        let base_level = texture.level(0, base);
+        let dims = [base_level.width as f32, base_level.height as f32, base_level.depth as f32];
+        let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
+        // The magnification/minification switch point (3.8.9).
+        let c = if sampler.mag_filter == MagFilter::Linear
+            && matches!(sampler.min_filter, MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear)
+        {
+            0.5
+        } else {
+            0.0
+        };
+        LevelSetup { base, top, dims, bias, c, lod: !lod_free(sampler) }
+    }
+}
+
+/// [`sample`] of a unorm8 colour texture that filters in fixed point (the caller has checked
+/// `sampler_fixed::applies` for the draw), with implicit LOD, as packed RGBA8 words: byte k of a
+/// channel is the channel [`sample`] gives as k / 255 (inactive lanes 0). None where [`sample`]'s
+/// stamp kernel does not cover the request (then `fetches` is unchanged and [`sample`] gives the
+/// texels).
 #[inline(always)]
 pub(crate) fn sample_words(
     texture: &Texture,
@@ -455,29 +490,12 @@ pub(crate) fn sample_words(
     request: &SampleRequest<'_>,
     fetches: &mut u64,
 ) -> Option<[u32; STAMP_LANES]> {
-    // As `sample_with`, whose set-up this repeats up to the stamp kernel.
+    // As `sample_with` up to the stamp kernel.
     if !is_complete(texture, sampler) || texture.format().is_depth() || !matches!(request.lod, LodSource::Implicit) {
         return None;
     }
-    let base = sampler.base_level.min(texture.levels() - 1);
-    let top = sampler.max_level.min(texture.levels() - 1).max(base);
-    let base_level = texture.level(0, base);
-    let (w, h) = (base_level.width as f32, base_level.height as f32);
-    let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
-    let c = switch_point(sampler);
-    let lod = !lod_free(sampler);
-    crate::sampler_stamp::sample_implicit_words(texture, sampler, request, base, top, c, bias, lod, [w, h], fetches)
-}
-
-/// The magnification/minification switch point c (3.8.9).
-fn switch_point(sampler: &SamplerState) -> f32 {
-    if sampler.mag_filter == MagFilter::Linear
-        && matches!(sampler.min_filter, MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear)
-    {
-        0.5
-    } else {
-        0.0
-    }
+    let setup = LevelSetup::of(texture, sampler, request);
+    crate::sampler_stamp::sample_implicit_words(texture, sampler, request, &setup, fetches)
 }
 
 fn sample_with(
@@ -499,19 +517,12 @@ fn sample_with(
         }
     }
     let target = texture.target();
-    let base = sampler.base_level.min(texture.levels() - 1);
-    let top = sampler.max_level.min(texture.levels() - 1).max(base);
-    let base_level = texture.level(0, base);
-    let (w, h, d) = (base_level.width as f32, base_level.height as f32, base_level.depth as f32);
+    let setup = LevelSetup::of(texture, sampler, request);
+    let LevelSetup { base, top, dims: [w, h, d], bias, c, .. } = setup;
     let coords = request.coords;
-    let bias = (sampler.lod_bias + request.unit_lod_bias).clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
-    let c = switch_point(sampler);
     if stamp_kernels && matches!(request.lod, LodSource::Implicit) {
         // Unorm8 colour with implicit LOD: set-up and filtering in one stamp-wide kernel.
-        let lod = !lod_free(sampler);
-        if let Some(out) =
-            crate::sampler_stamp::sample_implicit(texture, sampler, request, base, top, c, bias, lod, [w, h], fetches)
-        {
+        if let Some(out) = crate::sampler_stamp::sample_implicit(texture, sampler, request, &setup, fetches) {
             return out;
         }
     }

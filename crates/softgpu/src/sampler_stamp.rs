@@ -16,8 +16,8 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{
-    cube_face_axes, select_levels, DepthTextureMode, LaneLookup, MagFilter, MinFilter, SampleRequest, SamplerState,
-    WrapMode,
+    cube_face_axes, select_levels, DepthTextureMode, LaneLookup, LevelSetup, MagFilter, MinFilter, SampleRequest,
+    SamplerState, WrapMode,
 };
 use crate::sampler_fixed;
 use crate::state::CompareFunction;
@@ -731,59 +731,40 @@ enum PackedInput<'a> {
 /// quad (per pixel for cube maps, by the chain rule) the general path's operations 16 lanes wide.
 /// None where the general path must run (not covered, anisotropy, no active lane, NaN or huge
 /// coordinates in an active lane).
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn sample_implicit(
     texture: &Texture,
     sampler: &SamplerState,
     request: &SampleRequest<'_>,
-    base: u32,
-    q: u32,
-    c: f32,
-    bias: f32,
-    lod: bool,
-    dims: [f32; 2],
+    setup: &LevelSetup,
     fetches: &mut u64,
 ) -> Option<[Lanes; 4]> {
     let fixed = sampler_fixed::applies(texture, sampler);
-    implicit_packed(texture, sampler, request, base, q, c, bias, lod, dims, fixed, fetches)
+    implicit_packed(texture, sampler, request, setup, fixed, fetches)
 }
 
-/// [`sample_implicit`] of a texture that filters in fixed point ([`sampler_fixed::applies`]), each
-/// lane's texel as the packed RGBA8 word whose bytes k give its channels k / 255 (inactive lanes
-/// 0). None where [`sample_implicit`] would be None, or the texture does not filter in fixed point.
-#[allow(clippy::too_many_arguments)]
+/// [`sample_implicit`] of a texture that filters in fixed point (the caller checked
+/// [`sampler_fixed::applies`] once for the draw), each lane's texel as the packed RGBA8 word whose
+/// bytes k give its channels k / 255 (inactive lanes 0). None where [`sample_implicit`] would be
+/// None.
 #[inline(always)]
 pub(crate) fn sample_implicit_words(
     texture: &Texture,
     sampler: &SamplerState,
     request: &SampleRequest<'_>,
-    base: u32,
-    q: u32,
-    c: f32,
-    bias: f32,
-    lod: bool,
-    dims: [f32; 2],
+    setup: &LevelSetup,
     fetches: &mut u64,
 ) -> Option<[u32; N]> {
-    if !sampler_fixed::applies(texture, sampler) {
-        return None;
-    }
-    implicit_packed(texture, sampler, request, base, q, c, bias, lod, dims, true, fetches)
+    debug_assert!(sampler_fixed::applies(texture, sampler));
+    implicit_packed(texture, sampler, request, setup, true, fetches)
 }
 
 /// The packed kernel of [`sample_implicit`], its texels as `R`.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn implicit_packed<R: PackedResult>(
     texture: &Texture,
     sampler: &SamplerState,
     request: &SampleRequest<'_>,
-    base: u32,
-    q: u32,
-    c: f32,
-    bias: f32,
-    lod: bool,
-    dims: [f32; 2],
+    setup: &LevelSetup,
     fixed: bool,
     fetches: &mut u64,
 ) -> Option<R> {
@@ -796,9 +777,15 @@ fn implicit_packed<R: PackedResult>(
     {
         return None;
     }
-    let stamp =
-        ImplicitStamp { coords: request.coords, cube: texture.target() == TextureTarget::Cube, lod, dims, bias };
-    let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, q, c, fixed)?;
+    let &LevelSetup { base, top, dims: [w, h, _], bias, c, lod } = setup;
+    let stamp = ImplicitStamp {
+        coords: request.coords,
+        cube: texture.target() == TextureTarget::Cube,
+        lod,
+        dims: [w, h],
+        bias,
+    };
+    let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, top, c, fixed)?;
     *fetches += count;
     Some(out)
 }
