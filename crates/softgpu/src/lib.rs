@@ -22,6 +22,7 @@ pub mod fog;
 pub mod fragment;
 mod front_end;
 pub mod lighting;
+mod log2;
 mod measure;
 pub mod raster;
 pub mod register_combiners;

@@ -623,9 +623,9 @@ fn sample_with(
                     }
                 }
                 if per_quad {
-                    [rho[0].log2() + bias; 4]
+                    [crate::log2::log2(rho[0]) + bias; 4]
                 } else {
-                    rho.map(|r| r.log2() + bias)
+                    rho.map(|r| crate::log2::log2(r) + bias)
                 }
             }
         };

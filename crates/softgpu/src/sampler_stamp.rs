@@ -15,6 +15,7 @@
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use crate::fragment::{Lanes, STAMP_LANES};
+use crate::log2;
 use crate::sampler::{
     cube_face_axes, select_levels, DepthTextureMode, LaneLookup, LevelSetup, MagFilter, MinFilter, SampleRequest,
     SamplerState, WrapMode,
@@ -990,12 +991,13 @@ fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16)
             l.max(sampler.min_lod).min(sampler.max_lod)
         };
         if stamp.cube {
-            let rho = cube_rho(stamp.coords, &face, stamp.dims);
+            let log_rho = log2::log2_lanes(cube_rho(stamp.coords, &face, stamp.dims));
             for l in 0..N {
-                lambda[l] = clamp(rho[l].log2() + stamp.bias);
+                lambda[l] = clamp(log_rho[l] + stamp.bias);
             }
         } else {
-            for quad in 0..4 {
+            let mut rho = [0.0f32; 4];
+            for (quad, rho) in rho.iter_mut().enumerate() {
                 let b = quad * 4;
                 let (mut x2, mut y2) = (0.0f32, 0.0f32);
                 for (axis, c) in [x, y].into_iter().enumerate() {
@@ -1003,9 +1005,11 @@ fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16)
                     x2 += (dx * stamp.dims[axis]).powi(2);
                     y2 += (dy * stamp.dims[axis]).powi(2);
                 }
-                let rho = x2.sqrt().max(y2.sqrt());
-                let l = clamp(rho.log2() + stamp.bias);
-                lambda[b..b + 4].fill(l);
+                *rho = x2.sqrt().max(y2.sqrt());
+            }
+            let log_rho = log2::log2_lanes(rho);
+            for quad in 0..4 {
+                lambda[quad * 4..quad * 4 + 4].fill(clamp(log_rho[quad] + stamp.bias));
             }
         }
     }
