@@ -1,6 +1,8 @@
 //! Compared-depth lookups of single-level 2D shadow maps over a stamp: CLAMP_TO_EDGE, NEAREST or
 //! LINEAR (2×2 PCF) without mipmaps, D24/D32F render targets read in place or stored depths, one
-//! lookup or the sum of several offset taps ([`sample_taps_sum`]); the general path's bits.
+//! lookup or the sum of several offset taps ([`sample_taps_sum`]), all four channels or only red
+//! ([`sample_red`], [`sample_taps_sum_red`]: no filtered constant, no expansion); the general
+//! path's bits.
 //!
 //! Everything is structure of arrays over the 16 lanes and branch-free per lane, so the loops
 //! vectorize (gathers from the surface's storage included): the tiled addresses are computed in
@@ -102,7 +104,19 @@ pub(crate) fn sample_covered(
     fetches: &mut u64,
 ) -> Option<[Lanes; 4]> {
     let plan = plan(texture, sampler)?;
-    Some(run(&plan, request, None, fetches))
+    let (filtered, one) = run::<true>(&plan, request, None, fetches);
+    Some(expand(plan.mode, request.lanes, &filtered, &one))
+}
+
+/// The red channel of `sampler::sample` (the comparison under LUMINANCE and INTENSITY, 0 under
+/// ALPHA; inactive lanes 0), without the other three: what a program reading `shadow2D(…).r`
+/// needs. Texels read are added to `fetches`.
+pub fn sample_red(texture: &Texture, sampler: &SamplerState, request: &SampleRequest<'_>, fetches: &mut u64) -> Lanes {
+    let Some(plan) = plan(texture, sampler) else {
+        return sample(texture, sampler, request, fetches)[0];
+    };
+    let (filtered, _) = run::<false>(&plan, request, None, fetches);
+    red(plan.mode, request.lanes, &filtered)
 }
 
 /// Σ over `offsets` of `sample(texture, sampler, request with (s + dx, t + dy))`, added per lane
@@ -116,8 +130,35 @@ pub fn sample_taps_sum(
     fetches: &mut u64,
 ) -> [Lanes; 4] {
     if let Some(plan) = plan(texture, sampler) {
-        return run(&plan, request, Some(offsets), fetches);
+        let (filtered, one) = run::<true>(&plan, request, Some(offsets), fetches);
+        return expand(plan.mode, request.lanes, &filtered, &one);
     }
+    taps_sum_general(texture, sampler, request, offsets, fetches)
+}
+
+/// The red channel of [`sample_taps_sum`] (the bits of its channel 0) without the other three.
+pub fn sample_taps_sum_red(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    offsets: &[[f32; 2]],
+    fetches: &mut u64,
+) -> Lanes {
+    let Some(plan) = plan(texture, sampler) else {
+        return taps_sum_general(texture, sampler, request, offsets, fetches)[0];
+    };
+    let (filtered, _) = run::<false>(&plan, request, Some(offsets), fetches);
+    red(plan.mode, request.lanes, &filtered)
+}
+
+/// [`sample_taps_sum`] as the loop over `sample` (configurations the kernel does not cover).
+fn taps_sum_general(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    offsets: &[[f32; 2]],
+    fetches: &mut u64,
+) -> [Lanes; 4] {
     let mut sum = [[0.0f32; N]; 4];
     for &[dx, dy] in offsets {
         let mut coords = *request.coords;
@@ -135,41 +176,57 @@ pub fn sample_taps_sum(
     sum
 }
 
-fn run(plan: &Plan<'_>, request: &SampleRequest<'_>, offsets: Option<&[[f32; 2]]>, fetches: &mut u64) -> [Lanes; 4] {
+/// The filtered comparison of the lookup or the sum of the taps' (every lane), and with `ONE` the
+/// filtered constant 1 likewise (LUMINANCE's alpha; else left 1), for [`expand`] or [`red`].
+fn run<const ONE: bool>(
+    plan: &Plan<'_>,
+    request: &SampleRequest<'_>,
+    offsets: Option<&[[f32; 2]]>,
+    fetches: &mut u64,
+) -> (Lanes, Lanes) {
     if request.lanes == 0 {
-        return [[0.0; N]; 4];
+        return ([0.0; N], [0.0; N]);
     }
-    match kernel_isa() {
+    // Only LUMINANCE shows the filtered constant (in alpha).
+    let one = ONE && plan.mode == DepthTextureMode::Luminance;
+    match (kernel_isa(), one) {
         // SAFETY: kernel_isa() chose the variant from the CPU's features.
         #[cfg(target_arch = "x86_64")]
-        KernelIsa::Avx512 => unsafe { run_avx512(plan, request, offsets, fetches) },
+        (KernelIsa::Avx512, true) => unsafe { run_avx512::<true>(plan, request, offsets, fetches) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        KernelIsa::Avx2 => unsafe { run_avx2(plan, request, offsets, fetches) },
-        _ => run_body::<false>(plan, request, offsets, fetches),
+        (KernelIsa::Avx512, false) => unsafe { run_avx512::<false>(plan, request, offsets, fetches) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        (KernelIsa::Avx2, true) => unsafe { run_avx2::<true>(plan, request, offsets, fetches) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        (KernelIsa::Avx2, false) => unsafe { run_avx2::<false>(plan, request, offsets, fetches) },
+        (_, true) => run_body::<false, true>(plan, request, offsets, fetches),
+        (_, false) => run_body::<false, false>(plan, request, offsets, fetches),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
-unsafe fn run_avx512(
+unsafe fn run_avx512<const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
     offsets: Option<&[[f32; 2]]>,
     fetches: &mut u64,
-) -> [Lanes; 4] {
-    run_body::<true>(plan, request, offsets, fetches)
+) -> (Lanes, Lanes) {
+    run_body::<true, ONE>(plan, request, offsets, fetches)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn run_avx2(
+unsafe fn run_avx2<const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
     offsets: Option<&[[f32; 2]]>,
     fetches: &mut u64,
-) -> [Lanes; 4] {
-    run_body::<false>(plan, request, offsets, fetches)
+) -> (Lanes, Lanes) {
+    run_body::<false, ONE>(plan, request, offsets, fetches)
 }
 
 /// How the comparison is evaluated per texel.
@@ -663,11 +720,12 @@ impl<const L: usize> Window<L> {
         true
     }
 
-    /// The tap at s coordinate `a` and t coordinate `b`: the filtered comparison and the filtered
-    /// constant 1 (LUMINANCE's alpha), as the general path filters each channel of (d, d, d, 1):
+    /// The tap at s coordinate `a` and t coordinate `b`: the filtered comparison and, with `ONE`,
+    /// the filtered constant 1 (LUMINANCE's alpha; else 1), as the general path filters each
+    /// channel of (d, d, d, 1):
     /// (1 − α)·t00 + α·t10, (1 − α)·t01 + α·t11, then the same in t.
     #[inline(always)]
-    fn tap<const LINEAR: bool>(&self, a: usize, b: usize) -> ([f32; N], [f32; N]) {
+    fn tap<const LINEAR: bool, const ONE: bool>(&self, a: usize, b: usize) -> ([f32; N], [f32; N]) {
         let (c0, c1) = (self.columns.first[a], self.columns.second[a]);
         let (r0, r1) = (self.rows.first[b], self.rows.second[b]);
         if !LINEAR {
@@ -676,15 +734,20 @@ impl<const L: usize> Window<L> {
         let (t00, t10, t01, t11) = (&self.lit[r0][c0], &self.lit[r0][c1], &self.lit[r1][c0], &self.lit[r1][c1]);
         let (alpha, beta) = (&self.columns.alpha[a], &self.rows.alpha[b]);
         let mut filtered = [0.0f32; N];
-        let mut one = [0.0f32; N];
+        let mut one = [1.0f32; N];
         for l in 0..N {
             let (a, b) = (alpha[l], beta[l]);
             let bottom = (1.0 - a) * t00[l] + a * t10[l];
             let top = (1.0 - a) * t01[l] + a * t11[l];
             filtered[l] = (1.0 - b) * bottom + b * top;
-            let bottom_one = (1.0 - a) * 1.0 + a * 1.0;
-            let top_one = (1.0 - a) * 1.0 + a * 1.0;
-            one[l] = (1.0 - b) * bottom_one + b * top_one;
+        }
+        if ONE {
+            for l in 0..N {
+                let (a, b) = (alpha[l], beta[l]);
+                let bottom_one = (1.0 - a) * 1.0 + a * 1.0;
+                let top_one = (1.0 - a) * 1.0 + a * 1.0;
+                one[l] = (1.0 - b) * bottom_one + b * top_one;
+            }
         }
         (filtered, one)
     }
@@ -729,9 +792,21 @@ fn expand(mode: DepthTextureMode, lanes: u16, filtered: &[f32; N], one: &[f32; N
     }
 }
 
+/// The red channel of [`expand`].
+#[inline(always)]
+fn red(mode: DepthTextureMode, lanes: u16, filtered: &[f32; N]) -> Lanes {
+    let mut f = [0.0f32; N];
+    if mode != DepthTextureMode::Alpha {
+        for l in 0..N {
+            f[l] = if lanes & (1 << l) != 0 { filtered[l] } else { 0.0 };
+        }
+    }
+    f
+}
+
 /// One lookup: a window of one coordinate per axis holds its two lines.
 #[inline(always)]
-fn single<const LINEAR: bool, const GATHER16: bool>(
+fn single<const LINEAR: bool, const GATHER16: bool, const ONE: bool>(
     plan: &Plan<'_>,
     test: &Test,
     s: &[f32; N],
@@ -740,7 +815,7 @@ fn single<const LINEAR: bool, const GATHER16: bool>(
     let mut window = Window::<2>::empty();
     let filled = window.fill::<LINEAR, GATHER16>(plan, test, &[*s], &[*t]);
     debug_assert!(filled);
-    window.tap::<LINEAR>(0, 0)
+    window.tap::<LINEAR, ONE>(0, 0)
 }
 
 /// `c + d` in every lane.
@@ -764,27 +839,29 @@ fn active_or(c: &[f32; N], lanes: u16, first: usize) -> [f32; N] {
 }
 
 #[inline(always)]
-fn run_body<const GATHER16: bool>(
+fn run_body<const GATHER16: bool, const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
     offsets: Option<&[[f32; 2]]>,
     fetches: &mut u64,
-) -> [Lanes; 4] {
+) -> (Lanes, Lanes) {
     if plan.linear {
-        run_filter::<true, GATHER16>(plan, request, offsets, fetches)
+        run_filter::<true, GATHER16, ONE>(plan, request, offsets, fetches)
     } else {
-        run_filter::<false, GATHER16>(plan, request, offsets, fetches)
+        run_filter::<false, GATHER16, ONE>(plan, request, offsets, fetches)
     }
 }
 
-/// The lookup or the taps with one filter (a constant, so the lane loops hold no branch).
+/// The lookup or the taps with one filter (a constant, so the lane loops hold no branch). The taps
+/// are summed before the depth mode expands them: per lane and channel that is the sequence of
+/// additions from 0 that summing the expanded taps makes (inactive lanes end at 0 either way).
 #[inline(always)]
-fn run_filter<const LINEAR: bool, const GATHER16: bool>(
+fn run_filter<const LINEAR: bool, const GATHER16: bool, const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
     offsets: Option<&[[f32; 2]]>,
     fetches: &mut u64,
-) -> [Lanes; 4] {
+) -> (Lanes, Lanes) {
     let lanes = request.lanes;
     // Inactive lanes may hold anything: they take the first active lane's coordinates, so their
     // texels add nothing to the rectangle of tiles read.
@@ -794,13 +871,12 @@ fn run_filter<const LINEAR: bool, const GATHER16: bool>(
     let per_tap = lanes.count_ones() as u64 * if LINEAR { 4 } else { 1 };
     let Some(offsets) = offsets else {
         *fetches += per_tap;
-        let (filtered, one) = single::<LINEAR, GATHER16>(plan, &test, &s, &t);
-        return expand(plan.mode, lanes, &filtered, &one);
+        return single::<LINEAR, GATHER16, ONE>(plan, &test, &s, &t);
     };
     *fetches += per_tap * offsets.len() as u64;
-    let mut sum = [[0.0f32; N]; 4];
+    let (mut sum, mut sum_one) = ([0.0f32; N], [0.0f32; N]);
     if offsets.is_empty() {
-        return sum;
+        return (sum, sum_one);
     }
     // One window for every tap where the distinct offsets and the lines they read fit.
     let mut window = Window::<MAX_LINES>::empty();
@@ -819,18 +895,20 @@ fn run_filter<const LINEAR: bool, const GATHER16: bool>(
     }
     for &[ox, oy] in offsets {
         let (filtered, one) = if windowed {
-            window.tap::<LINEAR>(position(&dx[..nx], ox), position(&dy[..ny], oy))
+            window.tap::<LINEAR, ONE>(position(&dx[..nx], ox), position(&dy[..ny], oy))
         } else {
-            single::<LINEAR, GATHER16>(plan, &test, &shifted(&s, ox), &shifted(&t, oy))
+            single::<LINEAR, GATHER16, ONE>(plan, &test, &shifted(&s, ox), &shifted(&t, oy))
         };
-        let value = expand(plan.mode, lanes, &filtered, &one);
-        for ch in 0..4 {
+        for l in 0..N {
+            sum[l] += filtered[l];
+        }
+        if ONE {
             for l in 0..N {
-                sum[ch][l] += value[ch][l];
+                sum_one[l] += one[l];
             }
         }
     }
-    sum
+    (sum, sum_one)
 }
 
 #[cfg(test)]

@@ -2,13 +2,14 @@
 //! D24 and D32F render targets (some tiles lazily filled) and stored depth textures, NEAREST and
 //! LINEAR, every comparison and depth mode, references on stored depths exactly (ties) and NaN or
 //! huge coordinates; `sample` and `sample_taps_sum` must give the bits and fetch counts of
-//! `sample_general` (summed over the taps), on the detected SIMD variant and on the scalar one.
+//! `sample_general` (summed over the taps), and `sample_red` and `sample_taps_sum_red` those of
+//! its red channel, on the detected SIMD variant and on the scalar one.
 
 // Lane loops index several per-lane arrays at once (structure of arrays).
 #![allow(clippy::needless_range_loop)]
 
 use softgpu::sampler::{sample, sample_general, LodSource, SampleRequest};
-use softgpu::sampler_depth::{covers, sample_taps_sum};
+use softgpu::sampler_depth::{covers, sample_red, sample_taps_sum, sample_taps_sum_red};
 use softgpu::sampler_stamp::{set_kernel_path, KernelPath};
 use softgpu::target::{DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor};
 use softgpu::{
@@ -119,6 +120,10 @@ fn bits(v: &[Lanes; 4]) -> Vec<u32> {
     v.iter().flat_map(|ch| ch.iter().map(|x| x.to_bits())).collect()
 }
 
+fn bits1(v: &Lanes) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
 /// The general path's sum over taps, as a program's loop would add them.
 fn general_sum(
     map: &Map,
@@ -168,7 +173,18 @@ fn check(rng: &mut Rng, map: &Map, samplers: usize) {
                 let (mut n, mut n_taps) = (0, 0);
                 let one = sample(&map.texture, &sampler, &request, &mut n);
                 let taps = sample_taps_sum(&map.texture, &sampler, &request, &offsets, &mut n_taps);
+                let (mut n_red, mut n_taps_red) = (0, 0);
+                let one_red = sample_red(&map.texture, &sampler, &request, &mut n_red);
+                let taps_red = sample_taps_sum_red(&map.texture, &sampler, &request, &offsets, &mut n_taps_red);
                 set_kernel_path(KernelPath::Detect);
+                assert_eq!(bits1(&one_red), bits1(&general[0]), "{path:?} red lookup: {}", context());
+                assert_eq!(bits1(&taps_red), bits1(&general_taps[0]), "{path:?} red taps: {}", context());
+                assert_eq!(
+                    (n_red, n_taps_red),
+                    (n_general, n_general_taps),
+                    "{path:?} red fetch counts: {}",
+                    context()
+                );
                 assert_eq!(bits(&one), bits(&general), "{path:?} lookup: {}\n{one:?}\n{general:?}", context());
                 assert_eq!(
                     bits(&taps),
@@ -227,6 +243,13 @@ fn other_configurations_are_left_to_the_sampler() {
         let mut n = 0;
         assert_eq!(bits(&sample_taps_sum(&map.texture, &sampler, &request, &offsets, &mut n)), bits(&general));
         assert_eq!(n, n_general);
+        let mut n_red = 0;
+        let red = sample_taps_sum_red(&map.texture, &sampler, &request, &offsets, &mut n_red);
+        assert_eq!((bits1(&red), n_red), (bits1(&general[0]), n_general), "{sampler:?}");
+        let (mut n_one, mut n_one_red) = (0, 0);
+        let one = sample_general(&map.texture, &sampler, &request, &mut n_one);
+        let one_red = sample_red(&map.texture, &sampler, &request, &mut n_one_red);
+        assert_eq!((bits1(&one_red), n_one_red), (bits1(&one[0]), n_one), "{sampler:?}");
     }
 }
 
@@ -294,6 +317,10 @@ fn stamps_straddling_stored_and_lazily_filled_tiles_agree() {
             );
             let taps = sample_taps_sum(&map.texture, &sampler, &request, &offsets, &mut b);
             assert_eq!(bits(&taps), bits(&general_taps), "{sampler:?} taps at {cx} {cy}");
+            let one_red = sample_red(&map.texture, &sampler, &request, &mut a);
+            let taps_red = sample_taps_sum_red(&map.texture, &sampler, &request, &offsets, &mut b);
+            assert_eq!(bits1(&one_red), bits1(&general[0]), "{sampler:?} red at {cx} {cy}");
+            assert_eq!(bits1(&taps_red), bits1(&general_taps[0]), "{sampler:?} red taps at {cx} {cy}");
         }
     }
 }

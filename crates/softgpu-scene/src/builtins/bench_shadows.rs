@@ -31,8 +31,8 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3, Vec4};
 use softgpu::fragment::{FragmentOutput, FragmentStamp, STAMP_LANES};
-use softgpu::sampler::{sample, LodSource, SampleRequest};
-use softgpu::sampler_depth::sample_taps_sum;
+use softgpu::sampler::{LodSource, SampleRequest};
+use softgpu::sampler_depth::{sample_red, sample_taps_sum_red};
 use softgpu::vertex::{ShadedVertex, VaryingLayout, VertexProgram};
 use softgpu::{
     Attribute, BlendComponent, BlendEquation, BlendFactor, BlendState, ColorMask, CompareFunction, CullMode,
@@ -598,10 +598,10 @@ impl LitFragment {
         let mut fetches = 0;
         let request = SampleRequest { coords: &p, lanes: stamp.coverage, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
         let shadow = match taps {
-            ShadowTaps::One => sample(map, &self.shadow_sampler, &request, &mut fetches)[0],
+            ShadowTaps::One => sample_red(map, &self.shadow_sampler, &request, &mut fetches),
             ShadowTaps::Sixteen => {
                 // The taps (i, j) in order, i outer: sum = Σ shadow2D(p + (i − 1.5, j − 1.5)/1024).
-                let sum = sample_taps_sum(map, &self.shadow_sampler, &request, &SIXTEEN_TAP_OFFSETS, &mut fetches)[0];
+                let sum = sample_taps_sum_red(map, &self.shadow_sampler, &request, &SIXTEEN_TAP_OFFSETS, &mut fetches);
                 sum.map(|s| s / 16.0)
             }
         };
