@@ -148,12 +148,21 @@ impl TileTargets<'_> {
         }
     }
 
-    /// Writes every lazy fill of the tile, before something draws into it.
+    /// Writes the lazy fills of the buffers a draw can read or write, before it draws into the
+    /// tile: colour unless its stamps are depth/stencil-only, depth under the depth test, stencil
+    /// under the stencil test. The others stay lazy (nothing of the draw touches their storage), so
+    /// an eye pass without stencil, or a depth-only pass, writes no fill it never reads.
     #[inline(always)]
-    pub fn materialize(&mut self) {
-        self.materialize_color();
-        self.materialize_depth();
-        self.materialize_stencil();
+    pub fn materialize_for(&mut self, ctx: &DrawContext<'_>) {
+        if !ctx.depth_stencil_only {
+            self.materialize_color();
+        }
+        if ctx.depth_enabled {
+            self.materialize_depth();
+        }
+        if ctx.stencil_enabled {
+            self.materialize_stencil();
+        }
     }
 }
 

@@ -559,7 +559,7 @@ fn run_back_end(
                     if bin.is_empty() {
                         continue;
                     }
-                    targets.materialize();
+                    targets.materialize_for(&d.context);
                     if measure_stages {
                         let (tris, planes) = (&out.triangles, &out.planes);
                         crate::measure::draw_bin_timed(

@@ -276,6 +276,58 @@ fn a_depth_only_pass_shades_nothing_and_counts_its_tests() {
     }
 }
 
+#[test]
+fn buffers_a_draw_does_not_touch_keep_their_clear_values() {
+    // A draw without depth or stencil test leaves those buffers lazily filled; a depth-only draw
+    // leaves the colour so; later draws that test them read the clear values.
+    let program = ortho_pixels();
+    let quad = VertexAttributes::from_positions(vec![
+        [0.0, 0.0, 0.0, 1.0],
+        [W as f32, 0.0, 0.0, 1.0],
+        [0.0, H as f32, 0.0, 1.0],
+        [W as f32, H as f32, 0.0, 1.0],
+    ]);
+    let draw = |state: RenderState| {
+        Command::Draw(Draw {
+            state,
+            vertex_program: &program,
+            fragment: FragmentStage::Color,
+            attributes: &quad,
+            topology: Topology::TriangleStrip,
+            indices: None,
+        })
+    };
+    let colour_only = RenderState::default();
+    let mut depth_only = RenderState { color_mask: ColorMask::NONE, ..Default::default() };
+    depth_only.depth.test_enabled = true;
+    let mut stencil_tested = RenderState::default();
+    stencil_tested.stencil.enabled = true;
+    stencil_tested.stencil.front = StencilFaceState {
+        compare: CompareFunction::Equal,
+        reference: 3,
+        pass_op: StencilOperation::IncrementClamp,
+        ..Default::default()
+    };
+    stencil_tested.stencil.back = stencil_tested.stencil.front;
+    let clear = Command::Clear(ClearCommand::all([0.0, 0.5, 1.0, 1.0], 0.75, 3));
+    for specialized in [true, false] {
+        let renderer = Renderer::new(2).unwrap().with_specialized_kernels(specialized);
+        let mut fb = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(W, H)).unwrap();
+        renderer.render(&mut fb, &[clear, draw(colour_only)]).unwrap();
+        let d24 = |z: f64| (z * 16_777_215.0).round() as u32;
+        assert!(fb.read_depth_raw_bottom_up().unwrap().iter().all(|&d| d == d24(0.75)), "{specialized}");
+        assert!(fb.read_stencil_bottom_up().unwrap().iter().all(|&s| s == 3), "{specialized}");
+        let mut fb = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(W, H)).unwrap();
+        renderer.render(&mut fb, &[clear, draw(depth_only), draw(stencil_tested)]).unwrap();
+        // The depth-only draw wrote 0.5 (window z of 0 → 0.5) where 0.75 was; the stencil draw
+        // found 3 everywhere and incremented it.
+        assert!(fb.read_depth_raw_bottom_up().unwrap().iter().all(|&d| d == 0x80_0000), "{specialized}");
+        assert!(fb.read_stencil_bottom_up().unwrap().iter().all(|&s| s == 4), "{specialized}");
+        let colour = fb.read_rgba_f32_bottom_up().unwrap();
+        assert!(colour.iter().all(|&c| c == [1.0; 4]), "{specialized}: {:?}", colour[0]);
+    }
+}
+
 /// A random texture of `format` (some levels, some filters) for the textured frames.
 fn random_texture(rng: &mut ChaCha8Rng, format: TextureFormat) -> (Texture, SamplerState) {
     let (w, h) = (pick(rng, &[4u32, 16, 64]), pick(rng, &[4u32, 32]));
