@@ -638,6 +638,44 @@ impl<const L: usize> Lines<L> {
         }
         (lo, hi)
     }
+
+    /// [`Lines::bounds`] of the lines of one coordinate: its i0 and, where distinct, its i1, and
+    /// i0 ≤ i1 in every lane (i1 is i0 + 1 clamped to the last texel, which i0 is at most), so the
+    /// first line holds the smallest index and the last the largest. (The single lookup's case:
+    /// two reductions instead of `bounds`' chain of dependent compares over every lane and line.
+    /// Written for many lines, lanes reduced per line, it made the 16-tap windows slower.)
+    #[inline(always)]
+    fn bounds_of_one_coordinate(&self) -> (i32, i32) {
+        debug_assert!((1..=2).contains(&self.count));
+        (lanes_min(self.index[0]), lanes_max(self.index[self.count - 1]))
+    }
+}
+
+/// The smallest lane of `v`, reduced by halves of fixed size (each step one vector operation; a loop
+/// over the widths compiled to scalar code).
+#[inline(always)]
+fn lanes_min(v: [i32; N]) -> i32 {
+    lanes_reduce(v, i32::min)
+}
+
+/// The largest lane of `v`, as [`lanes_min`].
+#[inline(always)]
+fn lanes_max(v: [i32; N]) -> i32 {
+    lanes_reduce(v, i32::max)
+}
+
+#[inline(always)]
+fn lanes_reduce(v: [i32; N], f: impl Fn(i32, i32) -> i32) -> i32 {
+    const { assert!(N == 16) };
+    let mut eight = [0i32; 8];
+    for l in 0..8 {
+        eight[l] = f(v[l], v[l + 8]);
+    }
+    let mut four = [0i32; 4];
+    for l in 0..4 {
+        four[l] = f(eight[l], eight[l + 4]);
+    }
+    f(f(four[0], four[2]), f(four[1], four[3]))
 }
 
 /// The comparison results (1 or 0) of every texel the taps read: row r, column c for all lanes.
@@ -668,9 +706,16 @@ impl<const L: usize> Window<L> {
         }
         let Window { columns, rows, lit } = self;
         let (nc, nr) = (columns.count, rows.count);
+        let bounds = |lines: &Lines<L>, coords: &[[f32; N]]| {
+            if coords.len() == 1 {
+                lines.bounds_of_one_coordinate()
+            } else {
+                lines.bounds()
+            }
+        };
         match (plan.depths, test) {
             (Depths::D24(surface), Test::D24 { lo, hi, invert }) => {
-                let region = region(surface, columns.bounds(), rows.bounds());
+                let region = region(surface, bounds(columns, s), bounds(rows, t));
                 let tiles_x = surface.tiles().0 as i32;
                 let mut column_part = [[0; N]; L];
                 for c in 0..nc {
@@ -686,7 +731,7 @@ impl<const L: usize> Window<L> {
                 }
             }
             (Depths::D32F(surface), Test::Float { reference, compare }) => {
-                let region = region(surface, columns.bounds(), rows.bounds());
+                let region = region(surface, bounds(columns, s), bounds(rows, t));
                 let tiles_x = surface.tiles().0 as i32;
                 let mut column_part = [[0; N]; L];
                 for c in 0..nc {
