@@ -10,6 +10,7 @@ use crate::command::{ClearCommand, FragmentStage};
 use crate::depth::{d24_from_clear, d24_from_depth};
 use crate::fragment::{FragmentOutput, FragmentStamp, Lanes, STAMP_LANES};
 use crate::setup::{PixelBounds, Plane, SetupTriangle};
+use crate::simd::SimdPath;
 use crate::state::{CompareFunction, RenderState, StencilFaceState, StencilOperation};
 use crate::stats::PassStats;
 use crate::stencil;
@@ -186,6 +187,9 @@ pub(crate) struct DrawContext<'a> {
     pub blend_kernel: BlendKernel,
     /// The single-unit texturing kernel, when it covers this draw's texture stage.
     pub texture_kernel: Option<SingleUnitKernel<'a>>,
+    /// The instruction-set path the back end runs (supported by this CPU): the blend kernels'
+    /// AVX-512 forms run under [`SimdPath::Avx512`].
+    pub simd: SimdPath,
 }
 
 /// The kernel that blends RGBA8 stamps, chosen once per draw from the blend state.
@@ -220,6 +224,7 @@ impl BlendKernel {
 }
 
 impl<'a> DrawContext<'a> {
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         state: RenderState,
         fragment: FragmentStage<'a>,
@@ -228,6 +233,7 @@ impl<'a> DrawContext<'a> {
         z_range: (f32, f32),
         targets: (bool, bool, bool),
         specialize: bool,
+        simd: SimdPath,
     ) -> Self {
         let discards = match fragment {
             FragmentStage::Color | FragmentStage::Textured(_) => false,
@@ -265,6 +271,7 @@ impl<'a> DrawContext<'a> {
             stencil_only: depth_stencil_only && has_depth && has_stencil && crate::stencil_only::covers(&state),
             blend_kernel: if specialize { BlendKernel::select(&state.blend) } else { BlendKernel::General },
             texture_kernel,
+            simd,
         }
     }
 }
@@ -785,13 +792,13 @@ fn write_color(
     };
     match target {
         ColorTile::Rgba8(px) => {
-            // Channel-major unorm8 source, converted in u32 lanes (which vectorize).
+            // Channel-major unorm8 source, converted in u32 lanes (which vectorize), then packed.
             let src: [[u32; STAMP_LANES]; 4] = if uniform {
                 std::array::from_fn(|ch| [unorm8_bits(color[ch][0]); STAMP_LANES])
             } else {
                 [unorm8_lanes(&color[0]), unorm8_lanes(&color[1]), unorm8_lanes(&color[2]), unorm8_lanes(&color[3])]
             };
-            write_rgba8(ctx, px, base, &src, live, stats);
+            write_rgba8(ctx, px, base, &pack_rgba8(&src), live, stats);
         }
         ColorTile::Rgba32F(px) => {
             let n = live.count_ones() as u64;
@@ -836,24 +843,17 @@ fn write_color_words(
         return;
     };
     if ctx.state.color_mask.channels().iter().any(|&m| m) {
-        let mut src = [[0u32; STAMP_LANES]; 4];
-        for (ch, s) in src.iter_mut().enumerate() {
-            for lane in 0..STAMP_LANES {
-                s[lane] = (words[lane] >> (8 * ch)) & 0xff;
-            }
-        }
-        write_rgba8(ctx, px, base, &src, live, stats);
+        write_rgba8(ctx, px, base, words, live, stats);
     }
 }
 
-/// Blending and the colour mask of a stamp into an RGBA8 tile, the source channel-major unorm8
-/// values in u32 lanes (each in 0..=255).
+/// Blending and the colour mask of a stamp into an RGBA8 tile, the source as packed RGBA8 words.
 #[inline(always)]
 fn write_rgba8(
     ctx: &DrawContext<'_>,
     px: &mut [[u8; 4]],
     base: usize,
-    src: &[[u32; STAMP_LANES]; 4],
+    src: &[u32; STAMP_LANES],
     live: u16,
     stats: &mut PassStats,
 ) {
@@ -868,14 +868,20 @@ fn write_rgba8(
     let packed = if blend.enabled {
         stats.bytes_read += n * 4;
         match ctx.blend_kernel {
+            // SAFETY: `ctx.simd` is a path this CPU supports (the renderer selects only those), so
+            // under `SimdPath::Avx512` it has AVX-512F and AVX-512BW.
+            #[cfg(target_arch = "x86_64")]
+            BlendKernel::PremultipliedOver if ctx.simd == SimdPath::Avx512 => unsafe {
+                crate::blend::blend_premultiplied_over_avx512(src, &old)
+            },
             BlendKernel::PremultipliedOver => blend_premultiplied_over(src, &old),
-            BlendKernel::Additive => blend_additive(&pack_rgba8(src), &old),
+            BlendKernel::Additive => blend_additive(src, &old),
             BlendKernel::General => {
                 let mut s8 = [[0u8; STAMP_LANES]; 4];
                 let mut dst = [[0u8; STAMP_LANES]; 4];
                 for ch in 0..4 {
                     for lane in 0..STAMP_LANES {
-                        s8[ch][lane] = src[ch][lane] as u8;
+                        s8[ch][lane] = (src[lane] >> (8 * ch)) as u8;
                         dst[ch][lane] = (old[lane] >> (8 * ch)) as u8;
                     }
                 }
@@ -890,7 +896,7 @@ fn write_rgba8(
             }
         }
     } else {
-        pack_rgba8(src)
+        *src
     };
     // Merge masked channels and lanes with bit masks.
     let channel_bits = (0..4).fold(0u32, |m, ch| if mask[ch] { m | (0xff << (8 * ch)) } else { m });

@@ -81,25 +81,76 @@ pub fn blend_rgba8_lanes<const N: usize>(
 }
 
 /// [`blend_rgba8_lanes`] specialized to FUNC_ADD with ONE, ONE_MINUS_SRC_ALPHA on every channel
-/// (premultiplied "over"), on packed pixels: `src[channel][lane]` in 0..=255, `dst[lane]` and the
-/// result little-endian RGBA8 in a u32. Per channel min(255, s + round(d·(255 − a_s)/255)), the same
-/// bits as the general kernel (ONE's term is s exactly; Blinn's rounding needs no more than 16 bits).
+/// (premultiplied "over"), on packed little-endian RGBA8 pixels. Per byte min(255, s + round(d·(255
+/// − a_s)/255)) with the rounded quotient as Blinn's ⌊(t + ⌊t/256⌋)/256⌋ of t = d·(255 − a_s) + 128:
+/// the same bits as the general kernel (ONE's term is s exactly), and every step fits 16 bits.
 #[inline(always)]
-pub fn blend_premultiplied_over<const N: usize>(src: &[[u32; N]; 4], dst: &[u32; N]) -> [u32; N] {
-    let mut inv_alpha = [0u32; N];
-    for i in 0..N {
-        inv_alpha[i] = 255 - src[3][i];
-    }
+pub fn blend_premultiplied_over<const N: usize>(src: &[u32; N], dst: &[u32; N]) -> [u32; N] {
     let mut out = [0u32; N];
-    for (ch, s) in src.iter().enumerate() {
-        let shift = 8 * ch as u32;
-        for i in 0..N {
-            let d = (dst[i] >> shift) & 0xff;
-            let t = d * inv_alpha[i] + 128;
-            let term = (t + (t >> 8)) >> 8;
-            out[i] |= (s[i] + term).min(255) << shift;
-        }
+    for i in 0..N {
+        let (s, d) = (src[i].to_le_bytes(), dst[i].to_le_bytes());
+        let inv_alpha = 255 - s[3] as u16;
+        out[i] = u32::from_le_bytes(std::array::from_fn(|b| {
+            let t = d[b] as u16 * inv_alpha + 128;
+            s[b].saturating_add(((t + (t >> 8)) >> 8) as u8)
+        }));
     }
+    out
+}
+
+/// [`blend_premultiplied_over`] of a stamp in AVX-512BW: the destination bytes widened to 16-bit
+/// lanes, 255 − a_s spread over each pixel's channels by a byte shuffle of the source, Blinn's
+/// quotient as the high half of t·257 (⌊(t + ⌊t/256⌋)/256⌋ = ⌊257·t/2^16⌋ for t < 2^16), the
+/// terms narrowed back and added to the source with unsigned saturation. The same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw")]
+#[inline]
+pub(crate) fn blend_premultiplied_over_avx512(src: &[u32; 16], dst: &[u32; 16]) -> [u32; 16] {
+    use std::arch::x86_64::{
+        __m512i, _mm512_add_epi16, _mm512_adds_epu8, _mm512_loadu_si512, _mm512_mulhi_epu16, _mm512_mullo_epi16,
+        _mm512_packus_epi16, _mm512_set1_epi16, _mm512_setzero_si512, _mm512_shuffle_epi8, _mm512_storeu_si512,
+        _mm512_sub_epi16, _mm512_unpackhi_epi8, _mm512_unpacklo_epi8,
+    };
+    /// Per 128-bit lane, the source alpha byte of the pixel each 16-bit lane of the low (first
+    /// table) or high (second) unpacked half belongs to, high bytes zeroed (0x80).
+    const ALPHA: [[u8; 64]; 2] = {
+        let mut t = [[0x80u8; 64]; 2];
+        let mut half = 0;
+        while half < 2 {
+            let mut i = 0;
+            while i < 32 {
+                // 16-bit lane i (of 128-bit lane i / 8) is byte 8·half + i % 8 of that lane: pixel
+                // (i % 8) / 4 of the lane's half.
+                t[half][2 * i] = (8 * half + (i % 8) / 4 * 4 + 3) as u8;
+                i += 1;
+            }
+            half += 1;
+        }
+        t
+    };
+    // SAFETY: `src`, `dst` and the tables are 64 bytes each (unaligned loads).
+    let (s, d, alpha_low, alpha_high) = unsafe {
+        (
+            _mm512_loadu_si512(src.as_ptr().cast()),
+            _mm512_loadu_si512(dst.as_ptr().cast()),
+            _mm512_loadu_si512(ALPHA[0].as_ptr().cast()),
+            _mm512_loadu_si512(ALPHA[1].as_ptr().cast()),
+        )
+    };
+    /// round(d·(255 − a)/255) per 16-bit lane, `alpha` the shuffle that spreads a over the lanes.
+    #[target_feature(enable = "avx512f,avx512bw")]
+    fn term(s: __m512i, d: __m512i, alpha: __m512i) -> __m512i {
+        let inv_alpha = _mm512_sub_epi16(_mm512_set1_epi16(255), _mm512_shuffle_epi8(s, alpha));
+        let t = _mm512_add_epi16(_mm512_mullo_epi16(d, inv_alpha), _mm512_set1_epi16(128));
+        _mm512_mulhi_epu16(t, _mm512_set1_epi16(257))
+    }
+    let zero = _mm512_setzero_si512();
+    let low = term(s, _mm512_unpacklo_epi8(d, zero), alpha_low);
+    let high = term(s, _mm512_unpackhi_epi8(d, zero), alpha_high);
+    let blended = _mm512_adds_epu8(s, _mm512_packus_epi16(low, high));
+    let mut out = [0u32; 16];
+    // SAFETY: `out` is 64 bytes (an unaligned store).
+    unsafe { _mm512_storeu_si512(out.as_mut_ptr().cast(), blended) };
     out
 }
 
@@ -207,6 +258,8 @@ mod tests {
             dst_factor: BlendFactor::OneMinusSrcAlpha,
         };
         let state = BlendState::uniform(over);
+        #[cfg(target_arch = "x86_64")]
+        let avx512 = std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw");
         // Every (source, source alpha, destination) triple, 16 destinations per call.
         for a in 0..=255u8 {
             for s in 0..=255u8 {
@@ -214,13 +267,46 @@ mod tests {
                     let dst_lanes: [u8; 16] = std::array::from_fn(|i| (d0 + i) as u8);
                     let src = [[s; 16], [s.wrapping_add(77); 16], [255 - s; 16], [a; 16]];
                     let dst = [dst_lanes, dst_lanes.map(|d| 255 - d), dst_lanes.map(|d| d ^ 0x5a), dst_lanes];
-                    let src_lanes = src.map(|c| c.map(u32::from));
-                    assert_eq!(
-                        blend_premultiplied_over(&src_lanes, &pack(&dst)),
-                        pack(&blend_rgba8_lanes(&state, &src, &dst, [0; 4])),
-                        "s {s} a {a} d {d0}.."
-                    );
+                    let expected = pack(&blend_rgba8_lanes(&state, &src, &dst, [0; 4]));
+                    let (src, dst) = (pack(&src), pack(&dst));
+                    assert_eq!(blend_premultiplied_over(&src, &dst), expected, "s {s} a {a} d {d0}..");
+                    #[cfg(target_arch = "x86_64")]
+                    if avx512 {
+                        // SAFETY: the CPU has AVX-512F and AVX-512BW (checked above).
+                        let wide = unsafe { blend_premultiplied_over_avx512(&src, &dst) };
+                        assert_eq!(wide, expected, "AVX-512: s {s} a {a} d {d0}..");
+                    }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn premultiplied_over_takes_each_pixels_own_alpha() {
+        let over = BlendComponent {
+            equation: BlendEquation::Add,
+            src_factor: BlendFactor::One,
+            dst_factor: BlendFactor::OneMinusSrcAlpha,
+        };
+        let state = BlendState::uniform(over);
+        let unpack = |w: &[u32; 16]| -> [[u8; 16]; 4] { std::array::from_fn(|ch| w.map(|p| (p >> (8 * ch)) as u8)) };
+        let mut x = 0x9e37_79b9u32;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x
+        };
+        for _ in 0..20_000 {
+            let src: [u32; 16] = std::array::from_fn(|_| next());
+            let dst: [u32; 16] = std::array::from_fn(|_| next());
+            let expected = pack(&blend_rgba8_lanes(&state, &unpack(&src), &unpack(&dst), [0; 4]));
+            assert_eq!(blend_premultiplied_over(&src, &dst), expected, "{src:08x?} {dst:08x?}");
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
+                // SAFETY: the CPU has AVX-512F and AVX-512BW (checked above).
+                let wide = unsafe { blend_premultiplied_over_avx512(&src, &dst) };
+                assert_eq!(wide, expected, "AVX-512: {src:08x?} {dst:08x?}");
             }
         }
     }

@@ -27,6 +27,7 @@ pub mod raster;
 pub mod register_combiners;
 mod renderer;
 pub mod sampler;
+mod sampler_bilinear;
 pub mod sampler_depth;
 mod sampler_fixed;
 pub mod sampler_stamp;

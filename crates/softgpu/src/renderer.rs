@@ -104,7 +104,7 @@ impl Renderer {
     /// Executes `commands` in order on `target` and returns the frame's statistics.
     pub fn render(&self, target: &mut Framebuffer, commands: &[Command<'_>]) -> Result<FrameStats, RenderError> {
         let start = Instant::now();
-        let plan = FramePlan::new(target, commands, self.specialized_kernels)?;
+        let plan = FramePlan::new(target, commands, self.specialized_kernels, self.simd)?;
         let tiles_x = target.tiles_x();
         let tiles_y = target.tiles_y();
         let tile_count = (tiles_x * tiles_y) as usize;
@@ -196,7 +196,12 @@ struct FramePlan<'a> {
 }
 
 impl<'a> FramePlan<'a> {
-    fn new(target: &Framebuffer, commands: &[Command<'a>], specialize: bool) -> Result<Self, RenderError> {
+    fn new(
+        target: &Framebuffer,
+        commands: &[Command<'a>],
+        specialize: bool,
+        simd: SimdPath,
+    ) -> Result<Self, RenderError> {
         let mut plan =
             FramePlan { pass_names: Vec::new(), commands: Vec::new(), draws: Vec::new(), batches: Vec::new() };
         let mut pass = None;
@@ -219,7 +224,7 @@ impl<'a> FramePlan<'a> {
                 }
                 Command::Draw(draw) => {
                     let p = current_pass(&mut plan, &mut pass);
-                    let draw_plan = DrawPlan::new(target, draw, p, index, specialize)?;
+                    let draw_plan = DrawPlan::new(target, draw, p, index, specialize, simd)?;
                     let triangles = draw.topology.triangle_count(match draw.indices {
                         Some(indices) => indices.len(),
                         None => draw_plan.vertex_count,
@@ -250,6 +255,7 @@ impl<'a> DrawPlan<'a> {
         pass: usize,
         index: usize,
         specialize: bool,
+        simd: SimdPath,
     ) -> Result<Self, RenderError> {
         let invalid = |reason: String| RenderError::InvalidDraw { draw: index, reason };
         let layout = draw.vertex_program.layout();
@@ -318,6 +324,7 @@ impl<'a> DrawPlan<'a> {
             (transform.z_min, transform.z_max),
             (target.color.is_some(), target.depth.is_some(), target.stencil.is_some()),
             specialize,
+            simd,
         );
         let depth_resolution = match target.depth_format() {
             Some(DepthFormat::D32F) => DepthResolution::Float,

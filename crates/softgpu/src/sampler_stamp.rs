@@ -334,7 +334,7 @@ fn trunc_in_range(x: f32) -> i32 {
 
 /// ⌊x⌋ for finite |x| < 2^31: `floor_fast` without its NaN and range branches.
 #[inline(always)]
-fn floor_in_range(x: f32) -> f32 {
+pub(crate) fn floor_in_range(x: f32) -> f32 {
     let t = trunc_in_range(x) as f32;
     if t > x {
         t - 1.0
@@ -869,6 +869,19 @@ unsafe fn packed_avx512<R: PackedResult>(
     c: f32,
     fixed: bool,
 ) -> Option<(R, u64)> {
+    // Fixed-point LINEAR on the base level for every lane (no mipmaps, one filter: λ = 0 ≤ c
+    // selects the base level and the magnification filter, as `packed_body` would).
+    if let PackedInput::Implicit(stamp) = input {
+        if fixed && !stamp.cube && !stamp.lod && sampler.mag_filter == MagFilter::Linear {
+            let level = &packed.levels[base as usize];
+            let wrap = [sampler.wrap_s, sampler.wrap_t];
+            let [s, t, _] = stamp.coords;
+            if let Some((words, count)) = crate::sampler_bilinear::stamp_avx512(&packed.words, level, wrap, s, t, lanes)
+            {
+                return Some((R::from_words(words), count));
+            }
+        }
+    }
     packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
 }
 

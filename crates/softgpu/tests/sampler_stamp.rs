@@ -245,6 +245,59 @@ fn packed_kernel_matches_the_general_path_with_levels_and_faces_per_lane() {
     }
 }
 
+/// Magnified stamps of mipmap-free LINEAR lookups (the AVX-512 pair-gather kernel's case, as S5
+/// draws them): smooth patches a few texels wide across REPEAT seams and CLAMP_TO_EDGE edges, on
+/// any base level, with sparse lanes and now and then a NaN or huge coordinate.
+#[test]
+fn single_level_bilinear_matches_the_general_path() {
+    let mut rng = Rng(0x0b11_1ea5);
+    for (w, h) in [(64, 64), (37, 20), (512, 8), (1, 1), (2, 1), (1, 3), (5, 2)] {
+        for format in [TextureFormat::Rgba8, TextureFormat::Rgb8, TextureFormat::Luminance8, TextureFormat::Alpha8] {
+            let texture = make_texture(&mut rng, TextureTarget::D2, Source::Stored(format), w, h);
+            for _ in 0..12 {
+                let wraps = [WrapMode::Repeat, WrapMode::ClampToEdge];
+                let sampler = SamplerState {
+                    wrap_s: rng.pick(&wraps),
+                    wrap_t: rng.pick(&wraps),
+                    min_filter: MinFilter::Linear,
+                    mag_filter: MagFilter::Linear,
+                    base_level: if rng.below(3) == 0 { rng.below(texture.levels() as u64) as u32 } else { 0 },
+                    ..Default::default()
+                };
+                for _ in 0..40 {
+                    let scale = 2f32.powf(rng.range(-12.0, -4.0));
+                    let origin = [rng.range(-2.5, 3.5), rng.range(-2.5, 3.5)];
+                    // Now and then exactly on a texel centre or edge of the base level.
+                    let origin = if rng.below(4) == 0 {
+                        origin.map(|o| (o * 2.0 * w as f32).round() / (2.0 * w as f32))
+                    } else {
+                        origin
+                    };
+                    let (dx, dy) = (rng.range(0.0, 1.0) * scale, rng.range(-0.2, 0.2) * scale);
+                    // Lane (x, y) of the stamp's 2×2 quads.
+                    let xy = |lane: usize| {
+                        let (x, y) = ((lane & 1) + 2 * ((lane >> 2) & 1), ((lane >> 1) & 1) + 2 * (lane >> 3));
+                        (x as f32, y as f32)
+                    };
+                    let mut coords = [[0.0f32; STAMP_LANES]; 3];
+                    coords[0] = std::array::from_fn(|lane| origin[0] + xy(lane).0 * dx + xy(lane).1 * dy);
+                    coords[1] = std::array::from_fn(|lane| origin[1] + xy(lane).1 * dx - xy(lane).0 * dy);
+                    if rng.below(8) == 0 {
+                        let lane = rng.below(STAMP_LANES as u64) as usize;
+                        coords[rng.below(2) as usize][lane] =
+                            rng.pick(&[f32::NAN, f32::INFINITY, -1e9, 3e7, 8_388_607.5, -0.0, 1.0]);
+                    }
+                    let lanes = if rng.below(3) == 0 { rng.next() as u16 } else { u16::MAX };
+                    let request =
+                        SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
+                    let context = || format!("{format:?} {w}x{h} {sampler:?} lanes {lanes:#x} {coords:?}");
+                    assert_paths_agree(&texture, &sampler, &request, context);
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn stamp_kernels_match_the_general_path_on_2d_colour_textures() {
     let mut rng = Rng(0x5a3b1e);
