@@ -17,15 +17,63 @@ use std::arch::x86_64::{
 };
 
 use crate::fragment::{Lanes, STAMP_LANES};
-use crate::sampler::WrapMode;
+use crate::sampler::{is_complete, lod_free, MagFilter, SamplerState, WrapMode};
 use crate::sampler_fixed;
-use crate::texture::PackedLevel;
+use crate::texture::{PackedLevel, Texture, TextureTarget};
 
 const N: usize = STAMP_LANES;
 
 /// An active lane's coordinates must be below this in magnitude (and not NaN), as the packed
 /// kernel's set-up requires.
 const LIMIT: f32 = 8_388_608.0;
+
+/// A draw's lookups of one texture through [`stamp_avx512`], found once per draw: the texture's
+/// packed texels, its base level and wrap modes. It exists only where the kernel covers every
+/// stamp of the draw but those [`stamp_avx512`] refuses, and where the sampler's kernels run the
+/// AVX-512 variant (so the CPU has AVX-512F and AVX-512BW).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BilinearPlan<'a> {
+    words: &'a [u32],
+    level: PackedLevel,
+    wrap: [WrapMode; 2],
+}
+
+impl<'a> BilinearPlan<'a> {
+    /// The plan of implicit-LOD lookups of `texture` under `sampler`, where they take the kernel:
+    /// a complete 2D unorm8 colour texture that filters in fixed point, no mipmaps and LINEAR
+    /// either way (λ cannot matter: the base level, magnified), its texels packed.
+    pub(crate) fn new(texture: &'a Texture, sampler: &SamplerState) -> Option<Self> {
+        let packed = texture.packed();
+        let covered = texture.target() == TextureTarget::D2
+            && crate::sampler_stamp::kernel_isa() == crate::sampler_stamp::KernelIsa::Avx512
+            && sampler_fixed::applies(texture, sampler)
+            && is_complete(texture, sampler)
+            && lod_free(sampler)
+            && sampler.mag_filter == MagFilter::Linear
+            && packed.complete
+            && (2..=i32::MAX as usize).contains(&packed.words.len());
+        if !covered {
+            return None;
+        }
+        // The base level, as `LevelSetup` finds it (a complete texture has one).
+        let base = sampler.base_level.min(texture.levels() - 1) as usize;
+        let level = *packed.levels.get(base)?;
+        Some(BilinearPlan { words: &packed.words, level, wrap: [sampler.wrap_s, sampler.wrap_t] })
+    }
+
+    /// [`stamp_avx512`] of this plan's texture at (s, t).
+    #[inline(always)]
+    pub(crate) fn sample(&self, s: &Lanes, t: &Lanes, lanes: u16) -> Option<([u32; N], u64)> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: a plan exists only where `kernel_isa()` chose the AVX-512 variant, which
+            // it does only on CPUs with AVX-512F and AVX-512BW.
+            unsafe { stamp_avx512(self.words, &self.level, self.wrap, s, t, lanes) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        None
+    }
+}
 
 /// A stamp's taps on one level: per lane the packed-buffer index of the first texel of its
 /// bottom row pair (row j0) and of its top row pair (row j1), and the weights of the second texel
@@ -67,7 +115,7 @@ fn pair_taps(level: &PackedLevel, wrap: [WrapMode; 2], s: &Lanes, t: &Lanes, lan
 /// The fixed-point LINEAR lookup of every active lane of a stamp on `level` of a 2D texture whose
 /// packed texels are `words`, as packed RGBA8 words (inactive lanes 0), and the texels read; the
 /// bits of the packed kernel's fixed-point pass. None (nothing read) where the stamp needs the
-/// packed kernel: see [`pair_taps`], or `words` shorter than 2.
+/// packed kernel: see [`pair_taps`], no active lane, or `words` shorter than 2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512bw")]
 #[inline]
@@ -79,7 +127,7 @@ pub(crate) fn stamp_avx512(
     t: &Lanes,
     lanes: u16,
 ) -> Option<([u32; N], u64)> {
-    if words.len() < 2 || words.len() > i32::MAX as usize {
+    if lanes == 0 || words.len() < 2 || words.len() > i32::MAX as usize {
         return None;
     }
     let taps = pair_taps(level, wrap, s, t, lanes)?;

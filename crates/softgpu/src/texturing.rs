@@ -405,6 +405,9 @@ pub(crate) struct SingleUnitKernel<'a> {
     /// REPLACE of a texture that filters in fixed point, with colour channels (any base format
     /// but ALPHA): [`Self::shade_words`] gives the colour as packed RGBA8 words.
     packed_replace: bool,
+    /// For `packed_replace` kernels, the draw's lookups through the mipmap-free LINEAR kernel
+    /// when it covers them (its stamps go straight to it, set-up and dispatch done once per draw).
+    bilinear: Option<crate::sampler_bilinear::BilinearPlan<'a>>,
 }
 
 impl<'a> SingleUnitKernel<'a> {
@@ -429,7 +432,9 @@ impl<'a> SingleUnitKernel<'a> {
         let base = effective_base(unit);
         let packed_replace =
             !modulate && base != BaseFormat::Alpha && crate::sampler_fixed::applies(unit.texture, &unit.sampler);
-        covered.then_some(SingleUnitKernel { unit: *unit, modulate, base, packed_replace })
+        let bilinear =
+            if packed_replace { crate::sampler_bilinear::BilinearPlan::new(unit.texture, &unit.sampler) } else { None };
+        covered.then_some(SingleUnitKernel { unit: *unit, modulate, base, packed_replace, bilinear })
     }
 
     /// Whether [`Self::shade_words`] may give the colour.
@@ -449,7 +454,16 @@ impl<'a> SingleUnitKernel<'a> {
         let coords = projected_coords(varyings);
         let request =
             SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: self.unit.env.lod_bias };
-        let mut words = crate::sampler::sample_words(self.unit.texture, &self.unit.sampler, &request, fetches)?;
+        // The same lookup `sample_words` would make through the same kernel, without its per-stamp
+        // set-up; stamps the kernel refuses take `sample_words`.
+        let direct = self.bilinear.as_ref().and_then(|plan| plan.sample(&coords[0], &coords[1], lanes));
+        let mut words = match direct {
+            Some((words, count)) => {
+                *fetches += count;
+                words
+            }
+            None => crate::sampler::sample_words(self.unit.texture, &self.unit.sampler, &request, fetches)?,
+        };
         if matches!(self.base, BaseFormat::Luminance | BaseFormat::Rgb) {
             let alpha = &varyings[3];
             for lane in 0..STAMP_LANES {
@@ -618,6 +632,12 @@ mod tests {
             let stages = TextureStages { units: vec![Some(unit)], ..Default::default() };
             let kernel = SingleUnitKernel::select(&stages).unwrap();
             assert!(kernel.packed_replace());
+            // Mipmap-free LINEAR lookups go straight to the AVX-512 bilinear kernel where it runs.
+            let bilinear = !mipmapped
+                && sampler.min_filter == MinFilter::Linear
+                && sampler.mag_filter == MagFilter::Linear
+                && crate::sampler_stamp::kernel_isa() == crate::sampler_stamp::KernelIsa::Avx512;
+            assert_eq!(kernel.bilinear.is_some(), bilinear, "{sampler:?}");
             // A random primary colour per lane and (s, t) on a random plane over the stamp (from
             // magnified to minified), some lanes with q != 1.
             let mut v = vec![[0.0f32; STAMP_LANES]; stages.varyings_read()];
