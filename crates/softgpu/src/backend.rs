@@ -481,12 +481,14 @@ pub(crate) fn shade_stamp(
     let vary = &planes[tri.varying_planes as usize..tri.varying_planes as usize + ctx.varyings];
     // Bit k: varying k is the same in every lane of this stamp.
     let mut uniform_varyings = 0u64;
-    for (k, plane) in vary.iter().enumerate() {
-        if ctx.interpolated & (1 << k) == 0 {
-            // The fragment stage does not read it: its slot keeps a stale value.
-            continue;
-        }
-        let plane = *plane;
+    // Only the varyings the fragment stage reads (the others' slots keep stale values), visited
+    // by their bits (`interpolated` has none at or past `ctx.varyings`): a loop over every
+    // varying that skips most of them cost more than the interpolation (S5 reads 4 of 12).
+    let mut pending = ctx.interpolated;
+    while pending != 0 {
+        let k = pending.trailing_zeros() as usize;
+        pending &= pending - 1;
+        let plane = vary[k];
         let out = &mut varyings[k];
         if k < ctx.flat {
             *out = [plane.c0; STAMP_LANES];
