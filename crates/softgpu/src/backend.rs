@@ -14,6 +14,7 @@ use crate::state::{CompareFunction, RenderState, StencilFaceState, StencilOperat
 use crate::stats::PassStats;
 use crate::stencil;
 use crate::target::{LANE_XY, TILE_SIZE};
+use crate::texture_chain::PackedChainKernel;
 use crate::texturing::SingleUnitKernel;
 use crate::vertex::MAX_VARYINGS;
 
@@ -186,6 +187,9 @@ pub(crate) struct DrawContext<'a> {
     pub blend_kernel: BlendKernel,
     /// The single-unit texturing kernel, when it covers this draw's texture stage.
     pub texture_kernel: Option<SingleUnitKernel<'a>>,
+    /// The packed multi-unit kernel, when it covers the texture stage and the single-unit one does
+    /// not.
+    pub texture_chain: Option<PackedChainKernel<'a>>,
 }
 
 /// The kernel that blends RGBA8 stamps, chosen once per draw from the blend state.
@@ -246,6 +250,12 @@ impl<'a> DrawContext<'a> {
             FragmentStage::Textured(stages) if specialize => SingleUnitKernel::select(stages),
             _ => None,
         };
+        let texture_chain = match fragment {
+            FragmentStage::Textured(stages) if specialize && texture_kernel.is_none() => {
+                PackedChainKernel::select(stages)
+            }
+            _ => None,
+        };
         let depth_enabled = state.depth.test_enabled && has_depth;
         let depth_stencil_only = specialize && early_tests && !color_written;
         DrawContext {
@@ -265,6 +275,7 @@ impl<'a> DrawContext<'a> {
             stencil_only: depth_stencil_only && has_depth && has_stencil && crate::stencil_only::covers(&state),
             blend_kernel: if specialize { BlendKernel::select(&state.blend) } else { BlendKernel::General },
             texture_kernel,
+            texture_chain,
         }
     }
 }
@@ -524,6 +535,8 @@ pub(crate) fn shade_stamp(
                     }
                 }
                 kernel.shade(&varyings[..ctx.varyings], live, &mut stats.texel_fetches[0], &mut output.color);
+            } else if let Some(chain) = &ctx.texture_chain {
+                chain.shade(&varyings[..ctx.varyings], live, &mut stats.texel_fetches, &mut output.color);
             } else {
                 output.color = crate::texturing::shade(
                     stages,

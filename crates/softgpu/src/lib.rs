@@ -40,6 +40,7 @@ mod storage_pool;
 pub mod target;
 pub mod texenv;
 pub mod texture;
+mod texture_chain;
 pub mod texturing;
 pub mod vertex;
 

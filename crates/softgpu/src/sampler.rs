@@ -460,7 +460,7 @@ pub(crate) struct LevelSetup {
 impl LevelSetup {
     /// The set-up of `request` on a complete `texture`.
     #[inline(always)]
-    fn of(texture: &Texture, sampler: &SamplerState, request: &SampleRequest<'_>) -> Self {
+    pub(crate) fn of(texture: &Texture, sampler: &SamplerState, request: &SampleRequest<'_>) -> Self {
         let base = sampler.base_level.min(texture.levels() - 1);
         let top = sampler.max_level.min(texture.levels() - 1).max(base);
         let base_level = texture.level(0, base);

@@ -758,6 +758,54 @@ pub(crate) fn sample_implicit_words(
     implicit_packed(texture, sampler, request, setup, true, fetches)
 }
 
+/// An implicit-LOD stamp's faces, face coordinates and clamped λ as the packed kernel derives
+/// them, kept so that a later unit whose λ is the same function of the same coordinates (same
+/// target, base size, bias and LOD clamps) reuses them ([`sample_lanes_words`]).
+#[derive(Clone, Copy)]
+pub(crate) struct StampLanes(PackedLanes);
+
+/// The set-up [`sample_implicit_words`] runs before filtering, for the stamp's active `lanes` (the
+/// caller checked the draw: a packed fixed-point unorm8 texture the kernel covers, no anisotropy).
+/// None where [`sample_implicit_words`] would be None.
+#[inline(always)]
+pub(crate) fn stamp_lanes(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    setup: &LevelSetup,
+) -> Option<StampLanes> {
+    if request.lanes == 0 {
+        return None;
+    }
+    let &LevelSetup { dims: [w, h, _], bias, lod, .. } = setup;
+    let stamp = ImplicitStamp {
+        coords: request.coords,
+        cube: texture.target() == TextureTarget::Cube,
+        lod,
+        dims: [w, h],
+        bias,
+    };
+    implicit_lanes(sampler, &stamp, request.lanes).map(StampLanes)
+}
+
+/// [`sample_implicit_words`] of the stamp whose set-up [`stamp_lanes`] found (for this texture,
+/// or one whose λ is the same function of the same coordinates), over the same active `lanes`.
+#[inline(always)]
+pub(crate) fn sample_lanes_words(
+    texture: &Texture,
+    sampler: &SamplerState,
+    stamp: &StampLanes,
+    lanes: u16,
+    setup: &LevelSetup,
+    fetches: &mut u64,
+) -> Option<[u32; N]> {
+    debug_assert!(sampler_fixed::applies(texture, sampler) && covered(texture, sampler));
+    let &LevelSetup { base, top, c, .. } = setup;
+    let (out, count) = run_packed(texture.packed(), sampler, PackedInput::Lanes(&stamp.0), lanes, base, top, c, true)?;
+    *fetches += count;
+    Some(out)
+}
+
 /// The packed kernel of [`sample_implicit`], its texels as `R`.
 #[inline(always)]
 fn implicit_packed<R: PackedResult>(

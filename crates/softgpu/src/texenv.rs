@@ -238,9 +238,73 @@ pub fn apply(env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
     }
 }
 
+/// Whether [`apply_plain`] covers `env`: REPLACE, MODULATE, or COMBINE whose sources are this
+/// unit's texture, the constant, the primary colour and the previous result (no crossbar).
+pub(crate) fn plain(env: &TexEnv) -> bool {
+    match env.mode {
+        TexEnvMode::Replace | TexEnvMode::Modulate => true,
+        TexEnvMode::Combine(combine) => combine
+            .rgb_sources
+            .iter()
+            .chain(&combine.alpha_sources)
+            .all(|s| !matches!(s, CombineSource::TextureUnit(_))),
+        _ => false,
+    }
+}
+
+/// [`apply`] of an environment [`plain`] covers with this unit's `texel` (of a complete texture),
+/// inlined into the caller's build: the same operations per lane, so the same bits.
+#[inline(always)]
+pub(crate) fn apply_plain(
+    env: &TexEnv,
+    texel: &StampColor,
+    base: BaseFormat,
+    previous: &StampColor,
+    primary: &StampColor,
+) -> StampColor {
+    let (p, s) = (previous, texel);
+    let keeps_alpha = matches!(base, BaseFormat::Luminance | BaseFormat::Rgb);
+    let alpha_only = base == BaseFormat::Alpha;
+    match env.mode {
+        TexEnvMode::Combine(combine) => {
+            let inputs = EnvInputs { texture: Some((texel, base)), previous, primary, units: &[] };
+            apply_combine(&combine, env, &inputs)
+        }
+        // Table 3.22.
+        TexEnvMode::Replace => {
+            let mut out = *s;
+            if alpha_only {
+                out[..3].copy_from_slice(&p[..3]);
+            }
+            if keeps_alpha {
+                out[3] = p[3];
+            }
+            out
+        }
+        // Table 3.23 (MODULATE); other modes are not plain.
+        _ => {
+            let mut out = *p;
+            if !alpha_only {
+                for ch in 0..3 {
+                    for l in 0..STAMP_LANES {
+                        out[ch][l] = p[ch][l] * s[ch][l];
+                    }
+                }
+            }
+            if !keeps_alpha {
+                for l in 0..STAMP_LANES {
+                    out[3][l] = p[3][l] * s[3][l];
+                }
+            }
+            out
+        }
+    }
+}
+
 /// ARB_texture_env_combine over a stamp: the sources resolved once, each argument's operand and
 /// the function chosen once per stamp, then each lane's arithmetic in a plain loop (the
 /// operations and their order of [`tests::apply_combine_reference`], per lane, so the same bits).
+#[inline(always)]
 fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
     let constant: StampColor = env.color.map(|c| [c; STAMP_LANES]);
     let source = |src: CombineSource| -> Option<&StampColor> {
@@ -274,7 +338,13 @@ fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -
     let mut out = [[0.0f32; STAMP_LANES]; 4];
     match combine.rgb {
         CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => {
-            let (a0, a1) = ([0, 1, 2].map(|ch| rgb_arg(0, ch)), [0, 1, 2].map(|ch| rgb_arg(1, ch)));
+            // Plain loops rather than `array::map` / `array::from_fn`, whose closures stayed out of
+            // line (about 9 % of bench S3 in the chain kernel).
+            let (mut a0, mut a1) = ([[0.0f32; STAMP_LANES]; 3], [[0.0f32; STAMP_LANES]; 3]);
+            for ch in 0..3 {
+                a0[ch] = rgb_arg(0, ch);
+                a1[ch] = rgb_arg(1, ch);
+            }
             let mut scaled = [0.0f32; STAMP_LANES];
             for l in 0..STAMP_LANES {
                 let dot = 4.0
@@ -292,14 +362,19 @@ fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -
         function => {
             let reads = arguments_read(function);
             for (ch, channel) in out.iter_mut().enumerate().take(3) {
-                let args: [Lanes; 3] =
-                    std::array::from_fn(|k| if k < reads { rgb_arg(k, ch) } else { [0.0; STAMP_LANES] });
+                let mut args = [[0.0f32; STAMP_LANES]; 3];
+                for (k, arg) in args.iter_mut().enumerate().take(reads) {
+                    *arg = rgb_arg(k, ch);
+                }
                 *channel = combine_lanes(function, &args, combine.rgb_scale);
             }
         }
     }
     let reads = arguments_read(combine.alpha);
-    let args: [Lanes; 3] = std::array::from_fn(|k| if k < reads { alpha_arg(k) } else { [0.0; STAMP_LANES] });
+    let mut args = [[0.0f32; STAMP_LANES]; 3];
+    for (k, arg) in args.iter_mut().enumerate().take(reads) {
+        *arg = alpha_arg(k);
+    }
     out[3] = combine_lanes(combine.alpha, &args, combine.alpha_scale);
     out
 }
