@@ -433,6 +433,44 @@ pub fn sample(texture: &Texture, sampler: &SamplerState, request: &SampleRequest
     sample_with(texture, sampler, request, fetches, true)
 }
 
+/// [`sample`] of `request.lanes` and of the `helpers` lanes (helper invocations, whose texels only
+/// feed later quad derivatives) in one lookup where the stamp kernel takes the union, adding to
+/// `fetches` the texel reads of `request.lanes` only. Each lane gets the bits [`sample`] gives it
+/// when the two sets are sampled on their own (a lane's result does not depend on which other lanes
+/// are active).
+pub fn sample_with_helpers(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    helpers: u16,
+    fetches: &mut u64,
+) -> [Lanes; 4] {
+    let helpers = helpers & !request.lanes;
+    if helpers == 0 {
+        return sample(texture, sampler, request, fetches);
+    }
+    if is_complete(texture, sampler) && !texture.format().is_depth() && matches!(request.lod, LodSource::Implicit) {
+        // As `sample_with` up to the stamp kernel, over both sets.
+        let all = SampleRequest { lanes: request.lanes | helpers, ..*request };
+        let setup = LevelSetup::of(texture, sampler, &all);
+        if let Some(out) =
+            crate::sampler_stamp::sample_implicit_counted(texture, sampler, &all, &setup, request.lanes, fetches)
+        {
+            return out;
+        }
+    }
+    let mut out = sample(texture, sampler, request, fetches);
+    let helper = sample(texture, sampler, &SampleRequest { lanes: helpers, ..*request }, &mut 0);
+    for (o, h) in out.iter_mut().zip(&helper) {
+        for lane in 0..STAMP_LANES {
+            if helpers & (1 << lane) != 0 {
+                o[lane] = h[lane];
+            }
+        }
+    }
+    out
+}
+
 /// [`sample`] through the general per-lane path only (the reference the stamp kernels are tested
 /// against).
 pub fn sample_general(

@@ -215,6 +215,7 @@ pub(crate) fn sample_stamp(
             s: std::array::from_fn(|l| lookups[l].coords[0]),
             t: std::array::from_fn(|l| lookups[l].coords[1]),
             lambda: std::array::from_fn(|l| lookups[l].lambda),
+            counted: u16::MAX,
         };
         let (out, count) = run_packed(packed, sampler, PackedInput::Lanes(&prepared), lanes, base, q, c, fixed)?;
         *fetches += count;
@@ -702,6 +703,8 @@ struct PackedLanes {
     s: [f32; N],
     t: [f32; N],
     lambda: [f32; N],
+    /// The lanes whose texel reads are counted (helper lanes are sampled, not counted).
+    counted: u16,
 }
 
 /// A stamp with implicit LOD before its faces and λ are known (the kernel derives them).
@@ -715,6 +718,8 @@ struct ImplicitStamp<'a> {
     dims: [f32; 2],
     /// The texture's and the unit's bias, clamped.
     bias: f32,
+    /// The lanes whose texel reads are counted.
+    counted: u16,
 }
 
 /// What the packed kernel starts from.
@@ -739,7 +744,21 @@ pub(crate) fn sample_implicit(
     fetches: &mut u64,
 ) -> Option<[Lanes; 4]> {
     let fixed = sampler_fixed::applies(texture, sampler);
-    implicit_packed(texture, sampler, request, setup, fixed, fetches)
+    implicit_packed(texture, sampler, request, setup, fixed, u16::MAX, fetches)
+}
+
+/// [`sample_implicit`] of `request.lanes`, counting the texel reads of the `counted` lanes only
+/// (helper lanes, sampled for later derivatives, are not fragments).
+pub(crate) fn sample_implicit_counted(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    setup: &LevelSetup,
+    counted: u16,
+    fetches: &mut u64,
+) -> Option<[Lanes; 4]> {
+    let fixed = sampler_fixed::applies(texture, sampler);
+    implicit_packed(texture, sampler, request, setup, fixed, counted, fetches)
 }
 
 /// [`sample_implicit`] of a texture that filters in fixed point (the caller checked
@@ -755,7 +774,7 @@ pub(crate) fn sample_implicit_words(
     fetches: &mut u64,
 ) -> Option<[u32; N]> {
     debug_assert!(sampler_fixed::applies(texture, sampler));
-    implicit_packed(texture, sampler, request, setup, true, fetches)
+    implicit_packed(texture, sampler, request, setup, true, u16::MAX, fetches)
 }
 
 /// An implicit-LOD stamp's faces, face coordinates and clamped λ as the packed kernel derives
@@ -784,6 +803,7 @@ pub(crate) fn stamp_lanes(
         lod,
         dims: [w, h],
         bias,
+        counted: u16::MAX,
     };
     implicit_lanes(sampler, &stamp, request.lanes).map(StampLanes)
 }
@@ -814,6 +834,7 @@ fn implicit_packed<R: PackedResult>(
     request: &SampleRequest<'_>,
     setup: &LevelSetup,
     fixed: bool,
+    counted: u16,
     fetches: &mut u64,
 ) -> Option<R> {
     let packed = texture.packed();
@@ -832,6 +853,7 @@ fn implicit_packed<R: PackedResult>(
         lod,
         dims: [w, h],
         bias,
+        counted,
     };
     let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, top, c, fixed)?;
     *fetches += count;
@@ -1057,7 +1079,7 @@ fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16)
             }
         }
     }
-    Some(PackedLanes { face, s, t, lambda })
+    Some(PackedLanes { face, s, t, lambda, counted: stamp.counted })
 }
 
 /// ρ per pixel of a cube-map stamp on each pixel's own face (`sample_with`'s chain rule:
@@ -1213,9 +1235,12 @@ fn packed_body<R: PackedResult>(
     if fixed {
         // Fixed point: each level's filtered texel as a packed word, the levels mixed per byte.
         let (mut word, mut count) = packed_pass_fixed(packed, sampler, &first, &linear, &s, &t, lanes);
+        if lookups.counted & lanes != lanes {
+            count = texels_read(&linear, lanes & lookups.counted);
+        }
         if two != 0 {
             let (word2, count2) = packed_pass_fixed(packed, sampler, &second, &linear, &s, &t, two);
-            count += count2;
+            count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
             for l in 0..N {
                 let mixed = sampler_fixed::lerp_words(word[l], word2[l], sampler_fixed::mip_weight(f[l]));
                 word[l] = if is_two[l] { mixed } else { word[l] };
@@ -1225,9 +1250,12 @@ fn packed_body<R: PackedResult>(
         return Some((R::from_words(word), count));
     }
     let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
+    if lookups.counted & lanes != lanes {
+        count = texels_read(&linear, lanes & lookups.counted);
+    }
     if two != 0 {
         let (t2, count2) = packed_pass(packed, sampler, &second, &linear, &s, &t, two);
-        count += count2;
+        count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
         for ch in 0..4 {
             let (o, t2) = (&mut out[ch], &t2[ch]);
             for l in 0..N {

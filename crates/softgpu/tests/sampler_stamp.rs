@@ -5,7 +5,7 @@
 //! scalar one; configurations the kernels leave to the general path must agree too. Unorm8
 //! colour stamps whose lanes differ in level and face take the packed kernel and are checked too.
 
-use softgpu::sampler::{sample, sample_general, LodSource, SampleRequest};
+use softgpu::sampler::{sample, sample_general, sample_with_helpers, LodSource, SampleRequest};
 use softgpu::sampler_stamp::{covers, set_kernel_path, KernelPath};
 use softgpu::target::{ColorBuffer, ColorFormat, DepthBuffer, DepthFormat, Framebuffer, FramebufferDescriptor};
 use softgpu::{
@@ -240,6 +240,46 @@ fn packed_kernel_matches_the_general_path_with_levels_and_faces_per_lane() {
                     let context = || format!("{target:?} {format:?} {w}x{h} {sampler:?} lanes {lanes:#x} {coords:?}");
                     assert_paths_agree(&texture, &sampler, &request, context);
                 }
+            }
+        }
+    }
+}
+
+#[test]
+fn helper_lanes_sampled_together_give_each_lanes_bits_and_count_nothing() {
+    // `sample_with_helpers` against the covered lanes and the helper lanes sampled on their own
+    // (the helpers' reads not counted), on the packed kernel and the other paths.
+    let mut rng = Rng(0x4e1b3a);
+    for (target, w, h, format) in [
+        (TextureTarget::D2, 64, 64, TextureFormat::Rgba8),
+        (TextureTarget::D2, 37, 20, TextureFormat::Luminance8),
+        (TextureTarget::Cube, 32, 32, TextureFormat::Rgba8),
+        (TextureTarget::D2, 16, 16, TextureFormat::Rgba32F),
+    ] {
+        let texture = make_texture(&mut rng, target, Source::Stored(format), w, h);
+        for _ in 0..30 {
+            let sampler = random_sampler(&mut rng, false, texture.levels());
+            for _ in 0..16 {
+                let coords = random_coords(&mut rng, target);
+                let covered = (rng.next() as u16).max(1);
+                // Helpers: the rest of each quad with a covered lane, sometimes more.
+                let quads = (0..4).filter(|q| covered & (0xf << (4 * q)) != 0).fold(0u16, |m, q| m | (0xf << (4 * q)));
+                let helpers = if rng.below(4) == 0 { rng.next() as u16 } else { quads & !covered };
+                let request =
+                    SampleRequest { coords: &coords, lanes: covered, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
+                let (mut n_together, mut n_apart) = (0, 0);
+                let together = sample_with_helpers(&texture, &sampler, &request, helpers, &mut n_together);
+                let mut apart = sample(&texture, &sampler, &request, &mut n_apart);
+                let helper_request = SampleRequest { lanes: helpers & !covered, ..request };
+                let helper = sample(&texture, &sampler, &helper_request, &mut 0);
+                for lane in (0..STAMP_LANES).filter(|l| helper_request.lanes & (1 << l) != 0) {
+                    for ch in 0..4 {
+                        apart[ch][lane] = helper[ch][lane];
+                    }
+                }
+                let context = format!("{target:?} {format:?} {sampler:?} covered {covered:#x} helpers {helpers:#x}");
+                assert_eq!(bits(&together), bits(&apart), "{context}");
+                assert_eq!(n_together, n_apart, "{context}");
             }
         }
     }

@@ -23,7 +23,7 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use softgpu::fragment::{FragmentOutput, FragmentProgram, FragmentStamp, STAMP_LANES};
-use softgpu::sampler::{sample, LodSource, SampleRequest};
+use softgpu::sampler::{sample, sample_with_helpers, LodSource, SampleRequest};
 use softgpu::vertex::{ShadedVertex, TexCoordUnit, VaryingLayout, VertexProgram};
 use softgpu::{
     Attribute, ClearCommand, CombineFunction, CombineSource, CombineState, CullMode, EnvPrecision, FixedFunction,
@@ -631,16 +631,11 @@ impl FragmentProgram for S4Fragment {
         };
         // The normal map for covered lanes (counted) and helper lanes (not counted: they write
         // nothing, but their reflection vectors give the covered lanes' cube derivatives).
+        // Both sets in one lookup where the sampler's stamp kernel takes them.
         let uv = [v[12], v[13], [0.0; STAMP_LANES]];
-        let (mut texel, normal_fetches) = sample_lanes(&self.normal_map, &self.normal_sampler, &uv, covered);
-        if helpers != 0 {
-            let (helper, _) = sample_lanes(&self.normal_map, &self.normal_sampler, &uv, helpers);
-            for lane in (0..STAMP_LANES).filter(|l| helpers & (1 << l) != 0) {
-                for c in 0..3 {
-                    texel[c][lane] = helper[c][lane];
-                }
-            }
-        }
+        let mut normal_fetches = 0;
+        let request = SampleRequest { coords: &uv, lanes: covered, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
+        let texel = sample_with_helpers(&self.normal_map, &self.normal_sampler, &request, helpers, &mut normal_fetches);
         // Structure of arrays over the stamp, branch-free per lane.
         // The rows as fixed-size arrays: no bounds checks inside the lane loop, which vectorizes.
         let (p, n, t, b) = (&v[0..3], &v[3..6], &v[6..9], &v[9..12]);
