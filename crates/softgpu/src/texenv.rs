@@ -360,21 +360,15 @@ fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -
             }
         }
         function => {
-            let reads = arguments_read(function);
+            // All three arguments, read or not (every source is resolved): a fixed shape keeps
+            // the lanes in whole vectors, where a count of arguments left them split.
             for (ch, channel) in out.iter_mut().enumerate().take(3) {
-                let mut args = [[0.0f32; STAMP_LANES]; 3];
-                for (k, arg) in args.iter_mut().enumerate().take(reads) {
-                    *arg = rgb_arg(k, ch);
-                }
+                let args = [rgb_arg(0, ch), rgb_arg(1, ch), rgb_arg(2, ch)];
                 *channel = combine_lanes(function, &args, combine.rgb_scale);
             }
         }
     }
-    let reads = arguments_read(combine.alpha);
-    let mut args = [[0.0f32; STAMP_LANES]; 3];
-    for (k, arg) in args.iter_mut().enumerate().take(reads) {
-        *arg = alpha_arg(k);
-    }
+    let args = [alpha_arg(0), alpha_arg(1), alpha_arg(2)];
     out[3] = combine_lanes(combine.alpha, &args, combine.alpha_scale);
     out
 }
@@ -403,15 +397,6 @@ fn operand_lanes(v: &StampColor, operand: RgbOperand, ch: usize) -> Lanes {
         RgbOperand::OneMinusSrcColor => one_minus(&v[ch]),
         RgbOperand::SrcAlpha => v[3],
         RgbOperand::OneMinusSrcAlpha => one_minus(&v[3]),
-    }
-}
-
-/// How many of Arg0..Arg2 a (non-DOT3) function reads.
-fn arguments_read(function: CombineFunction) -> usize {
-    match function {
-        CombineFunction::Replace | CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => 1,
-        CombineFunction::Modulate | CombineFunction::Add | CombineFunction::AddSigned | CombineFunction::Subtract => 2,
-        CombineFunction::Interpolate => 3,
     }
 }
 
