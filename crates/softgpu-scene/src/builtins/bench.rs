@@ -27,11 +27,12 @@ use softgpu::sampler::{sample, sample_with_helpers, LodSource, SampleRequest};
 use softgpu::vertex::{ShadedVertex, TexCoordUnit, VaryingLayout, VertexProgram};
 use softgpu::{
     Attribute, ClearCommand, CombineFunction, CombineSource, CombineState, CullMode, EnvPrecision, FixedFunction,
-    FramebufferDescriptor, MagFilter, MinFilter, RgbOperand, SamplerState, TexEnv, TexEnvMode, Texture, TextureFormat,
-    TextureShader, TextureTarget, Topology, VertexAttributes, WrapMode,
+    FramebufferDescriptor, MagFilter, MinFilter, RgbOperand, SamplerState, SimdPath, TexEnv, TexEnvMode, Texture,
+    TextureFormat, TextureShader, TextureTarget, Topology, VertexAttributes, WrapMode,
 };
 
 use super::bench_lanes as lanes;
+use super::bench_shadows::simd_path;
 use crate::builtin::BuiltinInfo;
 use crate::{Mesh, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
 
@@ -621,6 +622,28 @@ impl FragmentProgram for S4Fragment {
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        // Programs called through `dyn` are baseline code; the lane loops run on AVX2 where the
+        // back end does, as `LitFragment`'s.
+        match simd_path() {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `simd_path` names only paths this CPU supports, and AVX-512 includes AVX2's.
+            SimdPath::Avx512 | SimdPath::Avx2 => unsafe { self.shade_avx2(stamp, out) },
+            _ => self.shade_lanes(stamp, out),
+        }
+    }
+}
+
+impl S4Fragment {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn shade_avx2(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        self.shade_lanes(stamp, out);
+    }
+
+    /// The program over the stamp's lanes (compiled once per instruction-set path; Rust never
+    /// contracts into FMAs, so every path gives the same bits).
+    #[inline(always)]
+    fn shade_lanes(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
         let v = stamp.varyings;
         let covered = stamp.coverage;
         let helpers = quad_lanes(covered) & !covered;
