@@ -329,7 +329,8 @@ struct AxisTaps {
 fn trunc_in_range(x: f32) -> i32 {
     debug_assert!(x.abs() < 2_147_483_520.0);
     // SAFETY: the kernels' values are finite and below 2^31: coordinates are below 2^23 (checked
-    // by `sample_stamp` for active lanes, zero for the others) and u, u − ½ lie in [−½, 16384].
+    // by `sample_stamp` for active lanes, zero for the others), u, u − ½ lie in [−½, 16384], and
+    // `levels_soa` clamps its level into [0, 2^31 − 256] by comparisons (NaN to the base level).
     unsafe { x.to_int_unchecked::<i32>() }
 }
 
@@ -1299,7 +1300,11 @@ fn levels_soa(
         // floor_fast for |bl| < 2^31.
         let truncated = bl as i32 as f32;
         let floor = if truncated > bl { truncated - 1.0 } else { truncated };
-        let d1 = floor.max(base_f) as u32;
+        // ⌊base + λ⌋, at least the base level. It lies in [0, 2^31 − 256] where the lane is not odd;
+        // odd lanes (whose levels are not used) are held there by comparisons, so the conversion
+        // needs no saturation and stays a vector (the saturating `as u32` went lane by lane: a
+        // sixth of S4's packed-kernel samples).
+        let d1 = trunc_in_range(min_f(max_f(floor, base_f), 2_147_483_392.0)) as u32;
         let d2 = d1.saturating_add(1).min(q);
         let magnified = lambda <= c;
         let top = bl >= q_f;
