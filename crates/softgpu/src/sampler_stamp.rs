@@ -330,7 +330,8 @@ fn trunc_in_range(x: f32) -> i32 {
     debug_assert!(x.abs() < 2_147_483_520.0);
     // SAFETY: the kernels' values are finite and below 2^31: coordinates are below 2^23 (checked
     // by `sample_stamp` for active lanes, zero for the others), u, u − ½ lie in [−½, 16384], and
-    // `levels_soa` clamps its level into [0, 2^31 − 256] by comparisons (NaN to the base level).
+    // `levels_soa` holds base + λ in ±(2^31 − 256) and its level in [0, 2^31 − 256] by comparisons
+    // (NaN to a bound).
     unsafe { x.to_int_unchecked::<i32>() }
 }
 
@@ -1297,8 +1298,11 @@ fn levels_soa(
         let lambda = if active[l] { lambda[l] } else { lambda0 };
         let bl = base_f + lambda;
         odd |= bl.is_nan() | (bl.abs() >= 2_147_483_520.0);
-        // floor_fast for |bl| < 2^31.
-        let truncated = bl as i32 as f32;
+        // floor_fast for |bl| < 2^31, bl held in ±(2^31 − 256) by comparisons first (odd lanes
+        // only move; NaN to the lower bound) so the conversion needs no saturation and stays a
+        // vector (the saturating `as i32` went lane by lane).
+        let held = min_f(max_f(bl, -2_147_483_392.0), 2_147_483_392.0);
+        let truncated = trunc_in_range(held) as f32;
         let floor = if truncated > bl { truncated - 1.0 } else { truncated };
         // ⌊base + λ⌋, at least the base level. It lies in [0, 2^31 − 256] where the lane is not odd;
         // odd lanes (whose levels are not used) are held there by comparisons, so the conversion
