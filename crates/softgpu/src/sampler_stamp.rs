@@ -216,6 +216,7 @@ pub(crate) fn sample_stamp(
             s: std::array::from_fn(|l| lookups[l].coords[0]),
             t: std::array::from_fn(|l| lookups[l].coords[1]),
             lambda: std::array::from_fn(|l| lookups[l].lambda),
+            counted: u16::MAX,
         };
         let (out, count) = run_packed(packed, sampler, PackedInput::Lanes(&prepared), lanes, base, q, c, fixed)?;
         *fetches += count;
@@ -329,7 +330,9 @@ struct AxisTaps {
 fn trunc_in_range(x: f32) -> i32 {
     debug_assert!(x.abs() < 2_147_483_520.0);
     // SAFETY: the kernels' values are finite and below 2^31: coordinates are below 2^23 (checked
-    // by `sample_stamp` for active lanes, zero for the others) and u, u − ½ lie in [−½, 16384].
+    // by `sample_stamp` for active lanes, zero for the others), u, u − ½ lie in [−½, 16384], and
+    // `levels_soa` holds base + λ in ±(2^31 − 256) and its level in [0, 2^31 − 256] by comparisons
+    // (NaN to a bound).
     unsafe { x.to_int_unchecked::<i32>() }
 }
 
@@ -703,6 +706,8 @@ struct PackedLanes {
     s: [f32; N],
     t: [f32; N],
     lambda: [f32; N],
+    /// The lanes whose texel reads are counted (helper lanes are sampled, not counted).
+    counted: u16,
 }
 
 /// A stamp with implicit LOD before its faces and λ are known (the kernel derives them).
@@ -716,6 +721,8 @@ struct ImplicitStamp<'a> {
     dims: [f32; 2],
     /// The texture's and the unit's bias, clamped.
     bias: f32,
+    /// The lanes whose texel reads are counted.
+    counted: u16,
 }
 
 /// What the packed kernel starts from.
@@ -740,7 +747,21 @@ pub(crate) fn sample_implicit(
     fetches: &mut u64,
 ) -> Option<[Lanes; 4]> {
     let fixed = sampler_fixed::applies(texture, sampler);
-    implicit_packed(texture, sampler, request, setup, fixed, fetches)
+    implicit_packed(texture, sampler, request, setup, fixed, u16::MAX, fetches)
+}
+
+/// [`sample_implicit`] of `request.lanes`, counting the texel reads of the `counted` lanes only
+/// (helper lanes, sampled for later derivatives, are not fragments).
+pub(crate) fn sample_implicit_counted(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    setup: &LevelSetup,
+    counted: u16,
+    fetches: &mut u64,
+) -> Option<[Lanes; 4]> {
+    let fixed = sampler_fixed::applies(texture, sampler);
+    implicit_packed(texture, sampler, request, setup, fixed, counted, fetches)
 }
 
 /// [`sample_implicit`] of a texture that filters in fixed point (the caller checked
@@ -756,7 +777,56 @@ pub(crate) fn sample_implicit_words(
     fetches: &mut u64,
 ) -> Option<[u32; N]> {
     debug_assert!(sampler_fixed::applies(texture, sampler));
-    implicit_packed(texture, sampler, request, setup, true, fetches)
+    implicit_packed(texture, sampler, request, setup, true, u16::MAX, fetches)
+}
+
+/// An implicit-LOD stamp's faces, face coordinates and clamped λ as the packed kernel derives
+/// them, kept so that a later unit whose λ is the same function of the same coordinates (same
+/// target, base size, bias and LOD clamps) reuses them ([`sample_lanes_words`]).
+#[derive(Clone, Copy)]
+pub(crate) struct StampLanes(PackedLanes);
+
+/// The set-up [`sample_implicit_words`] runs before filtering, for the stamp's active `lanes` (the
+/// caller checked the draw: a packed fixed-point unorm8 texture the kernel covers, no anisotropy).
+/// None where [`sample_implicit_words`] would be None.
+#[inline(always)]
+pub(crate) fn stamp_lanes(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    setup: &LevelSetup,
+) -> Option<StampLanes> {
+    if request.lanes == 0 {
+        return None;
+    }
+    let &LevelSetup { dims: [w, h, _], bias, lod, .. } = setup;
+    let stamp = ImplicitStamp {
+        coords: request.coords,
+        cube: texture.target() == TextureTarget::Cube,
+        lod,
+        dims: [w, h],
+        bias,
+        counted: u16::MAX,
+    };
+    implicit_lanes(sampler, &stamp, request.lanes).map(StampLanes)
+}
+
+/// [`sample_implicit_words`] of the stamp whose set-up [`stamp_lanes`] found (for this texture,
+/// or one whose λ is the same function of the same coordinates), over the same active `lanes`.
+#[inline(always)]
+pub(crate) fn sample_lanes_words(
+    texture: &Texture,
+    sampler: &SamplerState,
+    stamp: &StampLanes,
+    lanes: u16,
+    setup: &LevelSetup,
+    fetches: &mut u64,
+) -> Option<[u32; N]> {
+    debug_assert!(sampler_fixed::applies(texture, sampler) && covered(texture, sampler));
+    let &LevelSetup { base, top, c, .. } = setup;
+    let (out, count) = run_packed(texture.packed(), sampler, PackedInput::Lanes(&stamp.0), lanes, base, top, c, true)?;
+    *fetches += count;
+    Some(out)
 }
 
 /// The packed kernel of [`sample_implicit`], its texels as `R`.
@@ -767,6 +837,7 @@ fn implicit_packed<R: PackedResult>(
     request: &SampleRequest<'_>,
     setup: &LevelSetup,
     fixed: bool,
+    counted: u16,
     fetches: &mut u64,
 ) -> Option<R> {
     let packed = texture.packed();
@@ -785,6 +856,7 @@ fn implicit_packed<R: PackedResult>(
         lod,
         dims: [w, h],
         bias,
+        counted,
     };
     let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, top, c, fixed)?;
     *fetches += count;
@@ -1026,7 +1098,7 @@ fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16)
             }
         }
     }
-    Some(PackedLanes { face, s, t, lambda })
+    Some(PackedLanes { face, s, t, lambda, counted: stamp.counted })
 }
 
 /// ρ per pixel of a cube-map stamp on each pixel's own face (`sample_with`'s chain rule:
@@ -1182,9 +1254,12 @@ fn packed_body<R: PackedResult>(
     if fixed {
         // Fixed point: each level's filtered texel as a packed word, the levels mixed per byte.
         let (mut word, mut count) = packed_pass_fixed(packed, sampler, &first, &linear, &s, &t, lanes);
+        if lookups.counted & lanes != lanes {
+            count = texels_read(&linear, lanes & lookups.counted);
+        }
         if two != 0 {
             let (word2, count2) = packed_pass_fixed(packed, sampler, &second, &linear, &s, &t, two);
-            count += count2;
+            count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
             for l in 0..N {
                 let mixed = sampler_fixed::lerp_words(word[l], word2[l], sampler_fixed::mip_weight(f[l]));
                 word[l] = if is_two[l] { mixed } else { word[l] };
@@ -1194,9 +1269,12 @@ fn packed_body<R: PackedResult>(
         return Some((R::from_words(word), count));
     }
     let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
+    if lookups.counted & lanes != lanes {
+        count = texels_read(&linear, lanes & lookups.counted);
+    }
     if two != 0 {
         let (t2, count2) = packed_pass(packed, sampler, &second, &linear, &s, &t, two);
-        count += count2;
+        count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
         for ch in 0..4 {
             let (o, t2) = (&mut out[ch], &t2[ch]);
             for l in 0..N {
@@ -1237,10 +1315,17 @@ fn levels_soa(
         let lambda = if active[l] { lambda[l] } else { lambda0 };
         let bl = base_f + lambda;
         odd |= bl.is_nan() | (bl.abs() >= 2_147_483_520.0);
-        // floor_fast for |bl| < 2^31.
-        let truncated = bl as i32 as f32;
+        // floor_fast for |bl| < 2^31, bl held in ±(2^31 − 256) by comparisons first (odd lanes
+        // only move; NaN to the lower bound) so the conversion needs no saturation and stays a
+        // vector (the saturating `as i32` went lane by lane).
+        let held = min_f(max_f(bl, -2_147_483_392.0), 2_147_483_392.0);
+        let truncated = trunc_in_range(held) as f32;
         let floor = if truncated > bl { truncated - 1.0 } else { truncated };
-        let d1 = floor.max(base_f) as u32;
+        // ⌊base + λ⌋, at least the base level. It lies in [0, 2^31 − 256] where the lane is not odd;
+        // odd lanes (whose levels are not used) are held there by comparisons, so the conversion
+        // needs no saturation and stays a vector (the saturating `as u32` went lane by lane: a
+        // sixth of S4's packed-kernel samples).
+        let d1 = trunc_in_range(min_f(max_f(floor, base_f), 2_147_483_392.0)) as u32;
         let d2 = d1.saturating_add(1).min(q);
         let magnified = lambda <= c;
         let top = bl >= q_f;

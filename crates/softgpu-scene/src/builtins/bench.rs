@@ -23,15 +23,16 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use softgpu::fragment::{FragmentOutput, FragmentProgram, FragmentStamp, STAMP_LANES};
-use softgpu::sampler::{sample, LodSource, SampleRequest};
+use softgpu::sampler::{sample, sample_with_helpers, LodSource, SampleRequest};
 use softgpu::vertex::{ShadedVertex, TexCoordUnit, VaryingLayout, VertexProgram};
 use softgpu::{
     Attribute, ClearCommand, CombineFunction, CombineSource, CombineState, CullMode, EnvPrecision, FixedFunction,
-    FramebufferDescriptor, MagFilter, MinFilter, RgbOperand, SamplerState, TexEnv, TexEnvMode, Texture, TextureFormat,
-    TextureShader, TextureTarget, Topology, VertexAttributes, WrapMode,
+    FramebufferDescriptor, MagFilter, MinFilter, RgbOperand, SamplerState, SimdPath, TexEnv, TexEnvMode, Texture,
+    TextureFormat, TextureShader, TextureTarget, Topology, VertexAttributes, WrapMode,
 };
 
 use super::bench_lanes as lanes;
+use super::bench_shadows::simd_path;
 use crate::builtin::BuiltinInfo;
 use crate::{Mesh, Scene, SceneTextureUnit, SceneTexturing, Shared, Step};
 
@@ -621,6 +622,28 @@ impl FragmentProgram for S4Fragment {
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        // Programs called through `dyn` are baseline code; the lane loops run on AVX2 where the
+        // back end does, as `LitFragment`'s.
+        match simd_path() {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `simd_path` names only paths this CPU supports, and AVX-512 includes AVX2's.
+            SimdPath::Avx512 | SimdPath::Avx2 => unsafe { self.shade_avx2(stamp, out) },
+            _ => self.shade_lanes(stamp, out),
+        }
+    }
+}
+
+impl S4Fragment {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn shade_avx2(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        self.shade_lanes(stamp, out);
+    }
+
+    /// The program over the stamp's lanes (compiled once per instruction-set path; Rust never
+    /// contracts into FMAs, so every path gives the same bits).
+    #[inline(always)]
+    fn shade_lanes(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
         let v = stamp.varyings;
         let covered = stamp.coverage;
         let helpers = quad_lanes(covered) & !covered;
@@ -631,16 +654,11 @@ impl FragmentProgram for S4Fragment {
         };
         // The normal map for covered lanes (counted) and helper lanes (not counted: they write
         // nothing, but their reflection vectors give the covered lanes' cube derivatives).
+        // Both sets in one lookup where the sampler's stamp kernel takes them.
         let uv = [v[12], v[13], [0.0; STAMP_LANES]];
-        let (mut texel, normal_fetches) = sample_lanes(&self.normal_map, &self.normal_sampler, &uv, covered);
-        if helpers != 0 {
-            let (helper, _) = sample_lanes(&self.normal_map, &self.normal_sampler, &uv, helpers);
-            for lane in (0..STAMP_LANES).filter(|l| helpers & (1 << l) != 0) {
-                for c in 0..3 {
-                    texel[c][lane] = helper[c][lane];
-                }
-            }
-        }
+        let mut normal_fetches = 0;
+        let request = SampleRequest { coords: &uv, lanes: covered, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
+        let texel = sample_with_helpers(&self.normal_map, &self.normal_sampler, &request, helpers, &mut normal_fetches);
         // Structure of arrays over the stamp, branch-free per lane.
         // The rows as fixed-size arrays: no bounds checks inside the lane loop, which vectorizes.
         let (p, n, t, b) = (&v[0..3], &v[3..6], &v[6..9], &v[9..12]);
