@@ -949,9 +949,9 @@ unsafe fn packed_avx512<R: PackedResult>(
             let level = &packed.levels[base as usize];
             let wrap = [sampler.wrap_s, sampler.wrap_t];
             let [s, t, _] = stamp.coords;
-            if let Some((words, count)) = crate::sampler_bilinear::stamp_avx512(&packed.words, level, wrap, s, t, lanes)
-            {
-                return Some((R::from_words(words), count));
+            if let Some((words, _)) = crate::sampler_bilinear::stamp_avx512(&packed.words, level, wrap, s, t, lanes) {
+                // Four texels per lane, counted for the counted lanes only (helper lanes are not).
+                return Some((R::from_words(words), 4 * (lanes & stamp.counted).count_ones() as u64));
             }
         }
     }
