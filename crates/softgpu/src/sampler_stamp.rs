@@ -725,6 +725,22 @@ struct ImplicitStamp<'a> {
     counted: u16,
 }
 
+impl<'a> ImplicitStamp<'a> {
+    /// The stamp of `request` on `texture` with the lookup's set-up, counting the `counted` lanes.
+    #[inline(always)]
+    fn of(texture: &Texture, request: &SampleRequest<'a>, setup: &LevelSetup, counted: u16) -> Self {
+        let &LevelSetup { dims: [w, h, _], bias, lod, .. } = setup;
+        ImplicitStamp {
+            coords: request.coords,
+            cube: texture.target() == TextureTarget::Cube,
+            lod,
+            dims: [w, h],
+            bias,
+            counted,
+        }
+    }
+}
+
 /// What the packed kernel starts from.
 #[derive(Clone, Copy)]
 enum PackedInput<'a> {
@@ -799,16 +815,7 @@ pub(crate) fn stamp_lanes(
     if request.lanes == 0 {
         return None;
     }
-    let &LevelSetup { dims: [w, h, _], bias, lod, .. } = setup;
-    let stamp = ImplicitStamp {
-        coords: request.coords,
-        cube: texture.target() == TextureTarget::Cube,
-        lod,
-        dims: [w, h],
-        bias,
-        counted: u16::MAX,
-    };
-    implicit_lanes(sampler, &stamp, request.lanes).map(StampLanes)
+    implicit_lanes(sampler, &ImplicitStamp::of(texture, request, setup, u16::MAX), request.lanes).map(StampLanes)
 }
 
 /// [`sample_implicit_words`] of the stamp whose set-up [`stamp_lanes`] found (for this texture,
@@ -849,15 +856,8 @@ fn implicit_packed<R: PackedResult>(
     {
         return None;
     }
-    let &LevelSetup { base, top, dims: [w, h, _], bias, c, lod } = setup;
-    let stamp = ImplicitStamp {
-        coords: request.coords,
-        cube: texture.target() == TextureTarget::Cube,
-        lod,
-        dims: [w, h],
-        bias,
-        counted,
-    };
+    let &LevelSetup { base, top, c, .. } = setup;
+    let stamp = ImplicitStamp::of(texture, request, setup, counted);
     let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, top, c, fixed)?;
     *fetches += count;
     Some(out)

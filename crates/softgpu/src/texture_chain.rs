@@ -125,7 +125,7 @@ impl<'a> PackedChainKernel<'a> {
                 // Cube maps ignore q (3.8.6): the direction is (s, t, r) as interpolated.
                 varyings[v..v + 3].try_into().expect("a unit's coordinates")
             } else {
-                projected = projected_coords(varyings[v..v + 4].try_into().expect("a unit's coordinates"));
+                projected = crate::texturing::unit_projected_coords(&varyings[v..v + 4]);
                 &projected
             };
             let request = SampleRequest { coords, lanes, lod: LodSource::Implicit, unit_lod_bias: unit.env.lod_bias };
@@ -183,20 +183,6 @@ fn same_coordinates(varyings: &[Lanes], a: usize, b: usize, cube: bool) -> bool 
         }
     }
     same
-}
-
-/// (s/q, t/q, r/q) of a unit's (s, t, r, q), as [`crate::texturing::shade`] divides.
-#[inline(always)]
-fn projected_coords(v: &[Lanes; 4]) -> [Lanes; 3] {
-    let (s, t, r, q) = (&v[0], &v[1], &v[2], &v[3]);
-    let mut coords = [[0.0f32; STAMP_LANES]; 3];
-    for lane in 0..STAMP_LANES {
-        let inv_q = if q[lane] != 0.0 { 1.0 / q[lane] } else { 0.0 };
-        coords[0][lane] = s[lane] * inv_q;
-        coords[1][lane] = t[lane] * inv_q;
-        coords[2][lane] = r[lane] * inv_q;
-    }
-    coords
 }
 
 /// Packed RGBA8 texels as channels k / 255, as the sampler converts them.

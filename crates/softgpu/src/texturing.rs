@@ -515,7 +515,12 @@ impl<'a> SingleUnitKernel<'a> {
 /// Unit 0's (s/q, t/q, r/q), as [`shade`] divides.
 #[inline(always)]
 fn projected_coords(varyings: &[Lanes]) -> [Lanes; 3] {
-    let v = &varyings[TEXCOORD_VARYINGS..TEXCOORD_VARYINGS + 4];
+    unit_projected_coords(&varyings[TEXCOORD_VARYINGS..TEXCOORD_VARYINGS + 4])
+}
+
+/// (s/q, t/q, r/q) of a unit's coordinates `v` = (s, t, r, q), as [`shade`] divides.
+#[inline(always)]
+pub(crate) fn unit_projected_coords(v: &[Lanes]) -> [Lanes; 3] {
     let (s, t, r, q) = (&v[0], &v[1], &v[2], &v[3]);
     let mut coords = [[0.0f32; STAMP_LANES]; 3];
     for lane in 0..STAMP_LANES {
