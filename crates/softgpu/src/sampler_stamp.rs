@@ -949,8 +949,13 @@ unsafe fn packed_avx512<R: PackedResult>(
             let level = &packed.levels[base as usize];
             let wrap = [sampler.wrap_s, sampler.wrap_t];
             let [s, t, _] = stamp.coords;
-            if let Some((words, count)) = crate::sampler_bilinear::stamp_avx512(&packed.words, level, wrap, s, t, lanes)
+            if let Some((words, mut count)) =
+                crate::sampler_bilinear::stamp_avx512(&packed.words, level, wrap, s, t, lanes)
             {
+                // Only the counted lanes' reads count (helper lanes sampled along), 4 each.
+                if stamp.counted & lanes != lanes {
+                    count = 4 * (stamp.counted & lanes).count_ones() as u64;
+                }
                 return Some((R::from_words(words), count));
             }
         }
