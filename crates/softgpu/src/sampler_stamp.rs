@@ -925,7 +925,7 @@ fn run_packed<R: PackedResult>(
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
         KernelIsa::Avx2 => unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c, fixed) },
-        _ => packed_stamp(packed, sampler, input, lanes, base, q, c, fixed),
+        _ => packed_stamp::<R, false>(packed, sampler, input, lanes, base, q, c, fixed),
     }
 }
 
@@ -960,7 +960,7 @@ unsafe fn packed_avx512<R: PackedResult>(
             }
         }
     }
-    packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
+    packed_stamp::<R, true>(packed, sampler, input, lanes, base, q, c, fixed)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -976,12 +976,14 @@ unsafe fn packed_avx2<R: PackedResult>(
     c: f32,
     fixed: bool,
 ) -> Option<(R, u64)> {
-    packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
+    packed_stamp::<R, false>(packed, sampler, input, lanes, base, q, c, fixed)
 }
 
+/// The packed kernel on prepared or implicit lanes; `GATHER16` (only in the AVX-512 variant)
+/// reads the texels with 16-lane gathers ([`packed_gather`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn packed_stamp<R: PackedResult>(
+fn packed_stamp<R: PackedResult, const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     input: PackedInput<'_>,
@@ -995,7 +997,7 @@ fn packed_stamp<R: PackedResult>(
         PackedInput::Lanes(prepared) => *prepared,
         PackedInput::Implicit(stamp) => implicit_lanes(sampler, &stamp, lanes)?,
     };
-    packed_body(packed, sampler, &prepared, lanes, base, q, c, fixed)
+    packed_body::<R, GATHER16>(packed, sampler, &prepared, lanes, base, q, c, fixed)
 }
 
 /// Faces, face coordinates and λ of an implicit-LOD stamp, 16 lanes wide: `sampler::cube_face`
@@ -1186,7 +1188,7 @@ pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
 /// texels read; None where `R` cannot hold the result of f32 filtering.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn packed_body<R: PackedResult>(
+fn packed_body<R: PackedResult, const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     lookups: &PackedLanes,
@@ -1258,12 +1260,12 @@ fn packed_body<R: PackedResult>(
     }
     if fixed {
         // Fixed point: each level's filtered texel as a packed word, the levels mixed per byte.
-        let (mut word, mut count) = packed_pass_fixed(packed, sampler, &first, &linear, &s, &t, lanes);
+        let (mut word, mut count) = packed_pass_fixed::<GATHER16>(packed, sampler, &first, &linear, &s, &t, lanes);
         if lookups.counted & lanes != lanes {
             count = texels_read(&linear, lanes & lookups.counted);
         }
         if two != 0 {
-            let (word2, count2) = packed_pass_fixed(packed, sampler, &second, &linear, &s, &t, two);
+            let (word2, count2) = packed_pass_fixed::<GATHER16>(packed, sampler, &second, &linear, &s, &t, two);
             count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
             for l in 0..N {
                 let mixed = sampler_fixed::lerp_words(word[l], word2[l], sampler_fixed::mip_weight(f[l]));
@@ -1273,12 +1275,12 @@ fn packed_body<R: PackedResult>(
         // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0.
         return Some((R::from_words(word), count));
     }
-    let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
+    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, &linear, &s, &t, lanes);
     if lookups.counted & lanes != lanes {
         count = texels_read(&linear, lanes & lookups.counted);
     }
     if two != 0 {
-        let (t2, count2) = packed_pass(packed, sampler, &second, &linear, &s, &t, two);
+        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second, &linear, &s, &t, two);
         count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
         for ch in 0..4 {
             let (o, t2) = (&mut out[ch], &t2[ch]);
@@ -1358,7 +1360,7 @@ fn levels_soa(
 /// One level per lane (`entry`: its index in the packed table) filtered NEAREST or LINEAR, all
 /// lanes at once; lanes outside `lanes` give 0 and read nothing that counts.
 #[inline(always)]
-fn packed_pass(
+fn packed_pass<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     entry: &[usize; N],
@@ -1379,7 +1381,7 @@ fn packed_pass(
             (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
         };
     }
-    let Some(word) = packed_gather(packed, &offset, &width, &corners) else {
+    let Some(word) = packed_gather::<GATHER16>(packed, &offset, &width, &corners) else {
         return ([[0.0; N]; 4], 0);
     };
     let mut out = [[0.0f32; N]; 4];
@@ -1403,7 +1405,7 @@ fn packed_pass(
 /// [`packed_pass`] in fixed point (`sampler_fixed`): LINEAR lanes take fixed-point taps and mix
 /// the packed texels per byte; returns each lane's filtered texel as a packed RGBA8 word.
 #[inline(always)]
-fn packed_pass_fixed(
+fn packed_pass_fixed<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     entry: &[usize; N],
@@ -1431,7 +1433,7 @@ fn packed_pass_fixed(
             }
         }
     }
-    let Some(word) = packed_gather(packed, &offset, &width, &corners) else {
+    let Some(word) = packed_gather::<GATHER16>(packed, &offset, &width, &corners) else {
         return ([0; N], 0);
     };
     let mut out = [0u32; N];
@@ -1518,14 +1520,20 @@ fn packed_levels(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; 
     (offset, width, height)
 }
 
-/// The packed words at each lane's four corners (None for an empty buffer).
+/// The packed words at each lane's four corners (None for an empty buffer). With `GATHER16`
+/// (only in the AVX-512 variant) one 16-lane `vpgatherdd` per corner: the lane loop compiled to
+/// pairs of 8-lane `vpgatherqd` on 64-bit indices (the `usize` clamp), 28 % of S3's packed kernel.
 #[inline(always)]
-fn packed_gather(
+fn packed_gather<const GATHER16: bool>(
     packed: &PackedTexels,
     offset: &[i32; N],
     width: &[i32; N],
     corners: &CornerTaps,
 ) -> Option<[[u32; N]; 4]> {
+    let words = &packed.words[..];
+    let last = words.len().checked_sub(1)?;
+    // Every index lies inside its level (taps are inside the level); the clamp to the buffer
+    // only lets the loads go without a bounds check each.
     let mut index = [[0u32; N]; 4];
     for l in 0..N {
         let (i0, i1, j0, j1) = (corners.i0[l], corners.i1[l], corners.j0[l], corners.j1[l]);
@@ -1535,17 +1543,50 @@ fn packed_gather(
         index[2][l] = (row1 + i0) as u32;
         index[3][l] = (row1 + i1) as u32;
     }
-    // Every index lies inside its level (taps are inside the level); the clamp to the buffer
-    // only lets the loads go without a bounds check each.
-    let words = &packed.words[..];
-    let last = words.len().checked_sub(1)?;
     let mut word = [[0u32; N]; 4];
+    // Buffers past 2^31 words (never built: levels of at most 16384² texels) take the loop below.
+    #[cfg(target_arch = "x86_64")]
+    if let (true, Some(last32)) = (GATHER16, u32::try_from(last).ok().filter(|&l| l <= i32::MAX as u32)) {
+        for k in 0..4 {
+            for l in 0..N {
+                index[k][l] = index[k][l].min(last32);
+            }
+            // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU has
+            // AVX-512F; every index is at most `last`, below `words.len()`, after the clamp.
+            word[k] = unsafe { gather16(words, &index[k]) };
+        }
+        return Some(word);
+    }
     for k in 0..4 {
         for l in 0..N {
             word[k][l] = words[(index[k][l] as usize).min(last)];
         }
     }
     Some(word)
+}
+
+/// `words[index[l]]` for all 16 lanes as one AVX-512 gather of 32-bit words.
+///
+/// # Safety
+/// The CPU has AVX-512F and every `index[l]` is below `words.len()` and at most `i32::MAX`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn gather16(words: &[u32], index: &[u32; N]) -> [u32; N] {
+    use std::arch::x86_64::{_mm512_i32gather_epi32, _mm512_loadu_si512, _mm512_storeu_si512};
+    for &i in index {
+        debug_assert!((i as usize) < words.len() && i <= i32::MAX as u32);
+    }
+    let mut out = [0u32; N];
+    // SAFETY: `index` and `out` are 16 32-bit words (64 bytes, unaligned load and store); the
+    // gather reads the 4-byte words `words[index[l]]` (scale 4), each in bounds by the contract
+    // (indices at most i32::MAX, so their sign-extension is the index itself).
+    unsafe {
+        let offsets = _mm512_loadu_si512(index.as_ptr().cast());
+        let gathered = _mm512_i32gather_epi32::<4>(offsets, words.as_ptr().cast());
+        _mm512_storeu_si512(out.as_mut_ptr().cast(), gathered);
+    }
+    out
 }
 
 #[cfg(test)]
