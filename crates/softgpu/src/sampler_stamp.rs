@@ -1369,7 +1369,7 @@ fn packed_pass<const GATHER16: bool>(
     t: &[f32; N],
     lanes: u16,
 ) -> ([Lanes; 4], u64) {
-    let (offset, width, height) = packed_levels(packed, entry);
+    let (offset, width, height) = packed_levels::<GATHER16>(packed, entry);
     let ts = axis_taps(sampler.wrap_s, s, &width);
     let tt = axis_taps(sampler.wrap_t, t, &height);
     // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
@@ -1414,7 +1414,7 @@ fn packed_pass_fixed<const GATHER16: bool>(
     t: &[f32; N],
     lanes: u16,
 ) -> ([u32; N], u64) {
-    let (offset, width, height) = packed_levels(packed, entry);
+    let (offset, width, height) = packed_levels::<GATHER16>(packed, entry);
     let ts = fixed_axis_taps(sampler.wrap_s, s, &width);
     let tt = fixed_axis_taps(sampler.wrap_t, t, &height);
     let mut corners = CornerTaps { i0: ts.i0, i1: ts.i1, j0: tt.i0, j1: tt.i1 };
@@ -1494,9 +1494,11 @@ fn fixed_axis_taps(mode: WrapMode, coord: &[f32; N], size: &[i32; N]) -> FixedAx
     t
 }
 
-/// Each lane's level in the packed buffer: offset, width and height.
+/// Each lane's level in the packed buffer: offset, width and height. With `GATHER16` (only in the
+/// AVX-512 variant) lanes on different levels read the table with three 16-lane gathers
+/// ([`level_fields16`]) instead of 16 bounds-checked loads of each field.
 #[inline(always)]
-fn packed_levels(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; N], [i32; N]) {
+fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; N], [i32; N]) {
     let mut offset = [0i32; N];
     let mut width = [1i32; N];
     let mut height = [1i32; N];
@@ -1510,6 +1512,19 @@ fn packed_levels(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; 
         width = [e.width as i32; N];
         height = [e.height as i32; N];
     } else {
+        #[cfg(target_arch = "x86_64")]
+        if GATHER16 && packed.levels.len() <= i32::MAX as usize / std::mem::size_of::<crate::texture::PackedLevel>() {
+            let (mut index, mut inside) = ([0u32; N], true);
+            for l in 0..N {
+                inside &= entry[l] < packed.levels.len();
+                index[l] = entry[l] as u32;
+            }
+            if inside {
+                // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU
+                // has AVX-512F; every index is below `levels.len()`, whose byte size is below 2^31.
+                return unsafe { level_fields16(&packed.levels, &index) };
+            }
+        }
         for l in 0..N {
             let e = packed.levels[entry[l]];
             offset[l] = e.offset as i32;
@@ -1517,6 +1532,49 @@ fn packed_levels(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; 
             height[l] = e.height as i32;
         }
     }
+    (offset, width, height)
+}
+
+/// `levels[index[l]]`'s offset, width and height for all 16 lanes, one AVX-512 gather each.
+///
+/// # Safety
+/// The CPU has AVX-512F, every `index[l]` is below `levels.len()` and `levels` spans less than
+/// 2^31 bytes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn level_fields16(levels: &[crate::texture::PackedLevel], index: &[u32; N]) -> ([i32; N], [i32; N], [i32; N]) {
+    use crate::texture::PackedLevel;
+    use std::arch::x86_64::{
+        _mm512_add_epi32, _mm512_i32gather_epi32, _mm512_loadu_si512, _mm512_mullo_epi32, _mm512_set1_epi32,
+        _mm512_storeu_si512,
+    };
+    use std::mem::{offset_of, size_of};
+    for &i in index {
+        debug_assert!((i as usize) < levels.len());
+    }
+    let mut fields = [[0i32; N]; 3];
+    // SAFETY: `index` and each `fields[k]` are 16 32-bit words (64 bytes, unaligned load and
+    // stores). Lane l's byte offset index[l]·size_of + offset_of(field) (below 2^31, the
+    // contract) addresses the u32 field of the in-bounds element `levels[index[l]]`, initialized;
+    // the gathers read those 4 bytes (scale 1), each 4-aligned within the element.
+    unsafe {
+        let base: *const u8 = levels.as_ptr().cast();
+        let element = _mm512_mullo_epi32(
+            _mm512_loadu_si512(index.as_ptr().cast()),
+            _mm512_set1_epi32(size_of::<PackedLevel>() as i32),
+        );
+        for (k, offset) in
+            [offset_of!(PackedLevel, offset), offset_of!(PackedLevel, width), offset_of!(PackedLevel, height)]
+                .into_iter()
+                .enumerate()
+        {
+            let at = _mm512_add_epi32(element, _mm512_set1_epi32(offset as i32));
+            let v = _mm512_i32gather_epi32::<1>(at, base.cast());
+            _mm512_storeu_si512(fields[k].as_mut_ptr().cast(), v);
+        }
+    }
+    let [offset, width, height] = fields;
     (offset, width, height)
 }
 
