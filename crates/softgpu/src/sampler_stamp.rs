@@ -1246,13 +1246,15 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
         }
     }
     let face0 = lookups.face[first_lane];
-    let (mut first, mut second) = ([0usize; N], [0usize; N]);
+    // Table indices in 32 bits (at most 6 faces of at most 15 levels), so the lanes stay 16 wide.
+    let levels_per_face = packed.levels_per_face as u32;
+    let (mut first, mut second) = ([0u32; N], [0u32; N]);
     let (mut s, mut t) = ([0.0f32; N], [0.0f32; N]);
     let mut two = 0u16;
     for l in 0..N {
-        let entry_base = (if active_lane[l] { lookups.face[l] } else { face0 }) as usize * packed.levels_per_face;
-        first[l] = entry_base + first_level[l] as usize;
-        second[l] = entry_base + second_level[l] as usize;
+        let entry_base = (if active_lane[l] { lookups.face[l] } else { face0 }) * levels_per_face;
+        first[l] = entry_base + first_level[l];
+        second[l] = entry_base + second_level[l];
         s[l] = if active_lane[l] { lookups.s[l] } else { 0.0 };
         t[l] = if active_lane[l] { lookups.t[l] } else { 0.0 };
         is_two[l] &= active_lane[l];
@@ -1363,7 +1365,7 @@ fn levels_soa(
 fn packed_pass<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    entry: &[usize; N],
+    entry: &[u32; N],
     linear: &[bool; N],
     s: &[f32; N],
     t: &[f32; N],
@@ -1408,7 +1410,7 @@ fn packed_pass<const GATHER16: bool>(
 fn packed_pass_fixed<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    entry: &[usize; N],
+    entry: &[u32; N],
     linear: &[bool; N],
     s: &[f32; N],
     t: &[f32; N],
@@ -1443,7 +1445,8 @@ fn packed_pass_fixed<const GATHER16: bool>(
         let v = if linear[l] { sampler_fixed::lerp_words(bottom, top, tt.weight[l]) } else { word[0][l] };
         out[l] = if lanes & (1 << l) != 0 { v } else { 0 };
     }
-    (out, texels_read(linear, lanes))
+    // All LINEAR (the common case) without building the mask from the flags lane by lane.
+    (out, if all_linear { 4 * lanes.count_ones() as u64 } else { texels_read(linear, lanes) })
 }
 
 /// Texels a pass reads: 4 per LINEAR lane, 1 per NEAREST lane.
@@ -1498,7 +1501,7 @@ fn fixed_axis_taps(mode: WrapMode, coord: &[f32; N], size: &[i32; N]) -> FixedAx
 /// AVX-512 variant) lanes on different levels read the table with three 16-lane gathers
 /// ([`level_fields16`]) instead of 16 bounds-checked loads of each field.
 #[inline(always)]
-fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; N], [i32; N]) {
+fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N]) -> ([i32; N], [i32; N], [i32; N]) {
     let mut offset = [0i32; N];
     let mut width = [1i32; N];
     let mut height = [1i32; N];
@@ -1507,26 +1510,25 @@ fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[usize; N]
         same &= e == entry[0];
     }
     if same {
-        let e = packed.levels[entry[0]];
+        let e = packed.levels[entry[0] as usize];
         offset = [e.offset as i32; N];
         width = [e.width as i32; N];
         height = [e.height as i32; N];
     } else {
         #[cfg(target_arch = "x86_64")]
         if GATHER16 && packed.levels.len() <= i32::MAX as usize / std::mem::size_of::<crate::texture::PackedLevel>() {
-            let (mut index, mut inside) = ([0u32; N], true);
-            for l in 0..N {
-                inside &= entry[l] < packed.levels.len();
-                index[l] = entry[l] as u32;
+            let mut inside = true;
+            for &e in entry {
+                inside &= (e as usize) < packed.levels.len();
             }
             if inside {
                 // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU
                 // has AVX-512F; every index is below `levels.len()`, whose byte size is below 2^31.
-                return unsafe { level_fields16(&packed.levels, &index) };
+                return unsafe { level_fields16(&packed.levels, entry) };
             }
         }
         for l in 0..N {
-            let e = packed.levels[entry[l]];
+            let e = packed.levels[entry[l] as usize];
             offset[l] = e.offset as i32;
             width[l] = e.width as i32;
             height[l] = e.height as i32;
