@@ -925,7 +925,7 @@ fn run_packed<R: PackedResult>(
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
         KernelIsa::Avx2 => unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c, fixed) },
-        _ => packed_stamp(packed, sampler, input, lanes, base, q, c, fixed),
+        _ => packed_stamp::<R, false>(packed, sampler, input, lanes, base, q, c, fixed),
     }
 }
 
@@ -955,7 +955,7 @@ unsafe fn packed_avx512<R: PackedResult>(
             }
         }
     }
-    packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
+    packed_stamp::<R, true>(packed, sampler, input, lanes, base, q, c, fixed)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -971,12 +971,14 @@ unsafe fn packed_avx2<R: PackedResult>(
     c: f32,
     fixed: bool,
 ) -> Option<(R, u64)> {
-    packed_stamp(packed, sampler, input, lanes, base, q, c, fixed)
+    packed_stamp::<R, false>(packed, sampler, input, lanes, base, q, c, fixed)
 }
 
+/// The packed kernel on prepared or implicit lanes; `GATHER16` (only in the AVX-512 variant)
+/// reads the texels with 16-lane gathers ([`packed_gather`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn packed_stamp<R: PackedResult>(
+fn packed_stamp<R: PackedResult, const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     input: PackedInput<'_>,
@@ -990,7 +992,7 @@ fn packed_stamp<R: PackedResult>(
         PackedInput::Lanes(prepared) => *prepared,
         PackedInput::Implicit(stamp) => implicit_lanes(sampler, &stamp, lanes)?,
     };
-    packed_body(packed, sampler, &prepared, lanes, base, q, c, fixed)
+    packed_body::<R, GATHER16>(packed, sampler, &prepared, lanes, base, q, c, fixed)
 }
 
 /// Faces, face coordinates and λ of an implicit-LOD stamp, 16 lanes wide: `sampler::cube_face`
@@ -1181,7 +1183,7 @@ pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
 /// texels read; None where `R` cannot hold the result of f32 filtering.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn packed_body<R: PackedResult>(
+fn packed_body<R: PackedResult, const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     lookups: &PackedLanes,
@@ -1239,13 +1241,15 @@ fn packed_body<R: PackedResult>(
         }
     }
     let face0 = lookups.face[first_lane];
-    let (mut first, mut second) = ([0usize; N], [0usize; N]);
+    // Table indices in 32 bits (at most 6 faces of at most 15 levels), so the lanes stay 16 wide.
+    let levels_per_face = packed.levels_per_face as u32;
+    let (mut first, mut second) = ([0u32; N], [0u32; N]);
     let (mut s, mut t) = ([0.0f32; N], [0.0f32; N]);
     let mut two = 0u16;
     for l in 0..N {
-        let entry_base = (if active_lane[l] { lookups.face[l] } else { face0 }) as usize * packed.levels_per_face;
-        first[l] = entry_base + first_level[l] as usize;
-        second[l] = entry_base + second_level[l] as usize;
+        let entry_base = (if active_lane[l] { lookups.face[l] } else { face0 }) * levels_per_face;
+        first[l] = entry_base + first_level[l];
+        second[l] = entry_base + second_level[l];
         s[l] = if active_lane[l] { lookups.s[l] } else { 0.0 };
         t[l] = if active_lane[l] { lookups.t[l] } else { 0.0 };
         is_two[l] &= active_lane[l];
@@ -1253,12 +1257,12 @@ fn packed_body<R: PackedResult>(
     }
     if fixed {
         // Fixed point: each level's filtered texel as a packed word, the levels mixed per byte.
-        let (mut word, mut count) = packed_pass_fixed(packed, sampler, &first, &linear, &s, &t, lanes);
+        let (mut word, mut count) = packed_pass_fixed::<GATHER16>(packed, sampler, &first, &linear, &s, &t, lanes);
         if lookups.counted & lanes != lanes {
             count = texels_read(&linear, lanes & lookups.counted);
         }
         if two != 0 {
-            let (word2, count2) = packed_pass_fixed(packed, sampler, &second, &linear, &s, &t, two);
+            let (word2, count2) = packed_pass_fixed::<GATHER16>(packed, sampler, &second, &linear, &s, &t, two);
             count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
             for l in 0..N {
                 let mixed = sampler_fixed::lerp_words(word[l], word2[l], sampler_fixed::mip_weight(f[l]));
@@ -1268,12 +1272,12 @@ fn packed_body<R: PackedResult>(
         // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0.
         return Some((R::from_words(word), count));
     }
-    let (mut out, mut count) = packed_pass(packed, sampler, &first, &linear, &s, &t, lanes);
+    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, &linear, &s, &t, lanes);
     if lookups.counted & lanes != lanes {
         count = texels_read(&linear, lanes & lookups.counted);
     }
     if two != 0 {
-        let (t2, count2) = packed_pass(packed, sampler, &second, &linear, &s, &t, two);
+        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second, &linear, &s, &t, two);
         count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
         for ch in 0..4 {
             let (o, t2) = (&mut out[ch], &t2[ch]);
@@ -1353,16 +1357,16 @@ fn levels_soa(
 /// One level per lane (`entry`: its index in the packed table) filtered NEAREST or LINEAR, all
 /// lanes at once; lanes outside `lanes` give 0 and read nothing that counts.
 #[inline(always)]
-fn packed_pass(
+fn packed_pass<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    entry: &[usize; N],
+    entry: &[u32; N],
     linear: &[bool; N],
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
 ) -> ([Lanes; 4], u64) {
-    let (offset, width, height) = packed_levels(packed, entry);
+    let (offset, width, height) = packed_levels::<GATHER16>(packed, entry);
     let ts = axis_taps(sampler.wrap_s, s, &width);
     let tt = axis_taps(sampler.wrap_t, t, &height);
     // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
@@ -1374,7 +1378,7 @@ fn packed_pass(
             (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
         };
     }
-    let Some(word) = packed_gather(packed, &offset, &width, &corners) else {
+    let Some(word) = packed_gather::<GATHER16>(packed, &offset, &width, &corners) else {
         return ([[0.0; N]; 4], 0);
     };
     let mut out = [[0.0f32; N]; 4];
@@ -1398,16 +1402,16 @@ fn packed_pass(
 /// [`packed_pass`] in fixed point (`sampler_fixed`): LINEAR lanes take fixed-point taps and mix
 /// the packed texels per byte; returns each lane's filtered texel as a packed RGBA8 word.
 #[inline(always)]
-fn packed_pass_fixed(
+fn packed_pass_fixed<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    entry: &[usize; N],
+    entry: &[u32; N],
     linear: &[bool; N],
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
 ) -> ([u32; N], u64) {
-    let (offset, width, height) = packed_levels(packed, entry);
+    let (offset, width, height) = packed_levels::<GATHER16>(packed, entry);
     let ts = fixed_axis_taps(sampler.wrap_s, s, &width);
     let tt = fixed_axis_taps(sampler.wrap_t, t, &height);
     let mut corners = CornerTaps { i0: ts.i0, i1: ts.i1, j0: tt.i0, j1: tt.i1 };
@@ -1426,7 +1430,7 @@ fn packed_pass_fixed(
             }
         }
     }
-    let Some(word) = packed_gather(packed, &offset, &width, &corners) else {
+    let Some(word) = packed_gather::<GATHER16>(packed, &offset, &width, &corners) else {
         return ([0; N], 0);
     };
     let mut out = [0u32; N];
@@ -1436,7 +1440,8 @@ fn packed_pass_fixed(
         let v = if linear[l] { sampler_fixed::lerp_words(bottom, top, tt.weight[l]) } else { word[0][l] };
         out[l] = if lanes & (1 << l) != 0 { v } else { 0 };
     }
-    (out, texels_read(linear, lanes))
+    // All LINEAR (the common case) without building the mask from the flags lane by lane.
+    (out, if all_linear { 4 * lanes.count_ones() as u64 } else { texels_read(linear, lanes) })
 }
 
 /// Texels a pass reads: 4 per LINEAR lane, 1 per NEAREST lane.
@@ -1487,9 +1492,11 @@ fn fixed_axis_taps(mode: WrapMode, coord: &[f32; N], size: &[i32; N]) -> FixedAx
     t
 }
 
-/// Each lane's level in the packed buffer: offset, width and height.
+/// Each lane's level in the packed buffer: offset, width and height. With `GATHER16` (only in the
+/// AVX-512 variant) lanes on different levels read the table with three 16-lane gathers
+/// ([`level_fields16`]) instead of 16 bounds-checked loads of each field.
 #[inline(always)]
-fn packed_levels(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; N], [i32; N]) {
+fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N]) -> ([i32; N], [i32; N], [i32; N]) {
     let mut offset = [0i32; N];
     let mut width = [1i32; N];
     let mut height = [1i32; N];
@@ -1498,13 +1505,25 @@ fn packed_levels(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; 
         same &= e == entry[0];
     }
     if same {
-        let e = packed.levels[entry[0]];
+        let e = packed.levels[entry[0] as usize];
         offset = [e.offset as i32; N];
         width = [e.width as i32; N];
         height = [e.height as i32; N];
     } else {
+        #[cfg(target_arch = "x86_64")]
+        if GATHER16 && packed.levels.len() <= i32::MAX as usize / std::mem::size_of::<crate::texture::PackedLevel>() {
+            let mut inside = true;
+            for &e in entry {
+                inside &= (e as usize) < packed.levels.len();
+            }
+            if inside {
+                // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU
+                // has AVX-512F; every index is below `levels.len()`, whose byte size is below 2^31.
+                return unsafe { level_fields16(&packed.levels, entry) };
+            }
+        }
         for l in 0..N {
-            let e = packed.levels[entry[l]];
+            let e = packed.levels[entry[l] as usize];
             offset[l] = e.offset as i32;
             width[l] = e.width as i32;
             height[l] = e.height as i32;
@@ -1513,14 +1532,63 @@ fn packed_levels(packed: &PackedTexels, entry: &[usize; N]) -> ([i32; N], [i32; 
     (offset, width, height)
 }
 
-/// The packed words at each lane's four corners (None for an empty buffer).
+/// `levels[index[l]]`'s offset, width and height for all 16 lanes, one AVX-512 gather each.
+///
+/// # Safety
+/// The CPU has AVX-512F, every `index[l]` is below `levels.len()` and `levels` spans less than
+/// 2^31 bytes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn level_fields16(levels: &[crate::texture::PackedLevel], index: &[u32; N]) -> ([i32; N], [i32; N], [i32; N]) {
+    use crate::texture::PackedLevel;
+    use std::arch::x86_64::{
+        _mm512_add_epi32, _mm512_i32gather_epi32, _mm512_loadu_si512, _mm512_mullo_epi32, _mm512_set1_epi32,
+        _mm512_storeu_si512,
+    };
+    use std::mem::{offset_of, size_of};
+    for &i in index {
+        debug_assert!((i as usize) < levels.len());
+    }
+    let mut fields = [[0i32; N]; 3];
+    // SAFETY: `index` and each `fields[k]` are 16 32-bit words (64 bytes, unaligned load and
+    // stores). Lane l's byte offset index[l]·size_of + offset_of(field) (below 2^31, the
+    // contract) addresses the u32 field of the in-bounds element `levels[index[l]]`, initialized;
+    // the gathers read those 4 bytes (scale 1), each 4-aligned within the element.
+    unsafe {
+        let base: *const u8 = levels.as_ptr().cast();
+        let element = _mm512_mullo_epi32(
+            _mm512_loadu_si512(index.as_ptr().cast()),
+            _mm512_set1_epi32(size_of::<PackedLevel>() as i32),
+        );
+        for (k, offset) in
+            [offset_of!(PackedLevel, offset), offset_of!(PackedLevel, width), offset_of!(PackedLevel, height)]
+                .into_iter()
+                .enumerate()
+        {
+            let at = _mm512_add_epi32(element, _mm512_set1_epi32(offset as i32));
+            let v = _mm512_i32gather_epi32::<1>(at, base.cast());
+            _mm512_storeu_si512(fields[k].as_mut_ptr().cast(), v);
+        }
+    }
+    let [offset, width, height] = fields;
+    (offset, width, height)
+}
+
+/// The packed words at each lane's four corners (None for an empty buffer). With `GATHER16`
+/// (only in the AVX-512 variant) one 16-lane `vpgatherdd` per corner: the lane loop compiled to
+/// pairs of 8-lane `vpgatherqd` on 64-bit indices (the `usize` clamp), 28 % of S3's packed kernel.
 #[inline(always)]
-fn packed_gather(
+fn packed_gather<const GATHER16: bool>(
     packed: &PackedTexels,
     offset: &[i32; N],
     width: &[i32; N],
     corners: &CornerTaps,
 ) -> Option<[[u32; N]; 4]> {
+    let words = &packed.words[..];
+    let last = words.len().checked_sub(1)?;
+    // Every index lies inside its level (taps are inside the level); the clamp to the buffer
+    // only lets the loads go without a bounds check each.
     let mut index = [[0u32; N]; 4];
     for l in 0..N {
         let (i0, i1, j0, j1) = (corners.i0[l], corners.i1[l], corners.j0[l], corners.j1[l]);
@@ -1530,17 +1598,50 @@ fn packed_gather(
         index[2][l] = (row1 + i0) as u32;
         index[3][l] = (row1 + i1) as u32;
     }
-    // Every index lies inside its level (taps are inside the level); the clamp to the buffer
-    // only lets the loads go without a bounds check each.
-    let words = &packed.words[..];
-    let last = words.len().checked_sub(1)?;
     let mut word = [[0u32; N]; 4];
+    // Buffers past 2^31 words (never built: levels of at most 16384² texels) take the loop below.
+    #[cfg(target_arch = "x86_64")]
+    if let (true, Some(last32)) = (GATHER16, u32::try_from(last).ok().filter(|&l| l <= i32::MAX as u32)) {
+        for k in 0..4 {
+            for l in 0..N {
+                index[k][l] = index[k][l].min(last32);
+            }
+            // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU has
+            // AVX-512F; every index is at most `last`, below `words.len()`, after the clamp.
+            word[k] = unsafe { gather16(words, &index[k]) };
+        }
+        return Some(word);
+    }
     for k in 0..4 {
         for l in 0..N {
             word[k][l] = words[(index[k][l] as usize).min(last)];
         }
     }
     Some(word)
+}
+
+/// `words[index[l]]` for all 16 lanes as one AVX-512 gather of 32-bit words.
+///
+/// # Safety
+/// The CPU has AVX-512F and every `index[l]` is below `words.len()` and at most `i32::MAX`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn gather16(words: &[u32], index: &[u32; N]) -> [u32; N] {
+    use std::arch::x86_64::{_mm512_i32gather_epi32, _mm512_loadu_si512, _mm512_storeu_si512};
+    for &i in index {
+        debug_assert!((i as usize) < words.len() && i <= i32::MAX as u32);
+    }
+    let mut out = [0u32; N];
+    // SAFETY: `index` and `out` are 16 32-bit words (64 bytes, unaligned load and store); the
+    // gather reads the 4-byte words `words[index[l]]` (scale 4), each in bounds by the contract
+    // (indices at most i32::MAX, so their sign-extension is the index itself).
+    unsafe {
+        let offsets = _mm512_loadu_si512(index.as_ptr().cast());
+        let gathered = _mm512_i32gather_epi32::<4>(offsets, words.as_ptr().cast());
+        _mm512_storeu_si512(out.as_mut_ptr().cast(), gathered);
+    }
+    out
 }
 
 #[cfg(test)]
