@@ -407,29 +407,33 @@ fn time_softgpu(
     warmup: u32,
     timed: u32,
 ) -> Result<SoftgpuTiming, UserError> {
-    let mut one_frame = || -> Result<(f64, Vec<u8>, softgpu::FrameStats), UserError> {
+    // The caller's image buffer is allocated once and rewritten whole by every frame's read-back,
+    // as llvmpipe's side copies each frame into OSMesa's client buffer at glFinish.
+    let mut image = Vec::new();
+    let mut one_frame = |image: &mut Vec<u8>| -> Result<(f64, softgpu::FrameStats), UserError> {
         let start = Instant::now();
         let scene = frames.next_frame();
         let cpu_ms = start.elapsed().as_secs_f64() * 1000.0;
         let (target, stats) = scene.render(renderer)?;
-        let pixels =
-            target.read_rgba8_top_down().ok_or_else(|| UserError("bench scene has no colour buffer".into()))?;
-        Ok((cpu_ms, pixels, stats))
+        if !target.read_rgba8_top_down_into(image) {
+            return Err(UserError("bench scene has no colour buffer".into()));
+        }
+        Ok((cpu_ms, stats))
     };
     for _ in 0..warmup {
-        one_frame()?;
+        one_frame(&mut image)?;
     }
     let mut times = Vec::with_capacity(timed as usize);
     let mut cpu = Vec::with_capacity(timed as usize);
     let mut last = None;
     for _ in 0..timed {
         let start = Instant::now();
-        let (cpu_ms, pixels, stats) = one_frame()?;
+        let (cpu_ms, stats) = one_frame(&mut image)?;
         times.push(start.elapsed().as_secs_f64() * 1000.0);
         cpu.push(cpu_ms);
-        last = Some((pixels, stats));
+        last = Some(stats);
     }
-    let (image, stats) = last.expect("at least one timed frame");
+    let stats = last.expect("at least one timed frame");
     Ok(SoftgpuTiming { frame_ms: times, cpu_ms: cpu, image, stats })
 }
 

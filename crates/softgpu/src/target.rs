@@ -400,6 +400,33 @@ impl Framebuffer {
         Some(out)
     }
 
+    /// [`Self::read_rgba8_top_down`] into `out`, resized to width·height·4 bytes and reusing its
+    /// allocation, so that a caller reading every frame (the bench, a viewer) pays no allocation,
+    /// page faults or intermediate copy for it; every byte is written. False (and `out` left as it
+    /// is) without a colour buffer.
+    pub fn read_rgba8_top_down_into(&self, out: &mut Vec<u8>) -> bool {
+        let Some(color) = self.color.as_ref() else {
+            return false;
+        };
+        let (w, h) = (self.width as usize, self.height as usize);
+        out.resize(w * h * 4, 0);
+        let (pixels, _) = out.as_chunks_mut::<4>();
+        let rows = pixels.chunks_exact_mut(w.max(1)).zip((0..h as u32).rev());
+        match color {
+            ColorBuffer::Rgba8(s) => rows.for_each(|(row, y)| s.copy_row(y, row)),
+            ColorBuffer::Rgba32F(s) => {
+                let mut floats = vec![[0f32; 4]; w];
+                for (row, y) in rows {
+                    s.copy_row(y, &mut floats);
+                    for (px, f) in row.iter_mut().zip(&floats) {
+                        *px = f.map(crate::color::unorm8_from_f32);
+                    }
+                }
+            }
+        }
+        true
+    }
+
     /// The colour buffer as float RGBA, rows bottom-up (GL order). RGBA8 becomes k / 255.
     pub fn read_rgba_f32_bottom_up(&self) -> Option<Vec<[f32; 4]>> {
         Some(match self.color.as_ref()? {
@@ -497,6 +524,23 @@ mod tests {
                 }
             }
             assert_eq!(ff.read_rgba8_top_down().unwrap(), top_down, "{w}x{h}: float buffers convert alike");
+            // Into a reused buffer of another size and content: the same bytes, all rewritten.
+            for (buffer, name) in [(&fb, "rgba8"), (&ff, "rgba32f")] {
+                let mut reused = vec![0xa5u8; (w * h * 4) as usize / 2 + 7];
+                assert!(buffer.read_rgba8_top_down_into(&mut reused));
+                assert_eq!(reused, top_down, "{w}x{h} {name}: read into a reused buffer");
+            }
+            // Lazily filled tiles beside a written pixel.
+            let mut lazy = Framebuffer::new(FramebufferDescriptor::rgba8_d24_s8(w, h)).unwrap();
+            let Some(ColorBuffer::Rgba8(c)) = lazy.color.as_mut() else { unreachable!() };
+            c.set(w - 1, 0, [1, 2, 3, 4]);
+            let mut reused = vec![0xffu8; 3];
+            assert!(lazy.read_rgba8_top_down_into(&mut reused));
+            assert_eq!(reused, lazy.read_rgba8_top_down().unwrap(), "{w}x{h}: lazy tiles read into a buffer");
+            let depth_only =
+                Framebuffer::new(FramebufferDescriptor { color: None, ..FramebufferDescriptor::rgba8_d24_s8(w, h) });
+            assert!(!depth_only.unwrap().read_rgba8_top_down_into(&mut reused), "no colour buffer");
+            assert_eq!(reused.len(), (w * h * 4) as usize, "left as it was");
             for y in 0..h {
                 for x in 0..w {
                     let i = (((h - 1 - y) * w + x) * 4) as usize;
