@@ -184,21 +184,10 @@ pub fn apply(env: &TexEnv, inputs: &EnvInputs<'_>) -> StampColor {
     let c = env.color;
     let rgb = |f: &dyn Fn(usize, usize) -> f32| -> [Lanes; 3] { std::array::from_fn(|ch| lanes(|l| f(ch, l))) };
     let with_alpha = |rgb: [Lanes; 3], a: Lanes| -> StampColor { [rgb[0], rgb[1], rgb[2], a] };
-    let cp = |ch: usize, l: usize| p[ch][l];
     let ap = |l: usize| p[3][l];
     match env.mode {
         TexEnvMode::Combine(combine) => apply_combine(&combine, env, inputs),
-        TexEnvMode::Replace => match base {
-            BaseFormat::Alpha => with_alpha(rgb(&cp), s[3]),
-            BaseFormat::Luminance | BaseFormat::Rgb => with_alpha(rgb(&|ch, l| s[ch][l]), p[3]),
-            _ => *s,
-        },
-        TexEnvMode::Modulate => {
-            let cv = |ch: usize, l: usize| if base == BaseFormat::Alpha { p[ch][l] } else { p[ch][l] * s[ch][l] };
-            let av =
-                if matches!(base, BaseFormat::Luminance | BaseFormat::Rgb) { p[3] } else { lanes(|l| ap(l) * s[3][l]) };
-            with_alpha(rgb(&cv), av)
-        }
+        TexEnvMode::Replace | TexEnvMode::Modulate => apply_plain(env, s, base, p, inputs.primary),
         TexEnvMode::Decal => match base {
             BaseFormat::Rgb => with_alpha(rgb(&|ch, l| s[ch][l]), p[3]),
             BaseFormat::Rgba => with_alpha(rgb(&|ch, l| p[ch][l] * (1.0 - s[3][l]) + s[ch][l] * s[3][l]), p[3]),
