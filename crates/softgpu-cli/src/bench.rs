@@ -415,7 +415,7 @@ fn time_softgpu(
         let scene = frames.next_frame();
         let cpu_ms = start.elapsed().as_secs_f64() * 1000.0;
         let (target, stats) = scene.render(renderer)?;
-        if !target.read_rgba8_top_down_into(image) {
+        if !renderer.read_rgba8_top_down_into(&target, image) {
             return Err(UserError("bench scene has no colour buffer".into()));
         }
         Ok((cpu_ms, stats))

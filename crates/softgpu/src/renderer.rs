@@ -101,6 +101,12 @@ impl Renderer {
         self.threads
     }
 
+    /// [`Framebuffer::read_rgba8_top_down_into`] on this renderer's worker threads (bands of rows
+    /// in parallel), for callers that read every frame back.
+    pub fn read_rgba8_top_down_into(&self, target: &Framebuffer, out: &mut Vec<u8>) -> bool {
+        self.pool.install(|| target.read_rgba8_top_down_into(out))
+    }
+
     /// Executes `commands` in order on `target` and returns the frame's statistics.
     pub fn render(&self, target: &mut Framebuffer, commands: &[Command<'_>]) -> Result<FrameStats, RenderError> {
         let start = Instant::now();

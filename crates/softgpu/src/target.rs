@@ -12,6 +12,7 @@
 
 use crate::error::TargetError;
 use crate::storage_pool::{self, Pooled};
+use rayon::prelude::*;
 
 /// Width and height of a tile in pixels.
 pub const TILE_SIZE: u32 = 64;
@@ -53,6 +54,9 @@ pub const fn index_in_tile(x: u32, y: u32) -> usize {
     let block = (ty / 4) * (TILE_SIZE / 4) + tx / 4;
     block as usize * 16 + lane_offset(tx & 3, ty & 3)
 }
+
+/// Rows per job of the parallel read-back (a band of 16 rows of a 1280-pixel image is 80 KB).
+const READ_BAND_ROWS: usize = 16;
 
 /// A 2D array of `T` in the tiled layout described in the module documentation.
 #[derive(Clone, Debug)]
@@ -200,10 +204,18 @@ impl<T: Copy> Surface<T> {
                 continue;
             }
             let tile = &self.data[(tile_row + tx) * TILE_PIXELS..][..TILE_PIXELS];
-            for (bx, out) in tile_row_pixels.chunks_mut(4).enumerate() {
+            let stamp_row = |bx: usize| {
                 let b = &tile[(block_row + bx) * 16 + first..][..6];
-                let px = [b[0], b[1], b[4], b[5]];
-                out.copy_from_slice(&px[..out.len()]);
+                [b[0], b[1], b[4], b[5]]
+            };
+            // Whole stamp rows as fixed-size stores (a slice copy of a run-time length was a
+            // memcpy call per four pixels), then the partial stamp at the right edge.
+            let (whole, partial) = tile_row_pixels.as_chunks_mut::<4>();
+            for (bx, out) in whole.iter_mut().enumerate() {
+                *out = stamp_row(bx);
+            }
+            if !partial.is_empty() {
+                partial.copy_from_slice(&stamp_row(whole.len())[..partial.len()]);
             }
         }
     }
@@ -402,8 +414,9 @@ impl Framebuffer {
 
     /// [`Self::read_rgba8_top_down`] into `out`, resized to width·height·4 bytes and reusing its
     /// allocation, so that a caller reading every frame (the bench, a viewer) pays no allocation,
-    /// page faults or intermediate copy for it; every byte is written. False (and `out` left as it
-    /// is) without a colour buffer.
+    /// page faults or intermediate copy for it; every byte is written. Bands of rows are copied in
+    /// parallel on the current rayon pool ([`crate::Renderer::read_rgba8_top_down_into`] runs it
+    /// on the renderer's). False (and `out` left as it is) without a colour buffer.
     pub fn read_rgba8_top_down_into(&self, out: &mut Vec<u8>) -> bool {
         let Some(color) = self.color.as_ref() else {
             return false;
@@ -411,19 +424,25 @@ impl Framebuffer {
         let (w, h) = (self.width as usize, self.height as usize);
         out.resize(w * h * 4, 0);
         let (pixels, _) = out.as_chunks_mut::<4>();
-        let rows = pixels.chunks_exact_mut(w.max(1)).zip((0..h as u32).rev());
-        match color {
-            ColorBuffer::Rgba8(s) => rows.for_each(|(row, y)| s.copy_row(y, row)),
-            ColorBuffer::Rgba32F(s) => {
-                let mut floats = vec![[0f32; 4]; w];
-                for (row, y) in rows {
-                    s.copy_row(y, &mut floats);
-                    for (px, f) in row.iter_mut().zip(&floats) {
-                        *px = f.map(crate::color::unorm8_from_f32);
+        // Bands of rows on the current rayon pool (the renderer's, through
+        // `Renderer::read_rgba8_top_down_into`): each band's rows come from their own tiles.
+        let band = READ_BAND_ROWS * w.max(1);
+        pixels.par_chunks_mut(band).enumerate().for_each(|(b, band)| {
+            let rows = band.chunks_exact_mut(w.max(1)).enumerate();
+            let gl_row = |i: usize| (h - 1 - (b * READ_BAND_ROWS + i)) as u32;
+            match color {
+                ColorBuffer::Rgba8(s) => rows.for_each(|(i, row)| s.copy_row(gl_row(i), row)),
+                ColorBuffer::Rgba32F(s) => {
+                    let mut floats = vec![[0f32; 4]; w];
+                    for (i, row) in rows {
+                        s.copy_row(gl_row(i), &mut floats);
+                        for (px, f) in row.iter_mut().zip(&floats) {
+                            *px = f.map(crate::color::unorm8_from_f32);
+                        }
                     }
                 }
             }
-        }
+        });
         true
     }
 
