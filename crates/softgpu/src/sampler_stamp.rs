@@ -1255,14 +1255,25 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
         is_two[l] &= active_lane[l];
         two |= (is_two[l] as u16) << l;
     }
+    let first_fields = packed_levels::<GATHER16>(packed, &first, &first_level);
+    // The second level of a `two` lane is the next one of its face (`select_levels`: d1 + 1).
+    let second_fields = || {
+        if packed.complete {
+            next_levels(&first_fields)
+        } else {
+            packed_levels::<GATHER16>(packed, &second, &second_level)
+        }
+    };
     if fixed {
         // Fixed point: each level's filtered texel as a packed word, the levels mixed per byte.
-        let (mut word, mut count) = packed_pass_fixed::<GATHER16>(packed, sampler, &first, &linear, &s, &t, lanes);
+        let (mut word, mut count) =
+            packed_pass_fixed::<GATHER16>(packed, sampler, &first_fields, &linear, &s, &t, lanes);
         if lookups.counted & lanes != lanes {
             count = texels_read(&linear, lanes & lookups.counted);
         }
         if two != 0 {
-            let (word2, count2) = packed_pass_fixed::<GATHER16>(packed, sampler, &second, &linear, &s, &t, two);
+            let (word2, count2) =
+                packed_pass_fixed::<GATHER16>(packed, sampler, &second_fields(), &linear, &s, &t, two);
             count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
             for l in 0..N {
                 let mixed = sampler_fixed::lerp_words(word[l], word2[l], sampler_fixed::mip_weight(f[l]));
@@ -1272,12 +1283,12 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
         // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0.
         return Some((R::from_words(word), count));
     }
-    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, &linear, &s, &t, lanes);
+    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first_fields, &linear, &s, &t, lanes);
     if lookups.counted & lanes != lanes {
         count = texels_read(&linear, lanes & lookups.counted);
     }
     if two != 0 {
-        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second, &linear, &s, &t, two);
+        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second_fields(), &linear, &s, &t, two);
         count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
         for ch in 0..4 {
             let (o, t2) = (&mut out[ch], &t2[ch]);
@@ -1354,19 +1365,19 @@ fn levels_soa(
     !odd
 }
 
-/// One level per lane (`entry`: its index in the packed table) filtered NEAREST or LINEAR, all
-/// lanes at once; lanes outside `lanes` give 0 and read nothing that counts.
+/// One level per lane (`fields`: where it lies, from [`packed_levels`]) filtered NEAREST or
+/// LINEAR, all lanes at once; lanes outside `lanes` give 0 and read nothing that counts.
 #[inline(always)]
 fn packed_pass<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    entry: &[u32; N],
+    fields: &LevelFields,
     linear: &[bool; N],
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
 ) -> ([Lanes; 4], u64) {
-    let (offset, width, height) = packed_levels::<GATHER16>(packed, entry);
+    let (offset, width, height) = fields;
     let ts = axis_taps(sampler.wrap_s, s, &width);
     let tt = axis_taps(sampler.wrap_t, t, &height);
     // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
@@ -1405,13 +1416,13 @@ fn packed_pass<const GATHER16: bool>(
 fn packed_pass_fixed<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
-    entry: &[u32; N],
+    fields: &LevelFields,
     linear: &[bool; N],
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
 ) -> ([u32; N], u64) {
-    let (offset, width, height) = packed_levels::<GATHER16>(packed, entry);
+    let (offset, width, height) = fields;
     let ts = fixed_axis_taps(sampler.wrap_s, s, &width);
     let tt = fixed_axis_taps(sampler.wrap_t, t, &height);
     let mut corners = CornerTaps { i0: ts.i0, i1: ts.i1, j0: tt.i0, j1: tt.i1 };
@@ -1492,11 +1503,16 @@ fn fixed_axis_taps(mode: WrapMode, coord: &[f32; N], size: &[i32; N]) -> FixedAx
     t
 }
 
-/// Each lane's level in the packed buffer: offset, width and height. With `GATHER16` (only in the
-/// AVX-512 variant) lanes on different levels read the table with three 16-lane gathers
-/// ([`level_fields16`]) instead of 16 bounds-checked loads of each field.
+/// Each lane's level in the packed buffer: the offset of its first texel, its width and height.
+type LevelFields = ([i32; N], [i32; N], [i32; N]);
+
+/// Each lane's level in the packed buffer from its table entry and its level in the face's chain.
+/// The offset comes from the table; the sizes of a complete buffer follow from the level alone
+/// (max(size >> level, 1) of the base size, as `PackedTexels::new` lays every face out), so lanes
+/// on different levels read one table field, not three. With `GATHER16` (only in the AVX-512
+/// variant) that read is one 16-lane gather ([`level_fields16`]) instead of 16 bounds-checked loads.
 #[inline(always)]
-fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N]) -> ([i32; N], [i32; N], [i32; N]) {
+fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N], level: &[u32; N]) -> LevelFields {
     let mut offset = [0i32; N];
     let mut width = [1i32; N];
     let mut height = [1i32; N];
@@ -1506,33 +1522,62 @@ fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N]) 
     }
     if same {
         let e = packed.levels[entry[0] as usize];
-        offset = [e.offset as i32; N];
-        width = [e.width as i32; N];
-        height = [e.height as i32; N];
-    } else {
-        #[cfg(target_arch = "x86_64")]
-        if GATHER16 && packed.levels.len() <= i32::MAX as usize / std::mem::size_of::<crate::texture::PackedLevel>() {
-            let mut inside = true;
-            for &e in entry {
-                inside &= (e as usize) < packed.levels.len();
-            }
-            if inside {
-                // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU
-                // has AVX-512F; every index is below `levels.len()`, whose byte size is below 2^31.
-                return unsafe { level_fields16(&packed.levels, entry) };
-            }
-        }
+        return ([e.offset as i32; N], [e.width as i32; N], [e.height as i32; N]);
+    }
+    if !packed.complete {
         for l in 0..N {
             let e = packed.levels[entry[l] as usize];
             offset[l] = e.offset as i32;
             width[l] = e.width as i32;
             height[l] = e.height as i32;
         }
+        return (offset, width, height);
+    }
+    let base = packed.levels[0];
+    for l in 0..N {
+        // Levels are below 16 (at most 16384 texels a side); wrapping_shr needs no range check.
+        width[l] = (base.width.wrapping_shr(level[l]) as i32).max(1);
+        height[l] = (base.height.wrapping_shr(level[l]) as i32).max(1);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if GATHER16 && packed.levels.len() <= i32::MAX as usize / std::mem::size_of::<crate::texture::PackedLevel>() {
+        let mut inside = true;
+        for &e in entry {
+            inside &= (e as usize) < packed.levels.len();
+        }
+        if inside {
+            // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU
+            // has AVX-512F; every index is below `levels.len()`, whose byte size is below 2^31.
+            return (unsafe { level_offsets16(&packed.levels, entry) }, width, height);
+        }
+    }
+    for l in 0..N {
+        offset[l] = packed.levels[entry[l] as usize].offset as i32;
     }
     (offset, width, height)
 }
 
-/// `levels[index[l]]`'s offset, width and height for all 16 lanes, one AVX-512 gather each.
+/// The level after each lane's level in its face's chain, from the fields alone: a complete packed
+/// buffer holds each face's levels in order, level l + 1 right after level l's width · height
+/// words and max(size >> 1, 1) in each dimension (`PackedTexels::new`), so the second pass of a
+/// mipmap blend reads no table (its lookups were 7 % of S4's packed kernel with the first
+/// pass's). Lanes whose level is a face's last get fields past it, unused: `two` lanes are below
+/// the top level, and `packed_gather` clamps every index to the buffer.
+#[inline(always)]
+fn next_levels(fields: &LevelFields) -> LevelFields {
+    let (offset, width, height) = fields;
+    let mut next = ([0i32; N], [1i32; N], [1i32; N]);
+    for l in 0..N {
+        // Wrapping operations: no overflow checks in the lane loop (offsets and sizes lie in a
+        // buffer of at most i32::MAX words, so nothing wraps).
+        next.0[l] = offset[l].wrapping_add(width[l].wrapping_mul(height[l]));
+        next.1[l] = (width[l] >> 1).max(1);
+        next.2[l] = (height[l] >> 1).max(1);
+    }
+    next
+}
+
+/// `levels[index[l]].offset` for all 16 lanes, one AVX-512 gather.
 ///
 /// # Safety
 /// The CPU has AVX-512F, every `index[l]` is below `levels.len()` and `levels` spans less than
@@ -1540,7 +1585,7 @@ fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N]) 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn level_fields16(levels: &[crate::texture::PackedLevel], index: &[u32; N]) -> ([i32; N], [i32; N], [i32; N]) {
+unsafe fn level_offsets16(levels: &[crate::texture::PackedLevel], index: &[u32; N]) -> [i32; N] {
     use crate::texture::PackedLevel;
     use std::arch::x86_64::{
         _mm512_add_epi32, _mm512_i32gather_epi32, _mm512_loadu_si512, _mm512_mullo_epi32, _mm512_set1_epi32,
@@ -1550,29 +1595,22 @@ unsafe fn level_fields16(levels: &[crate::texture::PackedLevel], index: &[u32; N
     for &i in index {
         debug_assert!((i as usize) < levels.len());
     }
-    let mut fields = [[0i32; N]; 3];
-    // SAFETY: `index` and each `fields[k]` are 16 32-bit words (64 bytes, unaligned load and
-    // stores). Lane l's byte offset index[l]·size_of + offset_of(field) (below 2^31, the
-    // contract) addresses the u32 field of the in-bounds element `levels[index[l]]`, initialized;
-    // the gathers read those 4 bytes (scale 1), each 4-aligned within the element.
+    let mut offsets = [0i32; N];
+    // SAFETY: `index` and `offsets` are 16 32-bit words (64 bytes, unaligned load and store).
+    // Lane l's byte offset index[l]·size_of + offset_of(offset) (below 2^31, the contract)
+    // addresses the u32 field of the in-bounds element `levels[index[l]]`, initialized; the gather
+    // reads those 4 bytes (scale 1), 4-aligned within the element.
     unsafe {
         let base: *const u8 = levels.as_ptr().cast();
         let element = _mm512_mullo_epi32(
             _mm512_loadu_si512(index.as_ptr().cast()),
             _mm512_set1_epi32(size_of::<PackedLevel>() as i32),
         );
-        for (k, offset) in
-            [offset_of!(PackedLevel, offset), offset_of!(PackedLevel, width), offset_of!(PackedLevel, height)]
-                .into_iter()
-                .enumerate()
-        {
-            let at = _mm512_add_epi32(element, _mm512_set1_epi32(offset as i32));
-            let v = _mm512_i32gather_epi32::<1>(at, base.cast());
-            _mm512_storeu_si512(fields[k].as_mut_ptr().cast(), v);
-        }
+        let at = _mm512_add_epi32(element, _mm512_set1_epi32(offset_of!(PackedLevel, offset) as i32));
+        let v = _mm512_i32gather_epi32::<1>(at, base.cast());
+        _mm512_storeu_si512(offsets.as_mut_ptr().cast(), v);
     }
-    let [offset, width, height] = fields;
-    (offset, width, height)
+    offsets
 }
 
 /// The packed words at each lane's four corners (None for an empty buffer). With `GATHER16`
@@ -1647,6 +1685,50 @@ unsafe fn gather16(words: &[u32], index: &[u32; N]) -> [u32; N] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every (face, level) entry of 2D and cube textures of many sizes: `packed_levels` of lanes
+    /// on mixed levels gives the table's fields, and `next_levels` of a level's fields the next
+    /// level's.
+    #[test]
+    fn level_fields_follow_the_packed_table() {
+        let sizes = [(1, 1), (2, 1), (1, 7), (5, 3), (64, 64), (512, 512), (300, 17), (16384, 2), (256, 256)];
+        for (target, (w, h)) in sizes.iter().flat_map(|&s| [(TextureTarget::D2, s), (TextureTarget::Cube, s)]) {
+            if target == TextureTarget::Cube && w != h {
+                continue;
+            }
+            let texture = Texture::new(target, TextureFormat::Rgba8, w, h, 1).expect("valid size");
+            let packed = texture.packed();
+            let per_face = packed.levels_per_face as u32;
+            let entries = packed.levels.len() as u32;
+            let field = |e: u32| {
+                let level = packed.levels[e as usize];
+                (level.offset as i32, level.width as i32, level.height as i32)
+            };
+            // 16 lanes on different entries (lane 0 and lane l), so the table is not read once.
+            for e in 0..entries {
+                let entry: [u32; N] = std::array::from_fn(|l| if l % 2 == 0 { e } else { (e + l as u32) % entries });
+                let level: [u32; N] = std::array::from_fn(|l| entry[l] % per_face);
+                let check = |fields: LevelFields, what: &str| {
+                    for l in 0..N {
+                        let got = (fields.0[l], fields.1[l], fields.2[l]);
+                        assert_eq!(got, field(entry[l]), "{what} {target:?} {w}x{h} entry {} lane {l}", entry[l]);
+                    }
+                };
+                check(packed_levels::<false>(packed, &entry, &level), "packed_levels");
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    check(packed_levels::<true>(packed, &entry, &level), "packed_levels (AVX-512 gather)");
+                }
+                let next = next_levels(&packed_levels::<false>(packed, &entry, &level));
+                for l in 0..N {
+                    if entry[l] % per_face + 1 < per_face {
+                        let got = (next.0[l], next.1[l], next.2[l]);
+                        assert_eq!(got, field(entry[l] + 1), "next_levels {target:?} {w}x{h} entry {}", entry[l]);
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn unorm8_formula_is_the_quotient() {
