@@ -218,9 +218,7 @@ pub(crate) fn sample_stamp(
             lambda: std::array::from_fn(|l| lookups[l].lambda),
             counted: u16::MAX,
         };
-        let (out, count) = run_packed(packed, sampler, PackedInput::Lanes(&prepared), lanes, base, q, c, fixed)?;
-        *fetches += count;
-        return Some(out);
+        return run_packed(packed, sampler, PackedInput::Lanes(&prepared), lanes, base, q, c, fixed, fetches);
     }
     if fixed {
         // Unorm8 render targets read in place filter in fixed point on the general path.
@@ -831,9 +829,7 @@ pub(crate) fn sample_lanes_words(
 ) -> Option<[u32; N]> {
     debug_assert!(sampler_fixed::applies(texture, sampler) && covered(texture, sampler));
     let &LevelSetup { base, top, c, .. } = setup;
-    let (out, count) = run_packed(texture.packed(), sampler, PackedInput::Lanes(&stamp.0), lanes, base, top, c, true)?;
-    *fetches += count;
-    Some(out)
+    run_packed(texture.packed(), sampler, PackedInput::Lanes(&stamp.0), lanes, base, top, c, true, fetches)
 }
 
 /// The packed kernel of [`sample_implicit`], its texels as `R`.
@@ -858,9 +854,7 @@ fn implicit_packed<R: PackedResult>(
     }
     let &LevelSetup { base, top, c, .. } = setup;
     let stamp = ImplicitStamp::of(texture, request, setup, counted);
-    let (out, count) = run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, top, c, fixed)?;
-    *fetches += count;
-    Some(out)
+    run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, top, c, fixed, fetches)
 }
 
 /// The texels a packed kernel gives its caller: f32 channels, or each lane's texel as a packed
@@ -906,7 +900,10 @@ impl PackedResult for [u32; N] {
     }
 }
 
-/// Runs the packed unorm8 colour kernel in the best compiled variant.
+/// Runs the packed unorm8 colour kernel in the best compiled variant, adding the texels read to
+/// `fetches`. The kernels add them too and return the texels alone, so the 256-byte result goes
+/// straight to each caller's return slot (it was copied twice through `memcpy` on the way out
+/// when returned with its count: 2.5 % of S4's samples).
 #[allow(clippy::too_many_arguments)]
 fn run_packed<R: PackedResult>(
     packed: &PackedTexels,
@@ -917,15 +914,16 @@ fn run_packed<R: PackedResult>(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<(R, u64)> {
+    fetches: &mut u64,
+) -> Option<R> {
     match kernel_isa() {
         // SAFETY: kernel_isa() chose the variant from the CPU's features.
         #[cfg(target_arch = "x86_64")]
-        KernelIsa::Avx512 => unsafe { packed_avx512(packed, sampler, input, lanes, base, q, c, fixed) },
+        KernelIsa::Avx512 => unsafe { packed_avx512(packed, sampler, input, lanes, base, q, c, fixed, fetches) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        KernelIsa::Avx2 => unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c, fixed) },
-        _ => packed_stamp::<R, false>(packed, sampler, input, lanes, base, q, c, fixed),
+        KernelIsa::Avx2 => unsafe { packed_avx2(packed, sampler, input, lanes, base, q, c, fixed, fetches) },
+        _ => packed_stamp::<R, false>(packed, sampler, input, lanes, base, q, c, fixed, fetches),
     }
 }
 
@@ -941,7 +939,8 @@ unsafe fn packed_avx512<R: PackedResult>(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<(R, u64)> {
+    fetches: &mut u64,
+) -> Option<R> {
     // Fixed-point LINEAR on the base level for every lane (no mipmaps, one filter: λ = 0 ≤ c
     // selects the base level and the magnification filter, as `packed_body` would).
     if let PackedInput::Implicit(stamp) = input {
@@ -951,11 +950,12 @@ unsafe fn packed_avx512<R: PackedResult>(
             let [s, t, _] = stamp.coords;
             if let Some((words, _)) = crate::sampler_bilinear::stamp_avx512(&packed.words, level, wrap, s, t, lanes) {
                 // Four texels per lane, counted for the counted lanes only (helper lanes are not).
-                return Some((R::from_words(words), 4 * (lanes & stamp.counted).count_ones() as u64));
+                *fetches += 4 * (lanes & stamp.counted).count_ones() as u64;
+                return Some(R::from_words(words));
             }
         }
     }
-    packed_stamp::<R, true>(packed, sampler, input, lanes, base, q, c, fixed)
+    packed_stamp::<R, true>(packed, sampler, input, lanes, base, q, c, fixed, fetches)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -970,8 +970,9 @@ unsafe fn packed_avx2<R: PackedResult>(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<(R, u64)> {
-    packed_stamp::<R, false>(packed, sampler, input, lanes, base, q, c, fixed)
+    fetches: &mut u64,
+) -> Option<R> {
+    packed_stamp::<R, false>(packed, sampler, input, lanes, base, q, c, fixed, fetches)
 }
 
 /// The packed kernel on prepared or implicit lanes; `GATHER16` (only in the AVX-512 variant)
@@ -987,12 +988,13 @@ fn packed_stamp<R: PackedResult, const GATHER16: bool>(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<(R, u64)> {
+    fetches: &mut u64,
+) -> Option<R> {
     let prepared = match input {
         PackedInput::Lanes(prepared) => *prepared,
         PackedInput::Implicit(stamp) => implicit_lanes(sampler, &stamp, lanes)?,
     };
-    packed_body::<R, GATHER16>(packed, sampler, &prepared, lanes, base, q, c, fixed)
+    packed_body::<R, GATHER16>(packed, sampler, &prepared, lanes, base, q, c, fixed, fetches)
 }
 
 /// Faces, face coordinates and λ of an implicit-LOD stamp, 16 lanes wide: `sampler::cube_face`
@@ -1179,8 +1181,9 @@ pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
 /// Unorm8 colour over a stamp whose lanes may each take their own face and levels (per-quad λ,
 /// per-pixel cube λ and faces): the level choice per lane, then up to two structure-of-arrays
 /// passes over the packed buffer (taps, gathers, k / 255 and the filter 16 lanes wide, inactive
-/// lanes computing at index 0), then the trilinear mix. Returns the colours (as `R`) and the
-/// texels read; None where `R` cannot hold the result of f32 filtering.
+/// lanes computing at index 0), then the trilinear mix. Returns the colours (as `R`) and adds
+/// the texels read to `fetches`; None (nothing added) where `R` cannot hold the result of f32
+/// filtering.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn packed_body<R: PackedResult, const GATHER16: bool>(
@@ -1192,7 +1195,8 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
     q: u32,
     c: f32,
     fixed: bool,
-) -> Option<(R, u64)> {
+    fetches: &mut u64,
+) -> Option<R> {
     let first_lane = lanes.trailing_zeros() as usize;
     let active = |l: usize| lanes & (1 << l) != 0;
     let lambda0 = lookups.lambda[first_lane];
@@ -1281,7 +1285,8 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
             }
         }
         // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0.
-        return Some((R::from_words(word), count));
+        *fetches += count;
+        return Some(R::from_words(word));
     }
     let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first_fields, &linear, &s, &t, lanes);
     if lookups.counted & lanes != lanes {
@@ -1298,7 +1303,9 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
             }
         }
     }
-    R::from_channels(out).map(|out| (out, count))
+    let out = R::from_channels(out)?;
+    *fetches += count;
+    Some(out)
 }
 
 /// `select_levels` for every lane at once (inactive lanes take `lambda0`) where the minifying
