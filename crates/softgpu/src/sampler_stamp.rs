@@ -1384,7 +1384,7 @@ fn packed_pass<const GATHER16: bool>(
     t: &[f32; N],
     lanes: u16,
 ) -> ([Lanes; 4], u64) {
-    let (offset, width, height) = fields;
+    let (offset, width, height) = *fields;
     let ts = axis_taps(sampler.wrap_s, s, &width);
     let tt = axis_taps(sampler.wrap_t, t, &height);
     // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
@@ -1429,7 +1429,7 @@ fn packed_pass_fixed<const GATHER16: bool>(
     t: &[f32; N],
     lanes: u16,
 ) -> ([u32; N], u64) {
-    let (offset, width, height) = fields;
+    let (offset, width, height) = *fields;
     let ts = fixed_axis_taps(sampler.wrap_s, s, &width);
     let tt = fixed_axis_taps(sampler.wrap_t, t, &height);
     let mut corners = CornerTaps { i0: ts.i0, i1: ts.i1, j0: tt.i0, j1: tt.i1 };
@@ -1553,8 +1553,9 @@ fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N], 
             inside &= (e as usize) < packed.levels.len();
         }
         if inside {
-            // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU
-            // has AVX-512F; every index is below `levels.len()`, whose byte size is below 2^31.
+            // SAFETY: GATHER16 is true only under `packed_avx512` (and in the unit test, after
+            // detecting AVX-512F), which runs where the CPU has AVX-512F; every index is below
+            // `levels.len()`, whose byte size is below 2^31.
             return (unsafe { level_offsets16(&packed.levels, entry) }, width, height);
         }
     }
