@@ -14,6 +14,8 @@
 // Lane loops index several per-lane arrays at once (structure of arrays).
 #![allow(clippy::needless_range_loop)]
 
+use std::cell::RefCell;
+
 use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{
     is_complete, lod_free, sample, DepthTextureMode, MagFilter, SampleRequest, SamplerState, WrapMode,
@@ -130,7 +132,8 @@ pub fn sample_taps_sum(
     fetches: &mut u64,
 ) -> [Lanes; 4] {
     if let Some(plan) = plan(texture, sampler) {
-        let (filtered, one) = run::<true>(&plan, request, Some(offsets), fetches);
+        let (filtered, one) =
+            TAPS_WINDOW.with_borrow_mut(|window| run::<true>(&plan, request, Some((offsets, window)), fetches));
         return expand(plan.mode, request.lanes, &filtered, &one);
     }
     taps_sum_general(texture, sampler, request, offsets, fetches)
@@ -147,7 +150,8 @@ pub fn sample_taps_sum_red(
     let Some(plan) = plan(texture, sampler) else {
         return taps_sum_general(texture, sampler, request, offsets, fetches)[0];
     };
-    let (filtered, _) = run::<false>(&plan, request, Some(offsets), fetches);
+    let (filtered, _) =
+        TAPS_WINDOW.with_borrow_mut(|window| run::<false>(&plan, request, Some((offsets, window)), fetches));
     red(plan.mode, request.lanes, &filtered)
 }
 
@@ -176,12 +180,23 @@ fn taps_sum_general(
     sum
 }
 
+/// The offsets of the taps to sum, and the window they are read through.
+type SummedTaps<'a> = (&'a [[f32; 2]], &'a mut Window<MAX_LINES>);
+
+thread_local! {
+    /// The window of the taps, kept per thread: 4 KB that a window built per call zeroed
+    /// through a `memset` call (every vector register spilled around it; 3.5 % of S2b), though
+    /// `fill` writes all that is read. (Borrowed here, outside the ISA builds: a closure inside
+    /// them is compiled without their features.)
+    static TAPS_WINDOW: RefCell<Window<MAX_LINES>> = const { RefCell::new(Window::EMPTY) };
+}
+
 /// The filtered comparison of the lookup or the sum of the taps' (every lane), and with `ONE` the
 /// filtered constant 1 likewise (LUMINANCE's alpha; else left 1), for [`expand`] or [`red`].
 fn run<const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
-    offsets: Option<&[[f32; 2]]>,
+    taps: Option<SummedTaps<'_>>,
     fetches: &mut u64,
 ) -> (Lanes, Lanes) {
     if request.lanes == 0 {
@@ -192,18 +207,18 @@ fn run<const ONE: bool>(
     match (kernel_isa(), one) {
         // SAFETY: kernel_isa() chose the variant from the CPU's features.
         #[cfg(target_arch = "x86_64")]
-        (KernelIsa::Avx512, true) => unsafe { run_avx512::<true>(plan, request, offsets, fetches) },
+        (KernelIsa::Avx512, true) => unsafe { run_avx512::<true>(plan, request, taps, fetches) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        (KernelIsa::Avx512, false) => unsafe { run_avx512::<false>(plan, request, offsets, fetches) },
+        (KernelIsa::Avx512, false) => unsafe { run_avx512::<false>(plan, request, taps, fetches) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        (KernelIsa::Avx2, true) => unsafe { run_avx2::<true>(plan, request, offsets, fetches) },
+        (KernelIsa::Avx2, true) => unsafe { run_avx2::<true>(plan, request, taps, fetches) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        (KernelIsa::Avx2, false) => unsafe { run_avx2::<false>(plan, request, offsets, fetches) },
-        (_, true) => run_body::<false, true>(plan, request, offsets, fetches),
-        (_, false) => run_body::<false, false>(plan, request, offsets, fetches),
+        (KernelIsa::Avx2, false) => unsafe { run_avx2::<false>(plan, request, taps, fetches) },
+        (_, true) => run_body::<false, true>(plan, request, taps, fetches),
+        (_, false) => run_body::<false, false>(plan, request, taps, fetches),
     }
 }
 
@@ -212,10 +227,10 @@ fn run<const ONE: bool>(
 unsafe fn run_avx512<const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
-    offsets: Option<&[[f32; 2]]>,
+    taps: Option<SummedTaps<'_>>,
     fetches: &mut u64,
 ) -> (Lanes, Lanes) {
-    run_body::<true, ONE>(plan, request, offsets, fetches)
+    run_body::<true, ONE>(plan, request, taps, fetches)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -223,10 +238,10 @@ unsafe fn run_avx512<const ONE: bool>(
 unsafe fn run_avx2<const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
-    offsets: Option<&[[f32; 2]]>,
+    taps: Option<SummedTaps<'_>>,
     fetches: &mut u64,
 ) -> (Lanes, Lanes) {
-    run_body::<false, ONE>(plan, request, offsets, fetches)
+    run_body::<false, ONE>(plan, request, taps, fetches)
 }
 
 /// How the comparison is evaluated per texel.
@@ -591,17 +606,14 @@ struct Lines<const L: usize> {
 }
 
 impl<const L: usize> Lines<L> {
-    #[inline(always)]
-    fn empty() -> Self {
-        Lines { index: [[0; N]; L], count: 0, first: [0; L], second: [0; L], alpha: [[0.0; N]; L] }
-    }
+    const EMPTY: Self = Lines { index: [[0; N]; L], count: 0, first: [0; L], second: [0; L], alpha: [[0.0; N]; L] };
 
     /// Adds the lines of `coords` (at most L) in a level of `size` texels; false beyond L lines.
     /// (Built in place: the callers' windows are large to move.)
     #[inline(always)]
-    fn add<const LINEAR: bool>(&mut self, coords: &[[f32; N]], size: i32) -> bool {
-        for (c, coord) in coords.iter().enumerate() {
-            let taps = axis_taps::<LINEAR>(coord, size);
+    fn add<const LINEAR: bool>(&mut self, coords: impl Iterator<Item = [f32; N]>, size: i32) -> bool {
+        for (c, coord) in coords.enumerate() {
+            let taps = axis_taps::<LINEAR>(&coord, size);
             let Some(first) = self.find_or_add(&taps.i0) else { return false };
             let second = if LINEAR { self.find_or_add(&taps.i1) } else { Some(first) };
             let Some(second) = second else { return false };
@@ -629,14 +641,15 @@ impl<const L: usize> Lines<L> {
     /// The smallest and largest texel index over the lines and lanes.
     #[inline(always)]
     fn bounds(&self) -> (i32, i32) {
-        let (mut lo, mut hi) = (i32::MAX, i32::MIN);
-        for line in &self.index[..self.count] {
+        // Per lane over the lines (a vector min and max per line), then across the lanes once.
+        let (mut lo, mut hi) = (self.index[0], self.index[0]);
+        for line in &self.index[1..self.count] {
             for l in 0..N {
-                lo = lo.min(line[l]);
-                hi = hi.max(line[l]);
+                lo[l] = lo[l].min(line[l]);
+                hi[l] = hi[l].max(line[l]);
             }
         }
-        (lo, hi)
+        (lanes_min(lo), lanes_max(hi))
     }
 
     /// [`Lines::bounds`] of the lines of one coordinate: its i0 and, where distinct, its i1, and
@@ -686,28 +699,28 @@ struct Window<const L: usize> {
 }
 
 impl<const L: usize> Window<L> {
-    #[inline(always)]
-    fn empty() -> Self {
-        Window { columns: Lines::empty(), rows: Lines::empty(), lit: [[[0.0; N]; L]; L] }
-    }
+    const EMPTY: Self = Window { columns: Lines::EMPTY, rows: Lines::EMPTY, lit: [[[0.0; N]; L]; L] };
 
-    /// Fills the window of the taps at the s coordinates × the t coordinates (an empty window);
-    /// false beyond L lines.
+    /// Fills the window of the taps at the s coordinates × the t coordinates, `one_coordinate`
+    /// where each axis has one; false beyond L lines. Only what it writes is read later (the
+    /// lines below their counts, the results of those lines), so a window that held other taps
+    /// needs only its counts reset.
     #[inline(always)]
     fn fill<const LINEAR: bool, const GATHER16: bool>(
         &mut self,
         plan: &Plan<'_>,
         test: &Test,
-        s: &[[f32; N]],
-        t: &[[f32; N]],
+        (s, t): (impl Iterator<Item = [f32; N]>, impl Iterator<Item = [f32; N]>),
+        one_coordinate: bool,
     ) -> bool {
+        (self.columns.count, self.rows.count) = (0, 0);
         if !(self.columns.add::<LINEAR>(s, plan.width) && self.rows.add::<LINEAR>(t, plan.height)) {
             return false;
         }
         let Window { columns, rows, lit } = self;
         let (nc, nr) = (columns.count, rows.count);
-        let bounds = |lines: &Lines<L>, coords: &[[f32; N]]| {
-            if coords.len() == 1 {
+        let bounds = |lines: &Lines<L>| {
+            if one_coordinate {
                 lines.bounds_of_one_coordinate()
             } else {
                 lines.bounds()
@@ -715,7 +728,7 @@ impl<const L: usize> Window<L> {
         };
         match (plan.depths, test) {
             (Depths::D24(surface), Test::D24 { lo, hi, invert }) => {
-                let region = region(surface, bounds(columns, s), bounds(rows, t));
+                let region = region(surface, bounds(columns), bounds(rows));
                 let tiles_x = surface.tiles().0 as i32;
                 let mut column_part = [[0; N]; L];
                 for c in 0..nc {
@@ -731,7 +744,7 @@ impl<const L: usize> Window<L> {
                 }
             }
             (Depths::D32F(surface), Test::Float { reference, compare }) => {
-                let region = region(surface, bounds(columns, s), bounds(rows, t));
+                let region = region(surface, bounds(columns), bounds(rows));
                 let tiles_x = surface.tiles().0 as i32;
                 let mut column_part = [[0; N]; L];
                 for c in 0..nc {
@@ -857,8 +870,8 @@ fn single<const LINEAR: bool, const GATHER16: bool, const ONE: bool>(
     s: &[f32; N],
     t: &[f32; N],
 ) -> ([f32; N], [f32; N]) {
-    let mut window = Window::<2>::empty();
-    let filled = window.fill::<LINEAR, GATHER16>(plan, test, &[*s], &[*t]);
+    let mut window = Window::<2>::EMPTY;
+    let filled = window.fill::<LINEAR, GATHER16>(plan, test, (std::iter::once(*s), std::iter::once(*t)), true);
     debug_assert!(filled);
     window.tap::<LINEAR, ONE>(0, 0)
 }
@@ -887,13 +900,13 @@ fn active_or(c: &[f32; N], lanes: u16, first: usize) -> [f32; N] {
 fn run_body<const GATHER16: bool, const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
-    offsets: Option<&[[f32; 2]]>,
+    taps: Option<SummedTaps<'_>>,
     fetches: &mut u64,
 ) -> (Lanes, Lanes) {
     if plan.linear {
-        run_filter::<true, GATHER16, ONE>(plan, request, offsets, fetches)
+        run_filter::<true, GATHER16, ONE>(plan, request, taps, fetches)
     } else {
-        run_filter::<false, GATHER16, ONE>(plan, request, offsets, fetches)
+        run_filter::<false, GATHER16, ONE>(plan, request, taps, fetches)
     }
 }
 
@@ -904,7 +917,7 @@ fn run_body<const GATHER16: bool, const ONE: bool>(
 fn run_filter<const LINEAR: bool, const GATHER16: bool, const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
-    offsets: Option<&[[f32; 2]]>,
+    taps: Option<SummedTaps<'_>>,
     fetches: &mut u64,
 ) -> (Lanes, Lanes) {
     let lanes = request.lanes;
@@ -914,30 +927,24 @@ fn run_filter<const LINEAR: bool, const GATHER16: bool, const ONE: bool>(
     let (s, t) = (active_or(&request.coords[0], lanes, first), active_or(&request.coords[1], lanes, first));
     let test = Test::new(plan, &request.coords[2]);
     let per_tap = lanes.count_ones() as u64 * if LINEAR { 4 } else { 1 };
-    let Some(offsets) = offsets else {
+    let Some((offsets, window)) = taps else {
         *fetches += per_tap;
         return single::<LINEAR, GATHER16, ONE>(plan, &test, &s, &t);
     };
     *fetches += per_tap * offsets.len() as u64;
-    let (mut sum, mut sum_one) = ([0.0f32; N], [0.0f32; N]);
     if offsets.is_empty() {
-        return (sum, sum_one);
+        return ([0.0; N], [0.0; N]);
     }
     // One window for every tap where the distinct offsets and the lines they read fit.
-    let mut window = Window::<MAX_LINES>::empty();
     let (mut dx, mut nx, mut dy, mut ny) = ([0.0f32; MAX_LINES], 0, [0.0f32; MAX_LINES], 0);
     let mut windowed = distinct(offsets.iter().map(|o| o[0]), &mut dx, &mut nx)
         && distinct(offsets.iter().map(|o| o[1]), &mut dy, &mut ny);
     if windowed {
-        let (mut s_taps, mut t_taps) = ([[0.0f32; N]; MAX_LINES], [[0.0f32; N]; MAX_LINES]);
-        for k in 0..nx {
-            s_taps[k] = shifted(&s, dx[k]);
-        }
-        for k in 0..ny {
-            t_taps[k] = shifted(&t, dy[k]);
-        }
-        windowed = window.fill::<LINEAR, GATHER16>(plan, &test, &s_taps[..nx], &t_taps[..ny]);
+        let s_taps = dx[..nx].iter().map(|&d| shifted(&s, d));
+        let t_taps = dy[..ny].iter().map(|&d| shifted(&t, d));
+        windowed = window.fill::<LINEAR, GATHER16>(plan, &test, (s_taps, t_taps), false);
     }
+    let (mut sum, mut sum_one) = ([0.0f32; N], [0.0f32; N]);
     for &[ox, oy] in offsets {
         let (filtered, one) = if windowed {
             window.tap::<LINEAR, ONE>(position(&dx[..nx], ox), position(&dy[..ny], oy))

@@ -324,3 +324,34 @@ fn stamps_straddling_stored_and_lazily_filled_tiles_agree() {
         }
     }
 }
+
+#[test]
+fn each_tap_sum_reads_only_its_own_window() {
+    // The taps' window is kept per thread between calls: a wide pattern (up to six lines per
+    // axis), then narrower ones elsewhere on the map, must each give the general path's bits, as
+    // if the window were new (nothing of the wider call's lines or results may be read).
+    let mut rng = Rng(0x3a1d);
+    let map = target_map(&mut rng, 200, DepthFormat::D24);
+    let sampler = SamplerState {
+        wrap_s: WrapMode::ClampToEdge,
+        wrap_t: WrapMode::ClampToEdge,
+        min_filter: MinFilter::Linear,
+        mag_filter: MagFilter::Linear,
+        compare: Some(CompareFunction::LessEqual),
+        ..Default::default()
+    };
+    let texel = 1.0 / map.size as f32;
+    let pattern = |n: usize| -> Vec<[f32; 2]> {
+        let centre = (n as f32 - 1.0) / 2.0;
+        (0..n * n).map(|k| [(k / n) as f32 - centre, (k % n) as f32 - centre].map(|o| o * texel)).collect()
+    };
+    for round in 0..60 {
+        let offsets = pattern([5, 4, 1, 2, 3][round % 5]);
+        let coords = random_coords(&mut rng, &map);
+        let request = SampleRequest { coords: &coords, lanes: u16::MAX, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
+        let (general, n_general) = general_sum(&map, &sampler, &request, &offsets);
+        let mut n = 0;
+        let red = sample_taps_sum_red(&map.texture, &sampler, &request, &offsets, &mut n);
+        assert_eq!((bits1(&red), n), (bits1(&general[0]), n_general), "round {round}: {coords:?} {offsets:?}");
+    }
+}
