@@ -828,12 +828,101 @@ pub(crate) fn sample_lanes_words(
     lanes: u16,
     setup: &LevelSetup,
     fetches: &mut u64,
-) -> Option<[u32; N]> {
+) -> [u32; N] {
     debug_assert!(sampler_fixed::applies(texture, sampler) && covered(texture, sampler));
-    let &LevelSetup { base, top, c, .. } = setup;
-    let (out, count) = run_packed(texture.packed(), sampler, PackedInput::Lanes(&stamp.0), lanes, base, top, c, true)?;
+    let packed = texture.packed();
+    let ([words], count) = run_lanes_words(packed, [&packed.words], sampler, &stamp.0, lanes, setup);
     *fetches += count;
-    Some(out)
+    words
+}
+
+/// Whether [`sample_lanes_words`] of `a` and of `b` read the same texel indices with the same
+/// weights whatever the stamp, given the same sampler state and set-up: the packed buffers have
+/// the same (face, level) table, so [`sample_lanes_words_pair`] may look both up at once.
+pub(crate) fn same_packed_layout(a: &Texture, b: &Texture) -> bool {
+    let (a, b) = (a.packed(), b.packed());
+    a.levels == b.levels && a.levels_per_face == b.levels_per_face && a.words.len() == b.words.len()
+}
+
+/// [`sample_lanes_words`] of two textures of the same packed layout ([`same_packed_layout`])
+/// under one sampler state and set-up: the level choice, table reads, taps and texel indices
+/// once, then each texture's gathers and filter. Returns both textures' words and the texels read
+/// from each (the same count for both).
+#[inline(always)]
+pub(crate) fn sample_lanes_words_pair(
+    textures: [&Texture; 2],
+    sampler: &SamplerState,
+    stamp: &StampLanes,
+    lanes: u16,
+    setup: &LevelSetup,
+) -> ([[u32; N]; 2], u64) {
+    debug_assert!(same_packed_layout(textures[0], textures[1]));
+    debug_assert!(textures.iter().all(|t| sampler_fixed::applies(t, sampler) && covered(t, sampler)));
+    let words = textures.map(|t| &t.packed().words[..]);
+    run_lanes_words(textures[0].packed(), words, sampler, &stamp.0, lanes, setup)
+}
+
+/// The fixed-point packed kernel over prepared lanes for `K` buffers of `table`'s layout, in the
+/// best compiled variant.
+#[inline(always)]
+fn run_lanes_words<const K: usize>(
+    table: &PackedTexels,
+    words: [&[u32]; K],
+    sampler: &SamplerState,
+    lookups: &PackedLanes,
+    lanes: u16,
+    setup: &LevelSetup,
+) -> ([[u32; N]; K], u64) {
+    match kernel_isa() {
+        // SAFETY: kernel_isa() chose the variant from the CPU's features.
+        #[cfg(target_arch = "x86_64")]
+        KernelIsa::Avx512 => unsafe { lanes_words_avx512(table, words, sampler, lookups, lanes, setup) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        KernelIsa::Avx2 => unsafe { lanes_words_avx2(table, words, sampler, lookups, lanes, setup) },
+        _ => lanes_words::<K, false>(table, words, sampler, lookups, lanes, setup),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+unsafe fn lanes_words_avx512<const K: usize>(
+    table: &PackedTexels,
+    words: [&[u32]; K],
+    sampler: &SamplerState,
+    lookups: &PackedLanes,
+    lanes: u16,
+    setup: &LevelSetup,
+) -> ([[u32; N]; K], u64) {
+    lanes_words::<K, true>(table, words, sampler, lookups, lanes, setup)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn lanes_words_avx2<const K: usize>(
+    table: &PackedTexels,
+    words: [&[u32]; K],
+    sampler: &SamplerState,
+    lookups: &PackedLanes,
+    lanes: u16,
+    setup: &LevelSetup,
+) -> ([[u32; N]; K], u64) {
+    lanes_words::<K, false>(table, words, sampler, lookups, lanes, setup)
+}
+
+/// [`packed_body`]'s fixed-point lookup of prepared lanes, for `K` buffers.
+#[inline(always)]
+fn lanes_words<const K: usize, const GATHER16: bool>(
+    table: &PackedTexels,
+    words: [&[u32]; K],
+    sampler: &SamplerState,
+    lookups: &PackedLanes,
+    lanes: u16,
+    setup: &LevelSetup,
+) -> ([[u32; N]; K], u64) {
+    let &LevelSetup { base, top, c, .. } = setup;
+    let plan = level_plan(table, sampler, lookups, lanes, base, top, c);
+    fixed_words::<K, GATHER16>(table, words, sampler, &plan, lanes, lookups.counted)
 }
 
 /// The packed kernel of [`sample_implicit`], its texels as `R`.
@@ -1177,10 +1266,10 @@ pub(crate) fn unorm8_to_f32(k: u32) -> f32 {
 }
 
 /// Unorm8 colour over a stamp whose lanes may each take their own face and levels (per-quad λ,
-/// per-pixel cube λ and faces): the level choice per lane, then up to two structure-of-arrays
-/// passes over the packed buffer (taps, gathers, k / 255 and the filter 16 lanes wide, inactive
-/// lanes computing at index 0), then the trilinear mix. Returns the colours (as `R`) and the
-/// texels read; None where `R` cannot hold the result of f32 filtering.
+/// per-pixel cube λ and faces): the level choice per lane ([`level_plan`]), then up to two
+/// structure-of-arrays passes over the packed buffer (taps, gathers, k / 255 and the filter 16
+/// lanes wide, inactive lanes computing at index 0), then the trilinear mix. Returns the colours
+/// (as `R`) and the texels read; None where `R` cannot hold the result of f32 filtering.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn packed_body<R: PackedResult, const GATHER16: bool>(
@@ -1193,6 +1282,63 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
     c: f32,
     fixed: bool,
 ) -> Option<(R, u64)> {
+    let plan = level_plan(packed, sampler, lookups, lanes, base, q, c);
+    if fixed {
+        let ([word], count) =
+            fixed_words::<1, GATHER16>(packed, [&packed.words], sampler, &plan, lanes, lookups.counted);
+        // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0.
+        return Some((R::from_words(word), count));
+    }
+    let LevelPlan { first, second, linear, blend: f, is_two, two, s, t } = &plan;
+    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, first, linear, s, t, lanes);
+    if lookups.counted & lanes != lanes {
+        count = texels_read(linear, lanes & lookups.counted);
+    }
+    if *two != 0 {
+        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, second, linear, s, t, *two);
+        count += if lookups.counted & two != *two { texels_read(linear, two & lookups.counted) } else { count2 };
+        for ch in 0..4 {
+            let (o, t2) = (&mut out[ch], &t2[ch]);
+            for l in 0..N {
+                let mixed = (1.0 - f[l]) * o[l] + f[l] * t2[l];
+                o[l] = if is_two[l] { mixed } else { o[l] };
+            }
+        }
+    }
+    R::from_channels(out).map(|out| (out, count))
+}
+
+/// Each lane's levels as the packed kernel reads them; inactive lanes take the first active
+/// lane's face and levels (valid entries, results dropped) and compute at coordinates 0.
+struct LevelPlan {
+    /// The first level's entry in the packed table.
+    first: [u32; N],
+    /// The second level's entry (trilinear lanes).
+    second: [u32; N],
+    /// LINEAR (else NEAREST) filtering.
+    linear: [bool; N],
+    /// The mipmap blend factor of the second level.
+    blend: [f32; N],
+    /// Active lanes that mix two levels, as flags and as a lane mask.
+    is_two: [bool; N],
+    two: u16,
+    /// The face coordinates.
+    s: [f32; N],
+    t: [f32; N],
+}
+
+/// The level choice of [`packed_body`] (`select_levels` per lane, 16 lanes wide where λ differs
+/// between lanes) and each lane's table entries.
+#[inline(always)]
+fn level_plan(
+    packed: &PackedTexels,
+    sampler: &SamplerState,
+    lookups: &PackedLanes,
+    lanes: u16,
+    base: u32,
+    q: u32,
+    c: f32,
+) -> LevelPlan {
     let first_lane = lanes.trailing_zeros() as usize;
     let active = |l: usize| lanes & (1 << l) != 0;
     let lambda0 = lookups.lambda[first_lane];
@@ -1255,39 +1401,42 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
         is_two[l] &= active_lane[l];
         two |= (is_two[l] as u16) << l;
     }
-    if fixed {
-        // Fixed point: each level's filtered texel as a packed word, the levels mixed per byte.
-        let (mut word, mut count) = packed_pass_fixed::<GATHER16>(packed, sampler, &first, &linear, &s, &t, lanes);
-        if lookups.counted & lanes != lanes {
-            count = texels_read(&linear, lanes & lookups.counted);
+    LevelPlan { first, second, linear, blend: f, is_two, two, s, t }
+}
+
+/// The fixed-point half of [`packed_body`] for `K` buffers laid out as `table` says (their words
+/// at the same indices): each level's filtered texel as a packed word, the levels mixed per
+/// byte. Returns each buffer's words and the texels read from each (counting the `counted`
+/// lanes).
+#[inline(always)]
+fn fixed_words<const K: usize, const GATHER16: bool>(
+    table: &PackedTexels,
+    words: [&[u32]; K],
+    sampler: &SamplerState,
+    plan: &LevelPlan,
+    lanes: u16,
+    counted: u16,
+) -> ([[u32; N]; K], u64) {
+    let LevelPlan { first, second, linear, blend, is_two, two, s, t } = plan;
+    let (mut word, mut count) = packed_pass_fixed::<K, GATHER16>(table, words, sampler, first, linear, s, t, lanes);
+    if counted & lanes != lanes {
+        count = texels_read(linear, lanes & counted);
+    }
+    if *two != 0 {
+        let (word2, count2) = packed_pass_fixed::<K, GATHER16>(table, words, sampler, second, linear, s, t, *two);
+        count += if counted & two != *two { texels_read(linear, two & counted) } else { count2 };
+        let mut weight = [0u32; N];
+        for l in 0..N {
+            weight[l] = sampler_fixed::mip_weight(blend[l]);
         }
-        if two != 0 {
-            let (word2, count2) = packed_pass_fixed::<GATHER16>(packed, sampler, &second, &linear, &s, &t, two);
-            count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
+        for (word, word2) in word.iter_mut().zip(&word2) {
             for l in 0..N {
-                let mixed = sampler_fixed::lerp_words(word[l], word2[l], sampler_fixed::mip_weight(f[l]));
+                let mixed = sampler_fixed::lerp_words(word[l], word2[l], weight[l]);
                 word[l] = if is_two[l] { mixed } else { word[l] };
             }
         }
-        // Inactive lanes hold 0 (packed_pass_fixed), which converts to 0.
-        return Some((R::from_words(word), count));
     }
-    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, &linear, &s, &t, lanes);
-    if lookups.counted & lanes != lanes {
-        count = texels_read(&linear, lanes & lookups.counted);
-    }
-    if two != 0 {
-        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second, &linear, &s, &t, two);
-        count += if lookups.counted & two != two { texels_read(&linear, two & lookups.counted) } else { count2 };
-        for ch in 0..4 {
-            let (o, t2) = (&mut out[ch], &t2[ch]);
-            for l in 0..N {
-                let mixed = (1.0 - f[l]) * o[l] + f[l] * t2[l];
-                o[l] = if is_two[l] { mixed } else { o[l] };
-            }
-        }
-    }
-    R::from_channels(out).map(|out| (out, count))
+    (word, count)
 }
 
 /// `select_levels` for every lane at once (inactive lanes take `lambda0`) where the minifying
@@ -1378,7 +1527,7 @@ fn packed_pass<const GATHER16: bool>(
             (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
         };
     }
-    let Some(word) = packed_gather::<GATHER16>(packed, &offset, &width, &corners) else {
+    let Some([word]) = packed_gather::<1, GATHER16>([&packed.words], &offset, &width, &corners) else {
         return ([[0.0; N]; 4], 0);
     };
     let mut out = [[0.0f32; N]; 4];
@@ -1399,19 +1548,22 @@ fn packed_pass<const GATHER16: bool>(
     (out, texels_read(linear, lanes))
 }
 
-/// [`packed_pass`] in fixed point (`sampler_fixed`): LINEAR lanes take fixed-point taps and mix
-/// the packed texels per byte; returns each lane's filtered texel as a packed RGBA8 word.
+/// [`packed_pass`] in fixed point (`sampler_fixed`) of `K` buffers laid out as `table` says:
+/// LINEAR lanes take fixed-point taps and mix the packed texels per byte; returns each lane's
+/// filtered texel of each buffer as a packed RGBA8 word, and the texels read from each.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn packed_pass_fixed<const GATHER16: bool>(
-    packed: &PackedTexels,
+fn packed_pass_fixed<const K: usize, const GATHER16: bool>(
+    table: &PackedTexels,
+    words: [&[u32]; K],
     sampler: &SamplerState,
     entry: &[u32; N],
     linear: &[bool; N],
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
-) -> ([u32; N], u64) {
-    let (offset, width, height) = packed_levels::<GATHER16>(packed, entry);
+) -> ([[u32; N]; K], u64) {
+    let (offset, width, height) = packed_levels::<GATHER16>(table, entry);
     let ts = fixed_axis_taps(sampler.wrap_s, s, &width);
     let tt = fixed_axis_taps(sampler.wrap_t, t, &height);
     let mut corners = CornerTaps { i0: ts.i0, i1: ts.i1, j0: tt.i0, j1: tt.i1 };
@@ -1430,15 +1582,17 @@ fn packed_pass_fixed<const GATHER16: bool>(
             }
         }
     }
-    let Some(word) = packed_gather::<GATHER16>(packed, &offset, &width, &corners) else {
-        return ([0; N], 0);
+    let Some(gathered) = packed_gather::<K, GATHER16>(words, &offset, &width, &corners) else {
+        return ([[0; N]; K], 0);
     };
-    let mut out = [0u32; N];
-    for l in 0..N {
-        let bottom = sampler_fixed::lerp_words(word[0][l], word[1][l], ts.weight[l]);
-        let top = sampler_fixed::lerp_words(word[2][l], word[3][l], ts.weight[l]);
-        let v = if linear[l] { sampler_fixed::lerp_words(bottom, top, tt.weight[l]) } else { word[0][l] };
-        out[l] = if lanes & (1 << l) != 0 { v } else { 0 };
+    let mut out = [[0u32; N]; K];
+    for (out, word) in out.iter_mut().zip(&gathered) {
+        for l in 0..N {
+            let bottom = sampler_fixed::lerp_words(word[0][l], word[1][l], ts.weight[l]);
+            let top = sampler_fixed::lerp_words(word[2][l], word[3][l], ts.weight[l]);
+            let v = if linear[l] { sampler_fixed::lerp_words(bottom, top, tt.weight[l]) } else { word[0][l] };
+            out[l] = if lanes & (1 << l) != 0 { v } else { 0 };
+        }
     }
     // All LINEAR (the common case) without building the mask from the flags lane by lane.
     (out, if all_linear { 4 * lanes.count_ones() as u64 } else { texels_read(linear, lanes) })
@@ -1517,8 +1671,8 @@ fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N]) 
                 inside &= (e as usize) < packed.levels.len();
             }
             if inside {
-                // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU
-                // has AVX-512F; every index is below `levels.len()`, whose byte size is below 2^31.
+                // SAFETY: GATHER16 is true only under `packed_avx512` and `lanes_words_avx512`,
+                // which run where the CPU has AVX-512F; every index is below `levels.len()`, whose byte size is below 2^31.
                 return unsafe { level_fields16(&packed.levels, entry) };
             }
         }
@@ -1575,19 +1729,22 @@ unsafe fn level_fields16(levels: &[crate::texture::PackedLevel], index: &[u32; N
     (offset, width, height)
 }
 
-/// The packed words at each lane's four corners (None for an empty buffer). With `GATHER16`
-/// (only in the AVX-512 variant) one 16-lane `vpgatherdd` per corner: the lane loop compiled to
-/// pairs of 8-lane `vpgatherqd` on 64-bit indices (the `usize` clamp), 28 % of S3's packed kernel.
+/// The packed words at each lane's four corners in each of `K` buffers of one layout (None when
+/// one is empty): the indices are computed once. With `GATHER16` (only in the AVX-512 variant)
+/// one 16-lane `vpgatherdd` per corner and buffer: the lane loop compiled to pairs of 8-lane
+/// `vpgatherqd` on 64-bit indices (the `usize` clamp), 28 % of S3's packed kernel.
 #[inline(always)]
-fn packed_gather<const GATHER16: bool>(
-    packed: &PackedTexels,
+fn packed_gather<const K: usize, const GATHER16: bool>(
+    words: [&[u32]; K],
     offset: &[i32; N],
     width: &[i32; N],
     corners: &CornerTaps,
-) -> Option<[[u32; N]; 4]> {
-    let words = &packed.words[..];
-    let last = words.len().checked_sub(1)?;
-    // Every index lies inside its level (taps are inside the level); the clamp to the buffer
+) -> Option<[[[u32; N]; 4]; K]> {
+    let mut last = usize::MAX;
+    for words in words {
+        last = last.min(words.len().checked_sub(1)?);
+    }
+    // Every index lies inside its level (taps are inside the level); the clamp to the buffers
     // only lets the loads go without a bounds check each.
     let mut index = [[0u32; N]; 4];
     for l in 0..N {
@@ -1598,7 +1755,7 @@ fn packed_gather<const GATHER16: bool>(
         index[2][l] = (row1 + i0) as u32;
         index[3][l] = (row1 + i1) as u32;
     }
-    let mut word = [[0u32; N]; 4];
+    let mut word = [[[0u32; N]; 4]; K];
     // Buffers past 2^31 words (never built: levels of at most 16384² texels) take the loop below.
     #[cfg(target_arch = "x86_64")]
     if let (true, Some(last32)) = (GATHER16, u32::try_from(last).ok().filter(|&l| l <= i32::MAX as u32)) {
@@ -1606,15 +1763,20 @@ fn packed_gather<const GATHER16: bool>(
             for l in 0..N {
                 index[k][l] = index[k][l].min(last32);
             }
-            // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU has
-            // AVX-512F; every index is at most `last`, below `words.len()`, after the clamp.
-            word[k] = unsafe { gather16(words, &index[k]) };
+            for (word, words) in word.iter_mut().zip(words) {
+                // SAFETY: GATHER16 is true only under `packed_avx512` and `lanes_words_avx512`,
+                // which run where the CPU has AVX-512F; every index is at most `last`, below each
+                // buffer's length, after the clamp.
+                word[k] = unsafe { gather16(words, &index[k]) };
+            }
         }
         return Some(word);
     }
-    for k in 0..4 {
-        for l in 0..N {
-            word[k][l] = words[(index[k][l] as usize).min(last)];
+    for (word, words) in word.iter_mut().zip(words) {
+        for k in 0..4 {
+            for l in 0..N {
+                word[k][l] = words[(index[k][l] as usize).min(last)];
+            }
         }
     }
     Some(word)
@@ -1647,6 +1809,128 @@ unsafe fn gather16(words: &[u32], index: &[u32; N]) -> [u32; N] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampler::LodSource;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A mipmapped unorm8 texture of random texels: 2D or cube, `w × h`.
+    fn random_texture(rng: &mut ChaCha8Rng, cube: bool, w: u32, h: u32) -> Texture {
+        let target = if cube { TextureTarget::Cube } else { TextureTarget::D2 };
+        let mut texture = Texture::new(target, TextureFormat::Rgba8, w, h, 1).unwrap();
+        for face in 0..if cube { 6 } else { 1 } {
+            let texels: Vec<[f32; 4]> = (0..w * h).map(|_| [rng.gen(), rng.gen(), rng.gen(), rng.gen()]).collect();
+            texture.upload_face(face, 0, &texels).unwrap();
+        }
+        texture.generate_mipmaps(false);
+        texture
+    }
+
+    /// [`lanes_words`] of `K` buffers in every compiled variant this CPU runs.
+    fn lanes_words_variants<const K: usize>(
+        table: &PackedTexels,
+        words: [&[u32]; K],
+        sampler: &SamplerState,
+        lookups: &PackedLanes,
+        lanes: u16,
+        setup: &LevelSetup,
+    ) -> Vec<([[u32; N]; K], u64)> {
+        let mut out = vec![lanes_words::<K, false>(table, words, sampler, lookups, lanes, setup)];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU has AVX2 and FMA.
+                out.push(unsafe { lanes_words_avx2(table, words, sampler, lookups, lanes, setup) });
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
+                // SAFETY: the CPU has AVX-512 F and BW (and with them VL, AVX2 and FMA here).
+                out.push(unsafe { lanes_words_avx512(table, words, sampler, lookups, lanes, setup) });
+            }
+        }
+        out
+    }
+
+    #[test]
+    // Lane loops index several per-lane arrays at once.
+    #[allow(clippy::needless_range_loop)]
+    fn pair_lookups_give_each_textures_words_and_counts() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let pick = |rng: &mut ChaCha8Rng, n: usize| rng.gen_range(0..n);
+        for round in 0..200 {
+            let cube = rng.gen_bool(0.3);
+            let (w, h) =
+                if cube { (16, 16) } else { ([4u32, 32, 64][pick(&mut rng, 3)], [8u32, 64][pick(&mut rng, 2)]) };
+            let textures = [random_texture(&mut rng, cube, w, h), random_texture(&mut rng, cube, w, h)];
+            assert!(same_packed_layout(&textures[0], &textures[1]));
+            let sampler = SamplerState {
+                min_filter: [
+                    MinFilter::LinearMipmapLinear,
+                    MinFilter::NearestMipmapLinear,
+                    MinFilter::LinearMipmapNearest,
+                    MinFilter::Linear,
+                ][pick(&mut rng, 4)],
+                mag_filter: [MagFilter::Linear, MagFilter::Nearest][pick(&mut rng, 2)],
+                wrap_s: [WrapMode::Repeat, WrapMode::ClampToEdge][pick(&mut rng, 2)],
+                wrap_t: [WrapMode::Repeat, WrapMode::ClampToEdge][pick(&mut rng, 2)],
+                ..Default::default()
+            };
+            for _ in 0..8 {
+                // (s, t, r) on a random plane over the stamp, from magnified to minified.
+                let scale = [0.01f32, 0.1, 1.0, 4.0][pick(&mut rng, 4)];
+                let mut coords = [[0.0f32; N]; 3];
+                for k in 0..3 {
+                    let (origin, dx, dy) =
+                        (rng.gen_range(-3.0..3.0), rng.gen_range(-1.0f32..1.0), rng.gen_range(-1.0f32..1.0));
+                    for l in 0..N {
+                        let (x, y) = (crate::backend::LANE_X[l], crate::backend::LANE_Y[l]);
+                        coords[k][l] = origin + scale * (dx * x + dy * y);
+                    }
+                }
+                let lanes: u16 = if rng.gen_bool(0.5) { u16::MAX } else { rng.gen::<u16>().max(1) };
+                let bias = [0.0f32, 0.7, -1.5][pick(&mut rng, 3)];
+                let request = SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: bias };
+                let setup = LevelSetup::of(&textures[0], &sampler, &request);
+                let Some(stamp) = stamp_lanes(&textures[0], &sampler, &request, &setup) else {
+                    panic!("round {round}: finite coordinates take the packed kernel");
+                };
+                let single: Vec<_> = textures
+                    .iter()
+                    .map(|t| {
+                        let mut fetches = 0;
+                        let words = sample_lanes_words(t, &sampler, &stamp, lanes, &setup, &mut fetches);
+                        // The existing implicit lookup, set-up included.
+                        let mut implicit_fetches = 0;
+                        let implicit = sample_implicit_words(t, &sampler, &request, &setup, &mut implicit_fetches);
+                        assert_eq!(implicit, Some(words), "round {round}");
+                        assert_eq!(implicit_fetches, fetches, "round {round}");
+                        (words, fetches)
+                    })
+                    .collect();
+                let words = [&textures[0].packed().words[..], &textures[1].packed().words[..]];
+                let table = textures[0].packed();
+                for (variant, (pair, count)) in
+                    lanes_words_variants(table, words, &sampler, &stamp.0, lanes, &setup).into_iter().enumerate()
+                {
+                    for k in 0..2 {
+                        assert_eq!(pair[k], single[k].0, "round {round} variant {variant} texture {k}");
+                        assert_eq!(count, single[k].1, "round {round} variant {variant} texture {k}");
+                    }
+                }
+                assert_eq!(
+                    sample_lanes_words_pair([&textures[0], &textures[1]], &sampler, &stamp, lanes, &setup),
+                    ([single[0].0, single[1].0], single[0].1)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn layouts_differ_with_size_or_target() {
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let a = random_texture(&mut rng, false, 16, 16);
+        assert!(same_packed_layout(&a, &random_texture(&mut rng, false, 16, 16)));
+        assert!(!same_packed_layout(&a, &random_texture(&mut rng, false, 16, 8)));
+        assert!(!same_packed_layout(&a, &random_texture(&mut rng, true, 16, 16)));
+    }
 
     #[test]
     fn unorm8_formula_is_the_quotient() {

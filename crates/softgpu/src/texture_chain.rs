@@ -30,6 +30,10 @@ struct ChainUnit<'a> {
     shares: Option<usize>,
     /// A later unit may reuse this unit's stamp set-up.
     shared: bool,
+    /// The next enabled unit, when its lookups are this unit's on another texture of the same
+    /// packed layout (same λ function, level range, filters and wraps): where the two units'
+    /// coordinates have the same bits in a stamp, both textures are looked up at once.
+    pair: Option<usize>,
 }
 
 /// The chain kernel of a draw's texture stage, chosen once per draw.
@@ -87,23 +91,22 @@ impl<'a> PackedChainKernel<'a> {
                 setup: LevelSetup::of(texture, sampler, &request),
                 shares: None,
                 shared: false,
+                pair: None,
             });
         }
         for index in 0..MAX_TEXTURE_UNITS {
             let Some(unit) = units[index] else { continue };
-            let same_lambda = |other: &ChainUnit<'_>| {
-                let (a, b) = (&unit.setup, &other.setup);
-                other.cube == unit.cube
-                    && a.lod == b.lod
-                    && a.dims[..2] == b.dims[..2]
-                    && a.bias.to_bits() == b.bias.to_bits()
-                    && unit.sampler.min_lod.to_bits() == other.sampler.min_lod.to_bits()
-                    && unit.sampler.max_lod.to_bits() == other.sampler.max_lod.to_bits()
-            };
-            let earlier = units[..index].iter().flatten().find(|other| same_lambda(other)).map(|other| other.index);
+            let earlier = units[..index].iter().flatten().find(|other| same_lambda(&unit, other)).map(|o| o.index);
             if let Some(earlier) = earlier {
                 units[index] = Some(ChainUnit { shares: Some(earlier), ..unit });
                 units[earlier] = units[earlier].map(|other| ChainUnit { shared: true, ..other });
+            }
+        }
+        for index in 0..MAX_TEXTURE_UNITS {
+            let Some(unit) = units[index] else { continue };
+            let next = units[index + 1..].iter().flatten().next();
+            if let Some(next) = next.filter(|next| same_lookups(&unit, next)) {
+                units[index] = Some(ChainUnit { pair: Some(next.index), ..unit });
             }
         }
         Some(PackedChainKernel { stages, units })
@@ -116,49 +119,54 @@ impl<'a> PackedChainKernel<'a> {
     pub fn shade(&self, varyings: &[Lanes], lanes: u16, fetches: &mut [u64], out: &mut StampColor) {
         let mut counts = [0u64; MAX_TEXTURE_UNITS];
         let mut stamp_lanes: [Option<StampLanes>; MAX_TEXTURE_UNITS] = [None; MAX_TEXTURE_UNITS];
+        // The next unit's texels, looked up with this unit's (`ChainUnit::pair`).
+        let mut paired_words: Option<[u32; STAMP_LANES]> = None;
         let primary: &StampColor = varyings[..4].try_into().expect("the primary colour");
         let mut color = *primary;
         for unit in self.units.iter().flatten() {
-            let v = TEXCOORD_VARYINGS + 4 * unit.index;
-            let projected;
-            let coords: &[Lanes; 3] = if unit.cube {
-                // Cube maps ignore q (3.8.6): the direction is (s, t, r) as interpolated.
-                varyings[v..v + 3].try_into().expect("a unit's coordinates")
-            } else {
-                projected = crate::texturing::unit_projected_coords(&varyings[v..v + 4]);
-                &projected
-            };
-            let request = SampleRequest { coords, lanes, lod: LodSource::Implicit, unit_lod_bias: unit.env.lod_bias };
-            // The earlier unit's set-up where the coordinates are the same bits (then the faces,
-            // face coordinates and λ are too), else this unit's. Plain matches rather than
-            // `Option` combinators, whose closures may stay out of line in baseline code.
-            let reused = match unit.shares {
-                Some(earlier) if same_coordinates(varyings, earlier, unit.index, unit.cube) => stamp_lanes[earlier],
-                _ => None,
-            };
-            let stamp = match reused {
-                Some(stamp) => Some(stamp),
-                None => crate::sampler_stamp::stamp_lanes(unit.texture, &unit.sampler, &request, &unit.setup),
-            };
-            if unit.shared {
-                stamp_lanes[unit.index] = stamp;
-            }
-            let words = match &stamp {
-                Some(stamp) => crate::sampler_stamp::sample_lanes_words(
-                    unit.texture,
-                    &unit.sampler,
-                    stamp,
-                    lanes,
-                    &unit.setup,
-                    &mut counts[unit.index],
-                ),
-                None => None,
-            };
-            let Some(words) = words else {
-                // Nothing counted yet: the general stage samples and counts every unit.
-                let mut dependent = 0;
-                *out = crate::texturing::shade(self.stages, varyings, lanes, fetches, &mut dependent);
-                return;
+            let words = match paired_words.take() {
+                Some(words) => words,
+                None => {
+                    let Some(stamp) = self.stamp_lanes(unit, varyings, lanes, &stamp_lanes) else {
+                        // Nothing counted yet: the general stage samples and counts every unit.
+                        let mut dependent = 0;
+                        *out = crate::texturing::shade(self.stages, varyings, lanes, fetches, &mut dependent);
+                        return;
+                    };
+                    if unit.shared {
+                        stamp_lanes[unit.index] = Some(stamp);
+                    }
+                    let (texture, sampler, setup) = (unit.texture, &unit.sampler, &unit.setup);
+                    // Plain matches rather than `Option` combinators, whose closures may stay out
+                    // of line in baseline code.
+                    let next = match unit.pair {
+                        Some(next) if same_coordinates(varyings, unit.index, next, unit.cube) => self.units[next],
+                        _ => None,
+                    };
+                    match next {
+                        Some(next) => {
+                            let textures = [texture, next.texture];
+                            let ([words, next_words], count) =
+                                crate::sampler_stamp::sample_lanes_words_pair(textures, sampler, &stamp, lanes, setup);
+                            counts[unit.index] += count;
+                            counts[next.index] += count;
+                            if next.shared {
+                                // The same coordinates and λ function: the same set-up.
+                                stamp_lanes[next.index] = Some(stamp);
+                            }
+                            paired_words = Some(next_words);
+                            words
+                        }
+                        None => crate::sampler_stamp::sample_lanes_words(
+                            texture,
+                            sampler,
+                            &stamp,
+                            lanes,
+                            setup,
+                            &mut counts[unit.index],
+                        ),
+                    }
+                }
             };
             let texel = channels(&words);
             color = crate::texenv::apply_plain(&unit.env, &texel, unit.base, &color, primary);
@@ -168,6 +176,61 @@ impl<'a> PackedChainKernel<'a> {
         }
         *out = color;
     }
+
+    /// `unit`'s stamp set-up: the earlier unit's where the coordinates are the same bits (then
+    /// the faces, face coordinates and λ are too), else its own; None where the packed kernel
+    /// does not take the stamp.
+    #[inline(always)]
+    fn stamp_lanes(
+        &self,
+        unit: &ChainUnit<'_>,
+        varyings: &[Lanes],
+        lanes: u16,
+        stamp_lanes: &[Option<StampLanes>; MAX_TEXTURE_UNITS],
+    ) -> Option<StampLanes> {
+        let reused = match unit.shares {
+            Some(earlier) if same_coordinates(varyings, earlier, unit.index, unit.cube) => stamp_lanes[earlier],
+            _ => None,
+        };
+        if reused.is_some() {
+            return reused;
+        }
+        let v = TEXCOORD_VARYINGS + 4 * unit.index;
+        let projected;
+        let coords: &[Lanes; 3] = if unit.cube {
+            // Cube maps ignore q (3.8.6): the direction is (s, t, r) as interpolated.
+            varyings[v..v + 3].try_into().expect("a unit's coordinates")
+        } else {
+            projected = crate::texturing::unit_projected_coords(&varyings[v..v + 4]);
+            &projected
+        };
+        let request = SampleRequest { coords, lanes, lod: LodSource::Implicit, unit_lod_bias: unit.env.lod_bias };
+        crate::sampler_stamp::stamp_lanes(unit.texture, &unit.sampler, &request, &unit.setup)
+    }
+}
+
+/// Whether `b`'s λ is the same function of the coordinates as `a`'s: same target, base size,
+/// bias and LOD clamps.
+fn same_lambda(a: &ChainUnit<'_>, b: &ChainUnit<'_>) -> bool {
+    let (sa, sb) = (&a.setup, &b.setup);
+    a.cube == b.cube
+        && sa.lod == sb.lod
+        && sa.dims[..2] == sb.dims[..2]
+        && sa.bias.to_bits() == sb.bias.to_bits()
+        && a.sampler.min_lod.to_bits() == b.sampler.min_lod.to_bits()
+        && a.sampler.max_lod.to_bits() == b.sampler.max_lod.to_bits()
+}
+
+/// Whether `b`'s lookups of the same coordinates read the texels `a`'s read at the same indices
+/// with the same weights: the same λ function, level range, switch point, filters and wraps, and
+/// textures of the same packed layout.
+fn same_lookups(a: &ChainUnit<'_>, b: &ChainUnit<'_>) -> bool {
+    let (sa, sb) = (&a.setup, &b.setup);
+    let (pa, pb) = (&a.sampler, &b.sampler);
+    same_lambda(a, b)
+        && (sa.base, sa.top, sa.c.to_bits()) == (sb.base, sb.top, sb.c.to_bits())
+        && (pa.min_filter, pa.mag_filter, pa.wrap_s, pa.wrap_t) == (pb.min_filter, pb.mag_filter, pb.wrap_s, pb.wrap_t)
+        && crate::sampler_stamp::same_packed_layout(a.texture, b.texture)
 }
 
 /// Whether units `a` and `b` have the same coordinates in every lane, bit for bit: (s, t, q) for
@@ -213,8 +276,13 @@ mod tests {
     }
 
     /// A random unorm8 texture: 2D or cube (of the given target and size where `like` says),
-    /// mipmapped or not, with a random filter and wraps.
-    fn random_texture(rng: &mut ChaCha8Rng, like: Option<(bool, u32, u32)>) -> (Texture, SamplerState) {
+    /// mipmapped or not, with a random filter and wraps (or `twin`'s sampler state, mipmapped
+    /// where it needs mipmaps).
+    fn random_texture(
+        rng: &mut ChaCha8Rng,
+        like: Option<(bool, u32, u32)>,
+        twin: Option<&SamplerState>,
+    ) -> (Texture, SamplerState) {
         let format = pick(
             rng,
             &[
@@ -241,9 +309,12 @@ mod tests {
             let texels: Vec<[f32; 4]> = (0..w * h).map(|_| [rng.gen(), rng.gen(), rng.gen(), rng.gen()]).collect();
             texture.upload_face(face, 0, &texels).unwrap();
         }
-        let mipmapped = rng.gen_bool(0.6);
+        let mipmapped = twin.map_or_else(|| rng.gen_bool(0.6), |twin| twin.min_filter.uses_mipmaps());
         if mipmapped {
             texture.generate_mipmaps(false);
+        }
+        if let Some(twin) = twin {
+            return (texture, *twin);
         }
         let sampler = SamplerState {
             min_filter: if mipmapped {
@@ -288,18 +359,21 @@ mod tests {
     #[allow(clippy::needless_range_loop)]
     fn the_chain_gives_the_general_stages_bits_and_counts() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let (mut chained, mut stamps, mut sharing) = (0, 0, 0);
+        let (mut chained, mut stamps, mut sharing, mut pairing) = (0, 0, 0, 0);
         for round in 0..300 {
             // Half the rounds: every texture of one target and size, and units reading the same
             // coordinates with one bias (as S3's units 1 and 2), so that later units reuse the
             // first one's set-up.
             let alike = rng.gen_bool(0.5);
-            let first = random_texture(&mut rng, None);
+            let first = random_texture(&mut rng, None, None);
             let level = first.0.level(0, 0);
             let like = (first.0.target() == TextureTarget::Cube, level.width, level.height);
+            let first_sampler = first.1;
             let mut textures = vec![first];
             for _ in 1..3 {
-                let texture = random_texture(&mut rng, alike.then_some(like));
+                // Now and then the first texture's sampler state too, so that units pair.
+                let twin = (alike && rng.gen_bool(0.5)).then_some(&first_sampler);
+                let texture = random_texture(&mut rng, alike.then_some(like), twin);
                 textures.push(texture);
             }
             let count = rng.gen_range(1..=3);
@@ -319,6 +393,7 @@ mod tests {
             let stages = TextureStages { units, ..Default::default() };
             let kernel = PackedChainKernel::select(&stages).expect("every unit is plain and packed");
             sharing += usize::from(kernel.units.iter().flatten().any(|u| u.shares.is_some()));
+            pairing += usize::from(kernel.units.iter().flatten().any(|u| u.pair.is_some()));
             for _ in 0..8 {
                 // Random colours; per unit (s, t, r) on a random plane over the stamp (magnified to
                 // minified), some lanes with q != 1, now and then a NaN lane.
@@ -372,6 +447,7 @@ mod tests {
         }
         assert!(chained > stamps / 2, "{chained} of {stamps}");
         assert!(sharing > 60, "{sharing} rounds reuse a set-up");
+        assert!(pairing > 25, "{pairing} rounds look two units up at once");
     }
 
     #[test]
