@@ -1527,7 +1527,7 @@ fn packed_pass<const GATHER16: bool>(
             (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
         };
     }
-    let Some([word]) = packed_gather::<1, GATHER16>([&packed.words], &offset, &width, &corners) else {
+    let Some([word]) = packed_gather::<1, GATHER16>([&packed.words], &offset, &width, &corners, lanes) else {
         return ([[0.0; N]; 4], 0);
     };
     let mut out = [[0.0f32; N]; 4];
@@ -1582,7 +1582,7 @@ fn packed_pass_fixed<const K: usize, const GATHER16: bool>(
             }
         }
     }
-    let Some(gathered) = packed_gather::<K, GATHER16>(words, &offset, &width, &corners) else {
+    let Some(gathered) = packed_gather::<K, GATHER16>(words, &offset, &width, &corners, lanes) else {
         return ([[0; N]; K], 0);
     };
     let mut out = [[0u32; N]; K];
@@ -1730,15 +1730,19 @@ unsafe fn level_fields16(levels: &[crate::texture::PackedLevel], index: &[u32; N
 }
 
 /// The packed words at each lane's four corners in each of `K` buffers of one layout (None when
-/// one is empty): the indices are computed once. With `GATHER16` (only in the AVX-512 variant)
-/// one 16-lane `vpgatherdd` per corner and buffer: the lane loop compiled to pairs of 8-lane
-/// `vpgatherqd` on 64-bit indices (the `usize` clamp), 28 % of S3's packed kernel.
+/// one is empty): the indices are computed once. Lanes outside `lanes` may read any texel (their
+/// results are dropped). With `GATHER16` (only in the AVX-512 variant): where every active lane's
+/// two texels of a row are adjacent words, each row as one 64-bit gather per lane
+/// ([`row_pairs16`]: half the element loads); otherwise one 16-lane `vpgatherdd` per corner and
+/// buffer (the lane loop had compiled to pairs of 8-lane `vpgatherqd` on 64-bit indices, the
+/// `usize` clamp: 28 % of S3's packed kernel).
 #[inline(always)]
 fn packed_gather<const K: usize, const GATHER16: bool>(
     words: [&[u32]; K],
     offset: &[i32; N],
     width: &[i32; N],
     corners: &CornerTaps,
+    lanes: u16,
 ) -> Option<[[[u32; N]; 4]; K]> {
     let mut last = usize::MAX;
     for words in words {
@@ -1759,6 +1763,30 @@ fn packed_gather<const K: usize, const GATHER16: bool>(
     // Buffers past 2^31 words (never built: levels of at most 16384² texels) take the loop below.
     #[cfg(target_arch = "x86_64")]
     if let (true, Some(last32)) = (GATHER16, u32::try_from(last).ok().filter(|&l| l <= i32::MAX as u32)) {
+        // One flag over all lanes rather than a test per lane, so the loop runs 16 lanes wide.
+        let mut adjacent = true;
+        for l in 0..N {
+            adjacent &= (lanes & (1 << l) == 0) | (corners.i1[l] == corners.i0[l].wrapping_add(1));
+        }
+        if adjacent && last32 >= 1 {
+            // An active lane's pair lies inside its level, so the clamp to the last pair changes
+            // only inactive lanes' indices (and keeps their reads inside the buffers).
+            for k in [0, 2] {
+                for l in 0..N {
+                    index[k][l] = index[k][l].min(last32 - 1);
+                }
+            }
+            for (word, words) in word.iter_mut().zip(words) {
+                // SAFETY: GATHER16 is true only under `packed_avx512` and `lanes_words_avx512`,
+                // which run where the CPU has AVX-512F; every index is at most `last` − 1, so
+                // each pair lies in each buffer, after the clamp.
+                unsafe {
+                    (word[0], word[1]) = row_pairs16(words, &index[0]);
+                    (word[2], word[3]) = row_pairs16(words, &index[2]);
+                }
+            }
+            return Some(word);
+        }
         for k in 0..4 {
             for l in 0..N {
                 index[k][l] = index[k][l].min(last32);
@@ -1780,6 +1808,44 @@ fn packed_gather<const K: usize, const GATHER16: bool>(
         }
     }
     Some(word)
+}
+
+/// `(words[index[l]], words[index[l] + 1])` for all 16 lanes as two 8-lane AVX-512 gathers of
+/// 64-bit words, split into the first and the second words.
+///
+/// # Safety
+/// The CPU has AVX-512F and every `index[l] + 1` is below `words.len()` and at most `i32::MAX`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn row_pairs16(words: &[u32], index: &[u32; N]) -> ([u32; N], [u32; N]) {
+    use std::arch::x86_64::{
+        _mm512_castsi512_si256, _mm512_extracti64x4_epi64, _mm512_i32gather_epi64, _mm512_loadu_si512,
+        _mm512_permutex2var_epi32, _mm512_storeu_si512,
+    };
+    /// Dword k of the concatenated gathers (lane l's pair at 2l, 2l + 1): the first words, then
+    /// the second words.
+    const FIRST: [u32; N] = [0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30];
+    const SECOND: [u32; N] = [1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31];
+    for &i in index {
+        debug_assert!((i as usize) + 1 < words.len() && i < i32::MAX as u32);
+    }
+    let (mut first, mut second) = ([0u32; N], [0u32; N]);
+    // SAFETY: `index`, the tables, `first` and `second` are 16 32-bit words (64 bytes, unaligned
+    // loads and stores); lane l's gather reads the 8 bytes at 4·index[l] (scale 4), words[index[l]]
+    // and words[index[l] + 1], in bounds by the contract (indices below i32::MAX, so their
+    // sign-extension is the index itself).
+    unsafe {
+        let offsets = _mm512_loadu_si512(index.as_ptr().cast());
+        let base = words.as_ptr().cast::<i64>();
+        let low = _mm512_i32gather_epi64::<4>(_mm512_castsi512_si256(offsets), base);
+        let high = _mm512_i32gather_epi64::<4>(_mm512_extracti64x4_epi64::<1>(offsets), base);
+        let (first_of, second_of) =
+            (_mm512_loadu_si512(FIRST.as_ptr().cast()), _mm512_loadu_si512(SECOND.as_ptr().cast()));
+        _mm512_storeu_si512(first.as_mut_ptr().cast(), _mm512_permutex2var_epi32(low, first_of, high));
+        _mm512_storeu_si512(second.as_mut_ptr().cast(), _mm512_permutex2var_epi32(low, second_of, high));
+    }
+    (first, second)
 }
 
 /// `words[index[l]]` for all 16 lanes as one AVX-512 gather of 32-bit words.
@@ -1919,6 +1985,25 @@ mod tests {
                     sample_lanes_words_pair([&textures[0], &textures[1]], &sampler, &stamp, lanes, &setup),
                     ([single[0].0, single[1].0], single[0].1)
                 );
+            }
+        }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn row_pairs_are_the_words_at_each_index_and_the_next() {
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            return;
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let words: Vec<u32> = (0..1000).map(|_| rng.gen()).collect();
+        for _ in 0..1000 {
+            let index: [u32; N] = std::array::from_fn(|_| rng.gen_range(0..words.len() as u32 - 1));
+            // SAFETY: the CPU has AVX-512F; every index + 1 is below words.len().
+            let (first, second) = unsafe { row_pairs16(&words, &index) };
+            for l in 0..N {
+                assert_eq!(first[l], words[index[l] as usize]);
+                assert_eq!(second[l], words[index[l] as usize + 1]);
             }
         }
     }
