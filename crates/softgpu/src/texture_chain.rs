@@ -238,14 +238,28 @@ fn same_lookups(a: &ChainUnit<'_>, b: &ChainUnit<'_>) -> bool {
 #[inline(always)]
 fn same_coordinates(varyings: &[Lanes], a: usize, b: usize, cube: bool) -> bool {
     let (va, vb) = (TEXCOORD_VARYINGS + 4 * a, TEXCOORD_VARYINGS + 4 * b);
-    let mut same = true;
-    for k in [0, 1, if cube { 2 } else { 3 }] {
-        let (x, y) = (&varyings[va + k], &varyings[vb + k]);
-        for lane in 0..STAMP_LANES {
-            same &= x[lane].to_bits() == y[lane].to_bits();
-        }
+    let third = if cube { 2 } else { 3 };
+    // The differing bits of each row ORed together, then one test: per-lane equality flags
+    // ANDed had compiled to mask-register shuffles (4 % of S3's back end).
+    // No closure: it stayed out of line, in baseline code.
+    let s = differing_bits(&varyings[va], &varyings[vb]);
+    let t = differing_bits(&varyings[va + 1], &varyings[vb + 1]);
+    let rq = differing_bits(&varyings[va + third], &varyings[vb + third]);
+    s | t | rq == 0
+}
+
+/// The bits in which some lane of `x` differs from the same lane of `y`.
+#[inline(always)]
+fn differing_bits(x: &Lanes, y: &Lanes) -> u32 {
+    let mut differ = [0u32; STAMP_LANES];
+    for lane in 0..STAMP_LANES {
+        differ[lane] = x[lane].to_bits() ^ y[lane].to_bits();
     }
-    same
+    let mut any = 0;
+    for d in differ {
+        any |= d;
+    }
+    any
 }
 
 /// Packed RGBA8 texels as channels k / 255, as the sampler converts them.
