@@ -1687,7 +1687,8 @@ type LevelFields = ([i32; N], [i32; N], [i32; N]);
 /// The offset comes from the table; the sizes of a complete buffer follow from the level alone
 /// (max(size >> level, 1) of the base size, as `PackedTexels::new` lays every face out), so lanes
 /// on different levels read one table field, not three. With `GATHER16` (only in the AVX-512
-/// variant) that read is one 16-lane gather ([`level_fields16`]) instead of 16 bounds-checked loads.
+/// variant) that read is one 16-lane gather ([`level_offsets16`]) instead of 16 bounds-checked
+/// loads.
 #[inline(always)]
 fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N], level: &[u32; N]) -> LevelFields {
     let mut offset = [0i32; N];
@@ -1724,8 +1725,8 @@ fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N], 
         }
         if inside {
             // SAFETY: GATHER16 is true only under `packed_avx512` and `lanes_words_avx512` (and in
-            // the unit test, after detecting AVX-512F), which run where the CPU has AVX-512F; every index is below
-            // `levels.len()`, whose byte size is below 2^31.
+            // the unit test, after detecting AVX-512F), which run where the CPU has AVX-512F;
+            // every index is below `levels.len()`, whose byte size is below 2^31.
             return (unsafe { level_offsets16(&packed.levels, entry) }, width, height);
         }
     }
