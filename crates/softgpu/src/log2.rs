@@ -35,6 +35,20 @@ const TABLE: [(f64, f64); 16] = [
     (f64::from_bits(0x3fe767dcf5534862), f64::from_bits(0x3fdce0a44eb17bcc)),
 ];
 
+/// [`TABLE`]'s columns, for lane loops that read them with vector gathers.
+const INV_C: [f64; 16] = column(0);
+const LOG_C: [f64; 16] = column(1);
+
+const fn column(c: usize) -> [f64; 16] {
+    let mut out = [0.0; 16];
+    let mut i = 0;
+    while i < 16 {
+        out[i] = if c == 0 { TABLE[i].0 } else { TABLE[i].1 };
+        i += 1;
+    }
+    out
+}
+
 /// The polynomial's coefficients A0..A3 (of r⁴, r³, r², r).
 const A: [f64; 4] = [
     f64::from_bits(0xbfd712b6f70a7e4d),
@@ -79,12 +93,42 @@ pub(crate) fn log2_lane(x: f32) -> f32 {
     }
 }
 
-/// log2 of each lane, 16 (or N) lanes at a time; inlined into the caller's SIMD build.
+/// log2 of each lane, 16 (or N) lanes at a time; inlined into the caller's SIMD build. The
+/// same operations as [`log2_lane`], written as one loop per stage (the table read apart, the
+/// special cases as selects at the end), because the per-lane form's branches and tuple loads
+/// keep the compiler from vectorizing it: it would run lane by lane.
 #[inline(always)]
 pub(crate) fn log2_lanes<const N: usize>(x: [f32; N]) -> [f32; N] {
+    let (mut entry, mut k, mut z) = ([0u32; N], [0i32; N], [0.0f64; N]);
+    for l in 0..N {
+        let ix = x[l].to_bits();
+        let scaled = (x[l] * 8_388_608.0).to_bits().wrapping_sub(23 << 23);
+        let ix_normal = if ix < 0x0080_0000 { scaled } else { ix };
+        let tmp = ix_normal.wrapping_sub(OFF);
+        entry[l] = (tmp >> 19) & 15;
+        k[l] = (tmp as i32) >> 23;
+        z[l] = f32::from_bits(ix_normal.wrapping_sub(tmp & 0xff80_0000)) as f64;
+    }
+    let (mut inv_c, mut log_c) = ([0.0f64; N], [0.0f64; N]);
+    for l in 0..N {
+        inv_c[l] = INV_C[entry[l] as usize & 15];
+        log_c[l] = LOG_C[entry[l] as usize & 15];
+    }
     let mut out = [0.0f32; N];
     for l in 0..N {
-        out[l] = log2_lane(x[l]);
+        let r = z[l].mul_add(inv_c[l], -1.0);
+        let y0 = log_c[l] + k[l] as f64;
+        let r2 = r * r;
+        let y = r.mul_add(A[1], A[2]);
+        let y = r2.mul_add(A[0], y);
+        let p = r.mul_add(A[3], y0);
+        out[l] = r2.mul_add(y, p) as f32;
+    }
+    for l in 0..N {
+        let ix = x[l].to_bits();
+        out[l] = if ix << 1 == 0 { f32::NEG_INFINITY } else { out[l] };
+        out[l] = if ix == 0x7f80_0000 { f32::INFINITY } else { out[l] };
+        out[l] = if ix > 0x7f80_0000 { f32::NAN } else { out[l] };
     }
     out
 }
@@ -148,6 +192,38 @@ mod tests {
         }
     }
 
+    /// The 16-lane form as the AVX-512 and AVX2 kernels inline it (vectorized, with FMA), where
+    /// the CPU has them.
+    fn vector_builds(x: [f32; 16]) -> Vec<(&'static str, [f32; 16])> {
+        #[allow(unused_mut)]
+        let mut out = Vec::new();
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+            unsafe fn avx512(x: [f32; 16]) -> [f32; 16] {
+                log2_lanes(x)
+            }
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn avx2(x: [f32; 16]) -> [f32; 16] {
+                log2_lanes(x)
+            }
+            let avx2_fma = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
+            if avx2_fma
+                && is_x86_feature_detected!("avx512f")
+                && is_x86_feature_detected!("avx512bw")
+                && is_x86_feature_detected!("avx512vl")
+            {
+                // SAFETY: the CPU has the features, checked just above.
+                out.push(("AVX-512", unsafe { avx512(x) }));
+            }
+            if avx2_fma {
+                // SAFETY: as above.
+                out.push(("AVX2", unsafe { avx2(x) }));
+            }
+        }
+        out
+    }
+
     /// Every positive float whose bits are ≡ 0 mod 61 (35 million values spread over all
     /// exponents and table entries), the smallest subnormals and the values next to each
     /// subinterval edge of the table, through both the scalar and the 16-lane form.
@@ -173,6 +249,9 @@ mod tests {
             for (&x, &got) in lanes.iter().zip(&out) {
                 check(x, got);
                 assert_eq!(log2(x).to_bits(), got.to_bits(), "scalar and lane forms of log2({x:e})");
+            }
+            for (isa, vector) in vector_builds(lanes) {
+                assert_eq!(vector.map(f32::to_bits), out.map(f32::to_bits), "{isa} build of log2 of {lanes:?}");
             }
         }
     }
