@@ -334,14 +334,7 @@ fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -
                 a0[ch] = rgb_arg(0, ch);
                 a1[ch] = rgb_arg(1, ch);
             }
-            let mut scaled = [0.0f32; STAMP_LANES];
-            for l in 0..STAMP_LANES {
-                let dot = 4.0
-                    * ((a0[0][l] - 0.5) * (a1[0][l] - 0.5)
-                        + (a0[1][l] - 0.5) * (a1[1][l] - 0.5)
-                        + (a0[2][l] - 0.5) * (a1[2][l] - 0.5));
-                scaled[l] = sat(dot * combine.rgb_scale);
-            }
+            let scaled = dot3_lanes([&a0[0], &a0[1], &a0[2]], [&a1[0], &a1[1], &a1[2]], combine.rgb_scale);
             out[..3].fill(scaled);
             if combine.rgb == CombineFunction::Dot3Rgba {
                 out[3] = out[0];
@@ -360,6 +353,121 @@ fn apply_combine(combine: &CombineState, env: &TexEnv, inputs: &EnvInputs<'_>) -
     let args = [alpha_arg(0), alpha_arg(1), alpha_arg(2)];
     out[3] = combine_lanes(combine.alpha, &args, combine.alpha_scale);
     out
+}
+
+/// DOT3_RGB's `sat(4 · Σ (Arg0 − ½)(Arg1 − ½) · scale)` per lane, over the R, G and B of the
+/// two arguments.
+#[inline(always)]
+fn dot3_lanes(a0: [&Lanes; 3], a1: [&Lanes; 3], scale: f32) -> Lanes {
+    let mut scaled = [0.0f32; STAMP_LANES];
+    for l in 0..STAMP_LANES {
+        let dot = 4.0
+            * ((a0[0][l] - 0.5) * (a1[0][l] - 0.5)
+                + (a0[1][l] - 0.5) * (a1[1][l] - 0.5)
+                + (a0[2][l] - 0.5) * (a1[2][l] - 0.5));
+        scaled[l] = sat(dot * scale);
+    }
+    scaled
+}
+
+/// MODULATE's `sat(Arg0 · Arg1 · scale)` per lane.
+#[inline(always)]
+fn modulate_lanes(a0: &Lanes, a1: &Lanes, scale: f32) -> Lanes {
+    let mut out = [0.0f32; STAMP_LANES];
+    for l in 0..STAMP_LANES {
+        out[l] = sat(a0[l] * a1[l] * scale);
+    }
+    out
+}
+
+/// An environment [`plain`] covers, resolved once per draw into the shapes that have a
+/// straight-line form: the sources and operands are known, so a stamp runs no match on them and
+/// its colours stay in registers (the general combine's jump tables and argument copies were
+/// about a tenth of bench S3, a DOT3 bump-mapping chain).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum ResolvedEnv {
+    /// REPLACE of a texture with colour and alpha: the texel.
+    Texel,
+    /// COMBINE whose RGB and alpha functions read this unit's texture and PREVIOUS as Arg0 and
+    /// Arg1 (in either order, `*_texture_first` says which), through SRC_COLOR and SRC_ALPHA:
+    /// RGB MODULATE or DOT3_RGB (`dot3`), alpha MODULATE.
+    TexturePrevious { dot3: bool, rgb_texture_first: bool, alpha_texture_first: bool, rgb_scale: f32, alpha_scale: f32 },
+    /// Any other: [`apply_plain`].
+    Plain,
+}
+
+impl ResolvedEnv {
+    /// The resolved form of `env` (one [`plain`] covers) for a texture of base format `base`.
+    pub(crate) fn of(env: &TexEnv, base: BaseFormat) -> Self {
+        use CombineSource::{Previous, Texture};
+        match env.mode {
+            TexEnvMode::Replace
+                if matches!(base, BaseFormat::Rgba | BaseFormat::LuminanceAlpha | BaseFormat::Intensity) =>
+            {
+                ResolvedEnv::Texel
+            }
+            TexEnvMode::Combine(c) => {
+                let texture_first = |sources: &[CombineSource; 3]| match (sources[0], sources[1]) {
+                    (Texture, Previous) => Some(true),
+                    (Previous, Texture) => Some(false),
+                    _ => None,
+                };
+                let operands = c.rgb_operands[..2] == [RgbOperand::SrcColor; 2]
+                    && c.alpha_operands[..2] == [AlphaOperand::SrcAlpha; 2];
+                let functions = matches!(c.rgb, CombineFunction::Modulate | CombineFunction::Dot3Rgb)
+                    && c.alpha == CombineFunction::Modulate;
+                match (texture_first(&c.rgb_sources), texture_first(&c.alpha_sources)) {
+                    (Some(rgb_texture_first), Some(alpha_texture_first)) if operands && functions => {
+                        ResolvedEnv::TexturePrevious {
+                            dot3: c.rgb == CombineFunction::Dot3Rgb,
+                            rgb_texture_first,
+                            alpha_texture_first,
+                            rgb_scale: c.rgb_scale,
+                            alpha_scale: c.alpha_scale,
+                        }
+                    }
+                    _ => ResolvedEnv::Plain,
+                }
+            }
+            _ => ResolvedEnv::Plain,
+        }
+    }
+
+    /// [`apply_plain`] of `env`, whose resolved form this is: the same operations per lane in
+    /// the same order, so the same bits.
+    #[inline(always)]
+    pub(crate) fn apply(
+        self,
+        env: &TexEnv,
+        texel: &StampColor,
+        base: BaseFormat,
+        previous: &StampColor,
+        primary: &StampColor,
+    ) -> StampColor {
+        match self {
+            ResolvedEnv::Texel => *texel,
+            ResolvedEnv::TexturePrevious { dot3, rgb_texture_first, alpha_texture_first, rgb_scale, alpha_scale } => {
+                let args = |texture_first: bool| if texture_first { (texel, previous) } else { (previous, texel) };
+                let (c0, c1) = args(rgb_texture_first);
+                let mut out = [[0.0f32; STAMP_LANES]; 4];
+                if dot3 {
+                    let scaled = dot3_lanes([&c0[0], &c0[1], &c0[2]], [&c1[0], &c1[1], &c1[2]], rgb_scale);
+                    out[..3].fill(scaled);
+                } else {
+                    // One loop over the three channels' lanes laid end to end: a loop per channel
+                    // was vectorized across the channels, with gathers.
+                    let (x, y) = (c0[..3].as_flattened(), c1[..3].as_flattened());
+                    for ((o, x), y) in out[..3].as_flattened_mut().iter_mut().zip(x).zip(y) {
+                        *o = sat(x * y * rgb_scale);
+                    }
+                }
+                let (a0, a1) = args(alpha_texture_first);
+                out[3] = modulate_lanes(&a0[3], &a1[3], alpha_scale);
+                out
+            }
+            ResolvedEnv::Plain => apply_plain(env, texel, base, previous, primary),
+        }
+    }
 }
 
 /// Clamps to [0, 1] as `f32::clamp` (NaN stays NaN).
@@ -404,7 +512,7 @@ fn combine_lanes(function: CombineFunction, args: &[Lanes; 3], scale: f32) -> La
     }
     match function {
         CombineFunction::Replace | CombineFunction::Dot3Rgb | CombineFunction::Dot3Rgba => per_lane!(|l| a0[l]),
-        CombineFunction::Modulate => per_lane!(|l| (a0[l] * a1[l])),
+        CombineFunction::Modulate => return modulate_lanes(a0, a1, scale),
         CombineFunction::Add => per_lane!(|l| (a0[l] + a1[l])),
         CombineFunction::AddSigned => per_lane!(|l| (a0[l] + a1[l] - 0.5)),
         CombineFunction::Interpolate => per_lane!(|l| (a0[l] * a2[l] + a1[l] * (1.0 - a2[l]))),
@@ -546,6 +654,79 @@ mod tests {
                 _ => rng.gen_range(-0.25f32..1.25),
             })
         })
+    }
+
+    #[test]
+    fn resolved_environments_give_apply_plains_bits() {
+        use CombineFunction::*;
+        use CombineSource::*;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_d073);
+        let bases = [
+            BaseFormat::Rgba,
+            BaseFormat::Rgb,
+            BaseFormat::Alpha,
+            BaseFormat::Luminance,
+            BaseFormat::LuminanceAlpha,
+            BaseFormat::Intensity,
+        ];
+        let mut resolved_shapes = 0;
+        for _ in 0..20_000 {
+            // Mostly the resolved shapes' sources, operands and functions, so that many resolve.
+            let pick_source = |rng: &mut rand_chacha::ChaCha8Rng| {
+                [Texture, Previous, Texture, Previous, Texture, Previous, Texture, Previous, Constant, PrimaryColor]
+                    [rng.gen_range(0..10)]
+            };
+            let combine = CombineState {
+                rgb: [Modulate, Dot3Rgb, Modulate, Dot3Rgb, Dot3Rgba, Add][rng.gen_range(0..6)],
+                alpha: [Modulate, Modulate, Modulate, Replace][rng.gen_range(0..4)],
+                rgb_sources: [pick_source(&mut rng), pick_source(&mut rng), pick_source(&mut rng)],
+                rgb_operands: [(); 3].map(|_| {
+                    [RgbOperand::SrcColor, RgbOperand::SrcColor, RgbOperand::SrcColor, RgbOperand::OneMinusSrcColor]
+                        [rng.gen_range(0..4)]
+                }),
+                alpha_sources: [pick_source(&mut rng), pick_source(&mut rng), pick_source(&mut rng)],
+                alpha_operands: [(); 3].map(|_| {
+                    [
+                        AlphaOperand::SrcAlpha,
+                        AlphaOperand::SrcAlpha,
+                        AlphaOperand::SrcAlpha,
+                        AlphaOperand::OneMinusSrcAlpha,
+                    ][rng.gen_range(0..4)]
+                }),
+                rgb_scale: [1.0, 2.0, 4.0][rng.gen_range(0..3)],
+                alpha_scale: [1.0, 2.0, 4.0][rng.gen_range(0..3)],
+            };
+            let mode = match rng.gen_range(0..4) {
+                0 => TexEnvMode::Replace,
+                1 => TexEnvMode::Modulate,
+                _ => TexEnvMode::Combine(combine),
+            };
+            let env = TexEnv { mode, color: std::array::from_fn(|_| rng.gen_range(0.0f32..1.0)), lod_bias: 0.0 };
+            let base = bases[rng.gen_range(0..bases.len())];
+            let (texel, previous, primary) = (random_stamp(&mut rng), random_stamp(&mut rng), random_stamp(&mut rng));
+            let resolved = ResolvedEnv::of(&env, base);
+            if matches!(resolved, ResolvedEnv::TexturePrevious { .. }) {
+                resolved_shapes += 1;
+            }
+            let fast = resolved.apply(&env, &texel, base, &previous, &primary);
+            let reference = apply_plain(&env, &texel, base, &previous, &primary);
+            assert_eq!(fast.map(|c| c.map(f32::to_bits)), reference.map(|c| c.map(f32::to_bits)), "{env:?} {base:?}");
+        }
+        // The shapes of bench S3's units resolve (REPLACE, then DOT3_RGB and MODULATE of PREVIOUS
+        // and TEXTURE).
+        assert!(resolved_shapes > 50, "{resolved_shapes}");
+        for rgb in [Dot3Rgb, Modulate] {
+            let combine = CombineState {
+                rgb,
+                rgb_sources: [Previous, Texture, Constant],
+                rgb_operands: [RgbOperand::SrcColor, RgbOperand::SrcColor, RgbOperand::SrcAlpha],
+                ..Default::default()
+            };
+            let env = TexEnv { mode: TexEnvMode::Combine(combine), ..Default::default() };
+            assert!(matches!(ResolvedEnv::of(&env, BaseFormat::Rgba), ResolvedEnv::TexturePrevious { .. }));
+        }
+        let replace = TexEnv { mode: TexEnvMode::Replace, ..Default::default() };
+        assert_eq!(ResolvedEnv::of(&replace, BaseFormat::Rgba), ResolvedEnv::Texel);
     }
 
     #[test]

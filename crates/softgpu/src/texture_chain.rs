@@ -7,7 +7,7 @@
 use crate::fragment::{Lanes, STAMP_LANES};
 use crate::sampler::{is_complete, LevelSetup, LodSource, SampleRequest, SamplerState};
 use crate::sampler_stamp::StampLanes;
-use crate::texenv::{StampColor, TexEnv};
+use crate::texenv::{ResolvedEnv, StampColor, TexEnv};
 use crate::texture::{BaseFormat, Texture, TextureTarget};
 use crate::texturing::{EnvPrecision, TextureShader, TextureStages, MAX_TEXTURE_UNITS, TEXCOORD_VARYINGS};
 
@@ -19,6 +19,8 @@ struct ChainUnit<'a> {
     texture: &'a Texture,
     sampler: SamplerState,
     env: TexEnv,
+    /// `env` resolved for `base` once for the draw.
+    resolved: ResolvedEnv,
     base: BaseFormat,
     /// Cube maps read (s, t, r) as interpolated (they ignore q).
     cube: bool,
@@ -86,6 +88,7 @@ impl<'a> PackedChainKernel<'a> {
                 texture,
                 sampler: *sampler,
                 env: unit.env,
+                resolved: ResolvedEnv::of(&unit.env, texture.format().base()),
                 base: texture.format().base(),
                 cube: texture.target() == TextureTarget::Cube,
                 setup: LevelSetup::of(texture, sampler, &request),
@@ -169,7 +172,7 @@ impl<'a> PackedChainKernel<'a> {
                 }
             };
             let texel = channels(&words);
-            color = crate::texenv::apply_plain(&unit.env, &texel, unit.base, &color, primary);
+            color = unit.resolved.apply(&unit.env, &texel, unit.base, &color, primary);
         }
         for (f, c) in fetches.iter_mut().zip(counts) {
             *f += c;
