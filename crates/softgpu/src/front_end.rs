@@ -316,7 +316,9 @@ fn run_front_end(
         raster_bounds,
         polygon_offset: &d.draw.state.polygon_offset,
         depth_resolution: d.depth_resolution,
-        varyings: d.context.varyings,
+        // Depth/stencil-only stamps interpolate nothing (`shade_stamp` returns before the
+        // varyings), so their triangles need no varying planes.
+        varyings: if d.context.depth_stencil_only { 0 } else { d.context.varyings },
         flat: d.context.flat,
     };
     let mut work = Box::new(TriangleWork {
