@@ -60,48 +60,18 @@ const A: [f64; 4] = [
 /// The bits of z's subinterval origin (z in [OFF, OFF + 2^23) as bits, about [0.7, 1.4)).
 const OFF: u32 = 0x3f33_0000;
 
-/// log2 x with glibc's bits, one lane, written branch-free so that a loop over lanes vectorizes.
-/// `mul_add` must compile to an FMA instruction for speed (inside `target_feature` builds with
-/// FMA); elsewhere it is libm's correctly rounded `fma`, so the bits are the same.
-#[inline(always)]
-pub(crate) fn log2_lane(x: f32) -> f32 {
-    let ix = x.to_bits();
-    // Subnormals are scaled by 2^23 into the normal range and k corrected by 23.
-    let subnormal = ix < 0x0080_0000;
-    let scaled = (x * 8_388_608.0).to_bits().wrapping_sub(23 << 23);
-    let ix_normal = if subnormal { scaled } else { ix };
-    let tmp = ix_normal.wrapping_sub(OFF);
-    let (inv_c, log_c) = TABLE[((tmp >> 19) & 15) as usize];
-    let k = (tmp as i32) >> 23;
-    let z = f32::from_bits(ix_normal.wrapping_sub(tmp & 0xff80_0000)) as f64;
-    let r = z.mul_add(inv_c, -1.0);
-    let y0 = log_c + k as f64;
-    let r2 = r * r;
-    let y = r.mul_add(A[1], A[2]);
-    let y = r2.mul_add(A[0], y);
-    let p = r.mul_add(A[3], y0);
-    let y = r2.mul_add(y, p) as f32;
-    // ±0 → −∞, +∞ → +∞, negative and NaN → NaN (glibc's special cases).
-    if ix << 1 == 0 {
-        f32::NEG_INFINITY
-    } else if ix == 0x7f80_0000 {
-        f32::INFINITY
-    } else if ix > 0x7f80_0000 {
-        f32::NAN
-    } else {
-        y
-    }
-}
-
-/// log2 of each lane, 16 (or N) lanes at a time; inlined into the caller's SIMD build. The
-/// same operations as [`log2_lane`], written as one loop per stage (the table read apart, the
-/// special cases as selects at the end), because the per-lane form's branches and tuple loads
-/// keep the compiler from vectorizing it: it would run lane by lane.
+/// log2 of each lane with glibc's bits, 16 (or N) lanes at a time; inlined into the caller's SIMD
+/// build. Written as one loop per stage (the table read apart, the special cases as selects at
+/// the end): a per-lane form's branches and tuple loads kept the compiler from vectorizing it,
+/// so it ran lane by lane. `mul_add` must compile to an FMA instruction for speed (inside
+/// `target_feature` builds with FMA); elsewhere it is libm's correctly rounded `fma`, so the
+/// bits are the same.
 #[inline(always)]
 pub(crate) fn log2_lanes<const N: usize>(x: [f32; N]) -> [f32; N] {
     let (mut entry, mut k, mut z) = ([0u32; N], [0i32; N], [0.0f64; N]);
     for l in 0..N {
         let ix = x[l].to_bits();
+        // Subnormals are scaled by 2^23 into the normal range and k corrected by 23.
         let scaled = (x[l] * 8_388_608.0).to_bits().wrapping_sub(23 << 23);
         let ix_normal = if ix < 0x0080_0000 { scaled } else { ix };
         let tmp = ix_normal.wrapping_sub(OFF);
@@ -124,11 +94,13 @@ pub(crate) fn log2_lanes<const N: usize>(x: [f32; N]) -> [f32; N] {
         let p = r.mul_add(A[3], y0);
         out[l] = r2.mul_add(y, p) as f32;
     }
+    // ±0 → −∞, +∞ → +∞, negative and NaN → NaN (glibc's special cases).
     for l in 0..N {
         let ix = x[l].to_bits();
-        out[l] = if ix << 1 == 0 { f32::NEG_INFINITY } else { out[l] };
-        out[l] = if ix == 0x7f80_0000 { f32::INFINITY } else { out[l] };
+        // −0's bits lie above +∞'s too, so the zero test comes last and wins.
         out[l] = if ix > 0x7f80_0000 { f32::NAN } else { out[l] };
+        out[l] = if ix == 0x7f80_0000 { f32::INFINITY } else { out[l] };
+        out[l] = if ix << 1 == 0 { f32::NEG_INFINITY } else { out[l] };
     }
     out
 }
@@ -143,13 +115,13 @@ pub(crate) fn log2(x: f32) -> f32 {
             return unsafe { log2_fma(x) };
         }
     }
-    log2_lane(x)
+    log2_lanes([x])[0]
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "fma")]
 unsafe fn log2_fma(x: f32) -> f32 {
-    log2_lane(x)
+    log2_lanes([x])[0]
 }
 
 #[cfg(test)]
@@ -186,6 +158,12 @@ mod tests {
         assert_eq!(log2(f32::INFINITY), f32::INFINITY);
         assert!(log2(f32::NAN).is_nan() && log2(-1.0).is_nan() && log2(f32::NEG_INFINITY).is_nan());
         assert_eq!(log2(1.0).to_bits(), 0.0f32.to_bits());
+        let special = [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, -1.0, 1.0];
+        for (isa, lanes) in vector_builds(std::array::from_fn(|l| special[l % special.len()])) {
+            let want = [f32::NEG_INFINITY, f32::NEG_INFINITY, f32::INFINITY];
+            assert_eq!(lanes[..3], want, "{isa} build at ±0 and +∞");
+            assert!(lanes[3..6].iter().all(|y| y.is_nan()), "{isa} build at −∞, NaN and −1");
+        }
         for e in -149..128 {
             let x = if e < -126 { f32::from_bits(1 << (e + 149)) } else { f32::from_bits(((e + 127) as u32) << 23) };
             assert_eq!(log2(x), e as f32, "log2(2^{e})");
