@@ -118,6 +118,7 @@ impl Renderer {
         let batch_outputs: Vec<BatchOutput> = self.pool.install(|| {
             plan.batches
                 .par_iter()
+                .with_max_len(1)
                 .enumerate()
                 .map(|(index, b)| {
                     let buffers = self.batch_buffers.take(index);
@@ -131,9 +132,13 @@ impl Renderer {
         let stencil_bits = target.stencil_bits();
         let tiles = split_tiles(target, tiles_x, tile_count, width, height, stencil_bits);
         let pass_count = plan.pass_names.len();
+        // One job per tile (and per batch above): rayon's default split stops at len / 4 items
+        // unless a piece is stolen, and a piece runs its items in sequence, so a run of heavy
+        // tiles in one piece left the other worker idle for up to a third of S2a's eye pass.
         let tile_results: Vec<TileResult> = self.pool.install(|| {
             tiles
                 .into_par_iter()
+                .with_max_len(1)
                 .enumerate()
                 .map(|(index, mut tile)| {
                     run_back_end_on(self.simd, &plan, &batch_outputs, index, &mut tile, pass_count, self.measure_stages)
