@@ -34,6 +34,7 @@ mod sampler_fixed;
 pub mod sampler_stamp;
 pub mod setup;
 pub mod simd;
+pub mod stamp_sampler;
 pub mod state;
 pub mod stats;
 pub mod stencil;
@@ -54,6 +55,7 @@ pub use lighting::{ColorMaterial, ColorMaterialMode, Face, Light, LightingState,
 pub use renderer::Renderer;
 pub use sampler::{DepthTextureMode, FilterPrecision, MagFilter, MinFilter, SamplerState, WrapMode};
 pub use simd::SimdPath;
+pub use stamp_sampler::StampSampler;
 pub use state::*;
 pub use stats::{FrameStats, PassStats, StageTimes};
 pub use target::{

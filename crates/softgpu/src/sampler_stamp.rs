@@ -934,23 +934,47 @@ fn implicit_packed<R: PackedResult>(
     counted: u16,
     fetches: &mut u64,
 ) -> Option<R> {
+    if !implicit_covers(texture, sampler) {
+        return None;
+    }
+    implicit_checked(texture, sampler, request, setup, fixed, counted, fetches)
+}
+
+/// Whether the packed kernel of [`sample_implicit`] covers this texture and sampler: the checks
+/// that depend on them alone (a complete packed copy within i32 indices, no anisotropic probes,
+/// a covered target, format and wrap modes).
+pub(crate) fn implicit_covers(texture: &Texture, sampler: &SamplerState) -> bool {
     let packed = texture.packed();
     // As `sample_with`: probes only where the clamped anisotropy exceeds 1 (NaN takes none).
     let anisotropy = sampler.max_anisotropy.clamp(1.0, crate::sampler::MAX_ANISOTROPY);
     let isotropic = anisotropy <= 1.0 || anisotropy.is_nan();
-    if !(packed.complete && packed.words.len() <= i32::MAX as usize && isotropic && covered(texture, sampler))
-        || request.lanes == 0
-    {
+    packed.complete && packed.words.len() <= i32::MAX as usize && isotropic && covered(texture, sampler)
+}
+
+/// [`sample_implicit_counted`] for a texture and sampler that [`implicit_covers`] accepted and
+/// that are complete and not depth (a [`crate::stamp_sampler::StampSampler`] checked them once),
+/// with the set-up and [`sampler_fixed::applies`] of the pair: the same bits, without the checks.
+#[inline(always)]
+pub(crate) fn implicit_checked<R: PackedResult>(
+    texture: &Texture,
+    sampler: &SamplerState,
+    request: &SampleRequest<'_>,
+    setup: &LevelSetup,
+    fixed: bool,
+    counted: u16,
+    fetches: &mut u64,
+) -> Option<R> {
+    if request.lanes == 0 {
         return None;
     }
     let &LevelSetup { base, top, c, .. } = setup;
     let stamp = ImplicitStamp::of(texture, request, setup, counted);
-    run_packed(packed, sampler, PackedInput::Implicit(stamp), request.lanes, base, top, c, fixed, fetches)
+    run_packed(texture.packed(), sampler, PackedInput::Implicit(stamp), request.lanes, base, top, c, fixed, fetches)
 }
 
 /// The texels a packed kernel gives its caller: f32 channels, or each lane's texel as a packed
 /// RGBA8 word (of fixed-point filtering only; byte k of a channel stands for k / 255).
-trait PackedResult: Sized {
+pub(crate) trait PackedResult: Sized {
     /// The result of fixed-point filtering, each lane's texel as a packed word (inactive lanes 0).
     fn from_words(words: [u32; N]) -> Self;
     /// The result of f32 filtering; None where `Self` holds words only.

@@ -23,12 +23,11 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use softgpu::fragment::{FragmentOutput, FragmentProgram, FragmentStamp, STAMP_LANES};
-use softgpu::sampler::{sample, sample_with_helpers, LodSource, SampleRequest};
 use softgpu::vertex::{ShadedVertex, TexCoordUnit, VaryingLayout, VertexProgram};
 use softgpu::{
     Attribute, ClearCommand, CombineFunction, CombineSource, CombineState, CullMode, EnvPrecision, FixedFunction,
-    FramebufferDescriptor, MagFilter, MinFilter, RgbOperand, SamplerState, SimdPath, TexEnv, TexEnvMode, Texture,
-    TextureFormat, TextureShader, TextureTarget, Topology, VertexAttributes, WrapMode,
+    FramebufferDescriptor, MagFilter, MinFilter, RgbOperand, SamplerState, SimdPath, StampSampler, TexEnv, TexEnvMode,
+    Texture, TextureFormat, TextureShader, TextureTarget, Topology, VertexAttributes, WrapMode,
 };
 
 use super::bench_lanes as lanes;
@@ -603,10 +602,10 @@ impl VertexProgram for S4Vertex {
 /// S4's fragment shader: normal map → world normal → reflection → cube environment.
 #[derive(Debug)]
 pub struct S4Fragment {
-    normal_map: Arc<Texture>,
-    environment: Arc<Texture>,
-    normal_sampler: SamplerState,
-    environment_sampler: SamplerState,
+    /// The normal map with its sampler, checked once.
+    normal_map: StampSampler,
+    /// The environment cube map with its sampler, checked once.
+    environment: StampSampler,
     eye: [f32; 3],
 }
 
@@ -647,18 +646,12 @@ impl S4Fragment {
         let v = stamp.varyings;
         let covered = stamp.coverage;
         let helpers = quad_lanes(covered) & !covered;
-        let sample_lanes = |texture: &Texture, sampler: &SamplerState, coords: &[[f32; STAMP_LANES]; 3], lanes| {
-            let mut counted = 0;
-            let request = SampleRequest { coords, lanes, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
-            (sample(texture, sampler, &request, &mut counted), counted)
-        };
         // The normal map for covered lanes (counted) and helper lanes (not counted: they write
         // nothing, but their reflection vectors give the covered lanes' cube derivatives).
         // Both sets in one lookup where the sampler's stamp kernel takes them.
         let uv = [v[12], v[13], [0.0; STAMP_LANES]];
         let mut normal_fetches = 0;
-        let request = SampleRequest { coords: &uv, lanes: covered, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
-        let texel = sample_with_helpers(&self.normal_map, &self.normal_sampler, &request, helpers, &mut normal_fetches);
+        let texel = self.normal_map.sample_with_helpers(&uv, covered, helpers, &mut normal_fetches);
         // Structure of arrays over the stamp, branch-free per lane.
         // The rows as fixed-size arrays: no bounds checks inside the lane loop, which vectorizes.
         let (p, n, t, b) = (&v[0..3], &v[3..6], &v[6..9], &v[9..12]);
@@ -675,8 +668,8 @@ impl S4Fragment {
         }
         // Helper lanes' colours are never written, so the environment is sampled for the covered
         // lanes only (the quad derivatives still read every lane's R).
-        let (color, env_fetches) = sample_lanes(&self.environment, &self.environment_sampler, &r, covered);
-        out.color = color;
+        let mut env_fetches = 0;
+        out.color = self.environment.sample(&r, covered, &mut env_fetches);
         out.texel_fetches += normal_fetches + env_fetches;
         out.dependent_fetches += env_fetches;
     }
@@ -702,10 +695,11 @@ fn s4_scene(info: &BuiltinInfo, width: u32, height: u32) -> Option<Scene> {
         Mat4::from_cols_array(&projection_matrix(width, height)) * Mat4::from_cols_array(&view_matrix());
     let vertex = S4Vertex { clip_from_world };
     let fragment = S4Fragment {
-        normal_map: Arc::new(texture_2d(&brick_normal_map())?),
-        environment: Arc::new(texture_cube(&environment_cube())?),
-        normal_sampler: trilinear_repeat(),
-        environment_sampler: clamp_to_edge(MinFilter::LinearMipmapLinear),
+        normal_map: StampSampler::new(Arc::new(texture_2d(&brick_normal_map())?), trilinear_repeat()),
+        environment: StampSampler::new(
+            Arc::new(texture_cube(&environment_cube())?),
+            clamp_to_edge(MinFilter::LinearMipmapLinear),
+        ),
         eye: EYE,
     };
     Some(Scene {
