@@ -354,21 +354,27 @@ fn axis_taps<const LINEAR: bool>(coord: &[f32; N], size: i32) -> Taps {
     t
 }
 
-// The in-tile address below is written for 64×64 tiles of 4×4 stamps.
-const _: () = assert!(TILE_SIZE == 64);
+/// log2 of the tile side: tiles are square powers of two of 4×4 stamps.
+const TILE_SHIFT: i32 = TILE_SIZE.trailing_zeros() as i32;
+const _: () = assert!(TILE_SIZE.is_power_of_two() && TILE_SIZE >= 8);
+/// Mask of a block's column (or row) inside its tile.
+const BLOCKS_MASK: i32 = (TILE_SIZE / 4) as i32 - 1;
 
 /// The column's share of a pixel's storage index (`Surface::index` = column part + row part):
 /// tile column · 4096, block column · 16, then the lane bits of x (bit 1 → 4, bit 0 → 1).
 #[inline(always)]
 fn column_part(i: i32) -> i32 {
-    ((i >> 6) << 12) | (((i >> 2) & 15) << 4) | (((i >> 1) & 1) << 2) | (i & 1)
+    ((i >> TILE_SHIFT) << (2 * TILE_SHIFT)) | (((i >> 2) & BLOCKS_MASK) << 4) | (((i >> 1) & 1) << 2) | (i & 1)
 }
 
 /// The row's share: tile row · tiles across · 4096, block row · 256, lane bits of y (bit 1 → 8,
 /// bit 0 → 2).
 #[inline(always)]
 fn row_part(j: i32, tiles_x: i32) -> i32 {
-    (((j >> 6) * tiles_x) << 12) | (((j >> 2) & 15) << 8) | (((j >> 1) & 1) << 3) | ((j & 1) << 1)
+    (((j >> TILE_SHIFT) * tiles_x) << (2 * TILE_SHIFT))
+        | (((j >> 2) & BLOCKS_MASK) << (TILE_SHIFT + 2))
+        | (((j >> 1) & 1) << 3)
+        | ((j & 1) << 1)
 }
 
 /// Where a lookup's texels lie in a tiled surface, found once from the lanes' bounding rectangle.
@@ -386,8 +392,8 @@ enum Region<T> {
 /// The region of texels [i_lo, i_hi] × [j_lo, j_hi].
 #[inline(always)]
 fn region<T: Copy>(surface: &Surface<T>, (i_lo, i_hi): (i32, i32), (j_lo, j_hi): (i32, i32)) -> Region<T> {
-    let (tx0, ty0) = (i_lo >> 6, j_lo >> 6);
-    let (wide, high) = ((i_hi >> 6) - tx0, (j_hi >> 6) - ty0);
+    let (tx0, ty0) = (i_lo >> TILE_SHIFT, j_lo >> TILE_SHIFT);
+    let (wide, high) = ((i_hi >> TILE_SHIFT) - tx0, (j_hi >> TILE_SHIFT) - ty0);
     if wide > 1 || high > 1 {
         return Region::Spread;
     }
@@ -510,7 +516,7 @@ fn read_corner<T: Word, const GATHER16: bool>(
             }
             let (mut fill, mut lazy) = ([T::default(); N], [0u32; N]);
             for l in 0..N {
-                let (right, up) = ((i[l] >> 6) != tx0, (j[l] >> 6) != ty0);
+                let (right, up) = ((i[l] >> TILE_SHIFT) != tx0, (j[l] >> TILE_SHIFT) != ty0);
                 let (bottom, top) = (if right { v[1] } else { v[0] }, if right { v[3] } else { v[2] });
                 let (bottom_lazy, top_lazy) = (if right { z[1] } else { z[0] }, if right { z[3] } else { z[2] });
                 (fill[l], lazy[l]) = if up { (top, top_lazy) } else { (bottom, bottom_lazy) };
