@@ -1959,6 +1959,21 @@ unsafe fn gather16(words: &[u32], index: &[u32; N]) -> [u32; N] {
     out
 }
 
+/// Random (s, t, r) for a stamp's lanes, each on a plane over the stamp: an origin in [−3, 3)
+/// and steps of up to `scale` per pixel (magnified to minified); for the sampler's tests.
+#[cfg(test)]
+pub(crate) fn random_stamp_coords(rng: &mut impl rand::Rng, scale: f32) -> [Lanes; 3] {
+    let mut coords = [[0.0f32; N]; 3];
+    for row in &mut coords {
+        let (origin, dx, dy) = (rng.gen_range(-3.0..3.0), rng.gen_range(-1.0f32..1.0), rng.gen_range(-1.0f32..1.0));
+        for (l, c) in row.iter_mut().enumerate() {
+            let (x, y) = (crate::backend::LANE_X[l], crate::backend::LANE_Y[l]);
+            *c = origin + scale * (dx * x + dy * y);
+        }
+    }
+    coords
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -2029,15 +2044,7 @@ mod tests {
             for _ in 0..8 {
                 // (s, t, r) on a random plane over the stamp, from magnified to minified.
                 let scale = [0.01f32, 0.1, 1.0, 4.0][pick(&mut rng, 4)];
-                let mut coords = [[0.0f32; N]; 3];
-                for k in 0..3 {
-                    let (origin, dx, dy) =
-                        (rng.gen_range(-3.0..3.0), rng.gen_range(-1.0f32..1.0), rng.gen_range(-1.0f32..1.0));
-                    for l in 0..N {
-                        let (x, y) = (crate::backend::LANE_X[l], crate::backend::LANE_Y[l]);
-                        coords[k][l] = origin + scale * (dx * x + dy * y);
-                    }
-                }
+                let coords = random_stamp_coords(&mut rng, scale);
                 let lanes: u16 = if rng.gen_bool(0.5) { u16::MAX } else { rng.gen::<u16>().max(1) };
                 let bias = [0.0f32, 0.7, -1.5][pick(&mut rng, 3)];
                 let request = SampleRequest { coords: &coords, lanes, lod: LodSource::Implicit, unit_lod_bias: bias };

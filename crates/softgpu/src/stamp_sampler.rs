@@ -108,8 +108,6 @@ mod tests {
     }
 
     #[test]
-    // Lane loops index several per-lane arrays at once.
-    #[allow(clippy::needless_range_loop)]
     fn lookups_give_the_bits_and_counts_of_sample() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let formats = [TextureFormat::Rgba8, TextureFormat::LuminanceAlpha8, TextureFormat::Rgba32F];
@@ -141,15 +139,7 @@ mod tests {
                 // (s, t, r) on a random plane over the stamp, magnified to minified, with a NaN or
                 // huge lane now and then (those take the general path).
                 let scale = [0.01f32, 0.1, 1.0, 4.0][pick(&mut rng, 4)];
-                let mut coords = [[0.0f32; N]; 3];
-                for k in 0..3 {
-                    let (origin, dx, dy) =
-                        (rng.gen_range(-3.0..3.0), rng.gen_range(-1.0f32..1.0), rng.gen_range(-1.0f32..1.0));
-                    for l in 0..N {
-                        let (x, y) = (crate::backend::LANE_X[l], crate::backend::LANE_Y[l]);
-                        coords[k][l] = origin + scale * (dx * x + dy * y);
-                    }
-                }
+                let mut coords = crate::sampler_stamp::random_stamp_coords(&mut rng, scale);
                 if rng.gen_bool(0.1) {
                     coords[pick(&mut rng, 3)][pick(&mut rng, N)] = [f32::NAN, 1e30][pick(&mut rng, 2)];
                 }
