@@ -46,6 +46,11 @@ pub(crate) struct Scratch {
     output: FragmentOutput,
     /// The covered stamps of one triangle in a tile: (x, y, coverage).
     pub stamps: Vec<(i32, i32, u16)>,
+    /// The packed stamp being filled ([`DrawContext::pack_quads`]): its varyings and window z
+    /// per slot, and the stamps whose quads it holds.
+    packed_varyings: Box<[Lanes; MAX_VARYINGS]>,
+    packed_depth: Lanes,
+    pending: PendingStamp,
 }
 
 impl Scratch {
@@ -55,8 +60,35 @@ impl Scratch {
             varyings: Box::new([[0.0; STAMP_LANES]; MAX_VARYINGS]),
             output: FragmentOutput::default(),
             stamps: Vec::with_capacity(stamps_per_tile),
+            packed_varyings: Box::new([[0.0; STAMP_LANES]; MAX_VARYINGS]),
+            packed_depth: [0.0; STAMP_LANES],
+            pending: PendingStamp::default(),
         }
     }
+}
+
+/// A stamp whose live quads wait in slots of the packed stamp ([`shade_packed`]).
+#[derive(Clone, Copy, Default)]
+struct PackedPart {
+    x: i32,
+    y: i32,
+    /// The stamp's block in the tile's buffers.
+    base: usize,
+    /// Its lanes that passed the early tests.
+    live: u16,
+    /// Its live quads in slot order (the first `count`), from slot `first` on.
+    quads: [usize; 3],
+    count: usize,
+    first: usize,
+}
+
+/// The stamps whose quads fill the packed stamp so far (one per slot at most).
+#[derive(Clone, Copy, Default)]
+struct PendingStamp {
+    parts: [PackedPart; 4],
+    count: usize,
+    slots: usize,
+    front_facing: bool,
 }
 
 /// The colour buffer's part of one tile.
@@ -203,6 +235,11 @@ pub(crate) struct DrawContext<'a> {
     /// The packed multi-unit kernel, when it covers the texture stage and the single-unit one does
     /// not.
     pub texture_chain: Option<PackedChainKernel<'a>>,
+    /// Stamps with at most two live quads after the early tests share a run of the fragment
+    /// stage with the next such stamp of the triangle ([`shade_packed`]): the lanes' results do
+    /// not depend on which stamp holds them (a textured stage, or a program that does not read
+    /// the stamp's position), and the early tests have run.
+    pub pack_quads: bool,
 }
 
 /// The kernel that blends RGBA8 stamps, chosen once per draw from the blend state.
@@ -273,6 +310,15 @@ impl<'a> DrawContext<'a> {
         };
         let depth_enabled = state.depth.test_enabled && has_depth;
         let depth_stencil_only = specialize && early_tests && !color_written;
+        let pack_quads = specialize
+            && early_tests
+            && !depth_stencil_only
+            && match fragment {
+                FragmentStage::Color => false,
+                // REPLACE kernels write the sampler's words straight to the target per stamp.
+                FragmentStage::Textured(_) => !texture_kernel.as_ref().is_some_and(|k| k.packed_replace()),
+                FragmentStage::Program(p) => !p.reads_position(),
+            };
         DrawContext {
             state,
             fragment,
@@ -292,6 +338,7 @@ impl<'a> DrawContext<'a> {
             texture_kernel,
             simd,
             texture_chain,
+            pack_quads,
         }
     }
 }
@@ -528,60 +575,33 @@ pub(crate) fn shade_stamp(
         }
     }
     stats.fragments_shaded += live.count_ones() as u64;
-    let output = &mut scratch.output;
-    output.discard = 0;
-    output.texel_fetches = 0;
-    output.dependent_fetches = 0;
-    match ctx.fragment {
-        FragmentStage::Color => {
-            output.color.copy_from_slice(&varyings[..4]);
+    if let (FragmentStage::Textured(stages), Some(kernel)) = (ctx.fragment, &ctx.texture_kernel) {
+        if stats.texel_fetches.len() < stages.units.len() {
+            stats.texel_fetches.resize(stages.units.len(), 0);
         }
-        FragmentStage::Textured(stages) => {
-            if stats.texel_fetches.len() < stages.units.len() {
-                stats.texel_fetches.resize(stages.units.len(), 0);
+        // REPLACE of a fixed-point texture into an RGBA8 target after early tests: the
+        // sampler's packed words go straight to the blend (no f32 round trip).
+        if kernel.packed_replace() && ctx.early_tests && matches!(t.color, Some(ColorTile::Rgba8(_))) {
+            if let Some(words) = kernel.shade_words(&varyings[..ctx.varyings], live, &mut stats.texel_fetches[0]) {
+                stats.fragments_passed += live.count_ones() as u64;
+                write_color_words(ctx, t, base, &words, live, stats);
+                return;
             }
-            if let Some(kernel) = &ctx.texture_kernel {
-                // REPLACE of a fixed-point texture into an RGBA8 target after early tests: the
-                // sampler's packed words go straight to the blend (no f32 round trip).
-                if kernel.packed_replace() && ctx.early_tests && matches!(t.color, Some(ColorTile::Rgba8(_))) {
-                    if let Some(words) =
-                        kernel.shade_words(&varyings[..ctx.varyings], live, &mut stats.texel_fetches[0])
-                    {
-                        stats.fragments_passed += live.count_ones() as u64;
-                        write_color_words(ctx, t, base, &words, live, stats);
-                        return;
-                    }
-                }
-                kernel.shade(&varyings[..ctx.varyings], live, &mut stats.texel_fetches[0], &mut output.color);
-            } else if let Some(chain) = &ctx.texture_chain {
-                chain.shade(&varyings[..ctx.varyings], live, &mut stats.texel_fetches, &mut output.color);
-            } else {
-                output.color = crate::texturing::shade(
-                    stages,
-                    &varyings[..ctx.varyings],
-                    live,
-                    &mut stats.texel_fetches,
-                    &mut stats.dependent_fetches,
-                );
-            }
-        }
-        FragmentStage::Program(program) => {
-            let stamp = FragmentStamp {
-                x: sx,
-                y: sy,
-                coverage: live,
-                front_facing: tri.front_facing,
-                varyings: &varyings[..ctx.varyings],
-                depth: &z,
-            };
-            program.shade(&stamp, output);
-            if stats.texel_fetches.is_empty() {
-                stats.texel_fetches.push(0);
-            }
-            stats.texel_fetches[0] += output.texel_fetches;
-            stats.dependent_fetches += output.dependent_fetches;
         }
     }
+    if ctx.pack_quads && shade_packed(ctx, tri, t, (sx, sy, base), live, &z, scratch, stats) {
+        return;
+    }
+    let output = &mut scratch.output;
+    let stamp = FragmentStamp {
+        x: sx,
+        y: sy,
+        coverage: live,
+        front_facing: tri.front_facing,
+        varyings: &scratch.varyings[..ctx.varyings],
+        depth: &z,
+    };
+    run_fragment_stage(ctx, &stamp, output, stats);
 
     if !ctx.early_tests {
         let before = live;
@@ -611,6 +631,192 @@ pub(crate) fn shade_stamp(
     // A constant colour (flat or constant planes through the plain colour stage) is converted once.
     let uniform_color = matches!(ctx.fragment, FragmentStage::Color) && uniform_varyings & 0xf == 0xf;
     write_color(ctx, t, base, &output.color, uniform_color, live, stats);
+}
+
+/// The fragment stage of one stamp (the stamp's own or a packed one) into `output`.
+#[inline(always)]
+fn run_fragment_stage(
+    ctx: &DrawContext<'_>,
+    stamp: &FragmentStamp<'_>,
+    output: &mut FragmentOutput,
+    stats: &mut PassStats,
+) {
+    output.discard = 0;
+    output.texel_fetches = 0;
+    output.dependent_fetches = 0;
+    let (varyings, live) = (stamp.varyings, stamp.coverage);
+    match ctx.fragment {
+        FragmentStage::Color => {
+            output.color.copy_from_slice(&varyings[..4]);
+        }
+        FragmentStage::Textured(stages) => {
+            if stats.texel_fetches.len() < stages.units.len() {
+                stats.texel_fetches.resize(stages.units.len(), 0);
+            }
+            if let Some(kernel) = &ctx.texture_kernel {
+                kernel.shade(varyings, live, &mut stats.texel_fetches[0], &mut output.color);
+            } else if let Some(chain) = &ctx.texture_chain {
+                chain.shade(varyings, live, &mut stats.texel_fetches, &mut output.color);
+            } else {
+                output.color = crate::texturing::shade(
+                    stages,
+                    varyings,
+                    live,
+                    &mut stats.texel_fetches,
+                    &mut stats.dependent_fetches,
+                );
+            }
+        }
+        FragmentStage::Program(program) => {
+            program.shade(stamp, output);
+            if stats.texel_fetches.is_empty() {
+                stats.texel_fetches.push(0);
+            }
+            stats.texel_fetches[0] += output.texel_fetches;
+            stats.dependent_fetches += output.dependent_fetches;
+        }
+    }
+}
+
+/// Copies quad `from` of `source`'s varyings (those the stage reads) and window z into slot `to`
+/// of the packed stamp.
+#[inline(always)]
+fn pack_quad(
+    ctx: &DrawContext<'_>,
+    source: (&[Lanes], &Lanes),
+    packed: (&mut [Lanes], &mut Lanes),
+    from: usize,
+    to: usize,
+) {
+    let (varyings, z) = source;
+    let (packed_varyings, packed_z) = packed;
+    let (from, to) = (4 * from..4 * from + 4, 4 * to..4 * to + 4);
+    let mut pending = ctx.interpolated;
+    while pending != 0 {
+        let k = pending.trailing_zeros() as usize;
+        pending &= pending - 1;
+        packed_varyings[k][to.clone()].copy_from_slice(&varyings[k][from.clone()]);
+    }
+    packed_z[to].copy_from_slice(&z[from]);
+}
+
+/// Writes the colours of one stamp whose quads sit in the packed output.
+#[inline(always)]
+fn write_packed_color(
+    ctx: &DrawContext<'_>,
+    t: &mut TileTargets<'_>,
+    packed: &[Lanes; 4],
+    part: &PackedPart,
+    stats: &mut PassStats,
+) {
+    let mut color = [[0.0f32; STAMP_LANES]; 4];
+    for (i, &q) in part.quads[..part.count].iter().enumerate() {
+        let slot = 4 * (part.first + i);
+        for ch in 0..4 {
+            color[ch][4 * q..4 * q + 4].copy_from_slice(&packed[ch][slot..slot + 4]);
+        }
+    }
+    write_color(ctx, t, part.base, &color, false, part.live, stats);
+}
+
+/// A partly covered stamp (after the early tests) under [`DrawContext::pack_quads`]. Its live
+/// quads join the packed stamp's free slots, and the packed stamp runs the fragment stage once
+/// for all its stamps when its four slots are full ([`flush_packed`] runs the rest at the end of
+/// the draw's triangles in the tile). Each lane's result is the one it has in its own stamp:
+/// lanes compute apart but for the differences across each quad, and quads move whole. Colours
+/// still reach each pixel in primitive order: a stamp on the block of a waiting one, or of the
+/// other facing, first runs the waiting ones, and they write in the order they came.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn shade_packed(
+    ctx: &DrawContext<'_>,
+    tri: &SetupTriangle,
+    t: &mut TileTargets<'_>,
+    (sx, sy, base): (i32, i32, usize),
+    live: u16,
+    z: &Lanes,
+    scratch: &mut Scratch,
+    stats: &mut PassStats,
+) -> bool {
+    let pending = &scratch.pending;
+    if pending.parts[..pending.count].iter().any(|p| p.base == base) {
+        flush_packed(ctx, t, scratch, stats);
+    }
+    let mut part = PackedPart { x: sx, y: sy, base, live, ..PackedPart::default() };
+    for q in 0..4 {
+        if (live >> (4 * q)) & 0xf != 0 {
+            if part.count == 3 {
+                // Four live quads: the stamp runs as it is.
+                return false;
+            }
+            part.quads[part.count] = q;
+            part.count += 1;
+        }
+    }
+    if scratch.pending.count > 0 && scratch.pending.front_facing != tri.front_facing {
+        flush_packed(ctx, t, scratch, stats);
+    }
+    let pending = &scratch.pending;
+    if pending.slots + part.count > 4 {
+        if part.count > pending.slots {
+            // The fuller stamp runs now (this one, as it is); the waiting ones keep waiting.
+            return false;
+        }
+        flush_packed(ctx, t, scratch, stats);
+    }
+    stats.fragments_passed += live.count_ones() as u64;
+    let Scratch { varyings, packed_varyings, packed_depth, pending, .. } = scratch;
+    part.first = pending.slots;
+    for (i, &q) in part.quads[..part.count].iter().enumerate() {
+        pack_quad(ctx, (&varyings[..], z), (&mut packed_varyings[..], packed_depth), q, part.first + i);
+    }
+    pending.parts[pending.count] = part;
+    pending.count += 1;
+    pending.slots += part.count;
+    pending.front_facing = tri.front_facing;
+    if pending.slots == 4 {
+        flush_packed(ctx, t, scratch, stats);
+    }
+    true
+}
+
+/// Finishes a bin's stamps: a bin loop calls it after its last [`shade_stamp`] of a draw, so that
+/// stamps waiting in the packed stamp ([`DrawContext::pack_quads`]) are shaded and written.
+#[inline(always)]
+pub(crate) fn finish_bin(ctx: &DrawContext<'_>, t: &mut TileTargets<'_>, scratch: &mut Scratch, stats: &mut PassStats) {
+    if ctx.pack_quads {
+        flush_packed(ctx, t, scratch, stats);
+    }
+}
+
+/// Runs the fragment stage of the packed stamp's waiting stamps, if any, and writes their
+/// colours in the order they came.
+#[inline(always)]
+fn flush_packed(ctx: &DrawContext<'_>, t: &mut TileTargets<'_>, scratch: &mut Scratch, stats: &mut PassStats) {
+    let Scratch { output, packed_varyings, packed_depth, pending, .. } = scratch;
+    if pending.count == 0 {
+        return;
+    }
+    let parts = &pending.parts[..pending.count];
+    let mut coverage = 0u16;
+    for part in parts {
+        for (i, &q) in part.quads[..part.count].iter().enumerate() {
+            coverage |= ((part.live >> (4 * q)) & 0xf) << (4 * (part.first + i));
+        }
+    }
+    let stamp = FragmentStamp {
+        x: parts[0].x,
+        y: parts[0].y,
+        coverage,
+        front_facing: pending.front_facing,
+        varyings: &packed_varyings[..ctx.varyings],
+        depth: packed_depth,
+    };
+    run_fragment_stage(ctx, &stamp, output, stats);
+    for part in parts {
+        write_packed_color(ctx, t, &output.color, part, stats);
+    }
+    *pending = PendingStamp::default();
 }
 
 /// Lanes of a stamp for which `incoming FUNC stored` holds, with the comparison chosen once per

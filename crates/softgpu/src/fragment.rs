@@ -10,9 +10,10 @@ pub type Lanes = [f32; STAMP_LANES];
 /// What a fragment program sees of one stamp.
 #[derive(Debug)]
 pub struct FragmentStamp<'a> {
-    /// Window x of the stamp's lower-left pixel (a multiple of 4).
+    /// Window x of the stamp's lower-left pixel (a multiple of 4); in a packed stamp (see
+    /// [`FragmentProgram::reads_position`]), that of the stamp of its first quad.
     pub x: i32,
-    /// Window y of the stamp's lower-left pixel (a multiple of 4).
+    /// Window y of the stamp's lower-left pixel (a multiple of 4), as `x`.
     pub y: i32,
     /// Covered lanes, bit i for lane i. Uncovered lanes hold interpolated values too (helper
     /// lanes), so that quad differences are defined.
@@ -84,6 +85,13 @@ pub trait FragmentProgram: Sync {
     /// True if the program can discard lanes; early depth/stencil then waits for the program.
     fn may_discard(&self) -> bool {
         false
+    }
+    /// True if the program reads the stamp's window position ([`FragmentStamp::x`] and `y`).
+    /// Programs that do not (the default says they may) can be handed packed stamps: the live
+    /// quads of two partly covered stamps of one primitive in one stamp, each quad whole, so that
+    /// the program runs once for both.
+    fn reads_position(&self) -> bool {
+        true
     }
     /// Shades the covered lanes of `stamp` into `out` (uncovered lanes are ignored).
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput);

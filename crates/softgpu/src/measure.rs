@@ -5,7 +5,7 @@
 
 use std::time::{Duration, Instant};
 
-use crate::backend::{shade_stamp, DrawContext, Scratch, TileTargets};
+use crate::backend::{finish_bin, shade_stamp, DrawContext, Scratch, TileTargets};
 use crate::command::FragmentStage;
 use crate::raster::rasterize;
 use crate::setup::{PixelBounds, Plane, SetupTriangle};
@@ -80,6 +80,9 @@ pub(crate) fn draw_bin_timed(
             fragment += stamp.elapsed();
         });
     }
+    let finish = Instant::now();
+    finish_bin(ctx, targets, scratch, stats);
+    fragment += finish.elapsed();
     let total = start.elapsed();
     stats.stage_ms.fragment += fragment.as_secs_f64() * 1000.0;
     stats.stage_ms.raster += total.saturating_sub(fragment).as_secs_f64() * 1000.0;

@@ -7,8 +7,8 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::backend::{
-    clear_tile, shade_stamp, ColorTile, DepthTile, DrawContext, PendingColor, PendingDepth, PendingFills, Scratch,
-    TileTargets,
+    clear_tile, finish_bin, shade_stamp, ColorTile, DepthTile, DrawContext, PendingColor, PendingDepth, PendingFills,
+    Scratch, TileTargets,
 };
 use crate::clip::ClipVolume;
 use crate::command::{Command, Draw, FragmentStage};
@@ -486,6 +486,7 @@ fn draw_bin(
             shade_stamp(ctx, tri, &out.planes, targets, sx, sy, coverage, scratch, stats);
         }
     }
+    finish_bin(ctx, targets, scratch, stats);
     scratch.stamps = stamps;
 }
 

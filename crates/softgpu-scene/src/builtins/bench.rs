@@ -620,6 +620,10 @@ impl FragmentProgram for S4Fragment {
         S4_VARYINGS
     }
 
+    fn reads_position(&self) -> bool {
+        false
+    }
+
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
         // Programs called through `dyn` are baseline code; the lane loops run on AVX2 where the
         // back end does, as `LitFragment`'s.
