@@ -139,6 +139,10 @@ pub trait SampledFragmentProgram: Sync {
     fn may_discard(&self) -> bool {
         false
     }
+    /// True if the program may be handed packed stamps (`FragmentProgram::packs_quads`).
+    fn packs_quads(&self) -> bool {
+        false
+    }
     /// Shades the covered lanes of `stamp` into `out`, sampling `textures`.
     fn shade(&self, textures: &[&Texture], stamp: &FragmentStamp<'_>, out: &mut FragmentOutput);
 }
@@ -156,6 +160,10 @@ impl FragmentProgram for BoundProgram<'_> {
 
     fn may_discard(&self) -> bool {
         self.program.may_discard()
+    }
+
+    fn packs_quads(&self) -> bool {
+        self.program.packs_quads()
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {

@@ -235,10 +235,10 @@ pub(crate) struct DrawContext<'a> {
     /// The packed multi-unit kernel, when it covers the texture stage and the single-unit one does
     /// not.
     pub texture_chain: Option<PackedChainKernel<'a>>,
-    /// Stamps with at most two live quads after the early tests share a run of the fragment
-    /// stage with the next such stamp of the triangle ([`shade_packed`]): the lanes' results do
-    /// not depend on which stamp holds them (a textured stage, or a program that does not read
-    /// the stamp's position), and the early tests have run.
+    /// Partly covered stamps share runs of the fragment stage ([`shade_packed`]): the lanes'
+    /// results do not depend on which stamp holds them (a textured stage, or a program that
+    /// [`crate::FragmentProgram::packs_quads`]), a run costs enough (not a single-unit kernel),
+    /// and the early tests have run.
     pub pack_quads: bool,
 }
 
@@ -315,9 +315,10 @@ impl<'a> DrawContext<'a> {
             && !depth_stencil_only
             && match fragment {
                 FragmentStage::Color => false,
-                // REPLACE kernels write the sampler's words straight to the target per stamp.
-                FragmentStage::Textured(_) => !texture_kernel.as_ref().is_some_and(|k| k.packed_replace()),
-                FragmentStage::Program(p) => !p.reads_position(),
+                // Multitexture and general stages; the single-unit kernels cost too little per
+                // stamp (REPLACE also writes the sampler's words straight to the target).
+                FragmentStage::Textured(_) => texture_kernel.is_none(),
+                FragmentStage::Program(p) => p.packs_quads(),
             };
         DrawContext {
             state,

@@ -11,7 +11,7 @@ pub type Lanes = [f32; STAMP_LANES];
 #[derive(Debug)]
 pub struct FragmentStamp<'a> {
     /// Window x of the stamp's lower-left pixel (a multiple of 4); in a packed stamp (see
-    /// [`FragmentProgram::reads_position`]), that of the stamp of its first quad.
+    /// [`FragmentProgram::packs_quads`]), that of the stamp of its first quad.
     pub x: i32,
     /// Window y of the stamp's lower-left pixel (a multiple of 4), as `x`.
     pub y: i32,
@@ -86,12 +86,14 @@ pub trait FragmentProgram: Sync {
     fn may_discard(&self) -> bool {
         false
     }
-    /// True if the program reads the stamp's window position ([`FragmentStamp::x`] and `y`).
-    /// Programs that do not (the default says they may) can be handed packed stamps: the live
-    /// quads of two partly covered stamps of one primitive in one stamp, each quad whole, so that
-    /// the program runs once for both.
-    fn reads_position(&self) -> bool {
-        true
+    /// True if the program may be handed packed stamps: the live quads of up to four partly
+    /// covered stamps of one draw in one stamp, each quad whole (its lanes' differences intact),
+    /// so that the program runs once for all of them. Only a program that does not read the
+    /// stamp's window position ([`FragmentStamp::x`] and `y`, which are then the first quad's)
+    /// may say yes; it pays where a run costs much more than moving a stamp's varyings (texture
+    /// lookups), and costs a few percent where it does not. Off by default.
+    fn packs_quads(&self) -> bool {
+        false
     }
     /// Shades the covered lanes of `stamp` into `out` (uncovered lanes are ignored).
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput);

@@ -79,7 +79,7 @@ fn random_frame(seed: u64) -> Vec<(VertexAttributes, RenderState)> {
 /// the texture at implicit (per-quad) LOD, a quad difference, window depth and facing.
 struct Probe {
     texture: StampSampler,
-    reads_position: bool,
+    packs_quads: bool,
     calls: AtomicU64,
 }
 
@@ -88,8 +88,8 @@ impl FragmentProgram for Probe {
         TEXCOORD_VARYINGS + 4
     }
 
-    fn reads_position(&self) -> bool {
-        self.reads_position
+    fn packs_quads(&self) -> bool {
+        self.packs_quads
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
@@ -161,12 +161,12 @@ fn descriptors() -> [FramebufferDescriptor; 2] {
 #[test]
 fn packed_quads_give_a_programs_bits_and_counters() {
     let texture = Arc::new(mipmapped_texture(7));
-    let probe = |reads_position| Probe {
+    let probe = |packs_quads| Probe {
         texture: StampSampler::new(texture.clone(), trilinear()),
-        reads_position,
+        packs_quads,
         calls: AtomicU64::new(0),
     };
-    let (packable, one_by_one) = (probe(false), probe(true));
+    let (packable, one_by_one) = (probe(true), probe(false));
     let renderers: Vec<Renderer> = SimdPath::ALL
         .iter()
         .zip([1, 2, 3])
@@ -181,7 +181,7 @@ fn packed_quads_give_a_programs_bits_and_counters() {
             for renderer in &renderers {
                 for program in [&packable, &one_by_one] {
                     let (buffers, stats) = render(&frame, FragmentStage::Program(program), descriptor, renderer);
-                    let path = (renderer.threads(), renderer.simd_path(), program.reads_position);
+                    let path = (renderer.threads(), renderer.simd_path(), program.packs_quads);
                     assert!(buffers == expected, "seed {seed} {descriptor:?} {path:?}: buffers differ");
                     assert_eq!(counters(&stats), counters(&expected_stats), "seed {seed} {descriptor:?} {path:?}");
                 }
@@ -203,7 +203,9 @@ fn packed_quads_give_the_texture_stages_bits_and_counters() {
         mode: TexEnvMode::Combine(CombineState { rgb: CombineFunction::Dot3Rgb, ..Default::default() }),
         ..Default::default()
     };
-    let one_unit = TextureStages { units: vec![unit(&base, modulate)], ..Default::default() };
+    // ADD takes the general path (the single-unit kernels, REPLACE and MODULATE, do not pack).
+    let add = TexEnv { mode: TexEnvMode::Add, ..Default::default() };
+    let one_unit = TextureStages { units: vec![unit(&base, add)], ..Default::default() };
     let two_units = TextureStages { units: vec![unit(&base, modulate), unit(&detail, dot3)], ..Default::default() };
     let specialized: Vec<Renderer> = SimdPath::ALL
         .iter()

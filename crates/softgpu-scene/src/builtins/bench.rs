@@ -620,8 +620,9 @@ impl FragmentProgram for S4Fragment {
         S4_VARYINGS
     }
 
-    fn reads_position(&self) -> bool {
-        false
+    /// Reads no window position; its two lookups make packing pay (one-thread CPU −13 %).
+    fn packs_quads(&self) -> bool {
+        true
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {

@@ -610,6 +610,12 @@ impl LitFragment {
 }
 
 impl SampledFragmentProgram for LitFragment {
+    /// S2's shadow lookups make a run worth packing (S2b one-thread CPU −8 %); S1's terms are
+    /// cheaper than moving the varyings (+9 % packed).
+    fn packs_quads(&self) -> bool {
+        matches!(self.term, LitTerm::Shadowed(_))
+    }
+
     fn varyings_read(&self) -> usize {
         match self.term {
             LitTerm::Shadowed(_) => LIT_VARYINGS,
