@@ -158,6 +158,18 @@ fn descriptors() -> [FramebufferDescriptor; 2] {
     [base, FramebufferDescriptor { color: Some(ColorFormat::Rgba32F), depth: Some(DepthFormat::D32F), ..base }]
 }
 
+/// The specialized renderers (packing on) of every supported SIMD path with 1, 2 and 3 workers,
+/// and the general scalar one (packing off).
+fn renderers() -> (Vec<Renderer>, Renderer) {
+    let specialized = SimdPath::ALL
+        .iter()
+        .zip([1, 2, 3])
+        .filter(|(p, _)| p.is_supported())
+        .map(|(p, t)| Renderer::new(t).unwrap().with_simd_path(*p))
+        .collect();
+    (specialized, Renderer::new(2).unwrap().with_specialized_kernels(false).with_simd_path(SimdPath::Scalar))
+}
+
 #[test]
 fn packed_quads_give_a_programs_bits_and_counters() {
     let texture = Arc::new(mipmapped_texture(7));
@@ -167,13 +179,7 @@ fn packed_quads_give_a_programs_bits_and_counters() {
         calls: AtomicU64::new(0),
     };
     let (packable, one_by_one) = (probe(true), probe(false));
-    let renderers: Vec<Renderer> = SimdPath::ALL
-        .iter()
-        .zip([1, 2, 3])
-        .filter(|(p, _)| p.is_supported())
-        .map(|(p, t)| Renderer::new(t).unwrap().with_simd_path(*p))
-        .collect();
-    let general = Renderer::new(2).unwrap().with_specialized_kernels(false).with_simd_path(SimdPath::Scalar);
+    let (renderers, general) = renderers();
     for seed in 0..25 {
         let frame = random_frame(seed);
         for descriptor in descriptors() {
@@ -207,13 +213,7 @@ fn packed_quads_give_the_texture_stages_bits_and_counters() {
     let add = TexEnv { mode: TexEnvMode::Add, ..Default::default() };
     let one_unit = TextureStages { units: vec![unit(&base, add)], ..Default::default() };
     let two_units = TextureStages { units: vec![unit(&base, modulate), unit(&detail, dot3)], ..Default::default() };
-    let specialized: Vec<Renderer> = SimdPath::ALL
-        .iter()
-        .zip([1, 2, 3])
-        .filter(|(p, _)| p.is_supported())
-        .map(|(p, t)| Renderer::new(t).unwrap().with_simd_path(*p))
-        .collect();
-    let general = Renderer::new(2).unwrap().with_specialized_kernels(false).with_simd_path(SimdPath::Scalar);
+    let (specialized, general) = renderers();
     for seed in 0..25 {
         let frame = random_frame(100 + seed);
         for stages in [&one_unit, &two_units] {
