@@ -608,6 +608,7 @@ pub(crate) fn shade_stamp(
         let before = live;
         live &= !output.discard;
         if ctx.state.alpha_test.enabled {
+            output.resolve_color();
             let reference = ctx.state.alpha_test.reference.clamp(0.0, 1.0);
             let clamp_alpha = matches!(t.color, Some(ColorTile::Rgba8(_)) | None);
             for lane in 0..STAMP_LANES {
@@ -631,7 +632,12 @@ pub(crate) fn shade_stamp(
     stats.fragments_passed += live.count_ones() as u64;
     // A constant colour (flat or constant planes through the plain colour stage) is converted once.
     let uniform_color = matches!(ctx.fragment, FragmentStage::Color) && uniform_varyings & 0xf == 0xf;
-    write_color(ctx, t, base, &output.color, uniform_color, live, stats);
+    match output.color_words {
+        Some(words) if matches!(t.color, Some(ColorTile::Rgba8(_))) => {
+            write_color_words(ctx, t, base, &words, live, stats)
+        }
+        _ => write_color(ctx, t, base, output.resolve_color(), uniform_color, live, stats),
+    }
 }
 
 /// The fragment stage of one stamp (the stamp's own or a packed one) into `output`.
@@ -643,6 +649,7 @@ fn run_fragment_stage(
     stats: &mut PassStats,
 ) {
     output.discard = 0;
+    output.color_words = None;
     output.texel_fetches = 0;
     output.dependent_fetches = 0;
     let (varyings, live) = (stamp.varyings, stamp.coverage);
@@ -699,6 +706,24 @@ fn pack_quad(
         packed_varyings[k][to.clone()].copy_from_slice(&varyings[k][from.clone()]);
     }
     packed_z[to].copy_from_slice(&z[from]);
+}
+
+/// Writes the colours of one stamp whose quads sit in the packed output, given as packed RGBA8
+/// words (for an RGBA8 target).
+#[inline(always)]
+fn write_packed_words(
+    ctx: &DrawContext<'_>,
+    t: &mut TileTargets<'_>,
+    packed: &[u32; STAMP_LANES],
+    part: &PackedPart,
+    stats: &mut PassStats,
+) {
+    let mut words = [0u32; STAMP_LANES];
+    for (i, &q) in part.quads[..part.count].iter().enumerate() {
+        let slot = 4 * (part.first + i);
+        words[4 * q..4 * q + 4].copy_from_slice(&packed[slot..slot + 4]);
+    }
+    write_color_words(ctx, t, part.base, &words, part.live, stats);
 }
 
 /// Writes the colours of one stamp whose quads sit in the packed output.
@@ -814,8 +839,20 @@ fn flush_packed(ctx: &DrawContext<'_>, t: &mut TileTargets<'_>, scratch: &mut Sc
         depth: packed_depth,
     };
     run_fragment_stage(ctx, &stamp, output, stats);
-    for part in parts {
-        write_packed_color(ctx, t, &output.color, part, stats);
+    if matches!(t.color, Some(ColorTile::Rgba8(_))) {
+        // One conversion for the packed stamp, then each stamp's words.
+        let words = match output.color_words {
+            Some(words) => words,
+            None => rgba8_words(&output.color),
+        };
+        for part in parts {
+            write_packed_words(ctx, t, &words, part, stats);
+        }
+    } else {
+        let color = output.resolve_color();
+        for part in parts {
+            write_packed_color(ctx, t, color, part, stats);
+        }
     }
     *pending = PendingStamp::default();
 }
@@ -1024,12 +1061,12 @@ fn write_color(
     match target {
         ColorTile::Rgba8(px) => {
             // Channel-major unorm8 source, converted in u32 lanes (which vectorize), then packed.
-            let src: [[u32; STAMP_LANES]; 4] = if uniform {
-                std::array::from_fn(|ch| [unorm8_bits(color[ch][0]); STAMP_LANES])
+            let src = if uniform {
+                pack_rgba8(&std::array::from_fn(|ch| [unorm8_bits(color[ch][0]); STAMP_LANES]))
             } else {
-                [unorm8_lanes(&color[0]), unorm8_lanes(&color[1]), unorm8_lanes(&color[2]), unorm8_lanes(&color[3])]
+                rgba8_words(color)
             };
-            write_rgba8(ctx, px, base, &pack_rgba8(&src), live, stats);
+            write_rgba8(ctx, px, base, &src, live, stats);
         }
         ColorTile::Rgba32F(px) => {
             let n = live.count_ones() as u64;
@@ -1139,6 +1176,13 @@ fn write_rgba8(
     if blend.enabled {
         stats.blended_writes += n;
     }
+}
+
+/// A stamp's colours as packed RGBA8 words: channel-major unorm8 values converted in u32 lanes
+/// (which vectorize), then packed.
+#[inline(always)]
+fn rgba8_words(color: &[Lanes; 4]) -> [u32; STAMP_LANES] {
+    pack_rgba8(&[unorm8_lanes(&color[0]), unorm8_lanes(&color[1]), unorm8_lanes(&color[2]), unorm8_lanes(&color[3])])
 }
 
 /// Unorm8 values of one channel's lanes, in u32 lanes.

@@ -63,6 +63,11 @@ impl FragmentStamp<'_> {
 pub struct FragmentOutput {
     /// RGBA colour, `color[channel][lane]`.
     pub color: [Lanes; 4],
+    /// The colour as packed RGBA8 words instead, where the program has it so: byte c of a lane's
+    /// word is channel c as k / 255 (what [`crate::StampSampler::sample_words`] returns). When
+    /// set, the back end reads it and not `color`; an RGBA8 target then takes the words as they
+    /// are, the same bits as the colours k / 255 would give, without converting.
+    pub color_words: Option<[u32; STAMP_LANES]>,
     /// Lanes discarded by the program (GLSL `discard`, texkill).
     pub discard: u16,
     /// Texels the program read (add the `fetches` that [`crate::sampler::sample`] reports), for
@@ -74,7 +79,29 @@ pub struct FragmentOutput {
 
 impl Default for FragmentOutput {
     fn default() -> Self {
-        FragmentOutput { color: [[0.0; STAMP_LANES]; 4], discard: 0, texel_fetches: 0, dependent_fetches: 0 }
+        FragmentOutput {
+            color: [[0.0; STAMP_LANES]; 4],
+            color_words: None,
+            discard: 0,
+            texel_fetches: 0,
+            dependent_fetches: 0,
+        }
+    }
+}
+
+impl FragmentOutput {
+    /// The colour as channels: `color`, or [`FragmentOutput::color_words`]' bytes k as k / 255
+    /// (which then replace `color`).
+    #[inline(always)]
+    pub fn resolve_color(&mut self) -> &[Lanes; 4] {
+        if let Some(words) = self.color_words.take() {
+            for (ch, channel) in self.color.iter_mut().enumerate() {
+                for (c, word) in channel.iter_mut().zip(words) {
+                    *c = crate::sampler_stamp::unorm8_to_f32((word >> (8 * ch)) & 0xff);
+                }
+            }
+        }
+        &self.color
     }
 }
 

@@ -68,6 +68,50 @@ const OFF: u32 = 0x3f33_0000;
 /// bits are the same.
 #[inline(always)]
 pub(crate) fn log2_lanes<const N: usize>(x: [f32; N]) -> [f32; N] {
+    log2_lanes_by(x, |entry| {
+        let (mut inv_c, mut log_c) = ([0.0f64; N], [0.0f64; N]);
+        for l in 0..N {
+            inv_c[l] = INV_C[entry[l] as usize & 15];
+            log_c[l] = LOG_C[entry[l] as usize & 15];
+        }
+        (inv_c, log_c)
+    })
+}
+
+/// (1/c, log2 c) of each lane's table entry (0..16), each column held in two registers and read
+/// with `vpermt2pd`: the table of [`log2_lanes_by`] for 16 lanes in AVX-512 builds, instead of
+/// four microcoded `vgatherdpd` (on AMD Zen), the same bits.
+///
+/// # Safety
+/// The CPU has AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+pub(crate) unsafe fn table16_avx512(entry: &[u32; 16]) -> ([f64; 16], [f64; 16]) {
+    use std::arch::x86_64::{
+        _mm256_loadu_si256, _mm512_cvtepu32_epi64, _mm512_loadu_pd, _mm512_permutex2var_pd, _mm512_storeu_pd,
+    };
+    let (mut inv_c, mut log_c) = ([0.0f64; 16], [0.0f64; 16]);
+    // SAFETY: every load and store is of 8 f64 or 8 u32 inside the 16-element arrays (unaligned
+    // forms); the permutes read the index's low 4 bits, the entries.
+    unsafe {
+        for half in 0..2 {
+            let index = _mm512_cvtepu32_epi64(_mm256_loadu_si256(entry.as_ptr().add(8 * half).cast()));
+            for (table, out) in [(&INV_C, &mut inv_c), (&LOG_C, &mut log_c)] {
+                let (low, high) = (_mm512_loadu_pd(table.as_ptr()), _mm512_loadu_pd(table.as_ptr().add(8)));
+                _mm512_storeu_pd(out.as_mut_ptr().add(8 * half), _mm512_permutex2var_pd(low, index, high));
+            }
+        }
+    }
+    (inv_c, log_c)
+}
+
+/// [`log2_lanes`] with the table read by `table` (each lane's (1/c, log2 c) of its entry, 0..16).
+#[inline(always)]
+pub(crate) fn log2_lanes_by<const N: usize>(
+    x: [f32; N],
+    table: impl Fn(&[u32; N]) -> ([f64; N], [f64; N]),
+) -> [f32; N] {
     let (mut entry, mut k, mut z) = ([0u32; N], [0i32; N], [0.0f64; N]);
     for l in 0..N {
         let ix = x[l].to_bits();
@@ -79,11 +123,7 @@ pub(crate) fn log2_lanes<const N: usize>(x: [f32; N]) -> [f32; N] {
         k[l] = (tmp as i32) >> 23;
         z[l] = f32::from_bits(ix_normal.wrapping_sub(tmp & 0xff80_0000)) as f64;
     }
-    let (mut inv_c, mut log_c) = ([0.0f64; N], [0.0f64; N]);
-    for l in 0..N {
-        inv_c[l] = INV_C[entry[l] as usize & 15];
-        log_c[l] = LOG_C[entry[l] as usize & 15];
-    }
+    let (inv_c, log_c) = table(&entry);
     let mut out = [0.0f32; N];
     for l in 0..N {
         let r = z[l].mul_add(inv_c[l], -1.0);
@@ -181,6 +221,11 @@ mod tests {
             unsafe fn avx512(x: [f32; 16]) -> [f32; 16] {
                 log2_lanes(x)
             }
+            #[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+            unsafe fn avx512_permuted(x: [f32; 16]) -> [f32; 16] {
+                // SAFETY: the caller's contract (AVX-512F).
+                log2_lanes_by(x, |entry| unsafe { table16_avx512(entry) })
+            }
             #[target_feature(enable = "avx2,fma")]
             unsafe fn avx2(x: [f32; 16]) -> [f32; 16] {
                 log2_lanes(x)
@@ -193,6 +238,8 @@ mod tests {
             {
                 // SAFETY: the CPU has the features, checked just above.
                 out.push(("AVX-512", unsafe { avx512(x) }));
+                // SAFETY: as above.
+                out.push(("AVX-512 with permuted table", unsafe { avx512_permuted(x) }));
             }
             if avx2_fma {
                 // SAFETY: as above.

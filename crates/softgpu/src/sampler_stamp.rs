@@ -813,7 +813,8 @@ pub(crate) fn stamp_lanes(
     if request.lanes == 0 {
         return None;
     }
-    implicit_lanes(sampler, &ImplicitStamp::of(texture, request, setup, u16::MAX), request.lanes).map(StampLanes)
+    implicit_lanes::<false>(sampler, &ImplicitStamp::of(texture, request, setup, u16::MAX), request.lanes)
+        .map(StampLanes)
 }
 
 /// [`sample_implicit_words`] of the stamp whose set-up [`stamp_lanes`] found (for this texture,
@@ -1107,7 +1108,7 @@ fn packed_stamp<R: PackedResult, const GATHER16: bool>(
 ) -> Option<R> {
     let prepared = match input {
         PackedInput::Lanes(prepared) => *prepared,
-        PackedInput::Implicit(stamp) => implicit_lanes(sampler, &stamp, lanes)?,
+        PackedInput::Implicit(stamp) => implicit_lanes::<GATHER16>(sampler, &stamp, lanes)?,
     };
     packed_body::<R, GATHER16>(packed, sampler, &prepared, lanes, base, q, c, fixed, fetches)
 }
@@ -1117,7 +1118,11 @@ fn packed_stamp<R: PackedResult, const GATHER16: bool>(
 /// for cube maps), the same operations in the same order, so the same bits. None when an active
 /// lane's face coordinates are NaN or beyond ±2^23.
 #[inline(always)]
-fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16) -> Option<PackedLanes> {
+fn implicit_lanes<const GATHER16: bool>(
+    sampler: &SamplerState,
+    stamp: &ImplicitStamp<'_>,
+    lanes: u16,
+) -> Option<PackedLanes> {
     const LIMIT: f32 = 8_388_608.0;
     let [x, y, z] = stamp.coords;
     let mut face = [0u32; N];
@@ -1195,7 +1200,17 @@ fn implicit_lanes(sampler: &SamplerState, stamp: &ImplicitStamp<'_>, lanes: u16)
             l.max(sampler.min_lod).min(sampler.max_lod)
         };
         if stamp.cube {
-            let log_rho = log2::log2_lanes(cube_rho(stamp.coords, &face, stamp.dims));
+            let rho = cube_rho(stamp.coords, &face, stamp.dims);
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: GATHER16 is true only under `packed_avx512`, which runs where the CPU has
+            // AVX-512F.
+            let log_rho = if GATHER16 {
+                log2::log2_lanes_by(rho, |entry| unsafe { log2::table16_avx512(entry) })
+            } else {
+                log2::log2_lanes(rho)
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let log_rho = log2::log2_lanes(rho);
             for l in 0..N {
                 lambda[l] = clamp(log_rho[l] + stamp.bias);
             }
@@ -1350,6 +1365,8 @@ struct LevelPlan {
     first: [u32; N],
     /// The second level's entry (trilinear lanes).
     second: [u32; N],
+    /// The face (inactive lanes: the first active lane's).
+    face: [u32; N],
     /// The first level in the face's chain (for its sizes, [`packed_levels`]).
     first_level: [u32; N],
     /// The second level in the face's chain.
@@ -1430,9 +1447,11 @@ fn level_plan(
     let levels_per_face = packed.levels_per_face as u32;
     let (mut first, mut second) = ([0u32; N], [0u32; N]);
     let (mut s, mut t) = ([0.0f32; N], [0.0f32; N]);
+    let mut face = [0u32; N];
     let mut two = 0u16;
     for l in 0..N {
-        let entry_base = (if active_lane[l] { lookups.face[l] } else { face0 }) * levels_per_face;
+        face[l] = if active_lane[l] { lookups.face[l] } else { face0 };
+        let entry_base = face[l] * levels_per_face;
         first[l] = entry_base + first_level[l];
         second[l] = entry_base + second_level[l];
         s[l] = if active_lane[l] { lookups.s[l] } else { 0.0 };
@@ -1440,13 +1459,13 @@ fn level_plan(
         is_two[l] &= active_lane[l];
         two |= (is_two[l] as u16) << l;
     }
-    LevelPlan { first, second, first_level, second_level, linear, blend: f, is_two, two, s, t }
+    LevelPlan { first, second, face, first_level, second_level, linear, blend: f, is_two, two, s, t }
 }
 
 /// Where each lane's first level lies (offset and sizes).
 #[inline(always)]
 fn first_fields<const GATHER16: bool>(table: &PackedTexels, plan: &LevelPlan) -> LevelFields {
-    packed_levels::<GATHER16>(table, &plan.first, &plan.first_level)
+    packed_levels::<GATHER16>(table, &plan.first, &plan.first_level, &plan.face)
 }
 
 /// Where each lane's second level lies. The second level of a `two` lane is the next one of its
@@ -1457,7 +1476,7 @@ fn second_fields<const GATHER16: bool>(table: &PackedTexels, plan: &LevelPlan, f
     if table.complete {
         next_levels(first)
     } else {
-        packed_levels::<GATHER16>(table, &plan.second, &plan.second_level)
+        packed_levels::<GATHER16>(table, &plan.second, &plan.second_level, &plan.face)
     }
 }
 
@@ -1707,14 +1726,20 @@ fn fixed_axis_taps(mode: WrapMode, coord: &[f32; N], size: &[i32; N]) -> FixedAx
 /// Each lane's level in the packed buffer: the offset of its first texel, its width and height.
 type LevelFields = ([i32; N], [i32; N], [i32; N]);
 
-/// Each lane's level in the packed buffer from its table entry and its level in the face's chain.
-/// The offset comes from the table; the sizes of a complete buffer follow from the level alone
-/// (max(size >> level, 1) of the base size, as `PackedTexels::new` lays every face out), so lanes
-/// on different levels read one table field, not three. With `GATHER16` (only in the AVX-512
-/// variant) that read is one 16-lane gather ([`level_offsets16`]) instead of 16 bounds-checked
-/// loads.
+/// Each lane's level in the packed buffer from its table entry (`face` · levels a face + `level`),
+/// its face and its level in the face's chain. The sizes of a complete buffer follow from the
+/// level alone (max(size >> level, 1) of the base size, as `PackedTexels::new` lays every face
+/// out), and so does the offset: the face's start plus the level's origin inside its face
+/// (`PackedTexels::level_origins`), so lanes on different levels read no table. With `GATHER16`
+/// (only in the AVX-512 variant) that offset is one register permute ([`level_offsets16`]; it had
+/// been a microcoded 16-lane gather of the table's field); otherwise the table is read per lane.
 #[inline(always)]
-fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N], level: &[u32; N]) -> LevelFields {
+fn packed_levels<const GATHER16: bool>(
+    packed: &PackedTexels,
+    entry: &[u32; N],
+    level: &[u32; N],
+    face: &[u32; N],
+) -> LevelFields {
     let mut offset = [0i32; N];
     let mut width = [1i32; N];
     let mut height = [1i32; N];
@@ -1742,18 +1767,12 @@ fn packed_levels<const GATHER16: bool>(packed: &PackedTexels, entry: &[u32; N], 
         height[l] = (base.height.wrapping_shr(level[l]) as i32).max(1);
     }
     #[cfg(target_arch = "x86_64")]
-    if GATHER16 && packed.levels.len() <= i32::MAX as usize / std::mem::size_of::<crate::texture::PackedLevel>() {
-        let mut inside = true;
-        for &e in entry {
-            inside &= (e as usize) < packed.levels.len();
-        }
-        if inside {
-            // SAFETY: GATHER16 is true only under `packed_avx512` and `lanes_words_avx512` (and in
-            // the unit test, after detecting AVX-512F), which run where the CPU has AVX-512F;
-            // every index is below `levels.len()`, whose byte size is below 2^31.
-            return (unsafe { level_offsets16(&packed.levels, entry) }, width, height);
-        }
+    if GATHER16 && packed.levels_per_face <= packed.level_origins.len() {
+        // SAFETY: GATHER16 is true only under `packed_avx512` and `lanes_words_avx512` (and in
+        // the unit test, after detecting AVX-512F), which run where the CPU has AVX-512F.
+        return (unsafe { level_offsets16(packed, level, face) }, width, height);
     }
+    let _ = face;
     for l in 0..N {
         offset[l] = packed.levels[entry[l] as usize].offset as i32;
     }
@@ -1780,48 +1799,39 @@ fn next_levels(fields: &LevelFields) -> LevelFields {
     next
 }
 
-/// `levels[index[l]].offset` for all 16 lanes, one AVX-512 gather.
+/// The offset of level `level[l]` of face `face[l]` in a complete packed buffer for all 16 lanes:
+/// f · `face_words` + `level_origins[l]`, the origin read by `vpermd` from a register.
 ///
 /// # Safety
-/// The CPU has AVX-512F, every `index[l]` is below `levels.len()` and `levels` spans less than
-/// 2^31 bytes.
+/// The CPU has AVX-512F. (The result is the table's offset where `packed` is complete, has at
+/// most 16 levels a face, and each lane's face and level exist.)
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn level_offsets16(levels: &[crate::texture::PackedLevel], index: &[u32; N]) -> [i32; N] {
-    use crate::texture::PackedLevel;
+unsafe fn level_offsets16(packed: &PackedTexels, level: &[u32; N], face: &[u32; N]) -> [i32; N] {
     use std::arch::x86_64::{
-        _mm512_add_epi32, _mm512_i32gather_epi32, _mm512_loadu_si512, _mm512_mullo_epi32, _mm512_set1_epi32,
+        _mm512_add_epi32, _mm512_loadu_si512, _mm512_mullo_epi32, _mm512_permutexvar_epi32, _mm512_set1_epi32,
         _mm512_storeu_si512,
     };
-    use std::mem::{offset_of, size_of};
-    for &i in index {
-        debug_assert!((i as usize) < levels.len());
-    }
     let mut offsets = [0i32; N];
-    // SAFETY: `index` and `offsets` are 16 32-bit words (64 bytes, unaligned load and store).
-    // Lane l's byte offset index[l]·size_of + offset_of(offset) (below 2^31, the contract)
-    // addresses the u32 field of the in-bounds element `levels[index[l]]`, initialized; the gather
-    // reads those 4 bytes (scale 1), 4-aligned within the element.
+    // SAFETY: `level`, `face`, `level_origins` and `offsets` are 16 32-bit words (64 bytes,
+    // unaligned loads and store); the permute reads each level's low 4 bits.
     unsafe {
-        let base: *const u8 = levels.as_ptr().cast();
-        let element = _mm512_mullo_epi32(
-            _mm512_loadu_si512(index.as_ptr().cast()),
-            _mm512_set1_epi32(size_of::<PackedLevel>() as i32),
-        );
-        let at = _mm512_add_epi32(element, _mm512_set1_epi32(offset_of!(PackedLevel, offset) as i32));
-        let v = _mm512_i32gather_epi32::<1>(at, base.cast());
-        _mm512_storeu_si512(offsets.as_mut_ptr().cast(), v);
+        let origins = _mm512_loadu_si512(packed.level_origins.as_ptr().cast());
+        let origin = _mm512_permutexvar_epi32(_mm512_loadu_si512(level.as_ptr().cast()), origins);
+        let face_start =
+            _mm512_mullo_epi32(_mm512_loadu_si512(face.as_ptr().cast()), _mm512_set1_epi32(packed.face_words as i32));
+        _mm512_storeu_si512(offsets.as_mut_ptr().cast(), _mm512_add_epi32(face_start, origin));
     }
     offsets
 }
 
 /// The packed words at each lane's four corners in each of `K` buffers of one layout (None when
 /// one is empty): the indices are computed once. Lanes outside `lanes` may read any texel (their
-/// results are dropped). With `GATHER16` (only in the AVX-512 variant): where every active lane's
-/// two texels of a row are adjacent words, each row as one 64-bit gather per lane
-/// ([`row_pairs16`]: half the element loads); otherwise one 16-lane `vpgatherdd` per corner and
-/// buffer (the lane loop had compiled to pairs of 8-lane `vpgatherqd` on 64-bit indices, the
+/// results are dropped). With `GATHER16` (only in the AVX-512 variant): each row as one 64-bit
+/// load per lane ([`row_pairs16`]: half the element loads), the corners of the (at most 8) active
+/// lanes whose two texels of a row are not adjacent words then read one by one; otherwise one
+/// 16-lane `vpgatherdd` per corner and buffer (the lane loop had compiled to pairs of 8-lane `vpgatherqd` on 64-bit indices, the
 /// `usize` clamp: 28 % of S3's packed kernel).
 #[inline(always)]
 fn packed_gather<const K: usize, const GATHER16: bool>(
@@ -1850,17 +1860,22 @@ fn packed_gather<const K: usize, const GATHER16: bool>(
     // Buffers past 2^31 words (never built: levels of at most 16384² texels) take the loop below.
     #[cfg(target_arch = "x86_64")]
     if let (true, Some(last32)) = (GATHER16, u32::try_from(last).ok().filter(|&l| l <= i32::MAX as u32)) {
-        // One flag over all lanes rather than a test per lane, so the loop runs 16 lanes wide.
-        let mut adjacent = true;
+        // Active lanes whose two texels of a row are not adjacent words (a REPEAT seam, an edge
+        // clamp, a level one texel wide): the rows come as pairs all the same, and these lanes'
+        // corners are then read one by one (a sixth of S4's lookups have some; they had taken
+        // four microcoded `vpgatherdd` instead).
+        let mut apart = 0u16;
         for l in 0..N {
-            adjacent &= (lanes & (1 << l) == 0) | (corners.i1[l] == corners.i0[l].wrapping_add(1));
+            let far = corners.i1[l] != corners.i0[l].wrapping_add(1);
+            apart |= ((lanes & (1 << l) != 0) as u16 & far as u16) << l;
         }
-        if adjacent && last32 >= 1 {
-            // An active lane's pair lies inside its level, so the clamp to the last pair changes
-            // only inactive lanes' indices (and keeps their reads inside the buffers).
-            for k in [0, 2] {
-                for l in 0..N {
-                    index[k][l] = index[k][l].min(last32 - 1);
+        if apart.count_ones() <= 8 && last32 >= 1 {
+            // An active adjacent lane's pair lies inside its level, so the clamp to the last pair
+            // changes only other lanes' indices (and keeps their reads inside the buffers).
+            let mut pairs = [index[0], index[2]];
+            for row in &mut pairs {
+                for i in row.iter_mut() {
+                    *i = (*i).min(last32 - 1);
                 }
             }
             for (word, words) in word.iter_mut().zip(words) {
@@ -1868,8 +1883,16 @@ fn packed_gather<const K: usize, const GATHER16: bool>(
                 // which run where the CPU has AVX-512F; every index is at most `last` − 1, so
                 // each pair lies in each buffer, after the clamp.
                 unsafe {
-                    (word[0], word[1]) = row_pairs16(words, &index[0]);
-                    (word[2], word[3]) = row_pairs16(words, &index[2]);
+                    (word[0], word[1]) = row_pairs16(words, &pairs[0]);
+                    (word[2], word[3]) = row_pairs16(words, &pairs[1]);
+                }
+                let mut lanes_apart = apart;
+                while lanes_apart != 0 {
+                    let l = lanes_apart.trailing_zeros() as usize;
+                    lanes_apart &= lanes_apart - 1;
+                    for k in 0..4 {
+                        word[k][l] = words[(index[k][l] as usize).min(last)];
+                    }
                 }
             }
             return Some(word);
@@ -2140,18 +2163,19 @@ mod tests {
             for e in 0..entries {
                 let entry: [u32; N] = std::array::from_fn(|l| if l % 2 == 0 { e } else { (e + l as u32) % entries });
                 let level: [u32; N] = std::array::from_fn(|l| entry[l] % per_face);
+                let face: [u32; N] = std::array::from_fn(|l| entry[l] / per_face);
                 let check = |fields: LevelFields, what: &str| {
                     for l in 0..N {
                         let got = (fields.0[l], fields.1[l], fields.2[l]);
                         assert_eq!(got, field(entry[l]), "{what} {target:?} {w}x{h} entry {} lane {l}", entry[l]);
                     }
                 };
-                check(packed_levels::<false>(packed, &entry, &level), "packed_levels");
+                check(packed_levels::<false>(packed, &entry, &level, &face), "packed_levels");
                 #[cfg(target_arch = "x86_64")]
                 if std::arch::is_x86_feature_detected!("avx512f") {
-                    check(packed_levels::<true>(packed, &entry, &level), "packed_levels (AVX-512 gather)");
+                    check(packed_levels::<true>(packed, &entry, &level, &face), "packed_levels (AVX-512 permute)");
                 }
-                let next = next_levels(&packed_levels::<false>(packed, &entry, &level));
+                let next = next_levels(&packed_levels::<false>(packed, &entry, &level, &face));
                 for l in 0..N {
                     if entry[l] % per_face + 1 < per_face {
                         let got = (next.0[l], next.1[l], next.2[l]);

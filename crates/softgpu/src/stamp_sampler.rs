@@ -76,6 +76,24 @@ impl StampSampler {
         }
         crate::sampler::sample_with_helpers(&self.texture, &self.sampler, &request, helpers, fetches)
     }
+
+    /// [`StampSampler::sample`] as packed RGBA8 words (byte c of a lane's word is channel c as
+    /// k / 255, inactive lanes 0; for [`crate::FragmentOutput::color_words`]) where the texture
+    /// filters in fixed point in the packed kernel; None (nothing added to `fetches`) where the
+    /// lookup must go through [`StampSampler::sample`].
+    #[inline]
+    pub fn sample_words(
+        &self,
+        coords: &[Lanes; 3],
+        lanes: u16,
+        fetches: &mut u64,
+    ) -> Option<[u32; crate::STAMP_LANES]> {
+        let (setup, true) = self.kernel.as_ref()? else {
+            return None;
+        };
+        let request = SampleRequest { coords, lanes, lod: LodSource::Implicit, unit_lod_bias: 0.0 };
+        crate::sampler_stamp::implicit_checked(&self.texture, &self.sampler, &request, setup, true, lanes, fetches)
+    }
 }
 
 #[cfg(test)]

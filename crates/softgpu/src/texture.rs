@@ -321,6 +321,12 @@ pub(crate) struct PackedTexels {
     pub(crate) levels_per_face: usize,
     /// True when every level is valid (the kernels then read any level from the words).
     pub(crate) complete: bool,
+    /// Where each of the first 16 levels of a face starts inside the face's words: level l of
+    /// face f starts at f · `face_words` + `level_origins[l]` (every face's chain has the same
+    /// sizes), so a kernel finds it without reading the table.
+    pub(crate) level_origins: [u32; 16],
+    /// The words of one face's chain.
+    pub(crate) face_words: u32,
 }
 
 impl PackedTexels {
@@ -343,7 +349,20 @@ impl PackedTexels {
             }
         }
         let complete = table.iter().all(|e| e.valid);
-        PackedTexels { words: vec![0; offset as usize], levels: table, levels_per_face: levels as usize, complete }
+        let mut level_origins = [0u32; 16];
+        for (origin, level) in level_origins.iter_mut().zip(&table) {
+            *origin = level.offset;
+        }
+        // Offsets of valid levels fit in u32, and so does one face of a complete buffer.
+        let face_words = u32::try_from(offset / faces.max(1) as u64).unwrap_or(u32::MAX);
+        PackedTexels {
+            words: vec![0; offset as usize],
+            levels: table,
+            levels_per_face: levels as usize,
+            complete,
+            level_origins,
+            face_words,
+        }
     }
 
     /// The packed words of level `level` of `face`, when valid.

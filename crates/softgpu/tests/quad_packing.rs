@@ -230,3 +230,76 @@ fn packed_quads_give_the_texture_stages_bits_and_counters() {
         }
     }
 }
+
+/// A program whose colour is a texel: as packed RGBA8 words (`StampSampler::sample_words`, which
+/// the back end writes as they are) or as channels.
+struct Texel {
+    texture: StampSampler,
+    words: bool,
+    packs_quads: bool,
+    word_runs: AtomicU64,
+}
+
+impl FragmentProgram for Texel {
+    fn varyings_read(&self) -> usize {
+        TEXCOORD_VARYINGS + 4
+    }
+
+    fn packs_quads(&self) -> bool {
+        self.packs_quads
+    }
+
+    fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        let v = stamp.varyings;
+        let coords = [v[TEXCOORD_VARYINGS], v[TEXCOORD_VARYINGS + 1], [0.0; STAMP_LANES]];
+        let mut fetches = 0;
+        let words = if self.words { self.texture.sample_words(&coords, stamp.coverage, &mut fetches) } else { None };
+        match words {
+            Some(words) => {
+                out.color_words = Some(words);
+                self.word_runs.fetch_add(1, Ordering::Relaxed);
+            }
+            None => out.color = self.texture.sample(&coords, stamp.coverage, &mut fetches),
+        }
+        out.texel_fetches += fetches;
+    }
+}
+
+#[test]
+fn colour_words_give_the_bits_of_colours() {
+    let texture = Arc::new(mipmapped_texture(11));
+    let texel = |words, packs_quads| Texel {
+        texture: StampSampler::new(texture.clone(), trilinear()),
+        words,
+        packs_quads,
+        word_runs: AtomicU64::new(0),
+    };
+    let channels = texel(false, false);
+    let programs = [texel(true, true), texel(true, false), texel(false, true)];
+    let (renderers, general) = renderers();
+    for seed in 0..15 {
+        let mut frame = random_frame(200 + seed);
+        // Half the frames alpha-test the texel (late tests, which read the words' alpha).
+        if seed % 2 == 1 {
+            for (_, state) in &mut frame {
+                state.alpha_test.enabled = true;
+                state.alpha_test.compare = CompareFunction::Greater;
+                state.alpha_test.reference = 0.5;
+            }
+        }
+        for descriptor in descriptors() {
+            let (expected, expected_stats) = render(&frame, FragmentStage::Program(&channels), descriptor, &general);
+            for renderer in renderers.iter().chain([&general]) {
+                for program in &programs {
+                    let (buffers, stats) = render(&frame, FragmentStage::Program(program), descriptor, renderer);
+                    let path = (renderer.threads(), renderer.simd_path(), program.words, program.packs_quads);
+                    assert!(buffers == expected, "seed {seed} {descriptor:?} {path:?}: buffers differ");
+                    assert_eq!(counters(&stats), counters(&expected_stats), "seed {seed} {descriptor:?} {path:?}");
+                }
+            }
+        }
+    }
+    for program in &programs[..2] {
+        assert!(program.word_runs.load(Ordering::Relaxed) > 1000, "the words path ran");
+    }
+}

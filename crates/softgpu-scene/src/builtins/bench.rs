@@ -674,7 +674,12 @@ impl S4Fragment {
         // Helper lanes' colours are never written, so the environment is sampled for the covered
         // lanes only (the quad derivatives still read every lane's R).
         let mut env_fetches = 0;
-        out.color = self.environment.sample(&r, covered, &mut env_fetches);
+        // The colour is the texel: packed words straight to the framebuffer where the sampler has
+        // them so.
+        match self.environment.sample_words(&r, covered, &mut env_fetches) {
+            Some(words) => out.color_words = Some(words),
+            None => out.color = self.environment.sample(&r, covered, &mut env_fetches),
+        }
         out.texel_fetches += normal_fetches + env_fetches;
         out.dependent_fetches += env_fetches;
     }
