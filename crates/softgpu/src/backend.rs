@@ -708,41 +708,16 @@ fn pack_quad(
     packed_z[to].copy_from_slice(&z[from]);
 }
 
-/// Writes the colours of one stamp whose quads sit in the packed output, given as packed RGBA8
-/// words (for an RGBA8 target).
+/// One lane value of the packed stamp back in the lanes of `part`'s own stamp: each of its
+/// quads from its slot (lanes of other quads 0, not written).
 #[inline(always)]
-fn write_packed_words(
-    ctx: &DrawContext<'_>,
-    t: &mut TileTargets<'_>,
-    packed: &[u32; STAMP_LANES],
-    part: &PackedPart,
-    stats: &mut PassStats,
-) {
-    let mut words = [0u32; STAMP_LANES];
+fn unpack_quads<T: Copy + Default>(packed: &[T; STAMP_LANES], part: &PackedPart) -> [T; STAMP_LANES] {
+    let mut lanes = [T::default(); STAMP_LANES];
     for (i, &q) in part.quads[..part.count].iter().enumerate() {
         let slot = 4 * (part.first + i);
-        words[4 * q..4 * q + 4].copy_from_slice(&packed[slot..slot + 4]);
+        lanes[4 * q..4 * q + 4].copy_from_slice(&packed[slot..slot + 4]);
     }
-    write_color_words(ctx, t, part.base, &words, part.live, stats);
-}
-
-/// Writes the colours of one stamp whose quads sit in the packed output.
-#[inline(always)]
-fn write_packed_color(
-    ctx: &DrawContext<'_>,
-    t: &mut TileTargets<'_>,
-    packed: &[Lanes; 4],
-    part: &PackedPart,
-    stats: &mut PassStats,
-) {
-    let mut color = [[0.0f32; STAMP_LANES]; 4];
-    for (i, &q) in part.quads[..part.count].iter().enumerate() {
-        let slot = 4 * (part.first + i);
-        for ch in 0..4 {
-            color[ch][4 * q..4 * q + 4].copy_from_slice(&packed[ch][slot..slot + 4]);
-        }
-    }
-    write_color(ctx, t, part.base, &color, false, part.live, stats);
+    lanes
 }
 
 /// A partly covered stamp (after the early tests) under [`DrawContext::pack_quads`]. Its live
@@ -846,12 +821,13 @@ fn flush_packed(ctx: &DrawContext<'_>, t: &mut TileTargets<'_>, scratch: &mut Sc
             None => rgba8_words(&output.color),
         };
         for part in parts {
-            write_packed_words(ctx, t, &words, part, stats);
+            write_color_words(ctx, t, part.base, &unpack_quads(&words, part), part.live, stats);
         }
     } else {
         let color = output.resolve_color();
         for part in parts {
-            write_packed_color(ctx, t, color, part, stats);
+            let own = [0, 1, 2, 3].map(|ch| unpack_quads(&color[ch], part));
+            write_color(ctx, t, part.base, &own, false, part.live, stats);
         }
     }
     *pending = PendingStamp::default();

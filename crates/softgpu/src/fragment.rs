@@ -95,11 +95,7 @@ impl FragmentOutput {
     #[inline(always)]
     pub fn resolve_color(&mut self) -> &[Lanes; 4] {
         if let Some(words) = self.color_words.take() {
-            for (ch, channel) in self.color.iter_mut().enumerate() {
-                for (c, word) in channel.iter_mut().zip(words) {
-                    *c = crate::sampler_stamp::unorm8_to_f32((word >> (8 * ch)) & 0xff);
-                }
-            }
+            self.color = crate::sampler_stamp::word_channels(&words);
         }
         &self.color
     }

@@ -982,20 +982,26 @@ pub(crate) trait PackedResult: Sized {
     fn from_channels(channels: [Lanes; 4]) -> Option<Self>;
 }
 
+/// Packed RGBA8 words as channels: each word's bytes k as k / 255, bit for bit.
+#[inline(always)]
+pub(crate) fn word_channels(word: &[u32; N]) -> [Lanes; 4] {
+    // One channel at a time into its own array (LLVM otherwise vectorizes across channels and
+    // scatters).
+    let channel = |shift: u32| {
+        let mut v = [0.0f32; N];
+        for l in 0..N {
+            v[l] = unorm8_to_f32((word[l] >> shift) & 0xff);
+        }
+        v
+    };
+    [channel(0), channel(8), channel(16), channel(24)]
+}
+
 impl PackedResult for [Lanes; 4] {
     /// A word's bytes k as k / 255, bit for bit.
     #[inline(always)]
     fn from_words(word: [u32; N]) -> Self {
-        // One channel at a time into its own array (LLVM otherwise vectorizes across channels and
-        // scatters).
-        let channel = |shift: u32| {
-            let mut v = [0.0f32; N];
-            for l in 0..N {
-                v[l] = unorm8_to_f32((word[l] >> shift) & 0xff);
-            }
-            v
-        };
-        [channel(0), channel(8), channel(16), channel(24)]
+        word_channels(&word)
     }
 
     #[inline(always)]

@@ -171,7 +171,7 @@ impl<'a> PackedChainKernel<'a> {
                     }
                 }
             };
-            let texel = channels(&words);
+            let texel = crate::sampler_stamp::word_channels(&words);
             color = unit.resolved.apply(&unit.env, &texel, unit.base, &color, primary);
         }
         for (f, c) in fetches.iter_mut().zip(counts) {
@@ -263,19 +263,6 @@ fn differing_bits(x: &Lanes, y: &Lanes) -> u32 {
         any |= d;
     }
     any
-}
-
-/// Packed RGBA8 texels as channels k / 255, as the sampler converts them.
-#[inline(always)]
-fn channels(words: &[u32; STAMP_LANES]) -> StampColor {
-    let channel = |shift: u32| {
-        let mut v = [0.0f32; STAMP_LANES];
-        for lane in 0..STAMP_LANES {
-            v[lane] = crate::sampler_stamp::unorm8_to_f32((words[lane] >> shift) & 0xff);
-        }
-        v
-    };
-    [channel(0), channel(8), channel(16), channel(24)]
 }
 
 #[cfg(test)]
