@@ -626,18 +626,28 @@ impl FragmentProgram for S4Fragment {
     }
 
     fn shade(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
-        // Programs called through `dyn` are baseline code; the lane loops run on AVX2 where the
-        // back end does, as `LitFragment`'s.
+        // Programs called through `dyn` are baseline code; the lane loops run in the back end's
+        // instruction set (AVX-512: 16 lanes a register, one-thread S4 about 1 % faster in an
+        // in-process A/B against the AVX2 build; `LitFragment` measured the other way).
         match simd_path() {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `simd_path` names only paths this CPU supports, and AVX-512 includes AVX2's.
-            SimdPath::Avx512 | SimdPath::Avx2 => unsafe { self.shade_avx2(stamp, out) },
+            // SAFETY: `simd_path` names only paths this CPU supports.
+            SimdPath::Avx512 => unsafe { self.shade_avx512(stamp, out) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            SimdPath::Avx2 => unsafe { self.shade_avx2(stamp, out) },
             _ => self.shade_lanes(stamp, out),
         }
     }
 }
 
 impl S4Fragment {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn shade_avx512(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
+        self.shade_lanes(stamp, out);
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
     unsafe fn shade_avx2(&self, stamp: &FragmentStamp<'_>, out: &mut FragmentOutput) {
