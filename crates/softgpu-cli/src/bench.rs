@@ -421,14 +421,15 @@ fn time_softgpu(
         Ok((cpu_ms, stats))
     };
     for _ in 0..warmup {
-        one_frame(&mut image)?;
+        renderer.install(|| one_frame(&mut image))?;
     }
     let mut times = Vec::with_capacity(timed as usize);
     let mut cpu = Vec::with_capacity(timed as usize);
     let mut last = None;
     for _ in 0..timed {
         let start = Instant::now();
-        let (cpu_ms, stats) = one_frame(&mut image)?;
+        // The whole frame as one job of the renderer's pool (see `Renderer::install`).
+        let (cpu_ms, stats) = renderer.install(|| one_frame(&mut image))?;
         times.push(start.elapsed().as_secs_f64() * 1000.0);
         cpu.push(cpu_ms);
         last = Some(stats);

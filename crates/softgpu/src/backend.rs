@@ -553,6 +553,21 @@ pub(crate) fn shade_stamp(
     // by their bits (`interpolated` has none at or past `ctx.varyings`): a loop over every
     // varying that skips most of them cost more than the interpolation (S5 reads 4 of 12).
     let mut pending = ctx.interpolated;
+    if !affine && ctx.flat == 0 {
+        // Perspective and no flat varyings (S3's and S4's draws): every varying is divided by
+        // w, so the loop tests nothing per varying (the tests were a third of its instructions).
+        while pending != 0 {
+            let k = pending.trailing_zeros() as usize;
+            pending &= pending - 1;
+            let (Some(&plane), Some(out)) = (vary.get(k), varyings.get_mut(k)) else { break };
+            let values = plane_lanes(plane, &rx, &ry);
+            let mut v = [0.0f32; STAMP_LANES];
+            for lane in 0..STAMP_LANES {
+                v[lane] = values[lane] * w[lane];
+            }
+            *out = v;
+        }
+    }
     while pending != 0 {
         let k = pending.trailing_zeros() as usize;
         pending &= pending - 1;

@@ -107,8 +107,26 @@ impl Renderer {
         self.pool.install(|| target.read_rgba8_top_down_into(out))
     }
 
+    /// Runs `work` on one of this renderer's worker threads and returns its result. [`Self::render`]
+    /// and [`Self::read_rgba8_top_down_into`] called inside it run their parallel phases straight
+    /// from that worker: a caller that wraps each whole frame (its CPU work, the render, the
+    /// read-back) hands the frame to the pool once, rather than once a phase. Each hand-over from
+    /// outside the pool puts the calling thread to sleep and wakes it at the end: a `perf sched`
+    /// trace of S4 showed idle gaps of about 60 µs (median) on a core at each phase change.
+    /// (The bench's frames: S0 0.93 of the time, S1, S3 and S4 within their noise.)
+    pub fn install<R: Send>(&self, work: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(work)
+    }
+
     /// Executes `commands` in order on `target` and returns the frame's statistics.
     pub fn render(&self, target: &mut Framebuffer, commands: &[Command<'_>]) -> Result<FrameStats, RenderError> {
+        // One job for the whole frame: the serial steps between the front end and the back end
+        // run on a worker, so the phases change inside the pool.
+        self.pool.install(|| self.render_in_pool(target, commands))
+    }
+
+    /// [`Self::render`] on one of the pool's workers.
+    fn render_in_pool(&self, target: &mut Framebuffer, commands: &[Command<'_>]) -> Result<FrameStats, RenderError> {
         let start = Instant::now();
         let plan = FramePlan::new(target, commands, self.specialized_kernels, self.simd)?;
         let tiles_x = target.tiles_x();

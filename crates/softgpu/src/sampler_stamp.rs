@@ -1878,12 +1878,8 @@ fn packed_gather<const K: usize, const GATHER16: bool>(
         if apart.count_ones() <= 8 && last32 >= 1 {
             // An active adjacent lane's pair lies inside its level, so the clamp to the last pair
             // changes only other lanes' indices (and keeps their reads inside the buffers).
-            let mut pairs = [index[0], index[2]];
-            for row in &mut pairs {
-                for i in row.iter_mut() {
-                    *i = (*i).min(last32 - 1);
-                }
-            }
+            // SAFETY: GATHER16 is true only where the CPU has AVX-512F (as below).
+            let pairs = unsafe { [min16(&index[0], last32 - 1), min16(&index[2], last32 - 1)] };
             for (word, words) in word.iter_mut().zip(words) {
                 // SAFETY: GATHER16 is true only under `packed_avx512` and `lanes_words_avx512`,
                 // which run where the CPU has AVX-512F; every index is at most `last` − 1, so
@@ -1969,6 +1965,26 @@ unsafe fn row_pairs16(words: &[u32], index: &[u32; N]) -> ([u32; N], [u32; N]) {
         _mm512_storeu_si512(second.as_mut_ptr().cast(), _mm512_permutex2var_epi32(low, second_of, high));
     }
     (first, second)
+}
+
+/// `min(index[l], bound)` for all 16 lanes in one register (the lane loop had stayed scalar, a
+/// compare and a conditional move per lane before each row-pair load: 4 % of S4's packed-kernel
+/// samples).
+///
+/// # Safety
+/// The CPU has AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn min16(index: &[u32; N], bound: u32) -> [u32; N] {
+    use std::arch::x86_64::{_mm512_loadu_si512, _mm512_min_epu32, _mm512_set1_epi32, _mm512_storeu_si512};
+    let mut out = [0u32; N];
+    // SAFETY: `index` and `out` are 16 32-bit words (64 bytes, unaligned load and store).
+    unsafe {
+        let clamped = _mm512_min_epu32(_mm512_loadu_si512(index.as_ptr().cast()), _mm512_set1_epi32(bound as i32));
+        _mm512_storeu_si512(out.as_mut_ptr().cast(), clamped);
+    }
+    out
 }
 
 /// `words[index[l]]` for all 16 lanes as one AVX-512 gather of 32-bit words.
