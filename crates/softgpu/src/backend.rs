@@ -82,6 +82,25 @@ struct PackedPart {
     first: usize,
 }
 
+/// Per set of live quads (bit q for quad q) of fewer than four: the quads in order and their
+/// count ([`PackedPart::quads`]).
+const LIVE_QUAD_LISTS: [([usize; 3], usize); 16] = {
+    let mut lists = [([0usize; 3], 0usize); 16];
+    let mut set = 0;
+    while set < 15 {
+        let mut q = 0;
+        while q < 4 {
+            if set & (1 << q) != 0 {
+                lists[set].0[lists[set].1] = q;
+                lists[set].1 += 1;
+            }
+            q += 1;
+        }
+        set += 1;
+    }
+    lists
+};
+
 /// The stamps whose quads fill the packed stamp so far (one per slot at most).
 #[derive(Clone, Copy, Default)]
 struct PendingStamp {
@@ -225,6 +244,8 @@ pub(crate) struct DrawContext<'a> {
     /// Depth/stencil-only stamps of a stencil-only state ([`crate::stencil_only::covers`]) run
     /// [`crate::stencil_only::stamp`].
     pub stencil_only: bool,
+    /// The bits of an RGBA8 pixel the colour mask writes (0xff per written channel).
+    pub color_bits: u32,
     /// The blending kernel chosen for this draw's state.
     pub blend_kernel: BlendKernel,
     /// The single-unit texturing kernel, when it covers this draw's texture stage.
@@ -291,7 +312,8 @@ impl<'a> DrawContext<'a> {
         };
         let (has_color, has_depth, has_stencil) = targets;
         let early_tests = !state.alpha_test.enabled && !discards;
-        let color_written = has_color && state.color_mask.channels().iter().any(|&m| m);
+        let mask = state.color_mask.channels();
+        let color_written = has_color && mask.iter().any(|&m| m);
         let all_varyings = if varyings >= 64 { u64::MAX } else { (1u64 << varyings) - 1 };
         // Specialized draws interpolate only what their texture stage reads.
         let interpolated = match fragment {
@@ -335,6 +357,7 @@ impl<'a> DrawContext<'a> {
             needs_depth: depth_enabled || matches!(fragment, FragmentStage::Program(_)),
             depth_stencil_only,
             stencil_only: depth_stencil_only && has_depth && has_stencil && crate::stencil_only::covers(&state),
+            color_bits: (0..4).fold(0u32, |m, ch| if mask[ch] { m | (0xff << (8 * ch)) } else { m }),
             blend_kernel: if specialize { BlendKernel::select(&state.blend) } else { BlendKernel::General },
             texture_kernel,
             simd,
@@ -758,17 +781,18 @@ fn shade_packed(
     if pending.parts[..pending.count].iter().any(|p| p.base == base) {
         flush_packed(ctx, t, scratch, stats);
     }
-    let mut part = PackedPart { x: sx, y: sy, base, live, ..PackedPart::default() };
+    // Bit q: quad q has a live lane. The quads' list comes from a table (a loop that appended
+    // them branched on each stamp's own pattern).
+    let mut live_quads = 0usize;
     for q in 0..4 {
-        if (live >> (4 * q)) & 0xf != 0 {
-            if part.count == 3 {
-                // Four live quads: the stamp runs as it is.
-                return false;
-            }
-            part.quads[part.count] = q;
-            part.count += 1;
-        }
+        live_quads |= (((live >> (4 * q)) & 0xf != 0) as usize) << q;
     }
+    if live_quads == 0xf {
+        // Four live quads: the stamp runs as it is.
+        return false;
+    }
+    let (quads, count) = LIVE_QUAD_LISTS[live_quads];
+    let mut part = PackedPart { x: sx, y: sy, base, live, quads, count, first: 0 };
     if scratch.pending.count > 0 && scratch.pending.front_facing != tri.front_facing {
         flush_packed(ctx, t, scratch, stats);
     }
@@ -1101,7 +1125,7 @@ fn write_color_words(
     let Some(ColorTile::Rgba8(px)) = t.color.as_mut() else {
         return;
     };
-    if ctx.state.color_mask.channels().iter().any(|&m| m) {
+    if ctx.color_bits != 0 {
         write_rgba8(ctx, px, base, words, live, stats);
     }
 }
@@ -1116,7 +1140,6 @@ fn write_rgba8(
     live: u16,
     stats: &mut PassStats,
 ) {
-    let mask = ctx.state.color_mask.channels();
     let blend = &ctx.state.blend;
     let n = live.count_ones() as u64;
     let out: &mut [[u8; 4]; STAMP_LANES] = (&mut px[base..base + STAMP_LANES]).try_into().unwrap();
@@ -1158,9 +1181,8 @@ fn write_rgba8(
         *src
     };
     // Merge masked channels and lanes with bit masks.
-    let channel_bits = (0..4).fold(0u32, |m, ch| if mask[ch] { m | (0xff << (8 * ch)) } else { m });
     for lane in 0..STAMP_LANES {
-        let write = channel_bits & ((live as u32 >> lane) & 1).wrapping_neg();
+        let write = ctx.color_bits & ((live as u32 >> lane) & 1).wrapping_neg();
         out[lane] = ((old[lane] & !write) | (packed[lane] & write)).to_le_bytes();
     }
     stats.bytes_written += n * 4;

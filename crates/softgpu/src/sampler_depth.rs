@@ -223,7 +223,7 @@ fn run<const ONE: bool>(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn run_avx512<const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,
@@ -234,7 +234,7 @@ unsafe fn run_avx512<const ONE: bool>(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn run_avx2<const ONE: bool>(
     plan: &Plan<'_>,
     request: &SampleRequest<'_>,

@@ -67,9 +67,9 @@ pub(crate) fn kernel_path() -> KernelPath {
 /// The compiled variant a stamp kernel dispatches to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum KernelIsa {
-    /// AVX-512 F and BW (with VL, AVX2 and FMA).
+    /// AVX-512 F, BW and VL (with AVX2, FMA, BMI1, BMI2, LZCNT and POPCNT).
     Avx512,
-    /// AVX2 with FMA.
+    /// AVX2 with FMA, BMI1, BMI2, LZCNT and POPCNT.
     Avx2,
     /// The portable build.
     Portable,
@@ -78,12 +78,29 @@ pub(crate) enum KernelIsa {
 /// The variant the sampler's kernels run now: the scalar reference when [`kernel_path`] asks for
 /// it, otherwise the best the CPU supports.
 pub(crate) fn kernel_isa() -> KernelIsa {
-    #[cfg(target_arch = "x86_64")]
     if kernel_path() == KernelPath::Detect {
-        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
+        *DETECTED_ISA.get_or_init(detect_isa)
+    } else {
+        KernelIsa::Portable
+    }
+}
+
+/// The best variant this CPU runs, detected once.
+static DETECTED_ISA: std::sync::OnceLock<KernelIsa> = std::sync::OnceLock::new();
+
+/// The best variant this CPU runs. Both vector variants are built with the bit-manipulation
+/// instructions every AVX2 CPU has (BMI1, BMI2, LZCNT, POPCNT): without POPCNT each `count_ones`
+/// of a lane mask had compiled to a dozen shifts and masks (84 of them in the AVX-512 kernel).
+fn detect_isa() -> KernelIsa {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::is_x86_feature_detected as has;
+        let bits = has!("bmi1") && has!("bmi2") && has!("lzcnt") && has!("popcnt");
+        let avx2 = bits && has!("avx2") && has!("fma");
+        if avx2 && has!("avx512f") && has!("avx512bw") && has!("avx512vl") {
             return KernelIsa::Avx512;
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if avx2 {
             return KernelIsa::Avx2;
         }
     }
@@ -287,7 +304,7 @@ fn run_pass(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn pass_avx512(
     texture: &Texture,
     sampler: &SamplerState,
@@ -301,7 +318,7 @@ unsafe fn pass_avx512(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn pass_avx2(
     texture: &Texture,
     sampler: &SamplerState,
@@ -884,7 +901,7 @@ fn run_lanes_words<const K: usize>(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn lanes_words_avx512<const K: usize>(
     table: &PackedTexels,
     words: [&[u32]; K],
@@ -897,7 +914,7 @@ unsafe fn lanes_words_avx512<const K: usize>(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn lanes_words_avx2<const K: usize>(
     table: &PackedTexels,
     words: [&[u32]; K],
@@ -1051,7 +1068,7 @@ fn run_packed<R: PackedResult>(
 
 #[allow(clippy::too_many_arguments)]
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vl,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn packed_avx512<R: PackedResult>(
     packed: &PackedTexels,
     sampler: &SamplerState,
@@ -1082,7 +1099,7 @@ unsafe fn packed_avx512<R: PackedResult>(
 
 #[allow(clippy::too_many_arguments)]
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn packed_avx2<R: PackedResult>(
     packed: &PackedTexels,
     sampler: &SamplerState,
@@ -1342,15 +1359,15 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
         return Some(R::from_words(word));
     }
     let first = first_fields::<GATHER16>(packed, &plan);
-    let LevelPlan { linear, blend: f, is_two, two, s, t, .. } = &plan;
+    let LevelPlan { linear, linear_lanes, blend: f, is_two, two, s, t, .. } = &plan;
     let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, linear, s, t, lanes);
     if lookups.counted & lanes != lanes {
-        count = texels_read(linear, lanes & lookups.counted);
+        count = texels_read(*linear_lanes, lanes & lookups.counted);
     }
     if *two != 0 {
         let second = second_fields::<GATHER16>(packed, &plan, &first);
         let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second, linear, s, t, *two);
-        count += if lookups.counted & two != *two { texels_read(linear, two & lookups.counted) } else { count2 };
+        count += if lookups.counted & two != *two { texels_read(*linear_lanes, two & lookups.counted) } else { count2 };
         for ch in 0..4 {
             let (o, t2) = (&mut out[ch], &t2[ch]);
             for l in 0..N {
@@ -1377,8 +1394,9 @@ struct LevelPlan {
     first_level: [u32; N],
     /// The second level in the face's chain.
     second_level: [u32; N],
-    /// LINEAR (else NEAREST) filtering.
+    /// LINEAR (else NEAREST) filtering, as flags and as a lane mask (of all 16 lanes).
     linear: [bool; N],
+    linear_lanes: u16,
     /// The mipmap blend factor of the second level.
     blend: [f32; N],
     /// Active lanes that mix two levels, as flags and as a lane mask.
@@ -1455,6 +1473,12 @@ fn level_plan(
     let (mut s, mut t) = ([0.0f32; N], [0.0f32; N]);
     let mut face = [0u32; N];
     let mut two = 0u16;
+    // Once a plan: the passes and the texel counts read the mask (building it from the flags
+    // had compiled to a horizontal reduction at each of them).
+    let mut linear_lanes = 0u16;
+    for l in 0..N {
+        linear_lanes |= (linear[l] as u16) << l;
+    }
     for l in 0..N {
         face[l] = if active_lane[l] { lookups.face[l] } else { face0 };
         let entry_base = face[l] * levels_per_face;
@@ -1465,7 +1489,7 @@ fn level_plan(
         is_two[l] &= active_lane[l];
         two |= (is_two[l] as u16) << l;
     }
-    LevelPlan { first, second, face, first_level, second_level, linear, blend: f, is_two, two, s, t }
+    LevelPlan { first, second, face, first_level, second_level, linear, linear_lanes, blend: f, is_two, two, s, t }
 }
 
 /// Where each lane's first level lies (offset and sizes).
@@ -1500,15 +1524,16 @@ fn fixed_words<const K: usize, const GATHER16: bool>(
     counted: u16,
 ) -> ([[u32; N]; K], u64) {
     let first = first_fields::<GATHER16>(table, plan);
-    let LevelPlan { linear, blend, is_two, two, s, t, .. } = plan;
-    let (mut word, mut count) = packed_pass_fixed::<K, GATHER16>(words, sampler, &first, linear, s, t, lanes);
+    let LevelPlan { linear, linear_lanes, blend, is_two, two, s, t, .. } = plan;
+    let taps = (linear, *linear_lanes);
+    let (mut word, mut count) = packed_pass_fixed::<K, GATHER16>(words, sampler, &first, taps, s, t, lanes);
     if counted & lanes != lanes {
-        count = texels_read(linear, lanes & counted);
+        count = texels_read(*linear_lanes, lanes & counted);
     }
     if *two != 0 {
         let second = second_fields::<GATHER16>(table, plan, &first);
-        let (word2, count2) = packed_pass_fixed::<K, GATHER16>(words, sampler, &second, linear, s, t, *two);
-        count += if counted & two != *two { texels_read(linear, two & counted) } else { count2 };
+        let (word2, count2) = packed_pass_fixed::<K, GATHER16>(words, sampler, &second, taps, s, t, *two);
+        count += if counted & two != *two { texels_read(*linear_lanes, two & counted) } else { count2 };
         let mut weight = [0u32; N];
         for l in 0..N {
             weight[l] = sampler_fixed::mip_weight(blend[l]);
@@ -1629,7 +1654,11 @@ fn packed_pass<const GATHER16: bool>(
             out[ch][l] = if lanes & (1 << l) != 0 { v } else { 0.0 };
         }
     }
-    (out, texels_read(linear, lanes))
+    let mut linear_lanes = 0u16;
+    for l in 0..N {
+        linear_lanes |= (linear[l] as u16) << l;
+    }
+    (out, texels_read(linear_lanes, lanes))
 }
 
 /// [`packed_pass`] in fixed point (`sampler_fixed`) of `K` buffers of one layout (`fields`):
@@ -1641,7 +1670,7 @@ fn packed_pass_fixed<const K: usize, const GATHER16: bool>(
     words: [&[u32]; K],
     sampler: &SamplerState,
     fields: &LevelFields,
-    linear: &[bool; N],
+    (linear, linear_lanes): (&[bool; N], u16),
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
@@ -1650,10 +1679,7 @@ fn packed_pass_fixed<const K: usize, const GATHER16: bool>(
     let ts = fixed_axis_taps(sampler.wrap_s, s, &width);
     let tt = fixed_axis_taps(sampler.wrap_t, t, &height);
     let mut corners = CornerTaps { i0: ts.i0, i1: ts.i1, j0: tt.i0, j1: tt.i1 };
-    let mut all_linear = true;
-    for &linear in linear {
-        all_linear &= linear;
-    }
+    let all_linear = linear_lanes == u16::MAX;
     if !all_linear {
         // NEAREST lanes read the texel under (s, t), as the float kernel does.
         let near_s = axis_taps(sampler.wrap_s, s, &width);
@@ -1677,17 +1703,12 @@ fn packed_pass_fixed<const K: usize, const GATHER16: bool>(
             out[l] = if lanes & (1 << l) != 0 { v } else { 0 };
         }
     }
-    // All LINEAR (the common case) without building the mask from the flags lane by lane.
-    (out, if all_linear { 4 * lanes.count_ones() as u64 } else { texels_read(linear, lanes) })
+    (out, texels_read(linear_lanes, lanes))
 }
 
-/// Texels a pass reads: 4 per LINEAR lane, 1 per NEAREST lane.
+/// Texels a pass reads: 4 per LINEAR lane (bit set in `linear_lanes`), 1 per NEAREST lane.
 #[inline(always)]
-fn texels_read(linear: &[bool; N], lanes: u16) -> u64 {
-    let mut linear_lanes = 0u16;
-    for l in 0..N {
-        linear_lanes |= (linear[l] as u16) << l;
-    }
+fn texels_read(linear_lanes: u16, lanes: u16) -> u64 {
     let linear_count = (lanes & linear_lanes).count_ones() as u64;
     4 * linear_count + (lanes.count_ones() as u64 - linear_count)
 }
@@ -1870,11 +1891,8 @@ fn packed_gather<const K: usize, const GATHER16: bool>(
         // clamp, a level one texel wide): the rows come as pairs all the same, and these lanes'
         // corners are then read one by one (a sixth of S4's lookups have some; they had taken
         // four microcoded `vpgatherdd` instead).
-        let mut apart = 0u16;
-        for l in 0..N {
-            let far = corners.i1[l] != corners.i0[l].wrapping_add(1);
-            apart |= ((lanes & (1 << l) != 0) as u16 & far as u16) << l;
-        }
+        // SAFETY: GATHER16 is true only where the CPU has AVX-512F (as below).
+        let apart = unsafe { apart16(&corners.i0, &corners.i1, lanes) };
         if apart.count_ones() <= 8 && last32 >= 1 {
             // An active adjacent lane's pair lies inside its level, so the clamp to the last pair
             // changes only other lanes' indices (and keeps their reads inside the buffers).
@@ -1967,6 +1985,23 @@ unsafe fn row_pairs16(words: &[u32], index: &[u32; N]) -> ([u32; N], [u32; N]) {
     (first, second)
 }
 
+/// The lanes of `lanes` whose `i1` is not `i0 + 1` (wrapping), as one masked compare (the lane
+/// loop had built the mask with a horizontal reduction of nine instructions).
+///
+/// # Safety
+/// The CPU has AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn apart16(i0: &[i32; N], i1: &[i32; N], lanes: u16) -> u16 {
+    use std::arch::x86_64::{_mm512_add_epi32, _mm512_loadu_si512, _mm512_mask_cmpneq_epi32_mask, _mm512_set1_epi32};
+    // SAFETY: `i0` and `i1` are 16 32-bit words (64 bytes, unaligned loads).
+    unsafe {
+        let next = _mm512_add_epi32(_mm512_loadu_si512(i0.as_ptr().cast()), _mm512_set1_epi32(1));
+        _mm512_mask_cmpneq_epi32_mask(lanes, _mm512_loadu_si512(i1.as_ptr().cast()), next)
+    }
+}
+
 /// `min(index[l], bound)` for all 16 lanes in one register (the lane loop had stayed scalar, a
 /// compare and a conditional move per lane before each row-pair load: 4 % of S4's packed-kernel
 /// samples).
@@ -2057,12 +2092,13 @@ mod tests {
         let mut out = vec![lanes_words::<K, false>(table, words, sampler, lookups, lanes, setup)];
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-                // SAFETY: the CPU has AVX2 and FMA.
+            let best = detect_isa();
+            if best != KernelIsa::Portable {
+                // SAFETY: the CPU has AVX2, FMA and the bit-manipulation sets (`detect_isa`).
                 out.push(unsafe { lanes_words_avx2(table, words, sampler, lookups, lanes, setup) });
             }
-            if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512bw") {
-                // SAFETY: the CPU has AVX-512 F and BW (and with them VL, AVX2 and FMA here).
+            if best == KernelIsa::Avx512 {
+                // SAFETY: the CPU has AVX-512 F, BW and VL with them (`detect_isa`).
                 out.push(unsafe { lanes_words_avx512(table, words, sampler, lookups, lanes, setup) });
             }
         }
@@ -2132,6 +2168,25 @@ mod tests {
                     ([single[0].0, single[1].0], single[0].1)
                 );
             }
+        }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn apart_lanes_are_the_active_lanes_whose_columns_are_not_adjacent() {
+        if !std::arch::is_x86_feature_detected!("avx512f") {
+            return;
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..1000 {
+            let i0: [i32; N] = std::array::from_fn(|_| [0, 5, i32::MAX, -1][rng.gen_range(0..4)]);
+            let i1: [i32; N] = std::array::from_fn(|l| i0[l].wrapping_add(rng.gen_range(-1..3)));
+            let lanes: u16 = rng.gen();
+            let expected = (0..N)
+                .filter(|&l| lanes & (1 << l) != 0 && i1[l] != i0[l].wrapping_add(1))
+                .fold(0u16, |m, l| m | 1 << l);
+            // SAFETY: the CPU has AVX-512F.
+            assert_eq!(unsafe { apart16(&i0, &i1, lanes) }, expected);
         }
     }
 
