@@ -90,7 +90,7 @@ static DETECTED_ISA: std::sync::OnceLock<KernelIsa> = std::sync::OnceLock::new()
 
 /// The best variant this CPU runs. Both vector variants are built with the bit-manipulation
 /// instructions every AVX2 CPU has (BMI1, BMI2, LZCNT, POPCNT): without POPCNT each `count_ones`
-/// of a lane mask had compiled to a dozen shifts and masks (84 of them in the AVX-512 kernel).
+/// of a lane mask had compiled to a dozen shifts and masks (seven in each `packed_avx512`).
 fn detect_isa() -> KernelIsa {
     #[cfg(target_arch = "x86_64")]
     {
@@ -1360,13 +1360,14 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
     }
     let first = first_fields::<GATHER16>(packed, &plan);
     let LevelPlan { linear, linear_lanes, blend: f, is_two, two, s, t, .. } = &plan;
-    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, linear, s, t, lanes);
+    let taps = (linear, *linear_lanes);
+    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, taps, s, t, lanes);
     if lookups.counted & lanes != lanes {
         count = texels_read(*linear_lanes, lanes & lookups.counted);
     }
     if *two != 0 {
         let second = second_fields::<GATHER16>(packed, &plan, &first);
-        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second, linear, s, t, *two);
+        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second, taps, s, t, *two);
         count += if lookups.counted & two != *two { texels_read(*linear_lanes, two & lookups.counted) } else { count2 };
         for ch in 0..4 {
             let (o, t2) = (&mut out[ch], &t2[ch]);
@@ -1619,7 +1620,7 @@ fn packed_pass<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     fields: &LevelFields,
-    linear: &[bool; N],
+    (linear, linear_lanes): (&[bool; N], u16),
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
@@ -1653,10 +1654,6 @@ fn packed_pass<const GATHER16: bool>(
             let v = if linear[l] { (1.0 - b) * bottom + b * top } else { t00 };
             out[ch][l] = if lanes & (1 << l) != 0 { v } else { 0.0 };
         }
-    }
-    let mut linear_lanes = 0u16;
-    for l in 0..N {
-        linear_lanes |= (linear[l] as u16) << l;
     }
     (out, texels_read(linear_lanes, lanes))
 }
