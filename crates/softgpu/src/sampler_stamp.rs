@@ -21,6 +21,7 @@ use crate::sampler::{
     SamplerState, WrapMode,
 };
 use crate::sampler_fixed;
+use crate::simd::SimdPath;
 use crate::state::CompareFunction;
 use crate::texture::{PackedTexels, TargetTexels, Texture, TextureFormat, TextureTarget};
 
@@ -67,9 +68,10 @@ pub(crate) fn kernel_path() -> KernelPath {
 /// The compiled variant a stamp kernel dispatches to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum KernelIsa {
-    /// AVX-512 F, BW and VL (with AVX2, FMA, BMI1, BMI2, LZCNT and POPCNT).
+    /// AVX-512 F, BW and VL (where [`SimdPath::Avx512`] runs: with DQ, AVX2, FMA, BMI1, BMI2,
+    /// LZCNT and POPCNT).
     Avx512,
-    /// AVX2 with FMA, BMI1, BMI2, LZCNT and POPCNT.
+    /// AVX2 with FMA, BMI1, BMI2, LZCNT and POPCNT ([`SimdPath::Avx2`]).
     Avx2,
     /// The portable build.
     Portable,
@@ -88,23 +90,19 @@ pub(crate) fn kernel_isa() -> KernelIsa {
 /// The best variant this CPU runs, detected once.
 static DETECTED_ISA: std::sync::OnceLock<KernelIsa> = std::sync::OnceLock::new();
 
-/// The best variant this CPU runs. Both vector variants are built with the bit-manipulation
-/// instructions every AVX2 CPU has (BMI1, BMI2, LZCNT, POPCNT): without POPCNT each `count_ones`
-/// of a lane mask had compiled to a dozen shifts and masks (seven in each `packed_avx512`).
+/// The best variant this CPU runs: the back end's paths' feature sets ([`SimdPath::is_supported`],
+/// whatever `SOFTGPU_SIMD` asks of the back end). Both vector variants are built with the
+/// bit-manipulation instructions of those sets (BMI1, BMI2, LZCNT, POPCNT): without POPCNT each
+/// `count_ones` of a lane mask had compiled to a dozen shifts and masks (seven in each
+/// `packed_avx512`).
 fn detect_isa() -> KernelIsa {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::is_x86_feature_detected as has;
-        let bits = has!("bmi1") && has!("bmi2") && has!("lzcnt") && has!("popcnt");
-        let avx2 = bits && has!("avx2") && has!("fma");
-        if avx2 && has!("avx512f") && has!("avx512bw") && has!("avx512vl") {
-            return KernelIsa::Avx512;
-        }
-        if avx2 {
-            return KernelIsa::Avx2;
-        }
+    if SimdPath::Avx512.is_supported() {
+        KernelIsa::Avx512
+    } else if SimdPath::Avx2.is_supported() {
+        KernelIsa::Avx2
+    } else {
+        KernelIsa::Portable
     }
-    KernelIsa::Portable
 }
 
 /// How one level's texels are read.
