@@ -1359,20 +1359,32 @@ fn packed_body<R: PackedResult, const GATHER16: bool>(
     let first = first_fields::<GATHER16>(packed, &plan);
     let LevelPlan { linear, linear_lanes, blend: f, is_two, two, s, t, .. } = &plan;
     let taps = (linear, *linear_lanes);
-    let (mut out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, taps, s, t, lanes);
-    if lookups.counted & lanes != lanes {
-        count = texels_read(*linear_lanes, lanes & lookups.counted);
+    let counted = lookups.counted;
+    if *two == 0 {
+        let (out, mut count) = packed_pass::<GATHER16>(packed, sampler, &first, taps, s, t, lanes);
+        if counted & lanes != lanes {
+            count = texels_read(*linear_lanes, lanes & counted);
+        }
+        let out = R::from_channels(out)?;
+        *fetches += count;
+        return Some(out);
     }
-    if *two != 0 {
-        let second = second_fields::<GATHER16>(packed, &plan, &first);
-        let (t2, count2) = packed_pass::<GATHER16>(packed, sampler, &second, taps, s, t, *two);
-        count += if lookups.counted & two != *two { texels_read(*linear_lanes, two & lookups.counted) } else { count2 };
-        for ch in 0..4 {
-            let (o, t2) = (&mut out[ch], &t2[ch]);
-            for l in 0..N {
-                let mixed = (1.0 - f[l]) * o[l] + f[l] * t2[l];
-                o[l] = if is_two[l] { mixed } else { o[l] };
-            }
+    // Both levels' loads before either filter, as in `fixed_words`.
+    let second = second_fields::<GATHER16>(packed, &plan, &first);
+    let (pass, pass2) = (pass_taps(sampler, &first, linear, s, t), pass_taps(sampler, &second, linear, s, t));
+    let gathered = packed_gather::<1, GATHER16>([&packed.words], &first.0, &first.1, &pass.corners, lanes);
+    let gathered2 = packed_gather::<1, GATHER16>([&packed.words], &second.0, &second.1, &pass2.corners, *two);
+    let (mut out, mut count) = pass_filter(&pass, gathered, taps, lanes);
+    let (t2, count2) = pass_filter(&pass2, gathered2, taps, *two);
+    if counted & lanes != lanes {
+        count = texels_read(*linear_lanes, lanes & counted);
+    }
+    count += if counted & two != *two { texels_read(*linear_lanes, two & counted) } else { count2 };
+    for ch in 0..4 {
+        let (o, t2) = (&mut out[ch], &t2[ch]);
+        for l in 0..N {
+            let mixed = (1.0 - f[l]) * o[l] + f[l] * t2[l];
+            o[l] = if is_two[l] { mixed } else { o[l] };
         }
     }
     let out = R::from_channels(out)?;
@@ -1525,23 +1537,34 @@ fn fixed_words<const K: usize, const GATHER16: bool>(
     let first = first_fields::<GATHER16>(table, plan);
     let LevelPlan { linear, linear_lanes, blend, is_two, two, s, t, .. } = plan;
     let taps = (linear, *linear_lanes);
-    let (mut word, mut count) = packed_pass_fixed::<K, GATHER16>(words, sampler, &first, taps, s, t, lanes);
+    if *two == 0 {
+        let (word, mut count) = packed_pass_fixed::<K, GATHER16>(words, sampler, &first, taps, s, t, lanes);
+        if counted & lanes != lanes {
+            count = texels_read(*linear_lanes, lanes & counted);
+        }
+        return (word, count);
+    }
+    // Both levels' loads before either filter, so that the second level's loads go out while
+    // the first's are still in flight (the first pass's loads, waiting on the caches, had been an
+    // eighth of S4's packed-kernel samples, the second's a twenty-fifth).
+    let second = second_fields::<GATHER16>(table, plan, &first);
+    let (pass, pass2) = (fixed_pass_taps(sampler, &first, taps, s, t), fixed_pass_taps(sampler, &second, taps, s, t));
+    let gathered = packed_gather::<K, GATHER16>(words, &first.0, &first.1, &pass.corners, lanes);
+    let gathered2 = packed_gather::<K, GATHER16>(words, &second.0, &second.1, &pass2.corners, *two);
+    let (mut word, mut count) = fixed_pass_filter(&pass, gathered, taps, lanes);
+    let (word2, count2) = fixed_pass_filter(&pass2, gathered2, taps, *two);
     if counted & lanes != lanes {
         count = texels_read(*linear_lanes, lanes & counted);
     }
-    if *two != 0 {
-        let second = second_fields::<GATHER16>(table, plan, &first);
-        let (word2, count2) = packed_pass_fixed::<K, GATHER16>(words, sampler, &second, taps, s, t, *two);
-        count += if counted & two != *two { texels_read(*linear_lanes, two & counted) } else { count2 };
-        let mut weight = [0u32; N];
+    count += if counted & two != *two { texels_read(*linear_lanes, two & counted) } else { count2 };
+    let mut weight = [0u32; N];
+    for l in 0..N {
+        weight[l] = sampler_fixed::mip_weight(blend[l]);
+    }
+    for (word, word2) in word.iter_mut().zip(&word2) {
         for l in 0..N {
-            weight[l] = sampler_fixed::mip_weight(blend[l]);
-        }
-        for (word, word2) in word.iter_mut().zip(&word2) {
-            for l in 0..N {
-                let mixed = sampler_fixed::lerp_words(word[l], word2[l], weight[l]);
-                word[l] = if is_two[l] { mixed } else { word[l] };
-            }
+            let mixed = sampler_fixed::lerp_words(word[l], word2[l], weight[l]);
+            word[l] = if is_two[l] { mixed } else { word[l] };
         }
     }
     (word, count)
@@ -1612,20 +1635,35 @@ fn levels_soa(
 }
 
 /// One level per lane (`fields`: where it lies, from [`packed_levels`]) filtered NEAREST or
-/// LINEAR, all lanes at once; lanes outside `lanes` give 0 and read nothing that counts.
+/// LINEAR, all lanes at once; lanes outside `lanes` give 0 and read nothing that counts. The pass
+/// in its two halves: [`pass_taps`] with [`packed_gather`], then [`pass_filter`].
 #[inline(always)]
 fn packed_pass<const GATHER16: bool>(
     packed: &PackedTexels,
     sampler: &SamplerState,
     fields: &LevelFields,
-    (linear, linear_lanes): (&[bool; N], u16),
+    taps: (&[bool; N], u16),
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
 ) -> ([Lanes; 4], u64) {
-    let (offset, width, height) = *fields;
-    let ts = axis_taps(sampler.wrap_s, s, &width);
-    let tt = axis_taps(sampler.wrap_t, t, &height);
+    let pass = pass_taps(sampler, fields, taps.0, s, t);
+    let gathered = packed_gather::<1, GATHER16>([&packed.words], &fields.0, &fields.1, &pass.corners, lanes);
+    pass_filter(&pass, gathered, taps, lanes)
+}
+
+/// The taps of one f32 pass over a level per lane (`fields`).
+struct PassTaps {
+    s: AxisTaps,
+    t: AxisTaps,
+    corners: CornerTaps,
+}
+
+#[inline(always)]
+fn pass_taps(sampler: &SamplerState, fields: &LevelFields, linear: &[bool; N], s: &[f32; N], t: &[f32; N]) -> PassTaps {
+    let (_, width, height) = fields;
+    let ts = axis_taps(sampler.wrap_s, s, width);
+    let tt = axis_taps(sampler.wrap_t, t, height);
     // Corner k of lane l: (i0, j0), (i1, j0), (i0, j1), (i1, j1); NEAREST reads its texel 4 times.
     let mut corners = CornerTaps { i0: [0; N], i1: [0; N], j0: [0; N], j1: [0; N] };
     for l in 0..N {
@@ -1635,9 +1673,22 @@ fn packed_pass<const GATHER16: bool>(
             (ts.nearest[l], ts.nearest[l], tt.nearest[l], tt.nearest[l])
         };
     }
-    let Some([word]) = packed_gather::<1, GATHER16>([&packed.words], &offset, &width, &corners, lanes) else {
+    PassTaps { s: ts, t: tt, corners }
+}
+
+/// The filter of one f32 pass over its gathered corners (None: the buffer was empty, and the
+/// pass gives zeros and reads nothing); lanes outside `lanes` give 0.
+#[inline(always)]
+fn pass_filter(
+    pass: &PassTaps,
+    gathered: Option<[[[u32; N]; 4]; 1]>,
+    (linear, linear_lanes): (&[bool; N], u16),
+    lanes: u16,
+) -> ([Lanes; 4], u64) {
+    let Some([word]) = gathered else {
         return ([[0.0; N]; 4], 0);
     };
+    let (ts, tt) = (&pass.s, &pass.t);
     let mut out = [[0.0f32; N]; 4];
     for ch in 0..4 {
         let shift = 8 * ch as u32;
@@ -1656,29 +1707,48 @@ fn packed_pass<const GATHER16: bool>(
     (out, texels_read(linear_lanes, lanes))
 }
 
-/// [`packed_pass`] in fixed point (`sampler_fixed`) of `K` buffers of one layout (`fields`):
-/// LINEAR lanes take fixed-point taps and mix the packed texels per byte; returns each lane's
-/// filtered texel of each buffer as a packed RGBA8 word, and the texels read from each.
-#[allow(clippy::too_many_arguments)]
+/// [`packed_pass`] in fixed point (`sampler_fixed`) of `K` buffers of one layout: each lane's
+/// filtered texel of each buffer as a packed RGBA8 word, and the texels read from each. The pass
+/// in its two halves: [`fixed_pass_taps`] with [`packed_gather`], then [`fixed_pass_filter`].
 #[inline(always)]
 fn packed_pass_fixed<const K: usize, const GATHER16: bool>(
     words: [&[u32]; K],
     sampler: &SamplerState,
     fields: &LevelFields,
-    (linear, linear_lanes): (&[bool; N], u16),
+    taps: (&[bool; N], u16),
     s: &[f32; N],
     t: &[f32; N],
     lanes: u16,
 ) -> ([[u32; N]; K], u64) {
-    let (offset, width, height) = *fields;
-    let ts = fixed_axis_taps(sampler.wrap_s, s, &width);
-    let tt = fixed_axis_taps(sampler.wrap_t, t, &height);
+    let pass = fixed_pass_taps(sampler, fields, taps, s, t);
+    let gathered = packed_gather::<K, GATHER16>(words, &fields.0, &fields.1, &pass.corners, lanes);
+    fixed_pass_filter(&pass, gathered, taps, lanes)
+}
+
+/// The taps of one fixed-point pass over a level per lane (`fields`): LINEAR lanes' fixed-point
+/// taps and weights, NEAREST lanes' texel under (s, t) as the float kernel reads it.
+struct FixedPassTaps {
+    s: FixedAxisTaps,
+    t: FixedAxisTaps,
+    corners: CornerTaps,
+}
+
+#[inline(always)]
+fn fixed_pass_taps(
+    sampler: &SamplerState,
+    fields: &LevelFields,
+    (linear, linear_lanes): (&[bool; N], u16),
+    s: &[f32; N],
+    t: &[f32; N],
+) -> FixedPassTaps {
+    let (_, width, height) = fields;
+    let ts = fixed_axis_taps(sampler.wrap_s, s, width);
+    let tt = fixed_axis_taps(sampler.wrap_t, t, height);
     let mut corners = CornerTaps { i0: ts.i0, i1: ts.i1, j0: tt.i0, j1: tt.i1 };
-    let all_linear = linear_lanes == u16::MAX;
-    if !all_linear {
+    if linear_lanes != u16::MAX {
         // NEAREST lanes read the texel under (s, t), as the float kernel does.
-        let near_s = axis_taps(sampler.wrap_s, s, &width);
-        let near_t = axis_taps(sampler.wrap_t, t, &height);
+        let near_s = axis_taps(sampler.wrap_s, s, width);
+        let near_t = axis_taps(sampler.wrap_t, t, height);
         for l in 0..N {
             if !linear[l] {
                 (corners.i0[l], corners.i1[l]) = (near_s.nearest[l], near_s.nearest[l]);
@@ -1686,9 +1756,23 @@ fn packed_pass_fixed<const K: usize, const GATHER16: bool>(
             }
         }
     }
-    let Some(gathered) = packed_gather::<K, GATHER16>(words, &offset, &width, &corners, lanes) else {
+    FixedPassTaps { s: ts, t: tt, corners }
+}
+
+/// The filter of one fixed-point pass over its gathered corners (None: a buffer was empty, and
+/// the pass gives zeros and reads nothing): LINEAR lanes mix the packed texels per byte; lanes
+/// outside `lanes` give 0.
+#[inline(always)]
+fn fixed_pass_filter<const K: usize>(
+    pass: &FixedPassTaps,
+    gathered: Option<[[[u32; N]; 4]; K]>,
+    (linear, linear_lanes): (&[bool; N], u16),
+    lanes: u16,
+) -> ([[u32; N]; K], u64) {
+    let Some(gathered) = gathered else {
         return ([[0; N]; K], 0);
     };
+    let (ts, tt) = (&pass.s, &pass.t);
     let mut out = [[0u32; N]; K];
     for (out, word) in out.iter_mut().zip(&gathered) {
         for l in 0..N {
