@@ -133,17 +133,17 @@ impl Renderer {
         let tiles_y = target.tiles_y();
         let tile_count = (tiles_x * tiles_y) as usize;
 
-        let batch_outputs: Vec<BatchOutput> = self.pool.install(|| {
-            plan.batches
-                .par_iter()
-                .with_max_len(1)
-                .enumerate()
-                .map(|(index, b)| {
-                    let buffers = self.batch_buffers.take(index);
-                    run_front_end_on(self.simd, &plan.draws[b.draw], b, (tiles_x, tiles_y), buffers)
-                })
-                .collect()
-        });
+        // Already on one of the pool's workers: the parallel iterators run on its pool.
+        let batch_outputs: Vec<BatchOutput> = plan
+            .batches
+            .par_iter()
+            .with_max_len(1)
+            .enumerate()
+            .map(|(index, b)| {
+                let buffers = self.batch_buffers.take(index);
+                run_front_end_on(self.simd, &plan.draws[b.draw], b, (tiles_x, tiles_y), buffers)
+            })
+            .collect();
 
         let width = target.width();
         let height = target.height();
@@ -153,16 +153,14 @@ impl Renderer {
         // One job per tile (and per batch above): rayon's default split stops at len / 4 items
         // unless a piece is stolen, and a piece runs its items in sequence, so a run of heavy
         // tiles in one piece left the other worker idle for up to a third of S2a's eye pass.
-        let tile_results: Vec<TileResult> = self.pool.install(|| {
-            tiles
-                .into_par_iter()
-                .with_max_len(1)
-                .enumerate()
-                .map(|(index, mut tile)| {
-                    run_back_end_on(self.simd, &plan, &batch_outputs, index, &mut tile, pass_count, self.measure_stages)
-                })
-                .collect()
-        });
+        let tile_results: Vec<TileResult> = tiles
+            .into_par_iter()
+            .with_max_len(1)
+            .enumerate()
+            .map(|(index, mut tile)| {
+                run_back_end_on(self.simd, &plan, &batch_outputs, index, &mut tile, pass_count, self.measure_stages)
+            })
+            .collect();
 
         let mut passes: Vec<PassStats> = plan.pass_names.iter().map(|n| PassStats::named(n)).collect();
         for out in &batch_outputs {
